@@ -1,0 +1,91 @@
+r"""Solver backends: one module per solver, imported only when used.
+
+=========  =======================  ==========================================================
+backend    methods                  what it is
+=========  =======================  ==========================================================
+clarabel   wqp, lexqp, lexsdp       Clarabel called directly; the package assembles the cone
+                                    program (for lexsdp the PSD cone of the LMI (67)) itself
+cvxpy      wqp, lexqp, lexsdp       readable cvxpy models, solved by Clarabel underneath
+sdpa       lexsdp                   SDPA (the solver the thesis used), via sdpa-python
+=========  =======================  ==========================================================
+
+Each module offers ``solve_qp(qp, **options)`` and/or ``solve_sdp(sdp, **options)`` returning a
+:class:`BackendResult`.
+"""
+
+from __future__ import annotations
+
+import importlib
+from dataclasses import dataclass, field
+from types import ModuleType
+from typing import Any
+
+import numpy as np
+
+from ..errors import BackendNotAvailableError, MethodError
+
+__all__ = ["BackendResult", "BACKENDS", "available_backends", "get_backend", "default_backend"]
+
+
+@dataclass
+class BackendResult:
+    """What a backend returns: the solution vector, a normalised status and the raw one."""
+
+    y: np.ndarray | None
+    status: str  # "solved", "almost_solved", "infeasible", "failed"
+    raw_status: str
+    info: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def ok(self) -> bool:
+        """True when ``y`` can be used."""
+        return self.status in ("solved", "almost_solved") and self.y is not None
+
+
+# name -> (module, python package it needs, extra that installs it, methods)
+BACKENDS: dict[str, tuple[str, str, str | None, frozenset[str]]] = {
+    "clarabel": ("clarabel_", "clarabel", None, frozenset({"wqp", "lexqp", "lexsdp"})),
+    "cvxpy": ("cvxpy_", "cvxpy", None, frozenset({"wqp", "lexqp", "lexsdp"})),
+    "sdpa": ("sdpa_", "sdpap", "sdpa", frozenset({"lexsdp"})),
+}
+
+_DEFAULT = {"wqp": "clarabel", "lexqp": "clarabel", "lexsdp": "clarabel"}
+
+
+def default_backend(method: str) -> str | None:
+    """Return the backend used when ``solve`` gets ``backend=None``."""
+    return _DEFAULT.get(method)
+
+
+def available_backends() -> dict[str, bool]:
+    """Return, for every backend name, whether its package is installed."""
+    out = {}
+    for name, (_, package, _, _) in BACKENDS.items():
+        out[name] = importlib.util.find_spec(package) is not None
+    return out
+
+
+def get_backend(name: str, method: str) -> ModuleType:
+    """Return the backend module, checking it exists, supports ``method`` and is installed."""
+    if name not in BACKENDS:
+        raise MethodError(
+            f"unknown backend {name!r}",
+            hint=f"choose one of {sorted(BACKENDS)} (or None for the default)",
+        )
+    module, package, extra, methods = BACKENDS[name]
+    if method not in methods:
+        able = sorted(b for b, v in BACKENDS.items() if method in v[3])
+        raise MethodError(
+            f"backend {name!r} does not implement method {method!r}",
+            hint=f"for {method!r} use one of {able}",
+        )
+    try:
+        return importlib.import_module(f"{__name__}.{module}")
+    except ImportError as exc:
+        how = (f"pip install 'lexsdp_teach[{extra}]'" if extra
+               else f"pip install {package}")
+        raise BackendNotAvailableError(
+            f"backend {name!r} needs the Python package {package!r}, which is not installed "
+            f"({exc})",
+            hint=how,
+        ) from exc

@@ -1,0 +1,1 @@
+"""The four resolution methods; each module holds the mathematics of one."""

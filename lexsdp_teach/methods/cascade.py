@@ -1,0 +1,301 @@
+r"""Algorithm 1's loop, shared by the lexicographic QP and the lexicographic SDP.
+
+Levels are solved in priority order. After a level with optimum :math:`x^*`:
+
+* its equality rows are locked at the value they reached, :math:`E x = E x^*` (line 11;
+  thesis (40));
+* each inequality row that holds at :math:`x^*` (within ``tol``) is kept as a hard
+  inequality for the levels below (line 13, (45)); to stay feasible despite round-off it is
+  kept as :math:`c_k^\top x \le \max(d_k,\; c_k^\top x^*)`;
+* each violated row is locked as the equality :math:`c_k^\top x = c_k^\top x^*` (line 15):
+  the slack :math:`w_k > 0` it reached is then preserved exactly — at the optimum
+  :math:`w_k = c_k^\top x^* - d_k`, and any optimal point of the level has the same
+  :math:`w^*` because the cost is strictly convex in :math:`(E x, w)`.
+
+Row by row, as the thesis insists. The locked equalities are either *eliminated*
+(``eliminate=True``, the default): the levels below work in :math:`x = x^* + N z` with
+:math:`N` an orthonormal basis of the null space of all locked rows, so the locks hold exactly
+and every later problem is smaller; or passed to the solver as equality constraints
+(``eliminate=False``), which is Algorithm 1 to the letter.
+
+Interior-point solvers stop at a tolerance; the epigraph SDP recovers :math:`x` only to about
+the square root of it. ``polish=True`` (the default) therefore re-solves each level's KKT
+system on the active set the solver found, and keeps the polished point only if it is feasible
+and no worse than the solver's (so a wrong guess of the active set cannot make it worse).
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+
+import numpy as np
+import scipy.linalg
+
+from ..errors import InfeasibleError
+from ..linalg import SV_CUTOFF, null_space
+from ..problems import LevelProblem
+from ..solution import LevelResult, Solution
+from ..tasks import Level
+
+__all__ = ["run_cascade", "bound_rows", "polish_level", "level_results"]
+
+LOCK_TOL = 1e-7
+"""Default: an inequality row violated by more than this is locked as an equality."""
+
+
+def bound_rows(bounds, n: int) -> tuple[np.ndarray, np.ndarray, list[str]]:
+    r"""Return the box :math:`l \le x \le u` as rows :math:`[I; -I] x \le [u; -l]` (finite
+    entries only), with a label per row. Shapes ``(s, n)``, ``(s,)``."""
+    if bounds is None:
+        return np.zeros((0, n)), np.zeros(0), []
+    lower, upper = bounds
+    rows, rhs, labels = [], [], []
+    for i in range(n):
+        if np.isfinite(upper[i]):
+            rows.append(np.eye(n)[i])
+            rhs.append(upper[i])
+            labels.append(f"upper bound on x[{i}]")
+    for i in range(n):
+        if np.isfinite(lower[i]):
+            rows.append(-np.eye(n)[i])
+            rhs.append(-lower[i])
+            labels.append(f"lower bound on x[{i}]")
+    if not rows:
+        return np.zeros((0, n)), np.zeros(0), []
+    return np.array(rows), np.array(rhs), labels
+
+
+POLISH_TOLERANCES = (1e-8, 1e-7, 1e-6, 1e-5, 1e-4, 1e-3)
+"""Active-set thresholds tried in turn by :func:`polish_level`."""
+
+
+def _kkt_point(problem: LevelProblem, z: np.ndarray, active_tol: float, sweeps: int = 4):
+    r"""Solve the level's KKT system on the active set guessed with ``active_tol``.
+
+    Rows whose multiplier has the wrong sign leave the active set and the system is solved
+    again (a few sweeps of a primal active-set method). Returns ``(z_new, ok)``; ``ok`` says
+    the final multipliers have the right signs.
+    """
+    rho = np.sqrt(problem.slack_weight)
+    res_cur = problem.C @ z - problem.d
+    violated = res_cur > active_tol
+    boundary = np.abs(res_cur) <= active_tol
+    hard_active = problem.C_hard @ z - problem.d_hard > -active_tol
+    k = problem.k
+    eps = 1e-7 * (1.0 + np.linalg.norm(problem.A.T @ problem.b))
+    for _ in range(sweeps):
+        A_bar = np.vstack([problem.A, rho * problem.C[violated]])
+        b_bar = np.concatenate([problem.b, rho * problem.d[violated]])
+        G = np.vstack([problem.C[boundary], problem.C_hard[hard_active], problem.E_lock])
+        h = np.concatenate([problem.d[boundary], problem.d_hard[hard_active], problem.g_lock])
+        kkt = np.zeros((k + G.shape[0], k + G.shape[0]))
+        kkt[:k, :k] = 2.0 * A_bar.T @ A_bar
+        kkt[:k, k:] = G.T
+        kkt[k:, :k] = G
+        # Solve for the step from z, so that directions the level leaves free stay where the
+        # solver put them (the minimum-norm step, not the minimum-norm point).
+        grad = 2.0 * A_bar.T @ (A_bar @ z - b_bar)
+        try:
+            sol = scipy.linalg.lstsq(kkt, np.concatenate([-grad, h - G @ z]),
+                                     lapack_driver="gelsd")[0]
+        except (np.linalg.LinAlgError, ValueError):
+            return z, False
+        lam = sol[k:]
+        nb, nh = int(boundary.sum()), int(hard_active.sum())
+        lam_b, lam_h = lam[:nb], lam[nb : nb + nh]
+        if np.all(np.abs(lam_b) <= eps) and np.all(lam_h >= -eps):
+            z_new = z + sol[:k]
+            consistent = np.linalg.norm(kkt @ sol - np.concatenate([-grad, h - G @ z])) <= eps
+            return z_new, bool(consistent and _certified(problem, z_new, violated, boundary))
+        # A boundary row pushing outwards (lambda < 0) wants to be violated; pulling
+        # inwards (lambda > 0), to be inactive. A hard row with lambda < 0 is inactive.
+        idx_b, idx_h = np.flatnonzero(boundary), np.flatnonzero(hard_active)
+        violated[idx_b[lam_b < -eps]] = True
+        boundary[idx_b[np.abs(lam_b) > eps]] = False
+        hard_active[idx_h[lam_h < -eps]] = False
+    return z, False
+
+
+def _certified(problem: LevelProblem, z: np.ndarray, violated, boundary, tol=1e-9) -> bool:
+    """True if ``z`` is feasible and each current row is on the side its class assumed."""
+    if problem.C_hard.shape[0] and np.max(problem.C_hard @ z - problem.d_hard) > tol:
+        return False
+    if problem.E_lock.shape[0] and np.max(np.abs(problem.E_lock @ z - problem.g_lock)) > 1e2 * tol:
+        return False
+    res = problem.C @ z - problem.d
+    inactive = ~violated & ~boundary
+    return bool(np.all(res[violated] >= -tol) and np.all(res[inactive] <= tol))
+
+
+def polish_level(problem: LevelProblem, z: np.ndarray) -> np.ndarray:
+    r"""Return a more accurate optimum of ``problem`` near the solver's answer ``z``.
+
+    For each threshold :math:`a` of :data:`POLISH_TOLERANCES`, rows of :math:`C z \le d + w`
+    with :math:`c_k^\top z - d_k > a` are taken as violated (their slack
+    :math:`c_k^\top z - d_k` enters the cost), rows with :math:`|c_k^\top z - d_k| \le a` as
+    on their boundary, and hard rows with :math:`c^\top z - d > -a` as active; the
+    equality-constrained least squares
+
+    .. math:: \min_z \|\bar A z - \bar b\|^2 \;\text{s.t.}\; G z = h
+
+    is solved through its KKT system. The first candidate that satisfies the KKT conditions —
+    the system solved exactly, multipliers of the right signs (active hard rows
+    :math:`\lambda \ge 0`, boundary rows :math:`\lambda = 0`), every hard row satisfied to
+    1e-9, every current row on the side its class assumed — is returned: for a convex problem
+    these conditions certify the optimum. Otherwise ``z`` is returned unchanged.
+    """
+    if problem.k == 0:
+        return z
+    for active_tol in POLISH_TOLERANCES:
+        z_new, ok = _kkt_point(problem, z, active_tol)
+        if ok:
+            return z_new
+    return z
+
+
+def level_results(levels: list[Level], x: np.ndarray, slack_weight: float) -> list[LevelResult]:
+    """Return one :class:`LevelResult` per level, residuals and slacks evaluated at ``x``."""
+    out = []
+    for lv in levels:
+        res = LevelResult(priority=lv.priority, task_names=lv.names)
+        cost = 0.0
+        for t in lv.tasks:
+            r = t.residual(x)
+            if t.is_equality:
+                res.residuals[t.name] = r
+                cost += float(r @ r)
+            else:
+                w = np.maximum(r, 0.0)
+                res.slacks[t.name] = w
+                cost += slack_weight * float(w @ w)
+        res.cost = cost
+        out.append(res)
+    return out
+
+
+def _normalise_rows(L: np.ndarray, LN: np.ndarray) -> np.ndarray:
+    """Scale each reduced row by the norm of its full row, so the rank cutoff is scale-free."""
+    norms = np.linalg.norm(L, axis=1)
+    norms[norms == 0] = 1.0
+    return LN / norms[:, None]
+
+
+def run_cascade(
+    levels: list[Level],
+    n: int,
+    bounds,
+    solve_level: Callable[[LevelProblem], tuple[np.ndarray, str]],
+    *,
+    method: str,
+    backend: str | None,
+    eliminate: bool = True,
+    slack_weight: float = 1.0,
+    tol: float = LOCK_TOL,
+    polish: bool = True,
+    keep_problems: bool = False,
+) -> Solution:
+    r"""Run Algorithm 1 over ``levels`` with ``solve_level`` solving one level problem.
+
+    Parameters
+    ----------
+    levels
+        The stack grouped by :func:`lexsdp_teach.tasks.group_levels`.
+    n
+        Number of unknowns.
+    bounds
+        Validated hard box ``(lower, upper)`` or ``None``.
+    solve_level
+        ``solve_level(problem) -> (z, status)``: one level's optimum in reduced unknowns.
+    eliminate
+        Eliminate locked equalities by null-space reduction (default) or pass them to the
+        solver as constraints (Algorithm 1 literally).
+    slack_weight
+        :math:`\rho` in the level cost :math:`\|E x - g\|^2 + \rho\|w\|^2`.
+    tol
+        A row violated by more than ``tol`` is locked as an equality.
+    polish
+        Refine each level's solution on its active set (see :func:`polish_level`).
+    keep_problems
+        Store each level's :class:`LevelProblem` in its result.
+    """
+    t_start = time.perf_counter()
+    C_hard_x, d_hard, hard_labels = bound_rows(bounds, n)
+    x0 = np.zeros(n)
+    N = np.eye(n)
+    E_lock_x, g_lock = np.zeros((0, n)), np.zeros(0)
+    records = []
+    for lv in levels:
+        t0 = time.perf_counter()
+        rec = {"kept": {}, "locked": {}, "status": "determined", "problem": None,
+               "dof_before": N.shape[1]}
+        if N.shape[1] > 0:
+            problem = LevelProblem(
+                priority=lv.priority,
+                task_names=lv.names,
+                A=lv.E @ N,
+                b=lv.g - lv.E @ x0,
+                C=lv.C @ N,
+                d=lv.d - lv.C @ x0,
+                C_hard=C_hard_x @ N,
+                d_hard=d_hard - C_hard_x @ x0,
+                E_lock=E_lock_x @ N,
+                g_lock=g_lock - E_lock_x @ x0,
+                x0=x0,
+                N=N,
+                slack_weight=slack_weight,
+                hard_labels=list(hard_labels),
+            )
+            z, status = solve_level(problem)
+            if polish:
+                z = polish_level(problem, z)
+            x_star = problem.x_of(z)
+            rec["status"] = status
+            if keep_problems:
+                rec["problem"] = problem
+        else:
+            x_star = x0
+        # Bookkeeping of Algorithm 1, lines 11-15, row by row.
+        res_in = lv.C @ x_star - lv.d
+        violated = res_in > tol
+        lock_rows = np.vstack([lv.E, lv.C[violated]])
+        for i, t in enumerate(lv.tasks):
+            if t.is_equality:
+                continue
+            own = np.flatnonzero(lv.in_owner == i)
+            first = own[0]
+            rec["kept"][t.name] = own[~violated[own]] - first
+            rec["locked"][t.name] = own[violated[own]] - first
+        keep = ~violated
+        if np.any(keep):
+            C_hard_x = np.vstack([C_hard_x, lv.C[keep]])
+            d_hard = np.concatenate([d_hard, np.maximum(lv.d[keep], lv.C[keep] @ x_star)])
+            for i in np.flatnonzero(keep):
+                name = lv.tasks[lv.in_owner[i]].name
+                hard_labels.append(f"row {i} of inequality level {lv.priority} ({name})")
+        if lock_rows.shape[0] and N.shape[1] > 0:
+            if eliminate:
+                LN = _normalise_rows(lock_rows, lock_rows @ N)
+                N = N @ null_space(LN, SV_CUTOFF)
+            else:
+                E_lock_x = np.vstack([E_lock_x, lock_rows])
+                g_lock = np.concatenate([g_lock, lock_rows @ x_star])
+        x0 = x_star
+        rec["dof_after"] = N.shape[1] if eliminate else None
+        rec["time"] = time.perf_counter() - t0
+        records.append(rec)
+    x = x0
+    results = level_results(levels, x, slack_weight)
+    for res, rec in zip(results, records, strict=True):
+        res.kept_rows, res.locked_rows = rec["kept"], rec["locked"]
+        res.status, res.solve_time, res.problem = rec["status"], rec["time"], rec["problem"]
+        res.dof_before, res.dof_after = rec["dof_before"], rec["dof_after"]
+    if bounds is not None:
+        over = max(np.max(x - bounds[1]), np.max(bounds[0] - x))
+        if over > 1e-6:
+            raise InfeasibleError(
+                f"the solution violates the hard bounds by {over:.3g}",
+                hint="the solver returned an inaccurate point; tighten its tolerances",
+            )
+    return Solution(x=x, levels=results, method=method, backend=backend,
+                    solve_time=time.perf_counter() - t_start)

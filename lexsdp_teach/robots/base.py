@@ -1,0 +1,408 @@
+r"""A serial kinematic chain: forward kinematics, geometric Jacobians and their time derivative.
+
+A robot is described once, as a chain of elements. Element :math:`i` is a fixed transform
+:math:`B_i` ("before"), a joint motion :math:`M_i(q)` and a fixed transform :math:`A_i`
+("after"):
+
+.. math::
+
+    T_i = T_{i-1}\, B_i\, M_i(q_{j(i)})\, A_i, \qquad
+    M_i = \begin{cases}
+        \mathrm{Rot}_z(q + \text{offset}) & \text{revolute} \\
+        \mathrm{Trans}_z(q + \text{offset}) & \text{prismatic} \\
+        I_4 & \text{fixed}
+    \end{cases}
+
+so every joint moves along or about the local :math:`z` axis of its *joint frame*
+:math:`T_{i-1} B_i`, whose origin is :math:`o_j` and whose :math:`z` axis is :math:`z_j`
+(world coordinates). Standard and modified Denavit-Hartenberg rows, the platform DoF of the
+aerial manipulator and any fixed mount are all special cases (see :mod:`.dh`, :mod:`.kinton`).
+
+The geometric Jacobian of a point :math:`p` fixed in a frame that comes after joint :math:`j`
+has column (thesis (2), (6))
+
+.. math::
+
+    J_j = \begin{bmatrix} z_j \times (p - o_j) \\ z_j \end{bmatrix} \text{ (revolute)}, \qquad
+    J_j = \begin{bmatrix} z_j \\ 0 \end{bmatrix} \text{ (prismatic)},
+
+and zero for joints after the frame. Its time derivative along :math:`\dot q` (needed by the
+acceleration-domain task (59), :math:`\ddot\sigma = \dot J \dot q + J \ddot q`) is computed
+analytically from :math:`\dot z_j = \omega_j \times z_j`:
+
+.. math::
+
+    \dot J_j = \begin{bmatrix}
+        (\omega_j \times z_j) \times (p - o_j) + z_j \times (v_p - v_{o_j}) \\
+        \omega_j \times z_j \end{bmatrix} \text{ (revolute)}, \qquad
+    \dot J_j = \begin{bmatrix} \omega_j \times z_j \\ 0 \end{bmatrix} \text{ (prismatic)},
+
+where :math:`\omega_j` is the angular velocity of joint frame :math:`j` (caused by the joints
+before it), :math:`v_{o_j}` the velocity of its origin and :math:`v_p` that of the point.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import TaskError
+
+__all__ = ["ChainLink", "Robot", "JOINT_KINDS", "data_file"]
+
+JOINT_KINDS = ("revolute", "prismatic", "fixed")
+
+
+def _as_transform(matrix, what: str) -> np.ndarray:
+    if matrix is None:
+        return np.eye(4)
+    matrix = np.array(matrix, dtype=float)
+    if matrix.shape != (4, 4) or not np.all(np.isfinite(matrix)):
+        raise ValueError(
+            f"{what} must be a finite 4x4 homogeneous transform, got shape {matrix.shape}"
+        )
+    return matrix
+
+
+@dataclass(frozen=True)
+class ChainLink:
+    r"""One element of a serial chain: :math:`B\, M(q)\, A` (see the module docstring).
+
+    Parameters
+    ----------
+    kind
+        ``"revolute"`` (rotation about the joint frame's :math:`z`), ``"prismatic"``
+        (translation along it) or ``"fixed"`` (no joint, only the fixed transforms).
+    before
+        (4, 4) fixed transform :math:`B` from the previous frame to the joint frame.
+    after
+        (4, 4) fixed transform :math:`A` from the moved joint frame to this element's frame.
+    offset
+        Constant added to the joint variable (e.g. the :math:`-\pi/2` of Table 1).
+    frame_name
+        If given, the element's output frame :math:`T_i` is recorded under this name and can be
+        passed as ``frame=`` to the kinematics functions.
+    joint_name
+        Name of the joint variable (for messages and plots).
+    """
+
+    kind: str
+    before: np.ndarray = field(default_factory=lambda: np.eye(4))
+    after: np.ndarray = field(default_factory=lambda: np.eye(4))
+    offset: float = 0.0
+    frame_name: str | None = None
+    joint_name: str | None = None
+
+    def __post_init__(self) -> None:
+        if self.kind not in JOINT_KINDS:
+            raise ValueError(
+                f"chain link kind must be one of {JOINT_KINDS}, got {self.kind!r}"
+            )
+        object.__setattr__(self, "before", _as_transform(self.before, "before"))
+        object.__setattr__(self, "after", _as_transform(self.after, "after"))
+        object.__setattr__(self, "offset", float(self.offset))
+
+    def motion(self, value: float) -> np.ndarray:
+        r"""(4, 4) joint motion :math:`M(q)`: :math:`\mathrm{Rot}_z` or :math:`\mathrm{Trans}_z`."""
+        motion = np.eye(4)
+        if self.kind == "revolute":
+            c, s = np.cos(value + self.offset), np.sin(value + self.offset)
+            motion[:2, :2] = [[c, -s], [s, c]]
+        elif self.kind == "prismatic":
+            motion[2, 3] = value + self.offset
+        return motion
+
+
+class Robot:
+    r"""A serial chain of revolute/prismatic joints separated by fixed transforms.
+
+    Parameters
+    ----------
+    name
+        Name used in messages.
+    chain
+        The :class:`ChainLink` elements from the base outwards. Each non-fixed element is one
+        joint, i.e. one column of every Jacobian, in chain order.
+    base_name
+        Name of frame 0, the world-fixed base frame.
+    base
+        (4, 4) world pose of frame 0 (identity by default).
+    joint_limits
+        (n, 2) lower/upper joint positions (rad or m); ``±inf`` where unlimited.
+    velocity_limits, acceleration_limits
+        (n,) symmetric bounds :math:`|\dot q_j| \le \bar{\dot q}_j`,
+        :math:`|\ddot q_j| \le \bar{\ddot q}_j`; ``inf`` where unbounded.
+
+    Attributes
+    ----------
+    n : int
+        Number of joints = number of columns of every Jacobian.
+    frame_names : tuple of str
+        Frame 0 is the base, then the recorded frames in chain order; the last is the end
+        effector. ``frame=`` accepts an index into this tuple (negative allowed) or a name.
+    joint_names : tuple of str
+    """
+
+    def __init__(
+        self,
+        name: str,
+        chain: Sequence[ChainLink],
+        *,
+        base_name: str = "base",
+        base=None,
+        joint_limits=None,
+        velocity_limits=None,
+        acceleration_limits=None,
+    ) -> None:
+        self.name = str(name)
+        self.chain = tuple(chain)
+        self.base = _as_transform(base, f"{self.name}: base pose")
+        joint_links = [link for link in self.chain if link.kind != "fixed"]
+        self.n = len(joint_links)
+        if self.n == 0:
+            raise ValueError(f"{self.name}: the chain has no joint; give at least one joint")
+        self.joint_names = tuple(
+            link.joint_name or f"q{j + 1}" for j, link in enumerate(joint_links)
+        )
+        names = [base_name]
+        # For each recorded frame: how many chain elements and joints precede it.
+        self._frame_element = [-1]
+        self._frame_joints = [0]
+        joints_so_far = 0
+        for index, link in enumerate(self.chain):
+            if link.kind != "fixed":
+                joints_so_far += 1
+            if link.frame_name is not None:
+                if link.frame_name in names:
+                    raise ValueError(f"{self.name}: frame name {link.frame_name!r} is repeated")
+                names.append(link.frame_name)
+                self._frame_element.append(index)
+                self._frame_joints.append(joints_so_far)
+        self.frame_names = tuple(names)
+        self.joint_limits = self._limits(joint_limits)
+        self.velocity_limits = self._bounds(velocity_limits, "velocity_limits")
+        self.acceleration_limits = self._bounds(acceleration_limits, "acceleration_limits")
+
+    def __repr__(self) -> str:
+        return f"{type(self).__name__}(name={self.name!r}, n={self.n}, frames={self.frame_names})"
+
+    # ------------------------------------------------------------------ validation
+    def _limits(self, limits) -> np.ndarray:
+        if limits is None:
+            return np.tile([-np.inf, np.inf], (self.n, 1))
+        limits = np.array(limits, dtype=float)
+        if limits.shape != (self.n, 2) or np.any(np.isnan(limits)):
+            raise ValueError(
+                f"{self.name}: joint_limits must be an ({self.n}, 2) array of [lower, upper] "
+                f"without NaN, got shape {limits.shape}"
+            )
+        if np.any(limits[:, 0] > limits[:, 1]):
+            bad = int(np.argmax(limits[:, 0] > limits[:, 1]))
+            raise ValueError(
+                f"{self.name}: joint {self.joint_names[bad]} has lower limit "
+                f"{limits[bad, 0]} above upper limit {limits[bad, 1]}"
+            )
+        return limits
+
+    def _bounds(self, bounds, what: str) -> np.ndarray:
+        if bounds is None:
+            return np.full(self.n, np.inf)
+        bounds = np.broadcast_to(np.array(bounds, dtype=float), (self.n,)).copy()
+        if np.any(np.isnan(bounds)) or np.any(bounds <= 0):
+            raise ValueError(f"{self.name}: {what} must be positive (inf for none), got {bounds}")
+        return bounds
+
+    def _check_vector(self, values, what: str) -> np.ndarray:
+        try:
+            array = np.array(values, dtype=float)
+        except (TypeError, ValueError) as exc:
+            raise TaskError(
+                f"{self.name}: {what} is not numeric ({exc})",
+                hint=f"pass {self.n} numbers, one per joint {self.joint_names}",
+            ) from exc
+        if array.ndim != 1 or array.size != self.n:
+            raise TaskError(
+                f"{self.name}: {what} must have shape ({self.n},), got shape {array.shape}",
+                hint=f"pass one value per joint {self.joint_names}",
+            )
+        if not np.all(np.isfinite(array)):
+            bad = int(np.argmax(~np.isfinite(array)))
+            raise TaskError(
+                f"{self.name}: {what} contains NaN or inf (first at index {bad}, "
+                f"joint {self.joint_names[bad]})",
+                hint="check where the joint values came from (integration, inverse kinematics)",
+            )
+        return array
+
+    def check_q(self, q) -> np.ndarray:
+        r"""Validate a joint vector :math:`q \in \mathbb{R}^n`.
+
+        Returns
+        -------
+        ndarray, shape (n,)
+            ``q`` as a float array.
+
+        Raises
+        ------
+        TaskError
+            If ``q`` is not numeric, does not have ``n`` entries, or contains NaN/inf.
+        """
+        return self._check_vector(q, "q")
+
+    def check_qd(self, qd) -> np.ndarray:
+        r"""Validate a joint velocity :math:`\dot q \in \mathbb{R}^n` (as :meth:`check_q`)."""
+        return self._check_vector(qd, "q_dot")
+
+    def frame_index(self, frame) -> int:
+        """Index into :attr:`frame_names` of ``frame`` (an int, negative allowed, or a name)."""
+        count = len(self.frame_names)
+        if isinstance(frame, str):
+            if frame not in self.frame_names:
+                raise ValueError(
+                    f"{self.name}: unknown frame {frame!r}; frames are {self.frame_names}"
+                )
+            return self.frame_names.index(frame)
+        if isinstance(frame, (int, np.integer)) and not isinstance(frame, bool):
+            if -count <= frame < count:
+                return int(frame) % count
+        raise ValueError(
+            f"{self.name}: frame must be a name in {self.frame_names} or an index in "
+            f"[{-count}, {count - 1}], got {frame!r}"
+        )
+
+    # ------------------------------------------------------------------ kinematics
+    def _forward(self, q: np.ndarray):
+        """World poses of every element output and of every joint frame (before its motion)."""
+        pose = self.base.copy()
+        outputs = []
+        joint_frames = []
+        joint = 0
+        for link in self.chain:
+            joint_frame = pose @ link.before
+            if link.kind == "fixed":
+                pose = joint_frame @ link.after
+            else:
+                joint_frames.append(joint_frame)
+                pose = joint_frame @ link.motion(q[joint]) @ link.after
+                joint += 1
+            outputs.append(pose)
+        return outputs, np.array(joint_frames)
+
+    def frames(self, q) -> np.ndarray:
+        r"""World poses :math:`{}^0T_i(q)` of all recorded frames.
+
+        Returns
+        -------
+        ndarray, shape (k+1, 4, 4)
+            Entry 0 is the base, entry ``-1`` the end effector (order of :attr:`frame_names`).
+        """
+        q = self.check_q(q)
+        outputs, _ = self._forward(q)
+        return np.array([self.base] + [outputs[i] for i in self._frame_element[1:]])
+
+    def joint_frames(self, q) -> np.ndarray:
+        r"""World poses of the joint frames :math:`T_{i-1} B_i`, shape (n, 4, 4).
+
+        Column 2 of the rotation is the joint axis :math:`z_j`, column 3 its origin :math:`o_j`.
+        """
+        _, joint_frames = self._forward(self.check_q(q))
+        return joint_frames
+
+    def pose(self, q, frame=-1) -> np.ndarray:
+        """World pose (4, 4) of ``frame`` (index or name; default the end effector)."""
+        index = self.frame_index(frame)
+        return self.frames(q)[index]
+
+    def _point_world(self, pose: np.ndarray, point) -> np.ndarray:
+        if point is None:
+            return pose[:3, 3].copy()
+        point = np.array(point, dtype=float).reshape(-1)
+        if point.size != 3 or not np.all(np.isfinite(point)):
+            raise ValueError(
+                f"{self.name}: point must be 3 finite coordinates in the frame, got {point}"
+            )
+        return pose[:3, :3] @ point + pose[:3, 3]
+
+    def position(self, q, frame=-1, point=None) -> np.ndarray:
+        r"""World position (3,) of a point fixed in ``frame``.
+
+        Parameters
+        ----------
+        q : array_like, shape (n,)
+        frame : int or str
+        point : array_like, shape (3,), optional
+            Coordinates :math:`{}^f p` of the point in the frame (default its origin); the result
+            is :math:`R_f\,{}^f p + t_f`.
+        """
+        return self._point_world(self.pose(q, frame), point)
+
+    def _columns(self, joint_frames, count, target):
+        """(6, n) Jacobian of a world point ``target`` moved by the first ``count`` joints."""
+        jac = np.zeros((6, self.n))
+        kinds = [link.kind for link in self.chain if link.kind != "fixed"]
+        for j in range(count):
+            axis = joint_frames[j, :3, 2]
+            if kinds[j] == "revolute":
+                jac[:3, j] = np.cross(axis, target - joint_frames[j, :3, 3])
+                jac[3:, j] = axis
+            else:
+                jac[:3, j] = axis
+        return jac
+
+    def jacobian(self, q, frame=-1, point=None) -> np.ndarray:
+        r"""Geometric Jacobian (6, n) of a point fixed in ``frame``.
+
+        Rows 0-2: :math:`\partial v_p / \partial \dot q` (linear velocity of the point), rows 3-5:
+        :math:`\partial \omega_f / \partial \dot q` (angular velocity of the frame), both in world
+        coordinates (thesis (6)). Columns of joints after the frame are zero.
+        """
+        q = self.check_q(q)
+        index = self.frame_index(frame)
+        outputs, joint_frames = self._forward(q)
+        pose = self.base if index == 0 else outputs[self._frame_element[index]]
+        target = self._point_world(pose, point)
+        return self._columns(joint_frames, self._frame_joints[index], target)
+
+    def jacobian_dot(self, q, qd, frame=-1, point=None) -> np.ndarray:
+        r"""Analytic time derivative :math:`\dot J(q, \dot q)` (6, n) of :meth:`jacobian`.
+
+        Uses :math:`\dot z_j = \omega_j \times z_j`, :math:`\dot o_j = v_{o_j}` (module docstring),
+        so that :math:`\ddot\sigma = \dot J \dot q + J \ddot q` (thesis (59)) holds exactly.
+        """
+        q = self.check_q(q)
+        qd = self.check_qd(qd)
+        index = self.frame_index(frame)
+        outputs, joint_frames = self._forward(q)
+        pose = self.base if index == 0 else outputs[self._frame_element[index]]
+        target = self._point_world(pose, point)
+        count = self._frame_joints[index]
+        kinds = [link.kind for link in self.chain if link.kind != "fixed"]
+        axes = joint_frames[:, :3, 2]
+        origins = joint_frames[:, :3, 3]
+
+        def velocity_of(point_world, joints):
+            return self._columns(joint_frames, joints, point_world)[:3] @ qd
+
+        v_target = velocity_of(target, count)
+        jac_dot = np.zeros((6, self.n))
+        omega = np.zeros(3)
+        for j in range(count):
+            axis_rate = np.cross(omega, axes[j])
+            if kinds[j] == "revolute":
+                v_origin = velocity_of(origins[j], j)
+                jac_dot[:3, j] = np.cross(axis_rate, target - origins[j]) + np.cross(
+                    axes[j], v_target - v_origin
+                )
+                jac_dot[3:, j] = axis_rate
+                omega = omega + axes[j] * qd[j]
+            else:
+                jac_dot[:3, j] = axis_rate
+        return jac_dot
+
+
+def data_file(name: str) -> Path:
+    """Path of ``name`` in the project's ``data/`` folder (JSON/CSV facts and assumed values)."""
+    return Path(__file__).resolve().parents[2] / "data" / name

@@ -1,0 +1,154 @@
+r"""Rotations: elementary rotations, roll-pitch-yaw angles, their rate map, and SO(3) exp/log.
+
+Conventions (used everywhere in the package):
+
+* elementary rotations :math:`R_x(\phi), R_y(\theta), R_z(\psi)` act on column vectors;
+* roll-pitch-yaw :math:`\mathrm{rpy} = (\phi, \theta, \psi)` means
+  :math:`R = R_z(\psi)\, R_y(\theta)\, R_x(\phi)` (fixed-axis X-Y-Z, i.e. yaw applied last);
+* the world angular velocity is :math:`\omega = T(\mathrm{rpy})\, \dot{\mathrm{rpy}}` with
+
+  .. math::
+
+      T(\phi, \theta, \psi) = \begin{bmatrix}
+          c_\psi c_\theta & -s_\psi & 0 \\
+          s_\psi c_\theta & c_\psi & 0 \\
+          -s_\theta & 0 & 1 \end{bmatrix},
+
+  obtained from :math:`\omega = \dot\psi\, e_z + \dot\theta\, R_z(\psi) e_y +
+  \dot\phi\, R_z(\psi) R_y(\theta) e_x`; it is singular at :math:`\theta = \pm\pi/2`.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = [
+    "rot_x",
+    "rot_y",
+    "rot_z",
+    "skew",
+    "transform",
+    "rpy_to_matrix",
+    "rpy",
+    "rpy_rate_matrix",
+    "so3_exp",
+    "so3_log",
+]
+
+
+def rot_x(angle: float) -> np.ndarray:
+    r"""(3, 3) rotation :math:`R_x(\phi)` about the x axis."""
+    c, s = np.cos(angle), np.sin(angle)
+    return np.array([[1.0, 0.0, 0.0], [0.0, c, -s], [0.0, s, c]])
+
+
+def rot_y(angle: float) -> np.ndarray:
+    r"""(3, 3) rotation :math:`R_y(\theta)` about the y axis."""
+    c, s = np.cos(angle), np.sin(angle)
+    return np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])
+
+
+def rot_z(angle: float) -> np.ndarray:
+    r"""(3, 3) rotation :math:`R_z(\psi)` about the z axis."""
+    c, s = np.cos(angle), np.sin(angle)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+
+def skew(vector) -> np.ndarray:
+    r"""(3, 3) matrix :math:`[v]_\times` with :math:`[v]_\times w = v \times w`."""
+    x, y, z = np.asarray(vector, dtype=float).reshape(3)
+    return np.array([[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])
+
+
+def transform(rotation=None, translation=None) -> np.ndarray:
+    r"""(4, 4) homogeneous transform :math:`\begin{bmatrix} R & t \\ 0 & 1 \end{bmatrix}`."""
+    matrix = np.eye(4)
+    if rotation is not None:
+        matrix[:3, :3] = np.asarray(rotation, dtype=float)
+    if translation is not None:
+        matrix[:3, 3] = np.asarray(translation, dtype=float).reshape(3)
+    return matrix
+
+
+def rpy_to_matrix(angles) -> np.ndarray:
+    r"""(3, 3) :math:`R = R_z(\psi) R_y(\theta) R_x(\phi)` from :math:`(\phi, \theta, \psi)`."""
+    roll, pitch, yaw = np.asarray(angles, dtype=float).reshape(3)
+    return rot_z(yaw) @ rot_y(pitch) @ rot_x(roll)
+
+
+def rpy(rotation) -> np.ndarray:
+    r"""Roll-pitch-yaw angles (3,) of a rotation matrix, inverse of :func:`rpy_to_matrix`.
+
+    With :math:`R = R_z(\psi) R_y(\theta) R_x(\phi)`:
+    :math:`\theta = \operatorname{atan2}(-R_{31}, \sqrt{R_{11}^2 + R_{21}^2}) \in [-\pi/2, \pi/2]`,
+    :math:`\psi = \operatorname{atan2}(R_{21}, R_{11})`,
+    :math:`\phi = \operatorname{atan2}(R_{32}, R_{33})`. At the singularity
+    :math:`\theta = \pm\pi/2` only :math:`\phi \mp \psi` is defined; :math:`\psi = 0` is chosen.
+    """
+    rotation = np.asarray(rotation, dtype=float)
+    if rotation.shape == (4, 4):
+        rotation = rotation[:3, :3]
+    if rotation.shape != (3, 3):
+        raise ValueError(f"rpy needs a (3, 3) rotation or (4, 4) transform, got {rotation.shape}")
+    cos_pitch = np.hypot(rotation[0, 0], rotation[1, 0])
+    pitch = np.arctan2(-rotation[2, 0], cos_pitch)
+    if cos_pitch < 1e-10:
+        yaw = 0.0
+        sign = 1.0 if pitch > 0 else -1.0
+        roll = np.arctan2(sign * rotation[0, 1], rotation[1, 1])
+    else:
+        yaw = np.arctan2(rotation[1, 0], rotation[0, 0])
+        roll = np.arctan2(rotation[2, 1], rotation[2, 2])
+    return np.array([roll, pitch, yaw])
+
+
+def rpy_rate_matrix(angles) -> np.ndarray:
+    r"""(3, 3) map :math:`T(\mathrm{rpy})` with :math:`\omega = T\, \dot{\mathrm{rpy}}` (world frame).
+
+    See the module docstring for the formula; singular where :math:`\cos\theta = 0`.
+    """
+    _, pitch, yaw = np.asarray(angles, dtype=float).reshape(3)
+    cp, sp = np.cos(pitch), np.sin(pitch)
+    cy, sy = np.cos(yaw), np.sin(yaw)
+    return np.array([[cy * cp, -sy, 0.0], [sy * cp, cy, 0.0], [-sp, 0.0, 1.0]])
+
+
+def so3_exp(rotation_vector) -> np.ndarray:
+    r"""Rodrigues' formula :math:`\exp([\theta u]_\times) = I + s_\theta [u]_\times +
+    (1 - c_\theta) [u]_\times^2`, (3,) -> (3, 3)."""
+    vector = np.asarray(rotation_vector, dtype=float).reshape(3)
+    angle = np.linalg.norm(vector)
+    if angle < 1e-12:
+        return np.eye(3) + skew(vector)
+    axis_skew = skew(vector / angle)
+    return np.eye(3) + np.sin(angle) * axis_skew + (1.0 - np.cos(angle)) * axis_skew @ axis_skew
+
+
+def so3_log(rotation) -> np.ndarray:
+    r"""Rotation vector :math:`\theta u` (3,) with :math:`\exp([\theta u]_\times) = R`,
+    :math:`\theta \in [0, \pi]`.
+
+    :math:`\cos\theta = (\operatorname{tr} R - 1)/2`, and
+    :math:`[u]_\times \sin\theta = (R - R^\top)/2`; near :math:`\theta = \pi` the axis is taken
+    from :math:`(R + I)/2 = u u^\top` instead, which stays well conditioned.
+    """
+    rotation = np.asarray(rotation, dtype=float)
+    cos_angle = np.clip((np.trace(rotation) - 1.0) / 2.0, -1.0, 1.0)
+    angle = np.arccos(cos_angle)
+    vee = 0.5 * np.array(
+        [
+            rotation[2, 1] - rotation[1, 2],
+            rotation[0, 2] - rotation[2, 0],
+            rotation[1, 0] - rotation[0, 1],
+        ]
+    )
+    if angle < 1e-6:
+        return vee
+    if np.pi - angle < 1e-3:
+        outer = (rotation + np.eye(3)) / 2.0
+        column = int(np.argmax(np.diag(outer)))
+        axis = outer[:, column] / np.sqrt(outer[column, column])
+        if np.dot(axis, vee) < 0:
+            axis = -axis
+        return angle * axis
+    return angle / np.sin(angle) * vee

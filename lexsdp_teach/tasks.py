@@ -1,0 +1,349 @@
+r"""Tasks: the row blocks the solvers see, and their grouping into priority levels.
+
+A task is a block of rows of one linear condition on the unknown :math:`x \in \mathbb{R}^n`
+(in the course, :math:`x = \ddot q`, the joint accelerations):
+
+* an *equality* task asks :math:`J x = b`, solved in the least-squares sense
+  :math:`\min \|J x - b\|^2` (thesis (11), (39));
+* an *inequality* task asks :math:`J x \le b` row by row (thesis (33), (43)).
+
+Here :math:`J \in \mathbb{R}^{r \times n}` is the task Jacobian and :math:`b \in \mathbb{R}^r`
+the right-hand side (the thesis's :math:`\widetilde{\ddot\sigma}` of (61), (76)). Priority 1 is
+the highest, as in the thesis's Tables 2 and 3; tasks that share a priority form one level.
+
+A *robot task* (see :mod:`lexsdp_teach.robot_tasks`) is a function of the robot's state that
+builds a :class:`Task`; the solvers only ever see :class:`Task` objects.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass, field
+from enum import Enum
+from numbers import Integral, Real
+
+import numpy as np
+
+from .errors import StackError, TaskError
+
+__all__ = ["Kind", "Level", "Task", "group_levels", "check_bounds", "n_columns"]
+
+
+class Kind(str, Enum):
+    """Whether a task asks ``J x = rhs`` or ``J x <= rhs``."""
+
+    EQUALITY = "equality"
+    INEQUALITY = "inequality"
+
+
+def _as_matrix(name: str, J) -> np.ndarray:
+    try:
+        J = np.array(J, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise TaskError(f"J is not numeric ({exc})", task=name) from exc
+    if J.ndim == 1:
+        J = J[None, :]
+    if J.ndim != 2:
+        raise TaskError(
+            f"J must be a 2-D array of shape (rows, n), got {J.ndim}-D shape {J.shape}",
+            task=name,
+            hint="pass one row per task coordinate, one column per joint",
+        )
+    if J.shape[0] == 0 or J.shape[1] == 0:
+        raise TaskError(f"J has shape {J.shape}; it needs at least one row and one column",
+                        task=name)
+    if not np.all(np.isfinite(J)):
+        bad = np.argwhere(~np.isfinite(J))[0]
+        raise TaskError(
+            f"J contains NaN or inf (first at row {bad[0]}, column {bad[1]})",
+            task=name,
+            hint="check the robot state (q, q_dot) the Jacobian was computed from",
+        )
+    return J
+
+
+def _as_rhs(name: str, rhs, rows: int) -> np.ndarray:
+    try:
+        rhs = np.array(rhs, dtype=float).reshape(-1)
+    except (TypeError, ValueError) as exc:
+        raise TaskError(f"rhs is not numeric ({exc})", task=name) from exc
+    if rhs.size == 1 and rows > 1:
+        raise TaskError(
+            f"rhs has 1 entry but J has {rows} rows",
+            task=name,
+            hint="give one right-hand side value per row of J",
+        )
+    if rhs.size != rows:
+        raise TaskError(
+            f"rhs has {rhs.size} entries but J has {rows} rows",
+            task=name,
+            hint="give one right-hand side value per row of J",
+        )
+    if not np.all(np.isfinite(rhs)):
+        raise TaskError(
+            f"rhs contains NaN or inf (first at entry {int(np.argmax(~np.isfinite(rhs)))})",
+            task=name,
+            hint="check the task reference and gains that built the right-hand side",
+        )
+    return rhs
+
+
+@dataclass(frozen=True, eq=False)
+class Task:
+    r"""One task: :math:`J x = b` (equality) or :math:`J x \le b` (inequality).
+
+    Prefer the constructors :meth:`equality` and :meth:`inequality`.
+
+    Parameters
+    ----------
+    name
+        A unique, human-readable name; errors and results refer to it.
+    J
+        Task Jacobian, shape ``(r, n)``; a 1-D array is one row.
+    rhs
+        Right-hand side :math:`b`, shape ``(r,)``.
+    kind
+        :attr:`Kind.EQUALITY` or :attr:`Kind.INEQUALITY`.
+    priority
+        Positive integer, 1 the highest.
+    weight
+        Optional positive weight :math:`w_i` for the weighted QP (36); ignored by the
+        strict-hierarchy methods.
+    """
+
+    name: str
+    J: np.ndarray
+    rhs: np.ndarray
+    kind: Kind = Kind.EQUALITY
+    priority: int = 1
+    weight: float | None = None
+    _checked: bool = field(default=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.name, str) or not self.name:
+            raise TaskError(f"a task name must be a non-empty string, got {self.name!r}")
+        name = self.name
+        try:
+            kind = Kind(self.kind)
+        except ValueError as exc:
+            raise TaskError(
+                f"kind must be 'equality' or 'inequality', got {self.kind!r}", task=name
+            ) from exc
+        if isinstance(self.priority, bool) or not isinstance(self.priority, Integral):
+            raise TaskError(
+                f"priority must be a positive integer, got {self.priority!r}",
+                task=name,
+                hint="use 1 for the highest priority, 2 for the next, ...",
+            )
+        if self.priority < 1:
+            raise TaskError(
+                f"priority must be a positive integer, got {self.priority}",
+                task=name,
+                hint="use 1 for the highest priority, 2 for the next, ...",
+            )
+        weight = self.weight
+        if weight is not None:
+            if isinstance(weight, bool) or not isinstance(weight, Real):
+                raise TaskError(f"weight must be a positive number, got {weight!r}", task=name)
+            if not np.isfinite(weight) or weight <= 0:
+                raise TaskError(f"weight must be positive and finite, got {weight}", task=name)
+            weight = float(weight)
+        J = _as_matrix(name, self.J)
+        rhs = _as_rhs(name, self.rhs, J.shape[0])
+        J.setflags(write=False)
+        rhs.setflags(write=False)
+        object.__setattr__(self, "J", J)
+        object.__setattr__(self, "rhs", rhs)
+        object.__setattr__(self, "kind", kind)
+        object.__setattr__(self, "priority", int(self.priority))
+        object.__setattr__(self, "weight", weight)
+
+    @classmethod
+    def equality(cls, name: str, J, rhs, *, priority: int = 1, weight: float | None = None):
+        r"""Build the equality task :math:`J x = b`, solved as :math:`\min \|J x - b\|^2`."""
+        return cls(name, J, rhs, Kind.EQUALITY, priority, weight)
+
+    @classmethod
+    def inequality(cls, name: str, J, rhs, *, priority: int = 1, weight: float | None = None):
+        r"""Build the inequality task :math:`J x \le b` (row by row)."""
+        return cls(name, J, rhs, Kind.INEQUALITY, priority, weight)
+
+    @property
+    def rows(self) -> int:
+        """Number of rows :math:`r`."""
+        return self.J.shape[0]
+
+    @property
+    def n(self) -> int:
+        """Number of columns (unknowns) :math:`n`."""
+        return self.J.shape[1]
+
+    @property
+    def is_equality(self) -> bool:
+        """True for an equality task."""
+        return self.kind is Kind.EQUALITY
+
+    def residual(self, x: np.ndarray) -> np.ndarray:
+        r"""Return :math:`J x - b`, shape ``(r,)``."""
+        return self.J @ x - self.rhs
+
+    def violation(self, x: np.ndarray) -> np.ndarray:
+        r"""Return how far ``x`` is from fulfilling the task, shape ``(r,)``.
+
+        :math:`J x - b` for an equality, :math:`\max(J x - b, 0)` for an inequality.
+        """
+        res = self.residual(x)
+        return res if self.is_equality else np.maximum(res, 0.0)
+
+    def with_priority(self, priority: int) -> Task:
+        """Return a copy of the task at another priority."""
+        return Task(self.name, self.J, self.rhs, self.kind, priority, self.weight)
+
+    def __repr__(self) -> str:
+        return (
+            f"Task.{self.kind.value}({self.name!r}, J: {self.J.shape[0]}x{self.J.shape[1]}, "
+            f"priority={self.priority})"
+        )
+
+
+@dataclass(frozen=True)
+class Level:
+    r"""All tasks of one priority, stacked (thesis Algorithm 1, lines 6-7).
+
+    Attributes
+    ----------
+    priority
+        The tasks' common priority.
+    tasks
+        The tasks, in the order given.
+    E, g
+        Stacked equality rows :math:`E_{curr} \in \mathbb{R}^{r_e \times n}`,
+        :math:`g_{curr} \in \mathbb{R}^{r_e}`.
+    C, d
+        Stacked inequality rows :math:`C_{curr} \in \mathbb{R}^{r_i \times n}`,
+        :math:`d_{curr} \in \mathbb{R}^{r_i}`.
+    eq_owner, in_owner
+        For each row of ``E`` (``C``), the index in ``tasks`` of the task it comes from.
+    """
+
+    priority: int
+    tasks: tuple[Task, ...]
+    E: np.ndarray
+    g: np.ndarray
+    C: np.ndarray
+    d: np.ndarray
+    eq_owner: np.ndarray
+    in_owner: np.ndarray
+
+    @property
+    def names(self) -> tuple[str, ...]:
+        """Names of the level's tasks."""
+        return tuple(t.name for t in self.tasks)
+
+    def describe(self) -> str:
+        """Return a one-line summary of the level."""
+        return f"priority {self.priority}: " + ", ".join(self.names)
+
+
+def n_columns(tasks: Sequence[Task]) -> int:
+    """Return the common column count of the stack; raise :class:`StackError` if it differs."""
+    if len(tasks) == 0:
+        raise StackError(
+            "the task stack is empty", hint="pass at least one Task (e.g. Task.equality(...))"
+        )
+    for t in tasks:
+        if not isinstance(t, Task):
+            raise StackError(
+                f"the stack holds a {type(t).__name__}, not a Task: {t!r}",
+                hint="build tasks with Task.equality(...) or Task.inequality(...)",
+            )
+    n = tasks[0].n
+    for t in tasks[1:]:
+        if t.n != n:
+            raise StackError(
+                f"J of task {t.name!r} (priority {t.priority}) has {t.n} columns but J of "
+                f"task {tasks[0].name!r} has {n}",
+                task=t.name,
+                level=t.priority,
+                hint="every task must be written in the same unknowns (one column per joint)",
+            )
+    seen: dict[str, Task] = {}
+    for t in tasks:
+        if t.name in seen:
+            raise StackError(
+                f"two tasks are named {t.name!r} (priorities {seen[t.name].priority} and "
+                f"{t.priority})",
+                task=t.name,
+                level=t.priority,
+                hint="give every task a unique name",
+            )
+        seen[t.name] = t
+    return n
+
+
+def group_levels(tasks: Iterable[Task]) -> list[Level]:
+    """Validate the stack and group it into levels, highest priority (smallest number) first."""
+    tasks = list(tasks)
+    n = n_columns(tasks)
+    levels = []
+    for p in sorted({t.priority for t in tasks}):
+        members = tuple(t for t in tasks if t.priority == p)
+        eq = [(i, t) for i, t in enumerate(members) if t.is_equality]
+        ineq = [(i, t) for i, t in enumerate(members) if not t.is_equality]
+
+        def stack(items):
+            if not items:
+                return np.zeros((0, n)), np.zeros(0), np.zeros(0, dtype=int)
+            return (
+                np.vstack([t.J for _, t in items]),
+                np.concatenate([t.rhs for _, t in items]),
+                np.concatenate([np.full(t.rows, i) for i, t in items]),
+            )
+
+        E, g, eq_owner = stack(eq)
+        C, d, in_owner = stack(ineq)
+        levels.append(Level(p, members, E, g, C, d, eq_owner, in_owner))
+    return levels
+
+
+def check_bounds(bounds, n: int) -> tuple[np.ndarray, np.ndarray] | None:
+    r"""Validate a hard box :math:`l \le x \le u` and return it as two arrays of shape ``(n,)``.
+
+    ``bounds`` is ``None`` or ``(lower, upper)``; each a scalar or an array of length ``n``;
+    ``-inf``/``inf`` entries mean "no bound".
+    """
+    if bounds is None:
+        return None
+    try:
+        lower, upper = bounds
+    except (TypeError, ValueError) as exc:
+        raise StackError(
+            "bounds must be a pair (lower, upper)", hint="e.g. bounds=(-a_max, a_max)"
+        ) from exc
+    out = []
+    for label, v in (("lower", lower), ("upper", upper)):
+        v = np.array(v, dtype=float).reshape(-1)
+        if v.size == 1:
+            v = np.full(n, v[0])
+        if v.size != n:
+            raise StackError(
+                f"the {label} bound has {v.size} entries but the tasks have {n} columns",
+                hint="give one bound per unknown, or a scalar",
+            )
+        if np.any(np.isnan(v)):
+            raise StackError(f"the {label} bound contains NaN", hint="use -inf/inf for no bound")
+        out.append(v)
+    lower, upper = out
+    if np.any(lower > upper):
+        i = int(np.argmax(lower > upper))
+        from .errors import InfeasibleError
+
+        raise InfeasibleError(
+            f"the hard bounds are infeasible: lower[{i}] = {lower[i]:g} > upper[{i}] = "
+            f"{upper[i]:g}",
+            hint="every lower bound must be <= its upper bound",
+            problem=(lower, upper),
+        )
+    if np.any(lower == np.inf) or np.any(upper == -np.inf):
+        raise StackError("a lower bound of +inf or an upper bound of -inf leaves no solution")
+    return lower, upper
