@@ -52,6 +52,9 @@ def _cascade(levels, n, bounds, method, backend, *, slack_weight=1.0, tol=LOCK_T
     if not (np.isfinite(tol) and tol >= 0):
         raise MethodError(f"tol must be >= 0, got {tol}")
     module = get_backend(backend, method)
+    if hasattr(module, "solve_hierarchy"):  # a solver that takes the whole stack at once
+        return module.solve_hierarchy(levels, n, bounds, method=method, slack_weight=slack_weight,
+                                      tol=tol, solver_options=solver_options)
     if method == "lexqp":
         build, run = build_level_qp, module.solve_qp
     else:

@@ -78,7 +78,7 @@ def _poles(l1, l2) -> tuple[np.ndarray, np.ndarray]:
     except (TypeError, ValueError) as exc:
         raise TaskError(
             f"poles must be real numbers or matching arrays ({exc})",
-            hint="give lambda_1, lambda_2 as positive scalars or arrays of one value per coordinate",
+            hint="give lambda_1, lambda_2 as positive scalars or one value per coordinate",
         ) from exc
     if l1.ndim > 1:
         raise TaskError(f"poles must be scalars or 1-D arrays, got shape {l1.shape}")
@@ -137,8 +137,9 @@ def _diagonal(gain, what: str) -> np.ndarray:
 
 
 def poles_from_gains(K_D, K_P):
-    r"""Pole magnitudes :math:`\lambda_{1,2}` of :math:`s^2 + K_D s + K_P` (inverse of
-    :func:`gains_from_poles`).
+    r"""Pole magnitudes :math:`\lambda_{1,2}` of :math:`s^2 + K_D s + K_P`.
+
+    Inverse of :func:`gains_from_poles`.
 
     :math:`\lambda_{1,2} = \tfrac12\big(K_D \mp \sqrt{K_D^2 - 4K_P}\big)`, so the poles are
     :math:`-\lambda_1, -\lambda_2` with :math:`\lambda_1 \le \lambda_2`; complex (an oscillating
@@ -189,7 +190,7 @@ def _gain_matrix(gain, size: int, what: str) -> np.ndarray:
     else:
         raise TaskError(
             f"{what} has shape {gain.shape}; the task has {size} rows",
-            hint=f"give a scalar, a vector of {size} per-coordinate gains or a {size}x{size} matrix",
+            hint=f"give a scalar, {size} per-coordinate gains or a {size}x{size} matrix",
         )
     if not np.all(np.isfinite(matrix)):
         raise TaskError(f"{what} contains NaN or inf")
@@ -218,8 +219,11 @@ def _matrix(value, what: str) -> np.ndarray:
 
 
 def velocity_reference(sigma, sigma_d, sigma_d_dot, lam) -> np.ndarray:
-    r"""Velocity-domain CLIK right-hand side :math:`\dot\sigma^d + \Lambda(\sigma^d - \sigma)`,
-    (51)-(53); ``lam`` scalar, per-coordinate vector (50) or matrix. Shape (r,)."""
+    r"""Velocity-domain CLIK right-hand side (r,), thesis (51)-(53).
+
+    :math:`\widetilde\sigma = \dot\sigma^d + \Lambda(\sigma^d - \sigma)`, with ``lam`` a
+    scalar :math:`\lambda`, a per-coordinate vector (50) or a matrix :math:`\Lambda`.
+    """
     sigma_d = np.atleast_1d(np.array(sigma_d, dtype=float))
     size = sigma_d.size
     gain = _gain_matrix(lam, size, "lambda")
@@ -229,8 +233,9 @@ def velocity_reference(sigma, sigma_d, sigma_d_dot, lam) -> np.ndarray:
 
 
 def reference_acceleration(J, J_dot, qd, sigma, sigma_d, sigma_d_dot, sigma_d_ddot, K_D, K_P):
-    r"""Right-hand side :math:`\widetilde{\ddot\sigma}` (r,) of the task :math:`J\ddot q =
-    \widetilde{\ddot\sigma}`, thesis (61):
+    r"""Right-hand side :math:`\widetilde{\ddot\sigma}` (r,) of the task in (61).
+
+    The acceleration task is :math:`J\ddot q = \widetilde{\ddot\sigma}` with
 
     .. math:: \widetilde{\ddot\sigma} = \ddot\sigma^d - \dot J\dot q + K_D(\dot\sigma^d - J\dot q)
               + K_P(\sigma^d - \sigma).
@@ -260,7 +265,9 @@ def reference_acceleration(J, J_dot, qd, sigma, sigma_d, sigma_d_dot, sigma_d_dd
 
 
 def integrate(q, qd, qdd, dt):
-    r"""One step of (63): :math:`\dot q_k = \dot q_{k-1} + \ddot q_k\delta t`,
+    r"""One step of the discrete integration (63).
+
+    :math:`\dot q_k = \dot q_{k-1} + \ddot q_k\delta t`,
     :math:`q_k = q_{k-1} + \dot q_{k-1}\delta t + \ddot q_k \delta t^2/2`.
 
     Parameters
@@ -302,8 +309,10 @@ def velocity_fd(q_k, q_km1, dt) -> np.ndarray:
 
 
 def task_acceleration_fd(sigma_dot_k, sigma_dot_km1, dt) -> np.ndarray:
-    r"""Backward difference :math:`\ddot\sigma_k \simeq (\dot\sigma_k - \dot\sigma_{k-1})/\delta t`,
-    (64); shape (r,)."""
+    r"""Backward difference (64), shape (r,).
+
+    :math:`\ddot\sigma_k \simeq (\dot\sigma_k - \dot\sigma_{k-1})/\delta t`.
+    """
     dt = _dt(dt)
     rate = np.atleast_1d(np.array(sigma_dot_k, dtype=float))
     return (_vector(rate, rate.size, "sigma_dot_k")
@@ -311,8 +320,10 @@ def task_acceleration_fd(sigma_dot_k, sigma_dot_km1, dt) -> np.ndarray:
 
 
 def error_response(e0, ed0, l1, l2, t, *, return_rate: bool = False):
-    r"""Analytic solution of :math:`\ddot e + (\lambda_1+\lambda_2)\dot e + \lambda_1\lambda_2 e = 0`
-    (54), (57) from :math:`e(0) = e_0`, :math:`\dot e(0) = \dot e_0`.
+    r"""Analytic solution of the error dynamics (54), (57).
+
+    :math:`\ddot e + (\lambda_1+\lambda_2)\dot e + \lambda_1\lambda_2 e = 0` from
+    :math:`e(0) = e_0`, :math:`\dot e(0) = \dot e_0`:
 
     .. math::
 

@@ -207,14 +207,15 @@ class SDPData:
 
     @property
     def size(self) -> int:
-        """Order of the full matrix :math:`F(\\tilde z)`."""
+        r"""Order of the full matrix :math:`F(\tilde z)`."""
         return sum(self.block_sizes)
 
     def F_matrices(self) -> list[np.ndarray]:
-        r"""Return :math:`[F_0, F_1, \dots, F_{n_{var}}]`, with :math:`F(\tilde z) = F_0 +
-        \sum_i F_i \tilde z_i \preceq 0` of thesis (67); each dense, ``(size, size)``.
+        r"""Return the LMI matrices :math:`[F_0, F_1, \dots, F_{n_{var}}]` of thesis (67).
 
-        :math:`F = \operatorname{diag}(-M, \operatorname{diag}(G\tilde z - h))`, as in (75).
+        :math:`F(\tilde z) = F_0 + \sum_i F_i \tilde z_i \preceq 0`; each dense,
+        ``(size, size)``, with
+        :math:`F = \operatorname{diag}(-M, \operatorname{diag}(G\tilde z - h))` as in (75).
         Meant for printing small examples; the solvers use the structured data.
         """
         p, q = self.R.shape[0], self.G.shape[0]

@@ -57,13 +57,13 @@ from numbers import Real
 
 import numpy as np
 
+from .clik import jacobian_dot_fd, reference_acceleration
 from .errors import TaskError
 from .rotations import rpy, rpy_rate_matrix, rpy_to_matrix, so3_log
 from .tasks import Task
 
 __all__ = [
     "gains",
-    "poles_from_gains",
     "obstacle_avoidance",
     "joint_position_limits",
     "joint_velocity_limits",
@@ -76,7 +76,6 @@ __all__ = [
     "platform_target_from_ee",
     "arm_pose_tracking",
     "cog_alignment",
-    "cog_error",
     "planar_position_tracking",
     "planar_orientation_tracking",
     "planar_angle",
@@ -93,8 +92,10 @@ def wrap_angle(angle):
 
 
 def gains(poles, rows: int = 1, *, name: str | None = None) -> tuple[np.ndarray, np.ndarray]:
-    r"""CLIK gains from two poles per row: :math:`K_D = \lambda_1 + \lambda_2`,
-    :math:`K_P = \lambda_1 \lambda_2` (57).
+    r"""CLIK gains from two poles per row, (57).
+
+    :math:`K_D = \lambda_1 + \lambda_2`, :math:`K_P = \lambda_1 \lambda_2`, computed by
+    :func:`lexsdp_teach.clik.gains_from_poles` (which rejects non-positive poles).
 
     Parameters
     ----------
@@ -133,26 +134,6 @@ def gains(poles, rows: int = 1, *, name: str | None = None) -> tuple[np.ndarray,
             task=name,
             hint="give scalar poles or one pole per task row",
         ) from exc
-
-
-def poles_from_gains(k_d, k_p) -> tuple[np.ndarray, np.ndarray]:
-    r"""Inverse of :func:`gains`: the roots :math:`\lambda_{1,2} = (k_D \pm
-    \sqrt{k_D^2 - 4k_P})/2` of :math:`s^2 - k_D s + k_P`, elementwise.
-
-    Used to express the thesis's Appendix B gains (given as :math:`K_D, K_P`) as poles.
-    Raises :class:`TaskError` when a pair has complex poles (:math:`k_D^2 < 4 k_P`), which the
-    Gronwall construction (55)-(57) cannot produce.
-    """
-    k_d = np.atleast_1d(np.asarray(k_d, dtype=float))
-    k_p = np.atleast_1d(np.asarray(k_p, dtype=float))
-    disc = k_d**2 - 4.0 * k_p
-    if np.any(disc < -1e-12) or np.any(k_d <= 0) or np.any(k_p <= 0):
-        raise TaskError(
-            f"gains K_D = {k_d}, K_P = {k_p} do not come from two real positive poles",
-            hint="need K_D > 0, K_P > 0 and K_D^2 >= 4 K_P",
-        )
-    root = np.sqrt(np.maximum(disc, 0.0))
-    return (k_d + root) / 2.0, (k_d - root) / 2.0
 
 
 def _single_gain(pole, rows: int, name: str) -> np.ndarray:
@@ -213,15 +194,15 @@ def _column_mask(columns, n: int, name: str) -> np.ndarray | None:
     return mask
 
 
-def _jdot_qd(J, J_prev, dt, analytic, qd, name):
-    r""":math:`\dot J \dot q`, analytic (callable returning :math:`\dot J`) or by (65)."""
+def _jdot(J, J_prev, dt, analytic, name):
+    r"""Return :math:`\dot J`: analytic (a callable) or, given ``J_prev``, by (65)."""
     if J_prev is None:
-        return analytic() @ qd
-    if dt is None or not isinstance(dt, Real) or dt <= 0:
+        return analytic()
+    if dt is None:
         raise TaskError(
-            f"the finite-difference J-dot (65) needs a positive dt, got {dt!r}",
+            "the finite-difference J-dot (65) needs the sampling time",
             task=name,
-            hint="pass dt= the sampling time together with J_prev",
+            hint="pass dt= together with J_prev",
         )
     J_prev = np.asarray(J_prev, dtype=float)
     if J_prev.shape != J.shape:
@@ -230,7 +211,7 @@ def _jdot_qd(J, J_prev, dt, analytic, qd, name):
             task=name,
             hint="pass the 'J' of the previous sample's info dict",
         )
-    return ((J - J_prev) / dt) @ qd
+    return jacobian_dot_fd(J, J_prev, dt)
 
 
 def _finish(kind, name, J, rhs, priority, mask, return_info, info, weight=None):
@@ -246,16 +227,22 @@ def _finish(kind, name, J, rhs, priority, mask, return_info, info, weight=None):
     return task
 
 
-def _clik_rhs(J, jdqd, qd, sigma_error, k_d, k_p, vel_d, acc_d):
-    r"""Right-hand side (61): :math:`\ddot\sigma_d - \dot J\dot q + K_D(\dot\sigma_d - J\dot q)
-    + K_P e`."""
-    return acc_d - jdqd + k_d * (vel_d - J @ qd) + k_p * sigma_error
+def _clik_rhs(J, J_dot, qd, sigma, error, k_d, k_p, vel_d, acc_d):
+    r"""Right-hand side (61), by :func:`lexsdp_teach.clik.reference_acceleration`.
+
+    The error enters as :math:`\sigma_d = \sigma + e`, so that wrapped angle errors stay
+    wrapped.
+    """
+    return reference_acceleration(J, J_dot, qd, sigma, sigma + error, vel_d, acc_d, k_d, k_p)
 
 
-def _gronwall_rhs(J, jdqd, qd, sigma, k_d, k_p):
-    r"""Right-hand side of :math:`J\ddot q \le -\dot J\dot q - (\lambda_1+\lambda_2)J\dot q
-    - \lambda_1\lambda_2\sigma`."""
-    return -jdqd - k_d * (J @ qd) - k_p * sigma
+def _gronwall_rhs(J, J_dot, qd, sigma, k_d, k_p):
+    r"""Right-hand side of the Gronwall inequality (module docstring), shape (r,).
+
+    :math:`J\ddot q \le -\dot J\dot q - (\lambda_1+\lambda_2)J\dot q
+    - \lambda_1\lambda_2\sigma`.
+    """
+    return -J_dot @ qd - k_d * (J @ qd) - k_p * sigma
 
 
 # ---------------------------------------------------------------------------- obstacle
@@ -359,8 +346,8 @@ def obstacle_avoidance(
         Jd_p = robot.jacobian_dot(q, qd, frame, point)[:dims]
         return (-2.0 * ((J_p @ qd) @ J_p + e @ Jd_p))[None, :]
 
-    jdqd = _jdot_qd(J, J_prev, dt, analytic, qd, name)
-    rhs = _gronwall_rhs(J, jdqd, qd, np.array([sigma]), k_d, k_p)
+    J_dot = _jdot(J, J_prev, dt, analytic, name)
+    rhs = _gronwall_rhs(J, J_dot, qd, np.array([sigma]), k_d, k_p)
     distance = float(np.sqrt(e @ e))
     info = {"value": np.array([sigma]), "distance": distance, "clearance": distance - d_min}
     return _finish("inequality", name, J, rhs, priority, None, return_info, info)
@@ -554,8 +541,10 @@ def acceleration_minimization(
     weight: float | None = None,
     return_info: bool = False,
 ):
-    r"""Minimum-norm accelerations, (105)-(106): :math:`\sigma_{acc} = \ddot q = 0`,
-    :math:`J_{acc} = I_n`, :math:`\widetilde{\ddot\sigma}_{acc} = 0`.
+    r"""Minimum-norm accelerations, (105)-(106).
+
+    :math:`\sigma_{acc} = \ddot q = 0`, :math:`J_{acc} = I_n`,
+    :math:`\widetilde{\ddot\sigma}_{acc} = 0`.
 
     Put last in the stack, it picks the smallest :math:`\|\ddot q\|` among the solutions the
     levels above leave (Appendix B's final regularisation level).
@@ -582,8 +571,11 @@ def acceleration_minimization(
 
 # ---------------------------------------------------------------------------- tracking
 def _rpy_rate_matrix_dot(angles, angle_rates) -> np.ndarray:
-    r""":math:`\dot T = \partial T/\partial\theta\,\dot\theta + \partial T/\partial\psi\,
-    \dot\psi` for :func:`~lexsdp_teach.rotations.rpy_rate_matrix`."""
+    r"""Return :math:`\dot T` (3, 3) of :func:`~lexsdp_teach.rotations.rpy_rate_matrix`.
+
+    :math:`\dot T = \partial T/\partial\theta\,\dot\theta + \partial T/\partial\psi\,
+    \dot\psi` (T does not depend on the roll).
+    """
     _, pitch, yaw = angles
     _, dpitch, dyaw = angle_rates
     cp, sp, cy, sy = np.cos(pitch), np.sin(pitch), np.cos(yaw), np.sin(yaw)
@@ -752,9 +744,11 @@ def pose_tracking(
     J = np.vstack(blocks_J)
     error = np.concatenate(errors)
     k_d, k_p = gains(poles, J.shape[0], name=name)
-    jdqd = _jdot_qd(J, J_prev, dt, lambda: np.vstack([f() for f in blocks_Jd]), qd, name)
-    rhs = _clik_rhs(J, jdqd, qd, error, k_d, k_p, np.concatenate(vel_d), np.concatenate(acc_d))
-    info.update(value=np.concatenate(values), error=error)
+    J_dot = _jdot(J, J_prev, dt, lambda: np.vstack([f() for f in blocks_Jd]), name)
+    value = np.concatenate(values)
+    rhs = _clik_rhs(J, J_dot, qd, value, error, k_d, k_p, np.concatenate(vel_d),
+                    np.concatenate(acc_d))
+    info.update(value=value, error=error)
     mask = _column_mask(columns, robot.n, name)
     return _finish("equality", name, J, rhs, priority, mask, return_info, info)
 
@@ -766,6 +760,7 @@ def position_tracking(robot, q, qd, *, position, poles, axes=None, **kwargs):
     references ``velocity``/``acceleration`` then have the same reduced size.
     """
     if axes is None:
+        kwargs.setdefault("name", "position")
         return pose_tracking(robot, q, qd, position=position, poles=poles, **kwargs)
     axes = np.asarray(axes, dtype=int).reshape(-1)
     name = kwargs.pop("name", "position")
@@ -788,10 +783,9 @@ def position_tracking(robot, q, qd, *, position, poles, axes=None, **kwargs):
     p = robot.position(q, frame, point)[axes]
     J = robot.jacobian(q, frame, point)[axes]
     k_d, k_p = gains(poles, rows, name=name)
-    jdqd = _jdot_qd(J, J_prev, dt, lambda: robot.jacobian_dot(q, qd, frame, point)[axes], qd,
-                    name)
+    J_dot = _jdot(J, J_prev, dt, lambda: robot.jacobian_dot(q, qd, frame, point)[axes], name)
     error = p_d - p
-    rhs = _clik_rhs(J, jdqd, qd, error, k_d, k_p, v_d, a_d)
+    rhs = _clik_rhs(J, J_dot, qd, p, error, k_d, k_p, v_d, a_d)
     info = {"value": p, "error": error, "position_error": float(np.linalg.norm(error))}
     mask = _column_mask(columns, robot.n, name)
     return _finish("equality", name, J, rhs, priority, mask, return_info, info)
@@ -863,10 +857,10 @@ def platform_pose_tracking(
     sigma = np.concatenate([pose[:3, 3], [_planar_yaw(pose)]])
     J = robot.jacobian(q, frame)[rows]
     k_d, k_p = gains(poles, 4, name=name)
-    jdqd = _jdot_qd(J, J_prev, dt, lambda: robot.jacobian_dot(q, qd, frame)[rows], qd, name)
+    J_dot = _jdot(J, J_prev, dt, lambda: robot.jacobian_dot(q, qd, frame)[rows], name)
     error = sigma_d - sigma
     error[3] = wrap_angle(error[3])
-    rhs = _clik_rhs(J, jdqd, qd, error, k_d, k_p, v_d, a_d)
+    rhs = _clik_rhs(J, J_dot, qd, sigma, error, k_d, k_p, v_d, a_d)
     info = {"value": sigma, "error": error, "position_error": float(np.linalg.norm(error[:3])),
             "orientation_error": abs(float(error[3]))}
     mask = _column_mask(columns, robot.n, name)
@@ -875,8 +869,10 @@ def platform_pose_tracking(
 
 def platform_target_from_ee(robot, ee_position, q_arm, *, yaw: float = 0.0,
                             platform_frame="platform", frame=-1, point=None) -> np.ndarray:
-    r"""Platform target :math:`\sigma_p^d = (x, y, z, \psi)` that puts the end effector on
-    ``ee_position`` with the arm in the nominal configuration ``q_arm``, (102).
+    r"""Platform target :math:`\sigma_p^d = (x, y, z, \psi)` for an end-effector target, (102).
+
+    It puts the end effector on ``ee_position`` with the arm in the nominal configuration
+    ``q_arm``.
 
     The thesis offsets the desired platform pose from the end-effector target "the distance of
     the arm workspace". Here: with the platform at the origin with yaw :math:`\psi` and the
@@ -899,8 +895,10 @@ def platform_target_from_ee(robot, ee_position, q_arm, *, yaw: float = 0.0,
 
 
 def arm_pose_tracking(robot, q, qd, *, arm_columns, **kwargs):
-    r"""End-effector pose tracking with only the arm joints, (100) with the platform columns
-    of :math:`J_p` set to zero (thesis 4.1.3, "End-effector pose tracking").
+    r"""End-effector pose tracking with only the arm joints, (100).
+
+    The platform columns of :math:`J_p` are set to zero (thesis 4.1.3, "End-effector pose
+    tracking"); ``arm_columns`` lists the arm joints.
 
     The right-hand side keeps the full :math:`J_p\dot q` and :math:`\dot J_p\dot q` (the
     end effector's real velocity and drift, platform included); the platform's own
@@ -912,43 +910,6 @@ def arm_pose_tracking(robot, q, qd, *, arm_columns, **kwargs):
 
 
 # ---------------------------------------------------------------------------- CoG
-def cog_error(robot, q, platform_frame="platform"):
-    r"""Arm CoG offset from the platform's vertical axis in the platform's yaw frame,
-    and its Jacobian.
-
-    :math:`d = p_{cog,a}(q) - p_{pl}(q)`, :math:`e_{cog} = R_z(\psi)^\top d_{xy}
-    \in \mathbb{R}^2` (the thesis's :math:`e_{cog} = p_{cog,b} - p_{cog,a}` up to sign, with the
-    body CoG on the platform's vertical axis). With :math:`A = (J_{cog} - J_{pl})_{xy}` and
-    :math:`j_\psi` the :math:`\omega_z` row of the platform Jacobian,
-
-    .. math::
-
-        J_e = R^\top A - S R^\top d_{xy}\, j_\psi, \qquad
-        S = \begin{bmatrix} 0 & -1 \\ 1 & 0 \end{bmatrix}
-
-    (since :math:`\mathrm{d}R^\top/\mathrm{d}\psi = -S R^\top`).
-
-    Returns
-    -------
-    e : ndarray, shape (2,)
-    J_e : ndarray, shape (2, n)
-    parts : tuple
-        ``(R, A, d_xy, j_psi)``, reused for :math:`\dot J_e`.
-    """
-    pose = robot.pose(q, platform_frame)
-    psi = _planar_yaw(pose)
-    c, s = np.cos(psi), np.sin(psi)
-    R = np.array([[c, -s], [s, c]])
-    S = np.array([[0.0, -1.0], [1.0, 0.0]])
-    d = (np.asarray(robot.cog(q), dtype=float)[:3] - pose[:3, 3])[:2]
-    J_pl = robot.jacobian(q, platform_frame)
-    A = (np.asarray(robot.cog_jacobian(q), dtype=float)[:3] - J_pl[:3])[:2]
-    j_psi = J_pl[5]
-    e = R.T @ d
-    J_e = R.T @ A - np.outer(S @ R.T @ d, j_psi)
-    return e, J_e, (R, A, d, j_psi)
-
-
 def cog_alignment(
     robot,
     q,
@@ -956,7 +917,6 @@ def cog_alignment(
     *,
     poles,
     form: str = "vector",
-    platform_frame="platform",
     columns=None,
     priority: int = 1,
     name: str = "arm_cog",
@@ -966,96 +926,87 @@ def cog_alignment(
 ):
     r"""Align the arm's CoG with the platform's vertical axis, (103)-(104).
 
-    ``form="vector"`` (used by the scenarios): the 2-row equality task :math:`e_{cog} = 0` on
-    the horizontal offset :math:`e_{cog}` of :func:`cog_error` (platform yaw frame), with
-    (61) and :math:`\sigma_d = 0`:
+    The offset :math:`e(q) \in \mathbb{R}^2` is the horizontal position of the arm CoG relative
+    to the platform centre, in the platform's yaw frame, with its Jacobian :math:`J_e` and
+    :math:`\dot J_e` from the robot (``cog_offset``, ``cog_offset_jacobian``,
+    ``cog_offset_jacobian_dot`` of :class:`~lexsdp_teach.robots.Kinton`, where they are
+    derived). It is the thesis's :math:`e_{cog} = p_{cog,b} - p_{cog,a}` with the opposite sign,
+    which does not matter for a task whose goal is :math:`e = 0`.
 
-    .. math::
+    ``form="vector"`` (the default, used by the scenarios): the 2-row equality task
+    :math:`e = 0` with (61) and :math:`\sigma_d = 0`,
 
-        J_e \ddot q = -\dot J_e\dot q - K_D J_e\dot q - K_P e_{cog},
+    .. math:: J_e \ddot q = -\dot J_e\dot q - K_D J_e\dot q - K_P e .
 
-    .. math::
+    ``form="squared"`` (the thesis's (103)-(104), for comparison): the scalar
+    :math:`\sigma_{cog} = \|e\|^2 = 0` with :math:`J = 2 e^\top J_e`,
+    :math:`\dot J = 2(\dot e^\top J_e + e^\top \dot J_e)`, :math:`\dot e = J_e\dot q`,
 
-        \dot J_e = -\dot\psi S R^\top A + R^\top \dot A - \dot\psi R^\top d\,j_\psi
-                   - S R^\top \dot d\, j_\psi - S R^\top d\, \dot j_\psi,
+    .. math:: J\ddot q = -\dot J\dot q - (\lambda_1+\lambda_2) J\dot q
+              - \lambda_1\lambda_2\sigma_{cog}.
 
-    :math:`\dot d = A\dot q`, :math:`\dot A = (\dot J_{cog} - \dot J_{pl})_{xy}`,
-    :math:`\dot\psi = j_\psi \dot q`.
-
-    ``form="squared"`` (the thesis's (103)-(104), kept for comparison): the scalar
-    :math:`\sigma_{cog} = \|e_{cog}\|^2 = 0`, :math:`J = 2 e^\top J_e`,
-    :math:`\dot J = 2(\dot e^\top J_e + e^\top \dot J_e)`,
-    :math:`J\ddot q = -\dot J\dot q - K_D J\dot q - K_P\sigma_{cog}`.
-
-    Erratum (104): (i) :math:`J_{cog} = -2e_{cog}^\top J_{cog}\dot q` uses one symbol for two
-    things (the task Jacobian and the CoG Jacobian) and, as in (88), carries a stray
-    :math:`\dot q`; (ii) the term :math:`+\lambda_1\lambda_2\sigma_{cog}` must be
-    :math:`-\lambda_1\lambda_2\sigma_{cog}` (with :math:`\sigma_d = 0`, (61) gives
-    :math:`K_P(0 - \sigma)`); (iii) the squared form is ill-posed: its Jacobian
-    :math:`2e^\top J_e` vanishes at the goal :math:`e = 0`, so near alignment the task has no
-    direction to act in and a least-squares level asks for ever larger accelerations (or,
-    under bounds, does nothing useful), and being one row it only constrains one direction
-    of the 2-D offset. The vector form has full row rank wherever :math:`J_e` has.
+    Erratum (104): (i) :math:`J_{cog} = -2e_{cog}^\top J_{cog}\dot q` uses one symbol for
+    two things (the task's 1-row Jacobian on the left, the 2-row CoG Jacobian on the right) and,
+    as in (88), carries a stray :math:`\dot q`: the task Jacobian is
+    :math:`-2e_{cog}^\top J_{cog,a}` (= :math:`2e^\top J_e` here). (ii) The term
+    :math:`+\lambda_1\lambda_2\sigma_{cog}` must be :math:`-\lambda_1\lambda_2\sigma_{cog}`:
+    (61) with :math:`\sigma_d = 0` gives :math:`K_P(0 - \sigma_{cog})`; with the printed sign
+    the error would grow. (iii) The squared form is ill-posed: its Jacobian vanishes at the
+    goal :math:`e = 0`, so near alignment the task loses its direction and a least-squares level
+    asks for ever larger accelerations (the imposed :math:`\ddot\sigma` stays of the order of
+    :math:`K_P\sigma` while :math:`\|J\|` shrinks like :math:`\|e\|`); and one row constrains
+    only the component of the offset along :math:`e`. The vector form has full row rank
+    wherever :math:`J_e` has, and imposes (54) on both components.
 
     Parameters
     ----------
     robot
-        Needs ``cog(q)`` (3,), ``cog_jacobian(q)`` (3, n), ``cog_jacobian_dot(q, qd)`` and a
-        platform frame.
+        A robot with ``cog_offset(q)`` (2,), ``cog_offset_jacobian(q)`` (2, n) and
+        ``cog_offset_jacobian_dot(q, qd)`` (2, n).
     form : {"vector", "squared"}
     columns
-        Joints the task may use (the scenarios pass the arm joints, thesis 4.1.4: "the arm
+        Joints the task may use (the scenario passes the arm joints: thesis 4.1.4, "the arm
         joints work in favor of this alignment").
 
     Returns
     -------
     Task
-        Equality task, shape (2, n) (``"vector"``) or (1, n) (``"squared"``).
+        Equality task, shape (2, n) (``"vector"``) or (1, n) (``"squared"``). Info:
+        ``"value"`` (:math:`e` or :math:`\|e\|^2`), ``"error"``, ``"offset"`` (:math:`\|e\|`).
     """
     q, qd = _state(robot, q, qd)
     if form not in ("vector", "squared"):
         raise TaskError(f"form must be 'vector' or 'squared', got {form!r}", task=name)
-    e, J_e, (R, A, d, j_psi) = cog_error(robot, q, platform_frame)
-    S = np.array([[0.0, -1.0], [1.0, 0.0]])
-
-    def J_e_dot():
-        Jd_pl = robot.jacobian_dot(q, qd, platform_frame)
-        A_dot = (np.asarray(robot.cog_jacobian_dot(q, qd), dtype=float)[:3] - Jd_pl[:3])[:2]
-        jd_psi = Jd_pl[5]
-        psi_dot = j_psi @ qd
-        d_dot = A @ qd
-        return (-psi_dot * S @ R.T @ A + R.T @ A_dot
-                - psi_dot * np.outer(R.T @ d, j_psi)
-                - np.outer(S @ R.T @ d_dot, j_psi)
-                - np.outer(S @ R.T @ d, jd_psi))
-
+    e = np.asarray(robot.cog_offset(q), dtype=float)
+    J_e = np.asarray(robot.cog_offset_jacobian(q), dtype=float)
     if form == "vector":
         J = J_e
+        sigma = e
         k_d, k_p = gains(poles, 2, name=name)
-        jdqd = _jdot_qd(J, J_prev, dt, J_e_dot, qd, name)
-        rhs = _clik_rhs(J, jdqd, qd, -e, k_d, k_p, np.zeros(2), np.zeros(2))
-        value = e
+        J_dot = _jdot(J, J_prev, dt, lambda: robot.cog_offset_jacobian_dot(q, qd), name)
+        rhs = _clik_rhs(J, J_dot, qd, sigma, -sigma, k_d, k_p, np.zeros(2), np.zeros(2))
     else:
-        sigma = float(e @ e)
+        sigma = np.array([e @ e])
         J = (2.0 * e @ J_e)[None, :]
         k_d, k_p = gains(poles, 1, name=name)
 
         def analytic():
-            return (2.0 * ((J_e @ qd) @ J_e + e @ J_e_dot()))[None, :]
+            J_e_dot = robot.cog_offset_jacobian_dot(q, qd)
+            return (2.0 * ((J_e @ qd) @ J_e + e @ J_e_dot))[None, :]
 
-        jdqd = _jdot_qd(J, J_prev, dt, analytic, qd, name)
-        rhs = _clik_rhs(J, jdqd, qd, np.array([-sigma]), k_d, k_p, np.zeros(1), np.zeros(1))
-        value = np.array([sigma])
-    info = {"value": value, "error": -value, "offset": float(np.linalg.norm(e))}
+        J_dot = _jdot(J, J_prev, dt, analytic, name)
+        rhs = _clik_rhs(J, J_dot, qd, sigma, -sigma, k_d, k_p, np.zeros(1), np.zeros(1))
+    info = {"value": sigma, "error": -sigma, "offset": float(np.linalg.norm(e))}
     mask = _column_mask(columns, robot.n, name)
     return _finish("equality", name, J, rhs, priority, mask, return_info, info)
 
 
 # ---------------------------------------------------------------------------- planar arms
 def planar_angle(robot, q, frame=-1) -> float:
-    r"""Absolute angle :math:`\phi = \operatorname{atan2}(R_{21}, R_{11})` of a frame in the
-    plane; for a planar arm with the base at angle 0, :math:`\phi = \sum_i q_i` (mod
-    :math:`2\pi`)."""
+    r"""Absolute angle :math:`\phi = \operatorname{atan2}(R_{21}, R_{11})` of a frame (rad).
+
+    For a planar arm with the base at angle 0, :math:`\phi = \sum_i q_i` (mod :math:`2\pi`).
+    """
     return _planar_yaw(robot.pose(q, frame))
 
 
@@ -1145,8 +1096,9 @@ def planar_orientation_tracking(
         error = np.cos(angle) - sigma
         vel_d = -np.sin(angle) * angle_rate
         acc_d = -np.cos(angle) * angle_rate**2 - np.sin(angle) * angle_acceleration
-    jdqd = _jdot_qd(J, J_prev, dt, analytic, qd, name)
-    rhs = _clik_rhs(J, jdqd, qd, np.array([error]), k_d, k_p, np.array([vel_d]),
+    J_dot = _jdot(J, J_prev, dt, analytic, name)
+    rhs = _clik_rhs(J, J_dot, qd, np.array([sigma]), np.array([error]), k_d, k_p,
+                    np.array([vel_d]),
                     np.array([acc_d]))
     info = {"value": np.array([sigma]), "error": np.array([error]), "angle": phi,
             "angle_error": wrap_angle(angle - phi)}

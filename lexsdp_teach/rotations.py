@@ -103,7 +103,7 @@ def rpy(rotation) -> np.ndarray:
 
 
 def rpy_rate_matrix(angles) -> np.ndarray:
-    r"""(3, 3) map :math:`T(\mathrm{rpy})` with :math:`\omega = T\, \dot{\mathrm{rpy}}` (world frame).
+    r"""(3, 3) map :math:`T(\mathrm{rpy})` with :math:`\omega = T\, \dot{\mathrm{rpy}}` (world).
 
     See the module docstring for the formula; singular where :math:`\cos\theta = 0`.
     """
@@ -114,8 +114,10 @@ def rpy_rate_matrix(angles) -> np.ndarray:
 
 
 def so3_exp(rotation_vector) -> np.ndarray:
-    r"""Rodrigues' formula :math:`\exp([\theta u]_\times) = I + s_\theta [u]_\times +
-    (1 - c_\theta) [u]_\times^2`, (3,) -> (3, 3)."""
+    r"""Rotation matrix (3, 3) of a rotation vector :math:`\theta u` (3,), Rodrigues' formula.
+
+    :math:`\exp([\theta u]_\times) = I + s_\theta [u]_\times + (1 - c_\theta) [u]_\times^2`.
+    """
     vector = np.asarray(rotation_vector, dtype=float).reshape(3)
     angle = np.linalg.norm(vector)
     if angle < 1e-12:
@@ -125,12 +127,14 @@ def so3_exp(rotation_vector) -> np.ndarray:
 
 
 def so3_log(rotation) -> np.ndarray:
-    r"""Rotation vector :math:`\theta u` (3,) with :math:`\exp([\theta u]_\times) = R`,
-    :math:`\theta \in [0, \pi]`.
+    r"""Rotation vector :math:`\theta u` (3,) with :math:`\exp([\theta u]_\times) = R`.
+
+    The angle is :math:`\theta \in [0, \pi]`.
 
     :math:`\cos\theta = (\operatorname{tr} R - 1)/2`, and
-    :math:`[u]_\times \sin\theta = (R - R^\top)/2`; near :math:`\theta = \pi` the axis is taken
-    from :math:`(R + I)/2 = u u^\top` instead, which stays well conditioned.
+    :math:`[u]_\times \sin\theta = (R - R^\top)/2`; near :math:`\theta = \pi`, where
+    :math:`\sin\theta \to 0`, the axis is taken from the symmetric part instead,
+    :math:`u u^\top = \big((R + R^\top)/2 - \cos\theta\, I\big) / (1 - \cos\theta)`.
     """
     rotation = np.asarray(rotation, dtype=float)
     cos_angle = np.clip((np.trace(rotation) - 1.0) / 2.0, -1.0, 1.0)
@@ -145,7 +149,7 @@ def so3_log(rotation) -> np.ndarray:
     if angle < 1e-6:
         return vee
     if np.pi - angle < 1e-3:
-        outer = (rotation + np.eye(3)) / 2.0
+        outer = ((rotation + rotation.T) / 2.0 - cos_angle * np.eye(3)) / (1.0 - cos_angle)
         column = int(np.argmax(np.diag(outer)))
         axis = outer[:, column] / np.sqrt(outer[column, column])
         if np.dot(axis, vee) < 0:

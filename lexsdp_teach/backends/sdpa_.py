@@ -78,7 +78,7 @@ def solve_sdp(sdp: SDPData, *, solver_options: dict | None = None) -> BackendRes
     except Exception as exc:  # sdpa-python raises bare exceptions on malformed input
         return BackendResult(y=None, status="failed", raw_status=f"{type(exc).__name__}: {exc}")
     raw = str(info.get("phasevalue", "unknown"))
-    status = {"pdOPT": "solved", "pINF_dFEAS": "infeasible", "pdINF": "infeasible"}.get(raw, "almost_solved" if raw in ("pFEAS", "pdFEAS")
-                                         else "failed")
+    status = {"pdOPT": "solved", "pINF_dFEAS": "infeasible", "pdINF": "infeasible",
+              "pFEAS": "almost_solved", "pdFEAS": "almost_solved"}.get(raw, "failed")
     y = np.asarray(x.todense()).ravel() if hasattr(x, "todense") else np.asarray(x).ravel()
     return BackendResult(y=y, status=status, raw_status=raw, info=dict(info))

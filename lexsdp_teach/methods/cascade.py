@@ -45,8 +45,10 @@ LOCK_TOL = 1e-7
 
 
 def bound_rows(bounds, n: int) -> tuple[np.ndarray, np.ndarray, list[str]]:
-    r"""Return the box :math:`l \le x \le u` as rows :math:`[I; -I] x \le [u; -l]` (finite
-    entries only), with a label per row. Shapes ``(s, n)``, ``(s,)``."""
+    r"""Return the box :math:`l \le x \le u` as rows :math:`[I; -I] x \le [u; -l]`.
+
+    Only finite entries give rows; each row comes with a label. Shapes ``(s, n)``, ``(s,)``.
+    """
     if bounds is None:
         return np.zeros((0, n)), np.zeros(0), []
     lower, upper = bounds
@@ -222,6 +224,7 @@ def run_cascade(
     t_start = time.perf_counter()
     C_hard_x, d_hard, hard_labels = bound_rows(bounds, n)
     x0 = np.zeros(n)
+    x_current = x0
     N = np.eye(n)
     E_lock_x, g_lock = np.zeros((0, n)), np.zeros(0)
     records = []
@@ -254,7 +257,7 @@ def run_cascade(
             if keep_problems:
                 rec["problem"] = problem
         else:
-            x_star = x0
+            x_star = x_current
         # Bookkeeping of Algorithm 1, lines 11-15, row by row.
         res_in = lv.C @ x_star - lv.d
         violated = res_in > tol
@@ -280,11 +283,13 @@ def run_cascade(
             else:
                 E_lock_x = np.vstack([E_lock_x, lock_rows])
                 g_lock = np.concatenate([g_lock, lock_rows @ x_star])
-        x0 = x_star
+        if eliminate:
+            x0 = x_star
+        x_current = x_star
         rec["dof_after"] = N.shape[1] if eliminate else None
         rec["time"] = time.perf_counter() - t0
         records.append(rec)
-    x = x0
+    x = x_current
     results = level_results(levels, x, slack_weight)
     for res, rec in zip(results, records, strict=True):
         res.kept_rows, res.locked_rows = rec["kept"], rec["locked"]

@@ -148,8 +148,11 @@ class DHChain(Robot):
                          acceleration_limits=acceleration_limits)
 
 
-_TERM = re.compile(r"\s*([+-]?)\s*(?:(\d+(?:\.\d*)?(?:e[+-]?\d+)?)\s*\*?\s*)?(pi)?\s*(?:/\s*(\d+(?:\.\d*)?))?\s*",
-                   re.IGNORECASE)
+# One signed term: [sign] [number [*]] [pi] [/ divisor].
+_TERM = re.compile(
+    r"([+-]?)(?:(\d+(?:\.\d*)?(?:e[+-]?\d+)?)\*?)?(pi)?(?:/(\d+(?:\.\d*)?))?",
+    re.IGNORECASE,
+)
 
 
 def parse_dh_entry(text: str, joint_symbol: str | None = None) -> float:

@@ -203,7 +203,7 @@ class Kinton(Robot):
         return jac
 
     def arm_q(self, q) -> np.ndarray:
-        """The arm joints :math:`q_1 \\dots q_6` (6,) of the full vector."""
+        r"""The arm joints :math:`q_1 \dots q_6` (6,) of the full vector."""
         return self.check_q(q)[ARM_JOINTS].copy()
 
     # ---------------------------------------------------------------- centre of gravity

@@ -247,7 +247,7 @@ def inverse_kinematics_planar(arm: PlanarArm, position, angle: float, q_guess=No
     q = stage1.x
     if np.linalg.norm(pose_residual(q)) > tol and priority == "position":
         bounds = [(None if np.isinf(lo) else lo, None if np.isinf(hi) else hi)
-                  for lo, hi in zip(lower, upper)]
+                  for lo, hi in zip(lower, upper, strict=True)]
         # The position solve first, so SLSQP starts on (or near) the constraint manifold.
         on_target = least_squares(position_error, q, jac=lambda x: arm.planar_jacobian(x)[:2],
                                   bounds=(lower, upper), xtol=1e-15, ftol=1e-15, gtol=1e-15)

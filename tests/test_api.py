@@ -1,0 +1,147 @@
+import numpy as np
+import pytest
+
+import lexsdp_teach.backends as backends
+from lexsdp_teach import (
+    BackendNotAvailableError,
+    InfeasibleError,
+    MethodError,
+    SolverError,
+    StackError,
+    Task,
+    TaskError,
+    available_backends,
+    solve,
+)
+from lexsdp_teach.backends import BackendResult
+
+STACK = [
+    Task.inequality("limit", [1.0, 0.0], [1.0], priority=1),
+    Task.equality("track", [1.0, 1.0], [3.0], priority=2),
+    Task.equality("rest", np.eye(2), np.zeros(2), priority=3),
+]
+
+
+def test_unknown_method_and_backend():
+    with pytest.raises(MethodError, match="unknown method 'qp'.*choose one of"):
+        solve(STACK, method="qp")
+    with pytest.raises(MethodError, match="unknown backend 'gurobi'"):
+        solve(STACK, method="lexqp", backend="gurobi")
+    with pytest.raises(MethodError, match="does not implement method 'lexqp'.*clarabel"):
+        solve(STACK, method="lexqp", backend="sdpa")
+    with pytest.raises(MethodError, match="takes no backend"):
+        solve(STACK[1:], method="ls", backend="clarabel")
+
+
+def test_unknown_option_lists_the_valid_ones():
+    with pytest.raises(MethodError, match="takes no option 'weight_ratio'.*slack_weight"):
+        solve(STACK, method="lexqp", weight_ratio=10)
+    with pytest.raises(MethodError, match="single_cone"):
+        solve(STACK, method="lexqp", single_cone=True)
+
+
+@pytest.mark.parametrize("option", [{"slack_weight": 0.0}, {"slack_weight": np.nan},
+                                    {"tol": -1.0}])
+def test_bad_option_values(option):
+    with pytest.raises(MethodError):
+        solve(STACK, method="lexqp", **option)
+
+
+def test_ls_rejects_inequalities_naming_task_and_level():
+    with pytest.raises(MethodError, match="lexqp") as err:
+        solve(STACK, method="ls")
+    assert err.value.task == "limit" and err.value.level == 1
+
+
+def test_ls_rejects_bounds():
+    with pytest.raises(MethodError, match="bounds"):
+        solve(STACK[1:], method="ls", bounds=(-1, 1))
+
+
+def test_bad_input_reaches_the_user_as_clear_errors():
+    with pytest.raises(StackError, match="empty"):
+        solve([], method="lexqp")
+    with pytest.raises(TaskError, match="NaN"):
+        solve([Task.equality("bad", [np.nan, 1.0], [0.0])])
+    with pytest.raises(StackError, match="columns"):
+        solve([STACK[0], Task.equality("3 columns", np.ones((1, 3)), [0.0], priority=2)])
+    with pytest.raises(StackError, match="two tasks are named"):
+        solve([STACK[1], STACK[1].with_priority(3)])
+
+
+@pytest.mark.parametrize("method", ["wqp", "lexqp", "lexsdp"])
+def test_infeasible_bounds(method):
+    with pytest.raises(InfeasibleError, match="lower\\[0\\]"):
+        solve(STACK, method=method, bounds=([2.0, 0.0], [1.0, 1.0]))
+
+
+@pytest.mark.parametrize("backend", ["clarabel", "cvxpy"])
+def test_wqp_with_conflicting_hard_inequalities_is_infeasible(backend):
+    tasks = [Task.inequality("x <= -1", [1.0], [-1.0], priority=1),
+             Task.inequality("x >= 1", [-1.0], [-1.0], priority=2),
+             Task.equality("x = 0", [1.0], [0.0], priority=3)]
+    with pytest.raises(InfeasibleError, match="weighted QP is infeasible"):
+        solve(tasks, method="wqp", backend=backend)
+    # the strict hierarchy resolves the same conflict with slacks
+    sol = solve(tasks, method="lexqp", backend=backend)
+    assert sol.x[0] == pytest.approx(-1.0, abs=1e-8)
+    assert sol.level(2).slacks["x >= 1"][0] == pytest.approx(2.0, abs=1e-8)
+
+
+def test_solver_failure_names_the_level_and_status(monkeypatch):
+    from lexsdp_teach.backends import clarabel_
+
+    def broken(qp, **kw):
+        return BackendResult(y=None, status="failed", raw_status="MaxIterations")
+
+    monkeypatch.setattr(clarabel_, "solve_qp", broken)
+    with pytest.raises(SolverError, match="MaxIterations") as err:
+        solve(STACK, method="lexqp", backend="clarabel")
+    assert err.value.level == 1 and err.value.status == "MaxIterations"
+    assert err.value.problem is not None and "another backend" in str(err.value)
+
+
+def test_solver_returning_nan_is_an_error(monkeypatch):
+    from lexsdp_teach.backends import clarabel_
+
+    monkeypatch.setattr(clarabel_, "solve_qp", lambda qp, **kw: BackendResult(
+        y=np.full(qp.n_y, np.nan), status="solved", raw_status="Solved"))
+    with pytest.raises(SolverError):
+        solve(STACK, method="lexqp")
+
+
+def test_missing_backend_package_names_the_extra(monkeypatch):
+    real = backends.importlib.import_module
+
+    def fake(name, *a, **k):
+        if name.endswith("sdpa_"):
+            raise ImportError("No module named 'sdpap'")
+        return real(name, *a, **k)
+
+    monkeypatch.setattr(backends.importlib, "import_module", fake)
+    with pytest.raises(BackendNotAvailableError, match=r"pip install 'lexsdp_teach\[sdpa\]'"):
+        solve(STACK, method="lexsdp", backend="sdpa")
+
+
+def test_available_backends_lists_installed_ones():
+    avail = available_backends()
+    assert avail["clarabel"] and avail["cvxpy"]
+    assert set(avail) >= {"clarabel", "cvxpy", "sdpa"}
+
+
+def test_solution_records():
+    sol = solve(STACK, method="lexqp")
+    np.testing.assert_allclose(sol.x, [1.0, 2.0], atol=1e-8)
+    assert [lv.priority for lv in sol.levels] == [1, 2, 3]
+    assert sol.level(2).residuals["track"] == pytest.approx([0.0], abs=1e-8)
+    assert sol.residual("limit") == pytest.approx([0.0], abs=1e-8)
+    assert sol.level(1).kept_rows["limit"].tolist() == [0]
+    assert sol.level(1).locked_rows["limit"].tolist() == []
+    assert sol.level(1).status == "solved" and sol.level(3).dof_after == 0
+    assert sol.solve_time > 0 and all(lv.solve_time >= 0 for lv in sol.levels)
+    text = sol.summary()
+    assert "priority 2: track" in text
+    with pytest.raises(KeyError):
+        sol.level(9)
+    with pytest.raises(KeyError):
+        sol.residual("nope")
