@@ -712,7 +712,9 @@ def pose_tracking(
     Task
         Equality task, shape (r, n) with r = 3, 3 or 6. Info: ``"value"`` (:math:`p`, and RPY
         angles or :math:`\log R`), ``"error"`` (:math:`e`), ``"position_error"`` and
-        ``"orientation_error"`` (norms).
+        ``"orientation_error"`` (norms of the two parts of :math:`e`) and
+        ``"orientation_angle"``, the angle :math:`\|\log(R_d R^\top)\|` between the
+        orientations, whatever the error used.
     """
     q, qd = _state(robot, q, qd)
     if position is None and rotation is None:
@@ -741,6 +743,9 @@ def pose_tracking(
         vel_d.append(r_d)
         acc_d.append(ra_d)
         info["orientation_error"] = float(np.linalg.norm(e_o))
+        R = robot.pose(q, frame)[:3, :3]
+        info["orientation_angle"] = float(np.linalg.norm(so3_log(_as_rotation(rotation, name)
+                                                                 @ R.T)))
     J = np.vstack(blocks_J)
     error = np.concatenate(errors)
     k_d, k_p = gains(poles, J.shape[0], name=name)

@@ -763,3 +763,143 @@ def run_planar4(simulation: int = 1, *, orientation: str = "cos", method: str = 
     """Build :func:`planar4_scenario` and run it; ``options`` go to :meth:`Scenario.run`."""
     scenario = planar4_scenario(simulation, orientation=orientation)
     return scenario.run(method=method, backend=backend, progress=progress, **options)
+
+
+def uam_mission(*, orientation: str | None = None, cog_form: str = "vector",
+                path=None) -> Scenario:
+    r"""The Kinton mission of thesis 4.2.2-4.3: navigation past an obstacle, then manipulation.
+
+    Data: the robot from ``data/kinton.json`` (geometry, joint limits, velocity limits,
+    acceleration bounds), the mission from ``data/uam_mission.json`` (start, end-effector
+    target, obstacle, gains as poles, switch distance, step, thresholds), the priorities from
+    ``data/table2_priorities.csv`` (Table 2) plus the acceleration minimisation last (7).
+    Tasks (names as in the table):
+
+    * ``"obstacle"``: the platform centre keeps :math:`d_{min} = r_{uam} + r_{obs}` from a
+      vertical pole (87)-(89);
+    * ``"joint_position_limits"`` (90)-(93) on every limited joint (x, y, z and the arm; the
+      yaw is unlimited), ``"joint_velocity_limits"`` (94) on all ten;
+    * ``"arm_cog"``: the 2-row CoG alignment (103) with the arm joints;
+    * ``"platform_pose"``: (101)-(102) on :math:`(x, y, z, \psi)` towards the end-effector
+      target minus the nominal arm's reach (:func:`~lexsdp_teach.robot_tasks.
+      platform_target_from_ee`);
+    * ``"ee_pose"``: (100) with the arm joints only in manipulation (thesis 4.1.3) and the
+      platform joints only in navigation: "we deactivate on purpose the use of the serial arm
+      during navigation phases ... the platform has not enough DoFs" to reduce the orientation
+      error (4.3, Figure 18). The platform pose task above it already takes the platform's four
+      DoF, so in navigation the arm only serves the CoG task and otherwise keeps still
+      (acceleration minimisation), as "locked by the CoG task" (4.2.2). The mode is read from
+      the scenario's manager (``data/uam_mission.json``, ``ee_pose_joints``);
+    * ``"acceleration"``: (105)-(106).
+
+    The hard acceleration bounds are ``robot.acceleration_limits``. A
+    :class:`NavigationManipulationManager` switches at the mission's ``switch_distance``, and
+    the run stops when the end effector is within the thresholds (0.05 m, 0.1 rad).
+
+    Parameters
+    ----------
+    orientation : {"rpy", "so3"}, optional
+        End-effector orientation error (default: the data file's, ``"rpy"`` as the thesis).
+    cog_form : {"vector", "squared"}
+        CoG task form (``"squared"`` is the thesis's (103)-(104)).
+    path : path-like, optional
+        Another mission file.
+    """
+    from .robots import Kinton
+    from .rotations import rpy_to_matrix, so3_log
+
+    data = _json("uam_mission.json") if path is None else json.loads(
+        Path(path).read_text(encoding="utf-8"))
+    robot = Kinton.from_data()
+    orientation = orientation or data["orientation_error"]
+    start = data["start"]
+    q_arm = np.asarray(start["arm"], dtype=float)
+    q0 = robot.check_q(np.concatenate([start["platform"], q_arm]))
+    qd0 = np.full(robot.n, float(start["velocity"]))
+    target = data["target"]
+    ee_target = np.asarray(target["ee_position"], dtype=float)
+    R_target = rpy_to_matrix(np.deg2rad(target["ee_rpy_deg"]))
+    platform_target = rt.platform_target_from_ee(robot, ee_target, q_arm,
+                                                 yaw=target["platform_yaw"])
+    obstacle = data["obstacle"]
+    center = np.asarray(obstacle["center"], dtype=float)
+    d_min = data["uam_footprint_radius"] + obstacle["inflation_radius"]
+    poles = data["poles"]
+    arm = np.arange(4, robot.n)
+    joint_sets = {"platform": np.arange(4), "arm": arm}
+    ee_columns = {mode: joint_sets[which] for mode, which in data["ee_pose_joints"].items()}
+    thresholds = data["thresholds"]
+
+    def obstacle_task(t, q, qd, **kw):
+        return rt.obstacle_avoidance(robot, q, qd, center=center, d_min=d_min,
+                                     poles=poles["obstacle"], frame="platform",
+                                     name="obstacle", return_info=True, **kw)
+
+    def joint_position_task(t, q, qd):
+        return rt.joint_position_limits(robot, q, qd, poles=poles["joint_position_limits"],
+                                        name="joint_position_limits", return_info=True)
+
+    def joint_velocity_task(t, q, qd):
+        return rt.joint_velocity_limits(robot, q, qd, pole=poles["joint_velocity_limits"],
+                                        name="joint_velocity_limits", return_info=True)
+
+    def cog_task(t, q, qd, **kw):
+        return rt.cog_alignment(robot, q, qd, poles=poles["arm_cog"], form=cog_form,
+                                columns=arm, name="arm_cog", return_info=True, **kw)
+
+    def platform_task(t, q, qd, **kw):
+        return rt.platform_pose_tracking(robot, q, qd, target=platform_target,
+                                         poles=poles["platform_pose"], name="platform_pose",
+                                         return_info=True, **kw)
+
+    def ee_task(t, q, qd, **kw):
+        columns = ee_columns[manager.mode]
+        return rt.arm_pose_tracking(robot, q, qd, arm_columns=columns, position=ee_target,
+                                    rotation=R_target, orientation=orientation,
+                                    poles=poles["ee_pose"], name="ee_pose", return_info=True,
+                                    **kw)
+
+    def acceleration_task(t, q, qd):
+        return rt.acceleration_minimization(robot, q, qd, name="acceleration")
+
+    tasks = {"obstacle": obstacle_task, "joint_position_limits": joint_position_task,
+             "joint_velocity_limits": joint_velocity_task, "arm_cog": cog_task,
+             "platform_pose": platform_task, "ee_pose": ee_task,
+             "acceleration": acceleration_task}
+    table = load_priority_table(DATA / "table2_priorities.csv")
+    for mode in table:
+        _check_table({**table[mode], "acceleration": 7}, tuple(tasks), f"Table 2 row {mode!r}")
+
+    def ee_distance(q):
+        return float(np.linalg.norm(robot.position(q) - ee_target))
+
+    manager = NavigationManipulationManager(table, ee_distance, data["switch_distance"],
+                                            extra={"acceleration": 7}, latch=data["latch"])
+
+    def reached(t, q, qd, history):
+        position_error = ee_distance(q)
+        angle = float(np.linalg.norm(so3_log(R_target @ robot.pose(q)[:3, :3].T)))
+        if position_error < thresholds["position"] and angle < thresholds["orientation"]:
+            return (f"target reached: position error {position_error:.4f} m, orientation "
+                    f"error {angle:.4f} rad")
+        return False
+
+    return Scenario(
+        name="Kinton UAM mission", robot=robot, q0=q0, qd0=qd0, tasks=tasks, dt=data["dt"],
+        duration=data["duration"], manager=manager,
+        bounds=rt.acceleration_bounds(robot.acceleration_limits), stop=reached,
+        info={"ee_target": ee_target, "R_target": R_target, "platform_target": platform_target,
+              "obstacle_center": center, "obstacle_radius": obstacle["radius"],
+              "inflation_radius": obstacle["inflation_radius"],
+              "uam_footprint_radius": data["uam_footprint_radius"], "d_min": d_min,
+              "thresholds": thresholds, "switch_distance": data["switch_distance"],
+              "orientation": orientation},
+    )
+
+
+def run_uam_mission(*, method: str = "lexqp", backend: str | None = None,
+                    progress: bool | None = None, orientation: str | None = None,
+                    cog_form: str = "vector", **options) -> SimResult:
+    """Build :func:`uam_mission` and run it; ``options`` go to :meth:`Scenario.run`."""
+    scenario = uam_mission(orientation=orientation, cog_form=cog_form)
+    return scenario.run(method=method, backend=backend, progress=progress, **options)

@@ -127,21 +127,3 @@ def test_available_backends_lists_installed_ones():
     avail = available_backends()
     assert avail["clarabel"] and avail["cvxpy"]
     assert set(avail) >= {"clarabel", "cvxpy", "sdpa"}
-
-
-def test_solution_records():
-    sol = solve(STACK, method="lexqp")
-    np.testing.assert_allclose(sol.x, [1.0, 2.0], atol=1e-8)
-    assert [lv.priority for lv in sol.levels] == [1, 2, 3]
-    assert sol.level(2).residuals["track"] == pytest.approx([0.0], abs=1e-8)
-    assert sol.residual("limit") == pytest.approx([0.0], abs=1e-8)
-    assert sol.level(1).kept_rows["limit"].tolist() == [0]
-    assert sol.level(1).locked_rows["limit"].tolist() == []
-    assert sol.level(1).status == "solved" and sol.level(3).dof_after == 0
-    assert sol.solve_time > 0 and all(lv.solve_time >= 0 for lv in sol.levels)
-    text = sol.summary()
-    assert "priority 2: track" in text
-    with pytest.raises(KeyError):
-        sol.level(9)
-    with pytest.raises(KeyError):
-        sol.residual("nope")

@@ -128,11 +128,7 @@ def test_lexicographic_property(seed, n, levels):
 
 @settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(seed=st.integers(0, 10_000), n=st.integers(2, 6), levels=st.integers(1, 4))
-def test_each_level_is_optimal_given_the_levels_above(seed, n, levels):
-    """No point satisfying the locks of levels above does better at a level: check against a
-    direct solve of level k with levels 1..k-1 folded in as a weighted-QP with huge weights is
-    unreliable, so compare with the brute force of solving the cascade on the reduced stack
-    (levels 1..k) from a different backend."""
+def test_clarabel_and_cvxpy_backends_agree(seed, n, levels):
     rng = np.random.default_rng(seed)
     tasks = random_stack(rng, n, levels)
     a = solve(tasks, method="lexqp", backend="clarabel")

@@ -7,10 +7,13 @@ clarabel   wqp, lexqp, lexsdp       Clarabel called directly; the package assemb
                                     program (for lexsdp the PSD cone of the LMI (67)) itself
 cvxpy      wqp, lexqp, lexsdp       readable cvxpy models, solved by Clarabel underneath
 sdpa       lexsdp                   SDPA (the solver the thesis used), via sdpa-python
+daqp       lexqp                    DAQP's hierarchical least-squares solver: the whole stack
+                                    in one active-set call (extra ``[daqp]``)
 =========  =======================  ==========================================================
 
 Each module offers ``solve_qp(qp, **options)`` and/or ``solve_sdp(sdp, **options)`` returning a
-:class:`BackendResult`.
+:class:`BackendResult`; a module that solves the whole stack at once (``daqp``) offers
+``solve_hierarchy(levels, n, bounds, ...)`` returning a :class:`~lexsdp_teach.Solution`.
 """
 
 from __future__ import annotations
@@ -47,6 +50,7 @@ BACKENDS: dict[str, tuple[str, str, str | None, frozenset[str]]] = {
     "clarabel": ("clarabel_", "clarabel", None, frozenset({"wqp", "lexqp", "lexsdp"})),
     "cvxpy": ("cvxpy_", "cvxpy", None, frozenset({"wqp", "lexqp", "lexsdp"})),
     "sdpa": ("sdpa_", "sdpap", "sdpa", frozenset({"lexsdp"})),
+    "daqp": ("daqp_", "daqp", "daqp", frozenset({"lexqp"})),
 }
 
 _DEFAULT = {"wqp": "clarabel", "lexqp": "clarabel", "lexsdp": "clarabel"}

@@ -90,7 +90,7 @@ def check_rail_arm_jacobian(func) -> bool:
     bool
         Whether the function is right at every test configuration.
     """
-    fb = Feedback("rail arm Jacobian")
+    fb = Feedback("nb00, exercise 1: the rail arm's Jacobian")
     rng = np.random.default_rng(0)
     cases = [((0.0, 0.0, 0.0), 0.5, 0.4)]
     cases += [(tuple(rng.uniform(-2, 2, 3)), *rng.uniform(0.2, 1.5, 2)) for _ in range(4)]
@@ -163,7 +163,7 @@ def check_free_dof(answer) -> bool:
     -------
     bool
     """
-    fb = Feedback("free DoF")
+    fb = Feedback("nb00, exercise 2: free DoF level by level")
     if answer is None:
         fb.fail("no answer yet", "give three numbers: free DoF after levels 1, 2 and 3")
         return fb.done()
@@ -228,7 +228,7 @@ def check_stack(tasks) -> bool:
     -------
     bool
     """
-    fb = Feedback("rail arm stack")
+    fb = Feedback("nb00, exercise 3: a stack for the rail arm")
     if tasks is None:
         fb.fail("no answer yet", "pass a list of Task objects")
         return fb.done()

@@ -1,0 +1,325 @@
+r"""DAQP's hierarchical least-squares solver: the whole task stack in one call.
+
+DAQP (a dual active-set QP solver) solves hierarchical problems directly: the constraints
+:math:`b_l \le A x \le b_u` are split by *break points* into priority levels, and DAQP works
+down the levels with one active set, making each level's constraints soft,
+
+.. math::
+
+    \min_{x,\,s}\; \tfrac12 x^\top H x + \sum_{i \in \text{level}}
+    \frac{s_i^2}{2\rho_i}
+    \quad\text{s.t.}\quad b_l - s \le A x \le b_u + s,\ \text{levels above hard},
+
+then moving the level's bounds by the slacks it reached and making them hard for the levels
+below. With :math:`\rho_i \to 0` this is exactly the lexicographic QP of thesis (39)-(47): the
+level cost :math:`\sum s_i^2 / \rho_i` is :math:`\|E x - g\|^2 + \rho\|w\|^2` when
+:math:`\rho_i = \rho_0` for equality rows and :math:`\rho_i = \rho_0/\rho` for inequality
+rows (:math:`\rho` the ``slack_weight``), and :math:`H = I` only breaks ties among what the
+levels leave free (the minimum-norm point), at a relative cost of order :math:`\rho_0`.
+
+Three details make the answer agree with the level-by-level cascade:
+
+* DAQP normalises every constraint row to unit norm internally, and its default soft penalty
+  is written in those normalised units, which weights the residual of row :math:`a_i` by
+  :math:`1/\|a_i\|^2`. Here each row is normalised first (:math:`a_i/\|a_i\|`,
+  :math:`b_i/\|a_i\|`) and given its own weight :math:`\rho_i = \rho_0 / \|a_i\|^2` (times
+  :math:`1/\rho` for inequality rows), so every original residual counts once, as in (39);
+* a row of zeros cannot be normalised: its residual does not depend on :math:`x`, so it is left
+  out of the solver and only reported;
+* a level whose equality and inequality rows are violated keeps exactly the slacks it reached,
+  like Algorithm 1's locking (lines 11-15): DAQP's relaxed bound :math:`c_k^\top x \le d_k +
+  w_k^*` allows no smaller slack without raising the level's optimal cost, so it is the same
+  set as :math:`c_k^\top x = c_k^\top x^*`.
+
+The solver workspace is built once per *structure* (number of unknowns, rows per level,
+whether there is a box) and reused with :meth:`daqp.Model.update` at every later call with
+the same structure, e.g. every control step of a simulation.
+"""
+
+from __future__ import annotations
+
+import time
+from collections import OrderedDict
+
+import daqp
+import numpy as np
+
+from ..errors import InfeasibleError, MethodError, SolverError
+from ..linalg import SV_CUTOFF, null_space
+from ..methods.cascade import LOCK_TOL, level_results
+from ..solution import LevelResult, Solution
+from ..tasks import Level
+
+__all__ = ["solve_hierarchy", "RHO", "clear_cache", "cache_info"]
+
+RHO = 1e-10
+r"""Base reciprocal soft weight :math:`\rho_0`: a residual's penalty is
+:math:`s^2 / (2\rho_0)` against the tie-breaking :math:`\tfrac12\|x\|^2`."""
+
+_EQUALITY = 5  # DAQP sense flags: 5 = equality (active and immutable), 0 = inequality
+_INF = 1e30  # DAQP's infinity
+_STATUS = {1: "solved", 2: "solved"}  # 2 = optimal with some soft constraint violated
+_EXIT_NAMES = {
+    1: "OPTIMAL",
+    2: "SOFT_OPTIMAL",
+    -1: "INFEASIBLE",
+    -2: "CYCLE",
+    -3: "UNBOUNDED",
+    -4: "ITERLIMIT",
+    -5: "NONCONVEX",
+    -6: "OVERDETERMINED_INITIAL",
+    -7: "TIMELIMIT",
+    -8: "UNSUPPORTED",
+}
+_CACHE_SIZE = 32
+_cache: OrderedDict = OrderedDict()
+
+
+def clear_cache() -> None:
+    """Forget every stored solver workspace."""
+    _cache.clear()
+
+
+def cache_info() -> dict:
+    """Return how many workspaces are stored and their structure keys."""
+    return {"size": len(_cache), "keys": list(_cache)}
+
+
+class _Workspace:
+    """A DAQP model and the arrays that depend only on the structure of the stack."""
+
+    def __init__(self, n: int, ms: int, eq_mask: np.ndarray, break_points: np.ndarray,
+                 options: tuple) -> None:
+        self.n, self.ms = n, ms
+        self.sense = np.zeros(ms + eq_mask.size, dtype=np.intc)
+        self.sense[ms:][eq_mask] = _EQUALITY
+        self.eq_mask = eq_mask
+        self.break_points = break_points
+        self.model = daqp.Model()
+        self.options = dict(options)
+        self.ready = False
+
+    def run(self, A, bu, bl, rho) -> tuple[np.ndarray, int, dict]:
+        if not self.ready:
+            flag, _ = self.model.setup(np.eye(self.n), np.zeros(self.n), A, bu, bl,
+                                       self.sense.copy(), break_points=self.break_points)
+            if flag < 0:
+                return np.full(self.n, np.nan), int(flag), {}
+            if self.options:
+                self.model.settings = self.options
+            self.ready = True
+        else:
+            self.model.update(A=A, bupper=bu, blower=bl, sense=self.sense.copy())
+        self.model.soft_weights(rho_l=rho, rho_u=rho)
+        x, _, flag, info = self.model.solve()
+        return x, int(flag), info
+
+
+def _check_options(options: dict | None) -> tuple:
+    if not options:
+        return ()
+    known = set(daqp.Model().settings)
+    unknown = sorted(set(options) - known)
+    if unknown:
+        raise MethodError(f"DAQP has no setting {', '.join(map(repr, unknown))}",
+                          hint=f"its settings are {sorted(known)}")
+    return tuple(sorted(options.items()))
+
+
+def _assemble(levels: list[Level], n: int):
+    """Stack every level's rows: returns A, b, equality mask, rows per level."""
+    blocks, rhs, eq, counts = [], [], [], []
+    for lv in levels:
+        re, ri = lv.E.shape[0], lv.C.shape[0]
+        if re:
+            blocks.append(lv.E)
+            rhs.append(lv.g)
+        if ri:
+            blocks.append(lv.C)
+            rhs.append(lv.d)
+        eq.append((re, ri))
+        counts.append(re + ri)
+    A = np.concatenate(blocks) if blocks else np.zeros((0, n))
+    b = np.concatenate(rhs) if rhs else np.zeros(0)
+    return A, b, tuple(eq), counts
+
+
+def _eq_mask(eq: tuple) -> np.ndarray:
+    return np.concatenate([np.r_[np.ones(re, bool), np.zeros(ri, bool)] for re, ri in eq])
+
+
+class _DofTracker:
+    r"""Computes, when first asked, the free directions entering and leaving each level.
+
+    Exactly the cascade's count: after each level, the rows locked there (its equality rows and
+    its inequality rows violated by more than ``tol``) are scaled by their norms and their
+    null space is taken, :math:`N \leftarrow N\,\mathcal N(L N)`.
+    """
+
+    def __init__(self, levels, x, n, tol):
+        self.levels, self.x, self.n, self.tol = levels, x, n, tol
+        self.dof: list[tuple[int, int]] | None = None
+
+    def get(self, index: int) -> tuple[int, int]:
+        if self.dof is None:
+            N = np.eye(self.n)
+            dof = []
+            for lv in self.levels:
+                before = N.shape[1]
+                violated = lv.C @ self.x - lv.d > self.tol
+                lock = np.vstack([lv.E, lv.C[violated]])
+                if lock.shape[0] and before:
+                    norms = np.linalg.norm(lock, axis=1)
+                    norms[norms == 0] = 1.0
+                    N = N @ null_space((lock @ N) / norms[:, None], SV_CUTOFF)
+                dof.append((before, N.shape[1]))
+            self.dof = dof
+        return self.dof[index]
+
+
+class HierarchyLevelResult(LevelResult):
+    r"""A :class:`~lexsdp_teach.LevelResult` from a one-call hierarchical solver.
+
+    ``dof_before``, ``dof_after`` and ``status`` (``"solved"``, or ``"determined"`` when the
+    levels above left no freedom) are computed from the final :math:`x` the first time one is
+    read, with the cascade's rule, because counting ranks level by level would cost more than
+    the whole solve. ``solve_time`` is 0: the time of the single call is
+    :attr:`Solution.solve_time`.
+    """
+
+    _tracker: _DofTracker | None = None
+    _index: int = 0
+    _set: dict | None = None
+
+    def _lazy(self, name: str):
+        if self._set and name in self._set:
+            return self._set[name]
+        if self._tracker is None:
+            return None if name != "status" else ""
+        before, after = self._tracker.get(self._index)
+        return {"dof_before": before, "dof_after": after,
+                "status": "solved" if before > 0 else "determined"}[name]
+
+    def _store(self, name: str, value) -> None:
+        if self._set is None:
+            object.__setattr__(self, "_set", {})
+        self._set[name] = value
+
+    dof_before = property(lambda self: self._lazy("dof_before"),
+                          lambda self, v: self._store("dof_before", v))
+    dof_after = property(lambda self: self._lazy("dof_after"),
+                         lambda self, v: self._store("dof_after", v))
+    status = property(lambda self: self._lazy("status"),
+                      lambda self, v: self._store("status", v))
+
+
+def _results(levels, x, slack_weight, tol, n) -> list[LevelResult]:
+    tracker = _DofTracker(levels, x, n, tol)
+    out = []
+    for i, res in enumerate(level_results(levels, x, slack_weight)):
+        lazy = HierarchyLevelResult(priority=res.priority, task_names=res.task_names,
+                                    cost=res.cost, residuals=res.residuals, slacks=res.slacks)
+        lazy._set = None
+        lazy._tracker, lazy._index = tracker, i
+        for name, w in res.slacks.items():
+            locked = w > tol
+            lazy.kept_rows[name] = np.flatnonzero(~locked)
+            lazy.locked_rows[name] = np.flatnonzero(locked)
+        out.append(lazy)
+    return out
+
+
+def solve_hierarchy(levels: list[Level], n: int, bounds, *, method: str = "lexqp",
+                    slack_weight: float = 1.0, tol: float = LOCK_TOL,
+                    solver_options: dict | None = None) -> Solution:
+    r"""Solve the whole stack with DAQP's hierarchical solver; the lexicographic QP's answer.
+
+    Parameters
+    ----------
+    levels
+        The stack grouped by :func:`lexsdp_teach.tasks.group_levels`.
+    n
+        Number of unknowns.
+    bounds
+        Validated box ``(lower, upper)``, shapes ``(n,)``, or ``None``; it is the first
+        (always feasible) level, so it holds at every level below.
+    method
+        Only ``"lexqp"``.
+    slack_weight
+        :math:`\rho > 0` of the level cost :math:`\|E x - g\|^2 + \rho\|w\|^2`; enters as the
+        inequality rows' soft weights :math:`\rho_0 / (\rho\,\|c_k\|^2)`.
+    tol
+        A row violated by more than ``tol`` at the answer is reported as locked (Algorithm 1,
+        line 15), otherwise as kept.
+    solver_options
+        DAQP settings (``primal_tol``, ``iter_limit``, ...), see ``daqp.Model().settings``.
+
+    Returns
+    -------
+    Solution
+        ``x`` of shape ``(n,)`` and one :class:`HierarchyLevelResult` per level, with the
+        residuals, slacks, costs and kept/locked rows the cascade reports.
+    """
+    if method != "lexqp":
+        raise MethodError(f"backend 'daqp' solves method 'lexqp', not {method!r}",
+                          hint="use backend='clarabel' for the SDP")
+    if not (np.isfinite(slack_weight) and slack_weight > 0):
+        raise MethodError(f"slack_weight must be positive, got {slack_weight}")
+    t_start = time.perf_counter()
+    options = _check_options(solver_options)
+    A, b, eq, counts = _assemble(levels, n)
+    norms = np.sqrt(np.einsum("ij,ij->i", A, A))
+    zero = norms == 0.0
+    has_zero = bool(zero.any())
+    ms = n if bounds is not None else 0
+    key = (n, ms, eq, float(slack_weight), options, zero.tobytes() if has_zero else None)
+    ws = _cache.get(key)
+    if ws is None:
+        mask = _eq_mask(eq)
+        cuts = np.cumsum([0] + counts)  # where each level's rows start in A
+        if has_zero:
+            mask = mask[~zero]
+            cuts = np.concatenate([[0], np.cumsum(~zero)])[cuts]
+        cuts = np.unique(cuts)  # a level left without rows has no break point
+        bp = np.concatenate([[0], cuts + ms]) if ms else cuts  # the box is level 0
+        ws = _Workspace(n, ms, mask, bp.astype(np.intc), options)
+        _cache[key] = ws
+        if len(_cache) > _CACHE_SIZE:
+            _cache.popitem(last=False)
+    else:
+        _cache.move_to_end(key)
+    if has_zero:
+        keep = ~zero
+        A, b, norms = A[keep], b[keep], norms[keep]
+    An = A / norms[:, None]
+    bn = b / norms
+    rho = RHO / (norms * norms)
+    rho[~ws.eq_mask] /= slack_weight
+    bl = np.where(ws.eq_mask, bn, -_INF)
+    if ms:
+        lower, upper = bounds
+        bu = np.concatenate([upper, bn])
+        bl = np.concatenate([lower, bl])
+        rho = np.concatenate([np.full(ms, RHO), rho])
+    else:
+        bu = bn
+    if A.shape[0] == 0 and not ms:  # nothing depends on x: the minimum-norm point
+        x, flag, info = np.zeros(n), 1, {}
+    else:
+        x, flag, info = ws.run(An, bu, bl, rho)
+    if flag not in _STATUS or not np.all(np.isfinite(x)):
+        _cache.pop(key, None)  # do not warm-start from a failed workspace
+        raw = _EXIT_NAMES.get(flag, str(flag))
+        if flag == -1:
+            raise InfeasibleError(f"DAQP found the hierarchy infeasible (exit flag {flag}, "
+                                  f"{raw})", hint="check the bounds", problem=(A, b, bounds))
+        raise SolverError(f"backend 'daqp' did not solve the hierarchy (exit flag {flag}, "
+                          f"{raw})", status=raw,
+                          hint="try backend='clarabel', or raise iter_limit with "
+                          "solver_options=", problem=(A, b, bounds))
+    x = np.array(x, dtype=float)
+    results = _results(levels, x, slack_weight, tol, n)
+    return Solution(x=x, levels=results, method="lexqp", backend="daqp",
+                    solve_time=time.perf_counter() - t_start,
+                    info={"exitflag": flag, "iterations": info.get("iterations"),
+                          "daqp_solve_time": info.get("solve_time")})

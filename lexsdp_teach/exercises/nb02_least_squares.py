@@ -1,0 +1,331 @@
+r"""Checkers for the exercises of notebook 02 (least squares and the null space, (11)-(32))."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..linalg import pinv
+from ._feedback import Feedback, as_array
+
+__all__ = ["check_n_level", "check_null_projector", "check_pinv", "check_two_level"]
+
+
+def _call(fb: Feedback, func, *args):
+    """Call the student's function; record a problem and return None if it raises."""
+    if not callable(func):
+        fb.fail(f"the answer is not a function (got {type(func).__name__})",
+                "pass the function itself, without calling it")
+        return None
+    try:
+        return func(*args)
+    except Exception as exc:  # noqa: BLE001 - any error of the student's code is feedback
+        shapes = " x ".join(str(np.shape(a)) for a in args if isinstance(a, np.ndarray))
+        fb.fail(f"your function raised {type(exc).__name__}: {exc}"
+                + (f" (inputs of shape {shapes})" if shapes else ""),
+                "run it yourself on inputs of these shapes")
+        return None
+
+
+def _matrix(s, rows: int, cols: int, seed: int) -> np.ndarray:
+    """A ``rows x cols`` matrix with singular values ``s`` and random singular vectors."""
+    rng = np.random.default_rng(seed)
+    U, _ = np.linalg.qr(rng.normal(size=(rows, rows)))
+    V, _ = np.linalg.qr(rng.normal(size=(cols, cols)))
+    S = np.zeros((rows, cols))
+    S[: len(s), : len(s)] = np.diag(s)
+    return U @ S @ V.T
+
+
+def _reference_n_level(pairs) -> np.ndarray:
+    n = pairs[0][0].shape[1]
+    x, P = np.zeros(n), np.eye(n)
+    for J, s in pairs:
+        A = J @ P
+        Ap = pinv(A)
+        x = x + Ap @ (s - J @ x)
+        P = P - Ap @ A
+    return x
+
+
+def check_pinv(func) -> bool:
+    r"""Check ``func(A, cutoff)``: the pseudo-inverse with an *absolute* singular-value cutoff.
+
+    Singular values :math:`s_k \le` ``cutoff`` count as zero; the others are inverted.
+
+    Parameters
+    ----------
+    func : callable
+
+    Returns
+    -------
+    bool
+    """
+    fb = Feedback("nb02, exercise 1: the pseudo-inverse")
+    tests = [
+        ("a tall matrix of full column rank (3 x 2)", _matrix([2.0, 0.5], 3, 2, 0), 1e-9),
+        ("a wide matrix of full row rank (2 x 3), like a redundant robot's Jacobian",
+         _matrix([1.5, 0.4], 2, 3, 1), 1e-9),
+        ("a 3 x 3 matrix of rank 2", _matrix([2.0, 1.0, 0.0], 3, 3, 2), 1e-9),
+        ("a matrix whose singular values are all 1e-12 and 2e-12 (cutoff 1e-9)",
+         _matrix([2e-12, 1e-12], 2, 4, 3), 1e-9),
+        ("a matrix with singular values 1 and 1e-6 (cutoff 1e-9: keep both)",
+         _matrix([1.0, 1e-6], 2, 3, 4), 1e-9),
+        ("the same matrix with cutoff 1e-3 (drop the 1e-6)", _matrix([1.0, 1e-6], 2, 3, 4),
+         1e-3),
+    ]
+    for label, A, cutoff in tests:
+        out = _call(fb, func, A.copy(), cutoff)
+        if not fb.ok:
+            if "wide" in label:
+                fb.fail("it works on the tall matrix but not on the wide one: (A^T A)^-1 A^T "
+                        "of (17) needs full column rank",
+                        "a redundant robot's Jacobian is wide; use the SVD (or A^T (A A^T)^-1 "
+                        "for full row rank)")
+            return fb.done()
+        if out is None:
+            fb.fail("your function returned None", "return the matrix A^+")
+            return fb.done()
+        Ap = as_array(fb, out, name="your A^+")
+        if Ap is None:
+            return fb.done()
+        ref = pinv(A, cutoff)
+        if Ap.shape != ref.shape:
+            fb.fail(f"for A of shape {A.shape} your A^+ has shape {Ap.shape}, expected "
+                    f"{ref.shape}", "A^+ has as many rows as A has columns")
+            return fb.done()
+        if np.allclose(Ap, ref, atol=1e-8 * max(1.0, np.abs(ref).max())):
+            continue
+        if "1e-12" in label:
+            fb.fail(f"on {label} your A^+ has entries up to {np.abs(Ap).max():.3g}: you "
+                    "inverted singular values below the cutoff",
+                    "compare each singular value with the cutoff itself, not with cutoff x the "
+                    "largest one: a relative cutoff keeps round-off when every singular value "
+                    "is tiny")
+        elif "drop" in label:
+            fb.fail(f"on {label} you kept the small singular value",
+                    "singular values <= cutoff must count as zero: is the cutoff argument used?")
+        elif "keep both" in label:
+            fb.fail(f"on {label} you dropped a singular value above the cutoff",
+                    "keep every s_k > cutoff, however small relative to the largest one")
+        elif "rank 2" in label:
+            fb.fail(f"on {label} your A^+ is wrong",
+                    "a rank-deficient matrix has no (A^T A)^-1 nor (A A^T)^-1; invert only the "
+                    "nonzero singular values of the SVD")
+        elif "wide" in label:
+            fb.fail(f"on {label} your A^+ is wrong, though it was right on the tall one",
+                    "(A^T A)^-1 A^T of (17) is the left inverse, for full column rank only; a "
+                    "wide matrix needs A^T (A A^T)^-1, or in general the SVD")
+        elif "tall" in label:
+            fb.fail(f"on {label} your A^+ is wrong",
+                    "here A^+ = (A^T A)^-1 A^T; the right inverse A^T (A A^T)^-1 needs full row "
+                    "rank, which a tall matrix never has. In general, use the SVD")
+        else:
+            fb.fail(f"on {label} your A^+ differs from the Moore-Penrose pseudo-inverse",
+                    "check A A^+ A = A and A^+ A A^+ = A^+ on it")
+        return fb.done()
+    return fb.done("Correct: it handles tall, wide and rank-deficient matrices, and the cutoff "
+                   "is absolute.")
+
+
+def check_null_projector(func) -> bool:
+    r"""Check ``func(A)``: the null-space projector :math:`P_\mathcal{N} = I - A^+ A` (21).
+
+    Parameters
+    ----------
+    func : callable
+
+    Returns
+    -------
+    bool
+    """
+    fb = Feedback("nb02, exercise 2: the null-space projector")
+    tests = [("a wide 2 x 4 matrix", _matrix([1.2, 0.3], 2, 4, 5)),
+             ("a 3 x 3 matrix of rank 2", _matrix([1.0, 0.5, 0.0], 3, 3, 6)),
+             ("a tall 3 x 2 matrix of full column rank", _matrix([1.0, 0.2], 3, 2, 7))]
+    for label, A in tests:
+        out = _call(fb, func, A.copy())
+        if not fb.ok:
+            return fb.done()
+        if out is None:
+            fb.fail("your function returned None", "return the matrix P_N")
+            return fb.done()
+        P = as_array(fb, out, name="your P_N")
+        if P is None:
+            return fb.done()
+        n, r = A.shape[1], A.shape[0]
+        ref = np.eye(n) - pinv(A) @ A
+        if P.shape != (n, n):
+            if P.shape == (r, r):
+                fb.fail(f"for {label} your projector is {r} x {r}: it acts on task space",
+                        "A A^+ is the range projector (20), I - A A^+ its complement; the "
+                        "null-space projector acts on x, it is n x n")
+            else:
+                fb.fail(f"for {label} your projector has shape {P.shape}, expected ({n}, {n})")
+            return fb.done()
+        if np.allclose(P, ref, atol=1e-8):
+            continue
+        if np.allclose(P, pinv(A) @ A, atol=1e-8):
+            fb.fail(f"for {label} you returned A^+ A, the projector onto the row space",
+                    "the null space is its complement: I - A^+ A")
+        elif np.allclose(P, np.eye(n) - A.T @ A, atol=1e-8):
+            fb.fail(f"for {label} you used A^T where A^+ is needed",
+                    "P_N = I - A^+ A; A^T equals A^+ only for orthonormal rows")
+        elif not np.allclose(A @ P, 0, atol=1e-8):
+            fb.fail(f"for {label}, A @ P_N is not zero (max {np.abs(A @ P).max():.3g})",
+                    "anything projected onto the null space must be mapped to 0 by A")
+        else:
+            fb.fail(f"for {label}, A P_N = 0 but P_N is not the orthogonal projector",
+                    "it must also be symmetric and idempotent; I - A^+ A is")
+        return fb.done()
+    return fb.done("Correct. Note that for the tall full-rank matrix P_N = 0: no freedom left.")
+
+
+def _check_hierarchy_output(fb: Feedback, x, n: int, label: str):
+    if x is None:
+        fb.fail("your function returned None", "return q_dot, an array of shape (n,)")
+        return None
+    arr = as_array(fb, x, name="your q_dot")
+    if arr is None:
+        return None
+    arr = arr.reshape(-1) if arr.size == n else arr
+    if arr.shape != (n,):
+        fb.fail(f"for {label} your q_dot has shape {np.shape(x)}, expected ({n},)")
+        return None
+    return arr
+
+
+def check_two_level(func) -> bool:
+    r"""Check ``func(J1, s1, J2, s2)``: the two-level hierarchy (29), task 1 first.
+
+    Parameters
+    ----------
+    func : callable
+        Returns :math:`\dot q` of shape ``(n,)``.
+
+    Returns
+    -------
+    bool
+    """
+    fb = Feedback("nb02, exercise 3: the two-level hierarchy (29)")
+    rng = np.random.default_rng(8)
+    J1 = _matrix([1.0, 0.6], 2, 3, 9)
+    J2 = _matrix([0.8, 0.5], 2, 3, 10)
+    tests = [
+        ("two compatible tasks (2 + 1 rows, 4 joints)", _matrix([1.0, 0.5], 2, 4, 11),
+         rng.normal(size=2), _matrix([0.7], 1, 4, 12), rng.normal(size=1)),
+        ("two conflicting tasks (2 + 2 rows, 3 joints)", J1, rng.normal(size=2), J2,
+         rng.normal(size=2)),
+        ("task 2 asks again for a direction task 1 already fixed", J1, np.array([0.3, -0.2]),
+         J1[:1] * 2.0, np.array([1.0])),
+    ]
+    for label, A1, b1, A2, b2 in tests:
+        out = _call(fb, func, A1.copy(), b1.copy(), A2.copy(), b2.copy())
+        if not fb.ok:
+            return fb.done()
+        x = _check_hierarchy_output(fb, out, A1.shape[1], label)
+        if x is None:
+            return fb.done()
+        ref = _reference_n_level([(A1, b1), (A2, b2)])
+        if np.allclose(x, ref, atol=1e-7):
+            continue
+        swapped = _reference_n_level([(A2, b2), (A1, b1)])
+        flat = pinv(A1) @ b1 + pinv(A2) @ b2
+        P1 = np.eye(A1.shape[1]) - pinv(A1) @ A1
+        no_sub = pinv(A1) @ b1 + P1 @ pinv(A2 @ P1) @ b2
+        npp = np.linalg.pinv
+        P1_rel = np.eye(A1.shape[1]) - npp(A1) @ A1
+        relative = npp(A1) @ b1 + P1_rel @ npp(A2 @ P1_rel) @ (b2 - A2 @ npp(A1) @ b1)
+        if np.abs(x).max() > 1e3 * max(1.0, np.abs(ref).max()):
+            fb.fail(f"for {label}, your q_dot has entries up to {np.abs(x).max():.3g}",
+                    "J2 P1 has singular values that are zero up to round-off; a pseudo-inverse "
+                    "with a relative cutoff (np.linalg.pinv) inverts that round-off. Use "
+                    "lexsdp_teach.linalg.pinv, whose cutoff is absolute")
+        elif np.allclose(x, relative, atol=1e-7):
+            fb.fail(f"for {label}, task 1 is not met (residual {np.round(A1 @ x - b1, 4)})",
+                    "J2 P1 has a singular value that is zero up to round-off (about 1e-16); "
+                    "np.linalg.pinv's relative cutoff inverts it. Use lexsdp_teach.linalg.pinv, "
+                    "whose cutoff is absolute")
+        elif np.allclose(x, swapped, atol=1e-7):
+            fb.fail(f"for {label} your answer gives task 2 the priority",
+                    "J1 and sigma1 come first: q = J1^+ s1 + P1 (J2 P1)^+ (...)")
+        elif np.allclose(x, flat, atol=1e-7):
+            fb.fail(f"for {label} you added the two pseudo-inverse solutions",
+                    "the second term must live in the null space of J1: project it with P1")
+        elif np.allclose(x, no_sub, atol=1e-7):
+            fb.fail(f"for {label}, task 2 gets sigma2 instead of what is left of it",
+                    "task 2 must correct sigma2 - J2 J1^+ sigma1, the part task 1 did not "
+                    "already produce")
+        elif not np.allclose(A1 @ x, A1 @ pinv(A1) @ b1, atol=1e-7):
+            fb.fail(f"for {label}, task 1 is not met (residual {np.round(A1 @ x - b1, 4)})",
+                    "task 1 must be solved as if task 2 did not exist")
+        else:
+            fb.fail(f"for {label}, task 1 is met but task 2 is not solved as well as it could "
+                    "be", "compare your formula with (29) term by term")
+        return fb.done()
+    return fb.done("Correct: task 1 is met as if alone, and task 2 uses only what is left.")
+
+
+def check_n_level(func) -> bool:
+    r"""Check ``func(pairs)``: the n-level hierarchy (32).
+
+    ``pairs`` is a list of ``(J_i, sigma_i)``, highest priority first.
+
+    Parameters
+    ----------
+    func : callable
+        Returns :math:`\dot q` of shape ``(n,)``.
+
+    Returns
+    -------
+    bool
+    """
+    fb = Feedback("nb02, exercise 4: the n-level hierarchy (32)")
+    rng = np.random.default_rng(13)
+    tests = [
+        ("one level", [(_matrix([1.0, 0.4], 2, 4, 14), rng.normal(size=2))]),
+        ("three levels on 5 joints (2 + 2 + 2 rows)",
+         [(_matrix([1.0, 0.7], 2, 5, 15), rng.normal(size=2)),
+          (_matrix([0.9, 0.3], 2, 5, 16), rng.normal(size=2)),
+          (_matrix([1.1, 0.2], 2, 5, 17), rng.normal(size=2))]),
+        ("four levels on 4 joints, the last with no freedom left",
+         [(_matrix([1.0], 1, 4, 18), rng.normal(size=1)),
+          (_matrix([0.8, 0.6], 2, 4, 19), rng.normal(size=2)),
+          (_matrix([0.5], 1, 4, 20), rng.normal(size=1)),
+          (np.eye(4), rng.normal(size=4))]),
+    ]
+    for label, pairs in tests:
+        arg = [(J.copy(), s.copy()) for J, s in pairs]
+        out = _call(fb, func, arg)
+        if not fb.ok:
+            return fb.done()
+        n = pairs[0][0].shape[1]
+        x = _check_hierarchy_output(fb, out, n, label)
+        if x is None:
+            return fb.done()
+        ref = _reference_n_level(pairs)
+        if np.allclose(x, ref, atol=1e-7):
+            continue
+        if len(pairs) > 1 and np.allclose(x, _reference_n_level(pairs[::-1]), atol=1e-7):
+            fb.fail(f"for {label} you solved the levels from the last to the first",
+                    "pairs[0] has the highest priority")
+            return fb.done()
+        costs = [float(np.sum((J @ x - s) ** 2)) for J, s in pairs]
+        ref_costs = [float(np.sum((J @ ref - s) ** 2)) for J, s in pairs]
+        for k, (c, c_ref) in enumerate(zip(costs, ref_costs, strict=True)):
+            if c > c_ref + 1e-8:
+                fb.fail(f"for {label}, level {k + 1} has residual^2 {c:.4g} where "
+                        f"{c_ref:.4g} is reachable while the levels above keep their optimum",
+                        "update the projector after every level: P_i = P_(i-1) - "
+                        "(J_i P_(i-1))^+ (J_i P_(i-1))"
+                        if k > 0 else "level 1 is solved as if alone: q_1 = J_1^+ sigma_1")
+                return fb.done()
+            if c < c_ref - 1e-8:
+                fb.fail(f"for {label}, level {k + 1} does better than the hierarchy allows, "
+                        "so a level above it was sacrificed",
+                        "each increment must stay in the null space of all levels above")
+                return fb.done()
+        fb.fail(f"for {label}, every level is solved optimally but your q_dot is not the "
+                "minimum-norm one that (32) gives",
+                "add only increments (J_i P_(i-1))^+ (sigma_i - J_i q_(i-1)), starting from 0")
+        return fb.done()
+    return fb.done("Correct: your loop is the recursion of (32).")
