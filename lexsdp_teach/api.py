@@ -24,7 +24,8 @@ __all__ = ["METHODS", "solve"]
 METHODS = ("ls", "wqp", "lexqp", "lexsdp")
 
 
-def _check_result(res, *, what: str, backend: str, level=None, problem=None, data=None):
+def _check_result(res, *, what: str, backend: str, level=None, problem=None, data=None,
+                  accept_inaccurate: bool = False):
     if res.status == "infeasible":
         raise InfeasibleError(
             f"{what} is infeasible (solver status {res.raw_status})",
@@ -34,7 +35,8 @@ def _check_result(res, *, what: str, backend: str, level=None, problem=None, dat
             "lower priority",
             problem=problem if problem is not None else data,
         )
-    if not res.ok or not np.all(np.isfinite(res.y)):
+    usable = res.usable if accept_inaccurate else res.ok and np.all(np.isfinite(res.y))
+    if not usable:
         raise SolverError(
             f"backend {backend!r} did not solve {what} (status {res.raw_status})",
             status=res.raw_status,
@@ -69,7 +71,8 @@ def _cascade(levels, n, bounds, method, backend, *, slack_weight=1.0, tol=LOCK_T
         data = build(problem)
         res = run(data, **extra)
         _check_result(res, what=f"the level problem ({', '.join(problem.task_names)})",
-                      backend=backend, level=problem.priority, problem=problem)
+                      backend=backend, level=problem.priority, problem=problem,
+                      accept_inaccurate=True)
         return res.y[: problem.k], res.status
 
     return run_cascade(levels, n, bounds, solve_level, method=method, backend=backend,

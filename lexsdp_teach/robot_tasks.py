@@ -44,6 +44,21 @@ Jacobian of the previous sample as ``J_prev`` (and ``dt``) uses instead the fini
 ``return_info=True``, a dict with the task value ``"value"`` (:math:`\sigma`), the error
 ``"error"`` (equalities) and ``"J"``, the task Jacobian to pass as ``J_prev`` next sample.
 
+Errata found on the way (details in each function)
+--------------------------------------------------
+* (88): :math:`J_o = -2e_o^\top J_{uam}\dot q` carries a stray :math:`\dot q`
+  (:func:`obstacle_avoidance`).
+* (89): :math:`+\lambda_1\lambda_2\sigma_o` must be :math:`-\lambda_1\lambda_2\sigma_o`
+  (:func:`obstacle_avoidance`).
+* (102): the left-hand side is printed :math:`\ddot\sigma_p`; it is the task's right-hand side
+  :math:`\widetilde{\ddot\sigma}_p`, and the text uses :math:`\sigma_p^d` both for the platform
+  target and for the end-effector target it is offset from (:func:`platform_pose_tracking`).
+* (103)-(104): one symbol for two Jacobians, a stray :math:`\dot q`, the sign of
+  :math:`\lambda_1\lambda_2\sigma_{cog}`, and a squared form whose Jacobian vanishes at its
+  goal (:func:`cog_alignment`).
+
+(91)-(94) are right (only the lower bounds are printed; the upper ones follow the same way).
+
 Columns
 -------
 ``columns`` restricts which joints a task may *use*: the other columns of :math:`J` are set to
@@ -599,11 +614,12 @@ def _as_rotation(target, name) -> np.ndarray:
                     f"{target.shape}", task=name)
 
 
-def _orientation_rows(robot, q, qd, frame, rotation, rate, acc, orientation, name):
-    """Jacobian, J-dot callable, error, value and desired rate/acc of the 3 orientation rows."""
-    R = robot.pose(q, frame)[:3, :3]
-    J_w = robot.jacobian(q, frame)[3:]
-    R_d = _as_rotation(rotation, name)
+def _orientation_rows(R, J_w, jdot_w, qd, R_d, rate, acc, orientation, name):
+    r"""Jacobian, J-dot callable, error, value and desired rate/acc of the 3 orientation rows.
+
+    ``R`` (3, 3) and ``J_w`` (3, n) are the frame's rotation and angular-velocity rows;
+    ``jdot_w()`` returns :math:`\dot J_\omega` (3, n) when needed.
+    """
     rate = _vector(rate, 3, "rotation rate reference", name)
     acc = _vector(acc, 3, "rotation acceleration reference", name)
     if orientation == "rpy":
@@ -620,19 +636,14 @@ def _orientation_rows(robot, q, qd, frame, rotation, rate, acc, orientation, nam
         J = T_inv @ J_w
 
         def analytic():
-            theta_dot = J @ qd
-            T_dot = _rpy_rate_matrix_dot(theta, theta_dot)
-            Jd_w = robot.jacobian_dot(q, qd, frame)[3:]
-            return -T_inv @ T_dot @ T_inv @ J_w + T_inv @ Jd_w
+            T_dot = _rpy_rate_matrix_dot(theta, J @ qd)
+            return -T_inv @ T_dot @ T_inv @ J_w + T_inv @ jdot_w()
 
         error = wrap_angle(rpy(R_d) - theta)
         value = theta
     elif orientation == "so3":
         J = J_w
-
-        def analytic():
-            return robot.jacobian_dot(q, qd, frame)[3:]
-
+        analytic = jdot_w
         error = so3_log(R_d @ R.T)
         value = so3_log(R)
     else:
@@ -719,37 +730,46 @@ def pose_tracking(
     q, qd = _state(robot, q, qd)
     if position is None and rotation is None:
         raise TaskError("give a position target, a rotation target, or both", task=name)
-    blocks_J, blocks_Jd, errors, values, vel_d, acc_d = [], [], [], [], [], []
+    blocks_J, rows, errors, values, vel_d, acc_d = [], [], [], [], [], []
     info = {}
+    J_6 = robot.jacobian(q, frame, point)
+    cache = {}
+
+    def jdot_6():
+        # one call serves the position and the orientation rows (the angular rows do not
+        # depend on the point)
+        if "J_dot" not in cache:
+            cache["J_dot"] = robot.jacobian_dot(q, qd, frame, point)
+        return cache["J_dot"]
+
     if position is not None:
         p_d = _vector(position, 3, "position", name)
-        J_v = robot.jacobian(q, frame, point)[:3]
         p = robot.position(q, frame, point)
-        blocks_J.append(J_v)
-        blocks_Jd.append(lambda: robot.jacobian_dot(q, qd, frame, point)[:3])
+        blocks_J.append(J_6[:3])
+        rows.append(lambda: jdot_6()[:3])
         errors.append(p_d - p)
         values.append(p)
         vel_d.append(_vector(velocity, 3, "velocity", name))
         acc_d.append(_vector(acceleration, 3, "acceleration", name))
         info["position_error"] = float(np.linalg.norm(p_d - p))
     if rotation is not None:
+        R = robot.pose(q, frame)[:3, :3]
+        R_d = _as_rotation(rotation, name)
         J_o, analytic_o, e_o, v_o, r_d, ra_d = _orientation_rows(
-            robot, q, qd, frame, rotation, rotation_rate, rotation_acceleration, orientation,
-            name)
+            R, J_6[3:], lambda: jdot_6()[3:], qd, R_d, rotation_rate, rotation_acceleration,
+            orientation, name)
         blocks_J.append(J_o)
-        blocks_Jd.append(analytic_o)
+        rows.append(analytic_o)
         errors.append(e_o)
         values.append(v_o)
         vel_d.append(r_d)
         acc_d.append(ra_d)
         info["orientation_error"] = float(np.linalg.norm(e_o))
-        R = robot.pose(q, frame)[:3, :3]
-        info["orientation_angle"] = float(np.linalg.norm(so3_log(_as_rotation(rotation, name)
-                                                                 @ R.T)))
+        info["orientation_angle"] = float(np.linalg.norm(so3_log(R_d @ R.T)))
     J = np.vstack(blocks_J)
     error = np.concatenate(errors)
     k_d, k_p = gains(poles, J.shape[0], name=name)
-    J_dot = _jdot(J, J_prev, dt, lambda: np.vstack([f() for f in blocks_Jd]), name)
+    J_dot = _jdot(J, J_prev, dt, lambda: np.vstack([f() for f in rows]), name)
     value = np.concatenate(values)
     rhs = _clik_rhs(J, J_dot, qd, value, error, k_d, k_p, np.concatenate(vel_d),
                     np.concatenate(acc_d))
@@ -838,6 +858,11 @@ def platform_pose_tracking(
 
     The target :math:`\sigma_p^d` is the end-effector target offset by the arm's reach, see
     :func:`platform_target_from_ee`.
+
+    Erratum (102): the left-hand side is printed :math:`\ddot\sigma_p`, but the expression is
+    the right-hand side :math:`\widetilde{\ddot\sigma}_p` of :math:`J_p\ddot q =
+    \widetilde{\ddot\sigma}_p` (61); and the sentence after it says :math:`\sigma_p^d` "has
+    been offset from :math:`\sigma_p^d`": the second one is the end-effector target.
 
     Parameters
     ----------
@@ -960,8 +985,10 @@ def cog_alignment(
     goal :math:`e = 0`, so near alignment the task loses its direction and a least-squares level
     asks for ever larger accelerations (the imposed :math:`\ddot\sigma` stays of the order of
     :math:`K_P\sigma` while :math:`\|J\|` shrinks like :math:`\|e\|`); and one row constrains
-    only the component of the offset along :math:`e`. The vector form has full row rank
-    wherever :math:`J_e` has, and imposes (54) on both components.
+    only the component of the offset along :math:`e`. In the UAM mission it stalls about 1 cm
+    from alignment with the arm chattering at 1-4 rad/s^2, where the vector form gets below
+    0.1 mm with accelerations of 0.01 rad/s^2 (``tests/test_sim.py``). The vector form has
+    full row rank wherever :math:`J_e` has, and imposes (54) on both components.
 
     Parameters
     ----------

@@ -85,7 +85,8 @@ class History:
     t : list of float
         Times of the steps done so far.
     info : dict
-        Task name -> the info dict of the latest evaluation (values, errors).
+        Task name -> the info dict of the latest evaluation (values, errors); when the
+        manager is called this is still the previous step's.
     priorities : dict
         The priority table of the previous step.
     events : list of Event
@@ -178,6 +179,16 @@ class SimResult:
             f"t_end = {self.t[-1]:.2f} s, wall {self.wall_time:.2f} s "
             f"(solver {self.solve_times.sum():.2f} s, {1e3 * self.step_times.mean():.1f} ms/step)"
         ]
+        for name in self.task_names:
+            values = self.values[name]
+            parts = []
+            if "error" in values and isinstance(values["error"], np.ndarray) and self.steps:
+                error = values["error"].reshape(self.steps, -1)
+                parts.append(f"final |error| {np.linalg.norm(error[-1]):.3g}")
+            if "clearance" in values and self.steps:
+                parts.append(f"min clearance {np.min(values['clearance']):.3g} m")
+            if parts:
+                lines.append(f"  {name}: " + ", ".join(parts))
         lines += [f"  t = {e.t:.2f} s: {e.kind}: {e.message}" for e in self.events]
         return "\n".join(lines)
 
@@ -526,7 +537,7 @@ def load_priority_table(path) -> dict:
             raise StackError(f"{path.name}: row {row[0]!r} has {len(row)} cells, the header "
                              f"{len(header)}")
         entries = {}
-        for task, cell in zip(header[1:], row[1:]):
+        for task, cell in zip(header[1:], row[1:], strict=True):
             cell = cell.strip()
             if cell in ("", "-"):
                 entries[task] = None
@@ -541,8 +552,7 @@ def load_priority_table(path) -> dict:
 
 
 class NavigationManipulationManager:
-    r"""The priority manager of thesis 4.2.2 (Table 2): navigation far from the target,
-    manipulation near it.
+    r"""The priority manager of thesis 4.2.2 (Table 2): navigation, then manipulation.
 
     The mode depends on the end-effector distance to its target, :math:`d = \|p_{ee} -
     p_{ee}^d\|` (position only: the thesis says "distance between the actual and desired
@@ -647,8 +657,11 @@ class Scenario:
 
     def run(self, *, method: str = "lexqp", backend: str | None = None,
             progress: bool | None = None, **options) -> SimResult:
-        """Simulate the scenario; ``options`` (``duration``, ``jdot``, solver options)
-        override or extend the stored ones."""
+        """Simulate the scenario with :func:`simulate`.
+
+        ``options`` (``duration``, ``bounds``, ``jdot``, solver options) override or extend
+        the stored ones; ``method`` and ``backend`` go to :func:`lexsdp_teach.solve`.
+        """
         if self.manager is not None and hasattr(self.manager, "reset"):
             self.manager.reset()
         kwargs = dict(dt=self.dt, duration=self.duration, priorities=self.priorities,
@@ -663,7 +676,7 @@ def _json(name: str) -> dict:
         return json.load(handle)
 
 
-def planar4_scenario(simulation: int = 1, *, orientation: str = "cos",
+def planar4_scenario(simulation: int = 1, *, orientation: str = "cos", a_max: float | None = 1.0,
                      priorities: Mapping | None = None) -> Scenario:
     r"""The 4-link planar arm of Appendix B (Figures 24-25).
 
@@ -684,13 +697,23 @@ def planar4_scenario(simulation: int = 1, *, orientation: str = "cos",
     * ``"acceleration"``: :math:`\ddot q = 0`, last.
 
     The initial joints solve the inverse kinematics of the start pose; that pose is out of
-    reach, so the solution keeps the position and gets the angle as close as it can (74 deg).
+    reach, so the solution keeps the position and gets the angle as close as it can (74 deg),
+    with joints 2 and 3 stretched at their lower limit.
+
+    Hard acceleration bounds :math:`|\ddot q_i| \le a_{max}` are an assumption: Appendix B
+    states none. Without them the run diverges: the stretched arm is singular, and where the
+    obstacle makes the position task infeasible (from about t = 6 s, again near t = 16 s)
+    the least-squares compromise of the position level asks for tens, then thousands of
+    rad/s^2 and the arm spins. 1 rad/s^2 is 50 times what tracking the path needs
+    (0.02 rad/s^2), so it only limits those compromises.
 
     Parameters
     ----------
     simulation : {1, 2}
         Row of Table 3: 1 = position above orientation, 2 = the reverse.
     orientation : {"cos", "angle"}
+    a_max : float or None
+        Acceleration bound (rad/s^2) on every joint; None for none.
     priorities : dict, optional
         Replace the Table 3 row (must name the five tasks).
     """
@@ -751,17 +774,18 @@ def planar4_scenario(simulation: int = 1, *, orientation: str = "cos",
     return Scenario(
         name=f"planar4 simulation {simulation}", robot=arm, q0=q0, qd0=np.zeros(arm.n),
         tasks=tasks, priorities=priorities, dt=path_data["dt"], duration=path.duration,
+        bounds=None if a_max is None else rt.acceleration_bounds(a_max, arm.n),
         info={"path": path, "obstacle_center": np.array(obstacle["centre"], dtype=float),
               "obstacle_radius": obstacle["radius"], "d_min": d_min,
               "obstacle_frame": obstacle["frame"], "angle": angle, "simulation": simulation},
     )
 
 
-def run_planar4(simulation: int = 1, *, orientation: str = "cos", method: str = "lexqp",
-                backend: str | None = None, progress: bool | None = None,
-                **options) -> SimResult:
+def run_planar4(simulation: int = 1, *, orientation: str = "cos", a_max: float | None = 1.0,
+                method: str = "lexqp", backend: str | None = None,
+                progress: bool | None = None, **options) -> SimResult:
     """Build :func:`planar4_scenario` and run it; ``options`` go to :meth:`Scenario.run`."""
-    scenario = planar4_scenario(simulation, orientation=orientation)
+    scenario = planar4_scenario(simulation, orientation=orientation, a_max=a_max)
     return scenario.run(method=method, backend=backend, progress=progress, **options)
 
 

@@ -119,3 +119,10 @@ def test_variant2_tasks_reproduce_the_thesis():
 
     sol = solve(ex.variant2_tasks(), method="lexqp", slack_weight=0.5)
     assert np.allclose(sol.x, [2.8], atol=1e-8)
+
+
+def test_unanswered_exercises_say_so(capsys):
+    assert not ex.check_modified_example(None)
+    assert not ex.check_qp_matrices(None, None, None, None)
+    assert not ex.check_rho_threshold(None)
+    assert capsys.readouterr().out.count("no answer yet") == 3

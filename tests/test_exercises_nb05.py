@@ -118,3 +118,10 @@ def test_svec_rejects_row_order(capsys):
 def test_svec_rejects_full_matrix(capsys):
     assert not ex.check_svec(ex.exercise_matrix())
     assert "all 9 entries" in capsys.readouterr().out
+
+
+def test_unanswered_exercises_say_so(capsys):
+    assert not ex.check_F_matrices(None)
+    assert not ex.check_schur_complement(None)
+    assert not ex.check_svec(None)
+    assert capsys.readouterr().out.count("no answer yet") == 3

@@ -75,3 +75,10 @@ def test_hard_rows_rejects_slack_in_hard_rows(capsys):
 def test_hard_rows_rejects_missing_row(capsys):
     assert not ex.check_hard_rows(G_REF[:1], H_REF[:1])
     assert "missing" in capsys.readouterr().out
+
+
+def test_unanswered_exercises_say_so(capsys):
+    assert not ex.check_locked_rows(None)
+    assert not ex.check_dof(None)
+    assert not ex.check_hard_rows(None, None)
+    assert capsys.readouterr().out.count("no answer yet") == 3

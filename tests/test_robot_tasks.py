@@ -7,6 +7,7 @@ from lexsdp_teach import robot_tasks as rt
 from lexsdp_teach.errors import TaskError
 from lexsdp_teach.robots import Kinton, PlanarArm
 from lexsdp_teach.rotations import rpy, rpy_to_matrix, so3_log
+from lexsdp_teach.tasks import Task
 
 RNG = np.random.default_rng(20240611)
 H = 1e-6
@@ -481,3 +482,92 @@ def test_cog_bad_form(kinton):
     q = np.zeros(10)
     with pytest.raises(TaskError, match="form"):
         rt.cog_alignment(kinton, q, q, poles=(1, 1), form="norm")
+
+
+# ----------------------------------------------------------------- closed loop
+def _loop(arm, q, tasks_of, steps, dt=0.05, bounds=None):
+    from lexsdp_teach import solve
+    from lexsdp_teach.clik import integrate
+
+    qd = np.zeros(arm.n)
+    states = [q]
+    for _ in range(steps):
+        x = solve(tasks_of(q, qd), method="lexqp", bounds=bounds).x
+        q, qd = integrate(q, qd, x, dt)
+        states.append(q)
+    return np.array(states)
+
+
+def test_obstacle_task_keeps_a_point_outside_in_closed_loop():
+    """The tip is driven straight through the safety disc; the obstacle task (priority 1)
+    keeps it outside, the position task (priority 2) gives way."""
+    arm = PlanarArm([1.0, 0.8, 0.5])
+    center, d_min = np.array([1.2, 0.9]), 0.3
+    q0 = np.array([0.2, 0.9, 0.6])
+    goal = 2 * center - arm.position(q0)[:2]  # the mirror point beyond the obstacle
+
+    def tasks_of(q, qd):
+        return [
+            rt.obstacle_avoidance(arm, q, qd, center=center, d_min=d_min, poles=(8.0, 8.0)),
+            rt.planar_position_tracking(arm, q, qd, position=goal, poles=(1.5, 1.5),
+                                        priority=2),
+            rt.acceleration_minimization(arm, priority=3),
+        ]
+
+    states = _loop(arm, q0, tasks_of, 120)
+    tips = np.array([arm.position(q)[:2] for q in states])
+    clearance = np.linalg.norm(tips - center, axis=1) - d_min
+    assert clearance[0] > 0.1
+    assert clearance.min() > -2e-3
+    # without the obstacle task the same motion crosses the disc
+    free = _loop(arm, q0, lambda q, qd: tasks_of(q, qd)[1:], 120)
+    tips = np.array([arm.position(q)[:2] for q in free])
+    assert (np.linalg.norm(tips - center, axis=1) - d_min).min() < -0.1
+
+
+def test_obstacle_printed_sign_would_not_push_out():
+    """Start 5 cm inside the safety disc, the rest of the stack holding still: the derived
+    sign pushes the point out, the sign printed in (89) lets it stay inside."""
+    arm = PlanarArm([1.0, 0.8, 0.5])
+    q0 = np.array([0.2, 0.9, 0.6])
+    tip = arm.position(q0)[:2]
+    center, d_min = tip + np.array([0.1, 0.0]), 0.15
+    poles = (4.0, 4.0)
+
+    def stack(q, qd, printed):
+        task, info = rt.obstacle_avoidance(arm, q, qd, center=center, d_min=d_min,
+                                           poles=poles, return_info=True)
+        if printed:
+            # the printed rhs has +l1 l2 sigma where the derivation gives -l1 l2 sigma
+            task = Task.inequality("obstacle", task.J, task.rhs + 2 * 16.0 * info["value"])
+        hold = rt.planar_position_tracking(arm, q, qd, position=tip, poles=(2.0, 2.0),
+                                           priority=2)
+        return [task, hold, rt.acceleration_minimization(arm, priority=3)]
+
+    def clearance(states):
+        return np.array([np.linalg.norm(arm.position(q)[:2] - center) - d_min
+                         for q in states])
+
+    derived = clearance(_loop(arm, q0, lambda q, qd: stack(q, qd, False), 60))
+    printed = clearance(_loop(arm, q0, lambda q, qd: stack(q, qd, True), 60))
+    assert derived[0] == pytest.approx(-0.05)
+    assert derived[-1] > -1e-3
+    assert printed[-1] < -0.04
+
+
+def test_joint_limit_task_holds_in_closed_loop(arm):
+    """Joint 2 is driven towards 0 (below its 0.1 deg limit); the limit task stops it."""
+    q0 = np.array([0.3, 0.6, 0.5, 0.2])
+    target = q0.copy()
+    target[1] = -0.5
+
+    def tasks_of(q, qd):
+        drive = Task.equality("drive", np.eye(4)[[1]], [4.0 * (target[1] - q[1]) - 4.0 * qd[1]],
+                              priority=2)
+        return [rt.joint_position_limits(arm, q, qd, poles=(2.5, 2.5), joints=[1]), drive,
+                rt.acceleration_minimization(arm, priority=3)]
+
+    states = _loop(arm, q0, tasks_of, 100, dt=0.1)
+    lower = arm.joint_limits[1, 0]
+    assert states[:, 1].min() > lower - 1e-3
+    assert states[-1, 1] == pytest.approx(lower, abs=2e-3)

@@ -35,14 +35,20 @@ class BackendResult:
     """What a backend returns: the solution vector, a normalised status and the raw one."""
 
     y: np.ndarray | None
-    status: str  # "solved", "almost_solved", "infeasible", "failed"
+    status: str  # "solved", "almost_solved", "inaccurate" (stopped early), "infeasible", "failed"
     raw_status: str
     info: dict[str, Any] = field(default_factory=dict)
 
     @property
     def ok(self) -> bool:
-        """True when ``y`` can be used."""
+        """True when the solver reports success and ``y`` can be used."""
         return self.status in ("solved", "almost_solved") and self.y is not None
+
+    @property
+    def usable(self) -> bool:
+        """True when ``y`` is worth checking: success, or stopped early with a finite point."""
+        return (self.status in ("solved", "almost_solved", "inaccurate") and self.y is not None
+                and bool(np.all(np.isfinite(self.y))))
 
 
 # name -> (module, python package it needs, extra that installs it, methods)

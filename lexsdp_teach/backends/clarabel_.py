@@ -27,6 +27,11 @@ _STATUS = {
     "AlmostSolved": "almost_solved",
     "PrimalInfeasible": "infeasible",
     "AlmostPrimalInfeasible": "infeasible",
+    # stopped early: the point may still be optimal, which the cascade checks (polishing)
+    "MaxIterations": "inaccurate",
+    "MaxTime": "inaccurate",
+    "InsufficientProgress": "inaccurate",
+    "NumericalError": "inaccurate",
 }
 
 QP_TOLERANCES = {"tol_gap_abs": 1e-10, "tol_gap_rel": 1e-10, "tol_feas": 1e-10,
@@ -51,7 +56,7 @@ def _run(P, q, A, b, cones, opts) -> BackendResult:
     sol = solver.solve()
     raw = str(sol.status)
     status = _STATUS.get(raw, "failed")
-    y = np.array(sol.x) if status in ("solved", "almost_solved") else None
+    y = np.array(sol.x) if status in ("solved", "almost_solved", "inaccurate") else None
     return BackendResult(y=y, status=status, raw_status=raw,
                          info={"iterations": sol.iterations, "solve_time": sol.solve_time})
 
@@ -73,14 +78,16 @@ def solve_qp(qp: QPData, *, solver_options: dict | None = None) -> BackendResult
     return _run(P, qp.f, A, b, cones, settings(QP_TOLERANCES, solver_options))
 
 
-def _psd_rows(order: int, I: np.ndarray, J: np.ndarray, const: np.ndarray, coef: sp.spmatrix):
-    r"""Rows of :math:`A, b` such that :math:`b - A\tilde z = \mathrm{svec}(S(\tilde z))`.
+def _psd_rows(order: int, rows: np.ndarray, cols: np.ndarray, const: np.ndarray,
+              coef: sp.spmatrix):
+    r"""Return :math:`A, b` such that :math:`b - A\tilde z = \mathrm{svec}(S(\tilde z))`.
 
     ``S`` is symmetric of the given order with upper-triangle entries
-    :math:`S_{IJ} = \text{const} + \text{coef}\,\tilde z` (``I <= J``); other entries are zero.
+    :math:`S_{ij} = \text{const} + \text{coef}\,\tilde z` at (``rows``, ``cols``),
+    ``rows <= cols``; other entries are zero.
     """
-    idx = J * (J + 1) // 2 + I
-    scale = np.where(I == J, 1.0, np.sqrt(2.0))
+    idx = cols * (cols + 1) // 2 + rows
+    scale = np.where(rows == cols, 1.0, np.sqrt(2.0))
     n_rows = order * (order + 1) // 2
     b = np.zeros(n_rows)
     b[idx] = scale * const
@@ -90,38 +97,43 @@ def _psd_rows(order: int, I: np.ndarray, J: np.ndarray, const: np.ndarray, coef:
 
 
 def _epigraph_entries(sdp: SDPData, offset: int = 0):
-    r"""Upper-triangle entries of :math:`M = [[\gamma, r^\top], [r, I]]`, :math:`r = R\tilde z -
-    s`."""
+    r"""Return the upper-triangle entries of :math:`M = [[\gamma, r^\top], [r, I]]`.
+
+    Here :math:`r = R\tilde z - s`; returns row and column indices, constants, coefficients.
+    """
     p = sdp.R.shape[0]
     nv = sdp.n_var
-    rows = np.arange(p)
-    I = np.concatenate([[0], np.zeros(p, dtype=int), rows + 1]) + offset
-    J = np.concatenate([[0], rows + 1, rows + 1]) + offset
+    k = np.arange(p)
+    rows = np.concatenate([[0], np.zeros(p, dtype=int), k + 1]) + offset
+    cols = np.concatenate([[0], k + 1, k + 1]) + offset
     const = np.concatenate([[0.0], -sdp.s, np.ones(p)])
     coef = sp.vstack([sp.csr_matrix(sdp.c[None, :]), sp.csr_matrix(sdp.R),
                       sp.csr_matrix((p, nv))])
-    return I, J, const, coef
+    return rows, cols, const, coef
 
 
 def solve_sdp(sdp: SDPData, *, single_cone: bool = False,
               solver_options: dict | None = None) -> BackendResult:
-    r"""Solve the SDP ``sdp`` of (67): minimise :math:`\gamma` subject to :math:`F(\tilde z)
-    \preceq 0` and :math:`E\tilde z = g`."""
+    r"""Solve the SDP ``sdp`` of (67).
+
+    Minimise :math:`\gamma` subject to :math:`F(\tilde z) \preceq 0` and
+    :math:`E\tilde z = g`.
+    """
     nv, p, q = sdp.n_var, sdp.R.shape[0], sdp.G.shape[0]
     blocks_A, blocks_b, cones = [], [], []
     if sdp.g.size:
         blocks_A.append(sp.csr_matrix(sdp.E))
         blocks_b.append(sdp.g)
         cones.append(clarabel.ZeroConeT(sdp.g.size))
-    I, J, const, coef = _epigraph_entries(sdp)
+    rows, cols, const, coef = _epigraph_entries(sdp)
     if single_cone:
         # -F = diag(M, diag(h - G z)): append the diagonal entries after the epigraph block.
         d = np.arange(q) + p + 1
-        I = np.concatenate([I, d])
-        J = np.concatenate([J, d])
+        rows = np.concatenate([rows, d])
+        cols = np.concatenate([cols, d])
         const = np.concatenate([const, sdp.h])
         coef = sp.vstack([coef, -sp.csr_matrix(sdp.G)])
-        A_psd, b_psd = _psd_rows(p + 1 + q, I, J, const, coef)
+        A_psd, b_psd = _psd_rows(p + 1 + q, rows, cols, const, coef)
         blocks_A.append(A_psd)
         blocks_b.append(b_psd)
         cones.append(clarabel.PSDTriangleConeT(p + 1 + q))
@@ -130,7 +142,7 @@ def solve_sdp(sdp: SDPData, *, single_cone: bool = False,
             blocks_A.append(sp.csr_matrix(sdp.G))
             blocks_b.append(sdp.h)
             cones.append(clarabel.NonnegativeConeT(q))
-        A_psd, b_psd = _psd_rows(p + 1, I, J, const, coef)
+        A_psd, b_psd = _psd_rows(p + 1, rows, cols, const, coef)
         blocks_A.append(A_psd)
         blocks_b.append(b_psd)
         cones.append(clarabel.PSDTriangleConeT(p + 1))

@@ -52,9 +52,16 @@ from ..tasks import Level
 
 __all__ = ["solve_hierarchy", "RHO", "clear_cache", "cache_info"]
 
-RHO = 1e-10
+RHO = 1e-7
 r"""Base reciprocal soft weight :math:`\rho_0`: a residual's penalty is
-:math:`s^2 / (2\rho_0)` against the tie-breaking :math:`\tfrac12\|x\|^2`."""
+:math:`s^2 / (2\rho_0)` against the tie-breaking :math:`\tfrac12\|x\|^2`. Smaller values
+shrink the tie-breaking bias (of order :math:`\rho_0\|x\|`) but make DAQP's inner problems
+worse conditioned; 1e-7 with :data:`SETTINGS` agrees with the cascade to about 1e-7 on the
+benchmark stacks."""
+
+SETTINGS = {"primal_tol": 1e-10}
+"""DAQP settings used unless ``solver_options`` overrides them. DAQP's default primal
+tolerance (1e-6) lets a level's rows drift by that much, which is visible in the answer."""
 
 _EQUALITY = 5  # DAQP sense flags: 5 = equality (active and immutable), 0 = inequality
 _INF = 1e30  # DAQP's infinity
@@ -105,8 +112,7 @@ class _Workspace:
                                        self.sense.copy(), break_points=self.break_points)
             if flag < 0:
                 return np.full(self.n, np.nan), int(flag), {}
-            if self.options:
-                self.model.settings = self.options
+            self.model.settings = self.options
             self.ready = True
         else:
             self.model.update(A=A, bupper=bu, blower=bl, sense=self.sense.copy())
@@ -115,15 +121,19 @@ class _Workspace:
         return x, int(flag), info
 
 
+_KNOWN_SETTINGS: frozenset | None = None
+
+
 def _check_options(options: dict | None) -> tuple:
-    if not options:
-        return ()
-    known = set(daqp.Model().settings)
-    unknown = sorted(set(options) - known)
-    if unknown:
-        raise MethodError(f"DAQP has no setting {', '.join(map(repr, unknown))}",
-                          hint=f"its settings are {sorted(known)}")
-    return tuple(sorted(options.items()))
+    global _KNOWN_SETTINGS
+    if options:
+        if _KNOWN_SETTINGS is None:
+            _KNOWN_SETTINGS = frozenset(daqp.Model().settings)
+        unknown = sorted(set(options) - _KNOWN_SETTINGS)
+        if unknown:
+            raise MethodError(f"DAQP has no setting {', '.join(map(repr, unknown))}",
+                              hint=f"its settings are {sorted(_KNOWN_SETTINGS)}")
+    return tuple(sorted({**SETTINGS, **(options or {})}.items()))
 
 
 def _assemble(levels: list[Level], n: int):
@@ -183,27 +193,23 @@ class HierarchyLevelResult(LevelResult):
     ``dof_before``, ``dof_after`` and ``status`` (``"solved"``, or ``"determined"`` when the
     levels above left no freedom) are computed from the final :math:`x` the first time one is
     read, with the cascade's rule, because counting ranks level by level would cost more than
-    the whole solve. ``solve_time`` is 0: the time of the single call is
-    :attr:`Solution.solve_time`.
+    the whole solve. Assigning any of them stores the value given. ``solve_time`` is 0: the
+    time of the single call is :attr:`Solution.solve_time`.
     """
 
-    _tracker: _DofTracker | None = None
-    _index: int = 0
-    _set: dict | None = None
-
     def _lazy(self, name: str):
-        if self._set and name in self._set:
-            return self._set[name]
-        if self._tracker is None:
-            return None if name != "status" else ""
-        before, after = self._tracker.get(self._index)
+        stored = self.__dict__.get("_stored", {})
+        if name in stored:
+            return stored[name]
+        tracker = self.__dict__.get("_tracker")
+        if tracker is None:
+            return "" if name == "status" else None
+        before, after = tracker.get(self.__dict__["_index"])
         return {"dof_before": before, "dof_after": after,
                 "status": "solved" if before > 0 else "determined"}[name]
 
     def _store(self, name: str, value) -> None:
-        if self._set is None:
-            object.__setattr__(self, "_set", {})
-        self._set[name] = value
+        self.__dict__.setdefault("_stored", {})[name] = value
 
     dof_before = property(lambda self: self._lazy("dof_before"),
                           lambda self, v: self._store("dof_before", v))
@@ -215,18 +221,23 @@ class HierarchyLevelResult(LevelResult):
 
 def _results(levels, x, slack_weight, tol, n) -> list[LevelResult]:
     tracker = _DofTracker(levels, x, n, tol)
-    out = []
-    for i, res in enumerate(level_results(levels, x, slack_weight)):
-        lazy = HierarchyLevelResult(priority=res.priority, task_names=res.task_names,
-                                    cost=res.cost, residuals=res.residuals, slacks=res.slacks)
-        lazy._set = None
-        lazy._tracker, lazy._index = tracker, i
+    results = level_results(levels, x, slack_weight)
+    for i, res in enumerate(results):
+        # The records level_results made become lazy ones: same fields, three computed on
+        # first read (their plain values, set by the constructor, are dropped).
+        for name in ("dof_before", "dof_after", "status"):
+            res.__dict__.pop(name, None)
+        res.__class__ = HierarchyLevelResult
+        res.__dict__["_tracker"], res.__dict__["_index"] = tracker, i
         for name, w in res.slacks.items():
             locked = w > tol
-            lazy.kept_rows[name] = np.flatnonzero(~locked)
-            lazy.locked_rows[name] = np.flatnonzero(locked)
-        out.append(lazy)
-    return out
+            if locked.any():
+                res.kept_rows[name] = np.flatnonzero(~locked)
+                res.locked_rows[name] = np.flatnonzero(locked)
+            else:
+                res.kept_rows[name] = np.arange(w.size)
+                res.locked_rows[name] = np.zeros(0, dtype=np.intp)
+    return results
 
 
 def solve_hierarchy(levels: list[Level], n: int, bounds, *, method: str = "lexqp",
@@ -252,7 +263,8 @@ def solve_hierarchy(levels: list[Level], n: int, bounds, *, method: str = "lexqp
         A row violated by more than ``tol`` at the answer is reported as locked (Algorithm 1,
         line 15), otherwise as kept.
     solver_options
-        DAQP settings (``primal_tol``, ``iter_limit``, ...), see ``daqp.Model().settings``.
+        DAQP settings (``primal_tol``, ``iter_limit``, ...), see ``daqp.Model().settings``;
+        they override :data:`SETTINGS`.
 
     Returns
     -------

@@ -7,7 +7,12 @@ import numpy as np
 from ..linalg import pinv
 from ._feedback import Feedback, as_array
 
-__all__ = ["check_n_level", "check_null_projector", "check_pinv", "check_two_level"]
+__all__ = [
+    "check_damped_hierarchy",
+    "check_n_level",
+    "check_null_projector",
+    "check_pinv",
+]
 
 
 def _call(fb: Feedback, func, *args):
@@ -36,14 +41,17 @@ def _matrix(s, rows: int, cols: int, seed: int) -> np.ndarray:
     return U @ S @ V.T
 
 
-def _reference_n_level(pairs) -> np.ndarray:
+def _reference_n_level(pairs, damping: float = 0.0, damp_projector: bool = False,
+                       first_only: bool = False) -> np.ndarray:
+    """The recursion of (32); the keyword arguments build typical wrong variants."""
     n = pairs[0][0].shape[1]
     x, P = np.zeros(n), np.eye(n)
-    for J, s in pairs:
+    for i, (J, s) in enumerate(pairs):
         A = J @ P
+        lam = damping if (i == 0 or not first_only) else 0.0
         Ap = pinv(A)
-        x = x + Ap @ (s - J @ x)
-        P = P - Ap @ A
+        x = x + pinv(A, damping=lam) @ (s - J @ x)
+        P = P - (pinv(A, damping=lam) if damp_projector else Ap) @ A
     return x
 
 
@@ -194,77 +202,6 @@ def _check_hierarchy_output(fb: Feedback, x, n: int, label: str):
     return arr
 
 
-def check_two_level(func) -> bool:
-    r"""Check ``func(J1, s1, J2, s2)``: the two-level hierarchy (29), task 1 first.
-
-    Parameters
-    ----------
-    func : callable
-        Returns :math:`\dot q` of shape ``(n,)``.
-
-    Returns
-    -------
-    bool
-    """
-    fb = Feedback("nb02, exercise 3: the two-level hierarchy (29)")
-    rng = np.random.default_rng(8)
-    J1 = _matrix([1.0, 0.6], 2, 3, 9)
-    J2 = _matrix([0.8, 0.5], 2, 3, 10)
-    tests = [
-        ("two compatible tasks (2 + 1 rows, 4 joints)", _matrix([1.0, 0.5], 2, 4, 11),
-         rng.normal(size=2), _matrix([0.7], 1, 4, 12), rng.normal(size=1)),
-        ("two conflicting tasks (2 + 2 rows, 3 joints)", J1, rng.normal(size=2), J2,
-         rng.normal(size=2)),
-        ("task 2 asks again for a direction task 1 already fixed", J1, np.array([0.3, -0.2]),
-         J1[:1] * 2.0, np.array([1.0])),
-    ]
-    for label, A1, b1, A2, b2 in tests:
-        out = _call(fb, func, A1.copy(), b1.copy(), A2.copy(), b2.copy())
-        if not fb.ok:
-            return fb.done()
-        x = _check_hierarchy_output(fb, out, A1.shape[1], label)
-        if x is None:
-            return fb.done()
-        ref = _reference_n_level([(A1, b1), (A2, b2)])
-        if np.allclose(x, ref, atol=1e-7):
-            continue
-        swapped = _reference_n_level([(A2, b2), (A1, b1)])
-        flat = pinv(A1) @ b1 + pinv(A2) @ b2
-        P1 = np.eye(A1.shape[1]) - pinv(A1) @ A1
-        no_sub = pinv(A1) @ b1 + P1 @ pinv(A2 @ P1) @ b2
-        npp = np.linalg.pinv
-        P1_rel = np.eye(A1.shape[1]) - npp(A1) @ A1
-        relative = npp(A1) @ b1 + P1_rel @ npp(A2 @ P1_rel) @ (b2 - A2 @ npp(A1) @ b1)
-        if np.abs(x).max() > 1e3 * max(1.0, np.abs(ref).max()):
-            fb.fail(f"for {label}, your q_dot has entries up to {np.abs(x).max():.3g}",
-                    "J2 P1 has singular values that are zero up to round-off; a pseudo-inverse "
-                    "with a relative cutoff (np.linalg.pinv) inverts that round-off. Use "
-                    "lexsdp_teach.linalg.pinv, whose cutoff is absolute")
-        elif np.allclose(x, relative, atol=1e-7):
-            fb.fail(f"for {label}, task 1 is not met (residual {np.round(A1 @ x - b1, 4)})",
-                    "J2 P1 has a singular value that is zero up to round-off (about 1e-16); "
-                    "np.linalg.pinv's relative cutoff inverts it. Use lexsdp_teach.linalg.pinv, "
-                    "whose cutoff is absolute")
-        elif np.allclose(x, swapped, atol=1e-7):
-            fb.fail(f"for {label} your answer gives task 2 the priority",
-                    "J1 and sigma1 come first: q = J1^+ s1 + P1 (J2 P1)^+ (...)")
-        elif np.allclose(x, flat, atol=1e-7):
-            fb.fail(f"for {label} you added the two pseudo-inverse solutions",
-                    "the second term must live in the null space of J1: project it with P1")
-        elif np.allclose(x, no_sub, atol=1e-7):
-            fb.fail(f"for {label}, task 2 gets sigma2 instead of what is left of it",
-                    "task 2 must correct sigma2 - J2 J1^+ sigma1, the part task 1 did not "
-                    "already produce")
-        elif not np.allclose(A1 @ x, A1 @ pinv(A1) @ b1, atol=1e-7):
-            fb.fail(f"for {label}, task 1 is not met (residual {np.round(A1 @ x - b1, 4)})",
-                    "task 1 must be solved as if task 2 did not exist")
-        else:
-            fb.fail(f"for {label}, task 1 is met but task 2 is not solved as well as it could "
-                    "be", "compare your formula with (29) term by term")
-        return fb.done()
-    return fb.done("Correct: task 1 is met as if alone, and task 2 uses only what is left.")
-
-
 def check_n_level(func) -> bool:
     r"""Check ``func(pairs)``: the n-level hierarchy (32).
 
@@ -279,7 +216,7 @@ def check_n_level(func) -> bool:
     -------
     bool
     """
-    fb = Feedback("nb02, exercise 4: the n-level hierarchy (32)")
+    fb = Feedback("nb02, exercise 3: the n-level hierarchy (32)")
     rng = np.random.default_rng(13)
     tests = [
         ("one level", [(_matrix([1.0, 0.4], 2, 4, 14), rng.normal(size=2))]),
@@ -329,3 +266,63 @@ def check_n_level(func) -> bool:
                 "add only increments (J_i P_(i-1))^+ (sigma_i - J_i q_(i-1)), starting from 0")
         return fb.done()
     return fb.done("Correct: your loop is the recursion of (32).")
+
+
+def check_damped_hierarchy(func) -> bool:
+    r"""Check ``func(pairs, damping)``: the n-level hierarchy with damped steps.
+
+    Each level's step uses :math:`s \mapsto s / (s^2 + \lambda^2)`; the projector update
+    uses the undamped pseudo-inverse, so that it stays an exact projector.
+
+    Parameters
+    ----------
+    func : callable
+        ``func(pairs, damping)`` returns :math:`\dot q` of shape ``(n,)``.
+
+    Returns
+    -------
+    bool
+    """
+    fb = Feedback("nb02, exercise 4: the damped hierarchy")
+    rng = np.random.default_rng(23)
+    three = [(_matrix([1.0, 0.05], 2, 4, 24), rng.normal(size=2)),
+             (_matrix([0.9, 0.4], 2, 4, 25), rng.normal(size=2)),
+             (_matrix([0.7], 1, 4, 26), rng.normal(size=1))]
+    tests = [("three levels, no damping", three, 0.0),
+             ("three levels, damping 0.1", three, 0.1),
+             ("a nearly singular first level, damping 0.3",
+              [(_matrix([1.0, 1e-3], 2, 3, 27), np.array([0.2, 0.5])),
+               (_matrix([0.6, 0.5], 2, 3, 28), rng.normal(size=2))], 0.3)]
+    for label, pairs, lam in tests:
+        arg = [(J.copy(), s.copy()) for J, s in pairs]
+        out = _call(fb, func, arg, lam)
+        if not fb.ok:
+            return fb.done()
+        n = pairs[0][0].shape[1]
+        x = _check_hierarchy_output(fb, out, n, label)
+        if x is None:
+            return fb.done()
+        ref = _reference_n_level(pairs, damping=lam)
+        if np.allclose(x, ref, atol=1e-7):
+            continue
+        if lam == 0.0:
+            fb.fail(f"for {label} your answer is not the hierarchy (32)",
+                    "with damping 0 it must give the undamped recursion; solve exercise 3 first")
+        elif np.allclose(x, _reference_n_level(pairs, lam, damp_projector=True), atol=1e-7):
+            fb.fail(f"for {label} you damped the projector update too",
+                    "P_(i-1) - A_damped^+ A_i is no longer a projector, so lower levels leak "
+                    "into the higher ones; update P with the undamped A_i^+")
+        elif np.allclose(x, _reference_n_level(pairs, lam, first_only=True), atol=1e-7):
+            fb.fail(f"for {label} only the first level is damped",
+                    "damp the step of every level")
+        elif np.allclose(x, _reference_n_level(pairs), atol=1e-7):
+            fb.fail(f"for {label} your answer is undamped", "is the damping argument used?")
+        elif np.allclose(x, _reference_n_level(pairs, damping=np.sqrt(lam)), atol=1e-7):
+            fb.fail(f"for {label} your damping acts as lambda, not lambda^2",
+                    "s / (s^2 + lambda^2), i.e. (A^T A + lambda^2 I)^-1 A^T")
+        else:
+            fb.fail(f"for {label} your q_dot is {np.round(x, 4)}",
+                    "damp each step as s / (s^2 + lambda^2), keep the projector undamped")
+        return fb.done()
+    return fb.done("Correct: damped steps, exact projectors. Compare with solve(..., "
+                   "method='ls', damping=...), which does the same.")

@@ -30,6 +30,14 @@ __all__ = [
 ]
 
 
+def _missing(fb: Feedback, *values) -> bool:
+    """Record a problem and return True when the answer has not been filled in (``None``)."""
+    if any(v is None for v in values):
+        fb.fail("no answer yet", "replace None by your answer and run the cell again")
+        return True
+    return False
+
+
 def exercise_tasks() -> list[Task]:
     r"""Return the modified example of exercise 1.
 
@@ -79,6 +87,8 @@ def check_modified_example(answer) -> bool:
         Whether the answer is right (to 1e-4).
     """
     fb = Feedback("nb04, exercise 1: the modified slack example")
+    if _missing(fb, answer):
+        return fb.done()
     y = as_array(fb, answer, (3,), "your answer [x, w1, w2]")
     if y is None:
         return fb.done()
@@ -177,6 +187,8 @@ def check_qp_matrices(H, f, A, b) -> bool:
         Whether the data are right.
     """
     fb = Feedback("nb04, exercise 2: the QP data (113)-(114) of variant 2")
+    if _missing(fb, H, f, A, b):
+        return fb.done()
     H = as_array(fb, H, (3, 3), "H")
     f = as_array(fb, f, (3,), "f")
     A = as_array(fb, A, (3, 3), "A")
@@ -195,7 +207,7 @@ def check_qp_matrices(H, f, A, b) -> bool:
                     "form: (0.5x)^2 = 1/2 * (2 * 0.25) x^2")
         else:
             fb.fail(f"H = {np.round(H, 4).tolist()} is not the Hessian of (112)",
-                    "H is diagonal: 2 * 0.5^2 for x, and 2 * (slack weight) for each slack")
+                    "H is twice the matrix of the quadratic part of (112): expand the squares")
     if not close(f, f_ref):
         if close(f, -f_ref):
             fb.fail("f has the wrong sign (the sign printed in (114))",
@@ -219,8 +231,9 @@ def check_qp_matrices(H, f, A, b) -> bool:
                     "the priority-1 task is a hard constraint: its row has zeros in the slack "
                     "columns")
         else:
-            fb.fail("the constraint rows [A | b] do not encode x <= 3, x + w1 >= 5, x - w2 <= 0",
-                    "one row per inequality, written as (row) . [x, w1, w2] - b <= 0")
+            fb.fail("the constraint rows [A | b] do not encode the three inequalities",
+                    "one row per inequality (the hard one and the two relaxed by a slack), "
+                    "each written as (row) . [x, w1, w2] - b <= 0")
     return fb.done("Correct: these are (113)-(114) with the signs fixed and the slack weight "
                    "of (112).")
 
@@ -256,6 +269,8 @@ def check_rho_threshold(rho) -> bool:
         Whether ``rho`` is the threshold (to 1e-4).
     """
     fb = Feedback("nb04, exercise 3: the slack weight at which x* leaves the hard constraint")
+    if _missing(fb, rho):
+        return fb.done()
     v = as_array(fb, rho, (), "rho")
     if v is None:
         return fb.done()

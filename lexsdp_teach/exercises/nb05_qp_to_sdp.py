@@ -30,6 +30,14 @@ __all__ = [
 ]
 
 
+def _missing(fb: Feedback, *values) -> bool:
+    """Record a problem and return True when the answer has not been filled in (``None``)."""
+    if any(v is None for v in values):
+        fb.fail("no answer yet", "replace None by your answer and run the cell again")
+        return True
+    return False
+
+
 def exercise_qp() -> QPData:
     r"""Return the QP of exercise 1: :math:`\min_x \|2x - 1\|^2` s.t. :math:`x \le 0.25`."""
     return QPData(L=np.array([[2.0]]), m=np.array([1.0]), C=np.array([[1.0]]),
@@ -89,6 +97,8 @@ def check_F_matrices(Fs) -> bool:
         Whether the matrices are right.
     """
     fb = Feedback("nb05, exercise 1: the F_i of a one-unknown SDP")
+    if _missing(fb, Fs):
+        return fb.done()
     try:
         Fs = list(Fs)
     except TypeError:
@@ -170,6 +180,8 @@ def check_schur_complement(S, is_psd=None) -> bool:
         Whether the answer is right.
     """
     fb = Feedback("nb05, exercise 2: a Schur complement")
+    if _missing(fb, S):
+        return fb.done()
     S = as_array(fb, S, (2, 2), "S")
     if S is None:
         return fb.done()
@@ -224,6 +236,8 @@ def check_svec(v) -> bool:
         Whether ``v`` is right.
     """
     fb = Feedback("nb05, exercise 3: Clarabel's PSD layout")
+    if _missing(fb, v):
+        return fb.done()
     X = exercise_matrix()
     arr = as_array(fb, v, None, "your vector")
     if arr is None:

@@ -19,6 +19,14 @@ from ._feedback import Feedback, as_array, close
 __all__ = ["exercise_stack", "check_locked_rows", "check_dof", "check_hard_rows"]
 
 
+def _missing(fb: Feedback, *values) -> bool:
+    """Record a problem and return True when the answer has not been filled in (``None``)."""
+    if any(v is None for v in values):
+        fb.fail("no answer yet", "replace None by your answer and run the cell again")
+        return True
+    return False
+
+
 def exercise_stack() -> list[Task]:
     r"""Return the stack of the exercises, :math:`x \in \mathbb{R}^3`.
 
@@ -63,6 +71,8 @@ def check_locked_rows(rows) -> bool:
         Whether the set of rows is right.
     """
     fb = Feedback("nb06, exercise 1: which rows are locked")
+    if _missing(fb, rows):
+        return fb.done()
     got = _as_index_set(fb, rows, 4)
     if got is None:
         return fb.done()
@@ -110,6 +120,8 @@ def check_dof(dofs) -> bool:
         Whether the counts are right.
     """
     fb = Feedback("nb06, exercise 2: the shrinking freedom")
+    if _missing(fb, dofs):
+        return fb.done()
     arr = as_array(fb, dofs, (3,), "your list of free directions")
     if arr is None:
         return fb.done()
@@ -159,6 +171,8 @@ def check_hard_rows(G, h) -> bool:
         Whether the rows are right (any order).
     """
     fb = Feedback("nb06, exercise 3: the hard rows (86) of level 3")
+    if _missing(fb, G, h):
+        return fb.done()
     sol = solve(exercise_stack(), method="lexsdp", eliminate=False, keep_problems=True)
     sdp = build_level_sdp(sol.level(3).problem)
     G_ref = sdp.G[sdp.n_slack_rows:]

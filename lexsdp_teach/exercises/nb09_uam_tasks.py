@@ -128,13 +128,13 @@ def check_floor_jacobian(func) -> bool:
         if np.allclose(J, -ref, atol=1e-8):
             fb.fail("your Jacobian has the wrong sign",
                     "sigma_f = h_min - z_ee decreases when the end effector rises")
+        elif np.allclose(J, -robot.jacobian(q, "platform")[2:3], atol=1e-8):
+            fb.fail("this is the platform's height, not the end effector's",
+                    "take the Jacobian of the 'ee' frame")
         elif np.allclose(J[0, :4], ref[0, :4], atol=1e-8):
             fb.fail("the platform columns are right but the arm columns are not",
                     "the arm joints move the end effector's height too: use row 2 of the "
                     "end effector's geometric Jacobian")
-        elif np.allclose(J, -robot.jacobian(q, "platform")[2:3], atol=1e-8):
-            fb.fail("this is the platform's height, not the end effector's",
-                    "take the Jacobian of the 'ee' frame")
         else:
             fb.fail("your Jacobian does not match the derivative of h_min - z_ee",
                     "compare it with a finite difference of robot.position(q)[2]")

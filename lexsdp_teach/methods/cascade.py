@@ -28,11 +28,12 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable
+from typing import NamedTuple
 
 import numpy as np
 import scipy.linalg
 
-from ..errors import InfeasibleError
+from ..errors import InfeasibleError, SolverError
 from ..linalg import SV_CUTOFF, null_space
 from ..problems import LevelProblem
 from ..solution import LevelResult, Solution
@@ -76,8 +77,9 @@ def _kkt_point(problem: LevelProblem, z: np.ndarray, active_tol: float, sweeps: 
     r"""Solve the level's KKT system on the active set guessed with ``active_tol``.
 
     Rows whose multiplier has the wrong sign leave the active set and the system is solved
-    again (a few sweeps of a primal active-set method). Returns ``(z_new, ok)``; ``ok`` says
-    the final multipliers have the right signs.
+    again (a few sweeps of a primal active-set method). Returns ``(z_new, ok, binding)``:
+    ``ok`` says the KKT conditions hold; ``binding`` marks the hard rows whose multiplier is
+    clearly positive.
     """
     rho = np.sqrt(problem.slack_weight)
     res_cur = problem.C @ z - problem.d
@@ -102,21 +104,24 @@ def _kkt_point(problem: LevelProblem, z: np.ndarray, active_tol: float, sweeps: 
             sol = scipy.linalg.lstsq(kkt, np.concatenate([-grad, h - G @ z]),
                                      lapack_driver="gelsd")[0]
         except (np.linalg.LinAlgError, ValueError):
-            return z, False
+            return z, False, None
         lam = sol[k:]
         nb, nh = int(boundary.sum()), int(hard_active.sum())
         lam_b, lam_h = lam[:nb], lam[nb : nb + nh]
+        idx_b, idx_h = np.flatnonzero(boundary), np.flatnonzero(hard_active)
         if np.all(np.abs(lam_b) <= eps) and np.all(lam_h >= -eps):
             z_new = z + sol[:k]
             consistent = np.linalg.norm(kkt @ sol - np.concatenate([-grad, h - G @ z])) <= eps
-            return z_new, bool(consistent and _certified(problem, z_new, violated, boundary))
+            binding = np.zeros(problem.C_hard.shape[0], dtype=bool)
+            binding[idx_h[lam_h > 1e3 * eps]] = True
+            ok = consistent and _certified(problem, z_new, violated, boundary)
+            return z_new, bool(ok), binding
         # A boundary row pushing outwards (lambda < 0) wants to be violated; pulling
         # inwards (lambda > 0), to be inactive. A hard row with lambda < 0 is inactive.
-        idx_b, idx_h = np.flatnonzero(boundary), np.flatnonzero(hard_active)
         violated[idx_b[lam_b < -eps]] = True
         boundary[idx_b[np.abs(lam_b) > eps]] = False
         hard_active[idx_h[lam_h < -eps]] = False
-    return z, False
+    return z, False, None
 
 
 def _certified(problem: LevelProblem, z: np.ndarray, violated, boundary, tol=1e-9) -> bool:
@@ -130,7 +135,15 @@ def _certified(problem: LevelProblem, z: np.ndarray, violated, boundary, tol=1e-
     return bool(np.all(res[violated] >= -tol) and np.all(res[inactive] <= tol))
 
 
-def polish_level(problem: LevelProblem, z: np.ndarray) -> np.ndarray:
+class Polished(NamedTuple):
+    """What :func:`polish_level` found."""
+
+    z: np.ndarray
+    certified: bool
+    binding: np.ndarray | None  # hard rows with a positive multiplier (active at every optimum)
+
+
+def polish_level(problem: LevelProblem, z: np.ndarray) -> Polished:
     r"""Return a more accurate optimum of ``problem`` near the solver's answer ``z``.
 
     For each threshold :math:`a` of :data:`POLISH_TOLERANCES`, rows of :math:`C z \le d + w`
@@ -145,15 +158,19 @@ def polish_level(problem: LevelProblem, z: np.ndarray) -> np.ndarray:
     the system solved exactly, multipliers of the right signs (active hard rows
     :math:`\lambda \ge 0`, boundary rows :math:`\lambda = 0`), every hard row satisfied to
     1e-9, every current row on the side its class assumed — is returned: for a convex problem
-    these conditions certify the optimum. Otherwise ``z`` is returned unchanged.
+    these conditions certify the optimum. Otherwise ``z`` is returned unchanged, uncertified.
+
+    A hard row whose multiplier is positive is active at *every* optimum of the level (for a
+    convex QP one multiplier vector serves all optimal points, and complementarity holds for
+    each), so the cascade may lock it as an equality: ``binding`` marks those rows.
     """
     if problem.k == 0:
-        return z
+        return Polished(z, True, np.zeros(problem.C_hard.shape[0], dtype=bool))
     for active_tol in POLISH_TOLERANCES:
-        z_new, ok = _kkt_point(problem, z, active_tol)
+        z_new, ok, binding = _kkt_point(problem, z, active_tol)
         if ok:
-            return z_new
-    return z
+            return Polished(z_new, True, binding)
+    return Polished(z, False, None)
 
 
 def level_results(levels: list[Level], x: np.ndarray, slack_weight: float) -> list[LevelResult]:
@@ -174,6 +191,29 @@ def level_results(levels: list[Level], x: np.ndarray, slack_weight: float) -> li
         res.cost = cost
         out.append(res)
     return out
+
+
+def _live_hard_rows(C_hard_x, d_hard, N, x0, labels, priority) -> np.ndarray:
+    r"""Indices of the hard rows that still depend on the free unknowns :math:`z`.
+
+    A row with :math:`c^\top N = 0` is a constant, :math:`c^\top x_0 \le d`, which the levels
+    above satisfied; it is left out of the level problem (an interior-point solver would choke
+    on a constraint :math:`0 \le 0`).
+    """
+    if C_hard_x.shape[0] == 0:
+        return np.zeros(0, dtype=int)
+    scale = np.linalg.norm(C_hard_x, axis=1)
+    reduced = np.linalg.norm(C_hard_x @ N, axis=1)
+    constant = reduced <= 1e-10 * np.maximum(scale, 1.0)
+    excess = C_hard_x[constant] @ x0 - d_hard[constant]
+    if excess.size and np.max(excess) > 1e-6:
+        i = np.flatnonzero(constant)[int(np.argmax(excess))]
+        raise InfeasibleError(
+            f"{labels[i]} is violated by {np.max(excess):.3g} and no freedom is left to fix it",
+            level=priority,
+            hint="the hard constraints (bounds and rows kept from the levels above) conflict",
+        )
+    return np.flatnonzero(~constant)
 
 
 def _normalise_rows(L: np.ndarray, LN: np.ndarray) -> np.ndarray:
@@ -233,6 +273,7 @@ def run_cascade(
         rec = {"kept": {}, "locked": {}, "status": "determined", "problem": None,
                "dof_before": N.shape[1]}
         if N.shape[1] > 0:
+            live = _live_hard_rows(C_hard_x, d_hard, N, x0, hard_labels, lv.priority)
             problem = LevelProblem(
                 priority=lv.priority,
                 task_names=lv.names,
@@ -240,28 +281,47 @@ def run_cascade(
                 b=lv.g - lv.E @ x0,
                 C=lv.C @ N,
                 d=lv.d - lv.C @ x0,
-                C_hard=C_hard_x @ N,
-                d_hard=d_hard - C_hard_x @ x0,
+                C_hard=C_hard_x[live] @ N,
+                d_hard=d_hard[live] - C_hard_x[live] @ x0,
                 E_lock=E_lock_x @ N,
                 g_lock=g_lock - E_lock_x @ x0,
                 x0=x0,
                 N=N,
                 slack_weight=slack_weight,
-                hard_labels=list(hard_labels),
+                hard_labels=[hard_labels[i] for i in live],
             )
             z, status = solve_level(problem)
-            if polish:
-                z = polish_level(problem, z)
+            binding = None
+            if polish or status == "inaccurate":
+                polished = polish_level(problem, z)
+                if status == "inaccurate" and not polished.certified:
+                    raise SolverError(
+                        "the solver stopped early and its point could not be certified optimal",
+                        status=status, level=lv.priority, problem=problem,
+                        hint="try another backend, or pass looser solver_options=",
+                    )
+                z = polished.z
+                if polished.certified and eliminate:
+                    binding = live[polished.binding]
             x_star = problem.x_of(z)
             rec["status"] = status
             if keep_problems:
                 rec["problem"] = problem
         else:
             x_star = x_current
+            binding = None
         # Bookkeeping of Algorithm 1, lines 11-15, row by row.
         res_in = lv.C @ x_star - lv.d
         violated = res_in > tol
         lock_rows = np.vstack([lv.E, lv.C[violated]])
+        if binding is not None and binding.size:
+            # Hard rows with a positive multiplier hold with equality at every optimum: lock
+            # them too, so the levels below keep an interior (interior-point solvers need one).
+            lock_rows = np.vstack([lock_rows, C_hard_x[binding]])
+            alive = np.ones(C_hard_x.shape[0], dtype=bool)
+            alive[binding] = False
+            C_hard_x, d_hard = C_hard_x[alive], d_hard[alive]
+            hard_labels = [lab for lab, a in zip(hard_labels, alive, strict=True) if a]
         for i, t in enumerate(lv.tasks):
             if t.is_equality:
                 continue

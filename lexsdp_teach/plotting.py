@@ -1,0 +1,170 @@
+r"""Figures that read a :class:`~lexsdp_teach.sim.SimResult`: task errors, priorities, arms.
+
+Every function draws on a given ``ax`` (or makes a new figure) and returns the figure, so a
+notebook can keep or restyle it. Priority switches are marked with black dashed vertical lines,
+as in the thesis's Figures 14-18.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = [
+    "mark_events",
+    "plot_task_errors",
+    "plot_priorities",
+    "draw_planar_arm",
+    "plot_planar_run",
+    "animate_planar_run",
+    "plot_uam_topview",
+]
+
+
+def _axes(ax, **fig_kw):
+    import matplotlib.pyplot as plt
+
+    if ax is None:
+        fig, ax = plt.subplots(**fig_kw)
+        return fig, ax
+    return ax.figure, ax
+
+
+def mark_events(ax, result, kind: str = "priorities") -> None:
+    """Draw a black dashed vertical line at every event of ``kind`` (a priority switch)."""
+    for event in result.events_of(kind):
+        ax.axvline(event.t, color="k", linestyle="--", linewidth=1)
+
+
+def plot_task_errors(result, names=None, *, key: str = "error", ax=None):
+    r"""Plot the norm of a recorded quantity of each task over time.
+
+    Parameters
+    ----------
+    result : SimResult
+    names : sequence of str, optional
+        Tasks to show (default: every task that recorded ``key``).
+    key : str
+        Info entry: ``"error"`` (:math:`\|e\|` of equality tasks), ``"clearance"``,
+        ``"position_error"``, ...
+    """
+    fig, ax = _axes(ax, figsize=(7, 3.5))
+    names = [n for n in (names or result.task_names) if key in result.values[n]]
+    t = result.t_steps
+    for name in names:
+        data = np.asarray(result.values[name][key], dtype=float)
+        series = np.linalg.norm(data.reshape(len(t), -1), axis=1) if data.ndim > 1 else data
+        ax.plot(t, series, label=name)
+    mark_events(ax, result)
+    ax.set_xlabel("t (s)")
+    ax.set_ylabel(f"|{key}|")
+    if names:
+        ax.legend(fontsize="small")
+    ax.grid(True, alpha=0.3)
+    return fig
+
+
+def plot_priorities(result, *, ax=None):
+    """Step plot of each task's priority over time (1 = highest, drawn on top)."""
+    fig, ax = _axes(ax, figsize=(7, 3))
+    t = result.t_steps
+    for name in result.task_names:
+        ax.step(t, result.priorities[name], where="post", label=name)
+    ax.invert_yaxis()
+    ax.set_xlabel("t (s)")
+    ax.set_ylabel("priority")
+    mark_events(ax, result)
+    ax.legend(fontsize="small", ncol=2)
+    return fig
+
+
+def draw_planar_arm(ax, arm, q, *, color="tab:blue", alpha: float = 1.0, label=None):
+    """Draw a planar arm's links and joints at ``q``; return the line artist."""
+    points = arm.joint_positions(q)
+    (line,) = ax.plot(points[:, 0], points[:, 1], "-o", color=color, alpha=alpha,
+                      markersize=4, linewidth=2, label=label)
+    return line
+
+
+def _obstacle(ax, center, radius, margin_radius, **kw):
+    import matplotlib.patches as mpatches
+
+    ax.add_patch(mpatches.Circle(center, margin_radius, color="gold", alpha=0.35,
+                                 label="safety region", **kw))
+    ax.add_patch(mpatches.Circle(center, radius, color="tab:red", alpha=0.6,
+                                 label="obstacle", **kw))
+
+
+def plot_planar_run(result, scenario, *, snapshots: int = 8, ax=None):
+    """The 4-link run of Figures 24-25: path, obstacle with its margin, arm snapshots, tip trace.
+
+    ``scenario`` is the :class:`~lexsdp_teach.sim.Scenario` the result came from.
+    """
+    fig, ax = _axes(ax, figsize=(5, 5))
+    info, arm = scenario.info, scenario.robot
+    path = info["path"].points
+    ax.plot(path[:, 0], path[:, 1], color="tab:green", linewidth=2, label="path")
+    _obstacle(ax, info["obstacle_center"], info["obstacle_radius"], info["d_min"])
+    tips = np.array([arm.position(q)[:2] for q in result.q])
+    ax.plot(tips[:, 0], tips[:, 1], color="k", linewidth=1, label="end effector")
+    for i, k in enumerate(np.linspace(0, len(result.q) - 1, snapshots).astype(int)):
+        draw_planar_arm(ax, arm, result.q[k], alpha=0.25 + 0.75 * i / max(snapshots - 1, 1))
+    ax.set_aspect("equal")
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+    ax.legend(fontsize="small", loc="lower left")
+    ax.set_title(scenario.name)
+    return fig
+
+
+def animate_planar_run(result, scenario, *, every: int = 5, interval: int = 50):
+    """A :class:`matplotlib.animation.FuncAnimation` of the run (call ``.to_jshtml()``)."""
+    import matplotlib.pyplot as plt
+    from matplotlib.animation import FuncAnimation
+
+    fig, ax = plt.subplots(figsize=(5, 5))
+    info, arm = scenario.info, scenario.robot
+    path = info["path"].points
+    ax.plot(path[:, 0], path[:, 1], color="tab:green", linewidth=2)
+    _obstacle(ax, info["obstacle_center"], info["obstacle_radius"], info["d_min"])
+    reach = float(np.sum(arm.lengths))
+    ax.set_xlim(-0.2, reach)
+    ax.set_ylim(-0.8, reach)
+    ax.set_aspect("equal")
+    line = draw_planar_arm(ax, arm, result.q[0])
+    label = ax.text(0.02, 0.95, "", transform=ax.transAxes)
+    frames = range(0, len(result.q), every)
+
+    def update(k):
+        points = arm.joint_positions(result.q[k])
+        line.set_data(points[:, 0], points[:, 1])
+        label.set_text(f"t = {result.t[k]:.1f} s")
+        return line, label
+
+    animation = FuncAnimation(fig, update, frames=frames, interval=interval, blit=True)
+    plt.close(fig)
+    return animation
+
+
+def plot_uam_topview(result, scenario, *, ax=None):
+    """Top view of the UAM mission (as Figure 14): platform path, obstacle, inflation, target.
+
+    The yellow disc has radius :math:`d_{min} = r_{uam} + r_{obs}`: the platform centre must
+    stay outside it.
+    """
+    fig, ax = _axes(ax, figsize=(6, 4))
+    info = scenario.info
+    xy = result.q[:, :2]
+    start, goal = xy[0], info["platform_target"][:2]
+    ax.plot([start[0], goal[0]], [start[1], goal[1]], ":", color="gray", label="direct path")
+    _obstacle(ax, info["obstacle_center"], info["obstacle_radius"], info["d_min"])
+    ax.plot(xy[:, 0], xy[:, 1], color="tab:red", label="platform")
+    tips = np.array([scenario.robot.position(q)[:2] for q in result.q])
+    ax.plot(tips[:, 0], tips[:, 1], color="tab:blue", linewidth=1, label="end effector")
+    ax.plot(*info["ee_target"][:2], "k*", markersize=10, label="target")
+    for event in result.events_of("priorities"):
+        ax.plot(*xy[event.step], "ks", markersize=6, label="switch")
+    ax.set_aspect("equal")
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+    ax.legend(fontsize="small")
+    return fig
