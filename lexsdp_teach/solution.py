@@ -63,10 +63,10 @@ class LevelResult:
 
     def summary(self) -> str:
         """Return a one-line human-readable summary."""
-        viol = sum(int(np.count_nonzero(v > 0)) for v in self.slacks.values())
+        locked = sum(len(v) for v in self.locked_rows.values())
         return (
             f"priority {self.priority}: {', '.join(self.task_names)} | cost {self.cost:.3g}"
-            f" | violated rows {viol} | dof {self.dof_before}->{self.dof_after}"
+            f" | rows locked {locked} | dof {self.dof_before}->{self.dof_after}"
             f" | {self.status}"
         )
 

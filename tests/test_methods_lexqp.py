@@ -135,3 +135,48 @@ def test_clarabel_and_cvxpy_backends_agree(seed, n, levels):
     b = solve(tasks, method="lexqp", backend="cvxpy")
     np.testing.assert_allclose(a.x, b.x, atol=1e-6)
     np.testing.assert_allclose(a.costs, b.costs, atol=1e-6, rtol=1e-6)
+
+
+@pytest.mark.parametrize("method", ["lexqp", "lexsdp"])
+def test_level_whose_feasible_set_is_a_point(method):
+    """Two kept rows pin x0 = 1 from both sides: no interior is left for the levels below.
+    The binding row (positive multiplier) is locked as an equality, so they still solve."""
+    tasks = [
+        Task.inequality("x0 <= 1", [1.0, 0.0, 0.0], [1.0], priority=1),
+        Task.inequality("x0 >= 1", [-1.0, 0.0, 0.0], [-1.0], priority=1),
+        Task.equality("x0 = 5, x1 = 2", [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]], [5.0, 2.0],
+                      priority=2),
+        Task.equality("rest", np.eye(3), np.zeros(3), priority=3),
+    ]
+    sol = solve(tasks, method=method, bounds=(-4.0, 4.0))
+    np.testing.assert_allclose(sol.x, [1.0, 2.0, 0.0], atol=1e-8)
+    assert sol.level(2).dof_after == 1  # x1 locked by the task, x0 by the binding hard row
+
+
+def test_an_early_stopped_solver_is_accepted_only_when_certified(monkeypatch):
+    from lexsdp_teach import SolverError
+    from lexsdp_teach.backends import BackendResult
+
+    tasks = uam_like_stack(np.random.default_rng(7))
+    good = solve(tasks, method="lexqp", bounds=(-2.0, 2.0))
+    real = clarabel_.solve_qp
+
+    def stopped(qp, **kw):
+        res = real(qp, **kw)
+        return BackendResult(y=res.y, status="inaccurate", raw_status="MaxIterations")
+
+    monkeypatch.setattr(clarabel_, "solve_qp", stopped)
+    sol = solve(tasks, method="lexqp", bounds=(-2.0, 2.0))
+    np.testing.assert_allclose(sol.x, good.x, atol=1e-8)
+
+    def garbage(qp, **kw):
+        return BackendResult(y=np.full(qp.n_y, 0.123), status="inaccurate",
+                             raw_status="MaxIterations")
+
+    monkeypatch.setattr(clarabel_, "solve_qp", garbage)
+    # (polishing may still certify a level from a poor start: a KKT point is optimal wherever
+    # it came from; sooner or later a level cannot be certified)
+    with pytest.raises(SolverError, match="could not be certified") as err:
+        solve(tasks, method="lexqp", bounds=(-2.0, 2.0))
+    assert err.value.level in {lv.priority for lv in good.levels}
+    assert err.value.problem is not None
