@@ -339,17 +339,21 @@ class Robot:
         """
         return self._point_world(self.pose(q, frame), point)
 
+    def _revolute(self, count: int) -> np.ndarray:
+        """Which of the first ``count`` joints are revolute, (count,) bool."""
+        return np.array([link.kind == "revolute" for link in self.chain
+                         if link.kind != "fixed"][:count], dtype=bool)
+
     def _columns(self, joint_frames, count, target):
         """(6, n) Jacobian of a world point ``target`` moved by the first ``count`` joints."""
         jac = np.zeros((6, self.n))
-        kinds = [link.kind for link in self.chain if link.kind != "fixed"]
-        for j in range(count):
-            axis = joint_frames[j, :3, 2]
-            if kinds[j] == "revolute":
-                jac[:3, j] = np.cross(axis, target - joint_frames[j, :3, 3])
-                jac[3:, j] = axis
-            else:
-                jac[:3, j] = axis
+        if count == 0:
+            return jac
+        revolute = self._revolute(count)
+        axes = joint_frames[:count, :3, 2]
+        lever = target - joint_frames[:count, :3, 3]
+        jac[:3, :count] = np.where(revolute[:, None], np.cross(axes, lever), axes).T
+        jac[3:, :count] = (axes * revolute[:, None]).T
         return jac
 
     def jacobian(self, q, frame=-1, point=None) -> np.ndarray:
@@ -378,28 +382,34 @@ class Robot:
         outputs, joint_frames = self._forward(q)
         pose = self.base if index == 0 else outputs[self._frame_element[index]]
         target = self._point_world(pose, point)
-        count = self._frame_joints[index]
-        kinds = [link.kind for link in self.chain if link.kind != "fixed"]
-        axes = joint_frames[:, :3, 2]
-        origins = joint_frames[:, :3, 3]
+        return self._jacobian_dot_at(joint_frames, self._frame_joints[index], target, qd)
 
-        def velocity_of(point_world, joints):
-            return self._columns(joint_frames, joints, point_world)[:3] @ qd
-
-        v_target = velocity_of(target, count)
+    def _jacobian_dot_at(self, joint_frames, count, target, qd) -> np.ndarray:
+        """(6, n) J-dot of a world point ``target`` moved by the first ``count`` joints."""
         jac_dot = np.zeros((6, self.n))
-        omega = np.zeros(3)
-        for j in range(count):
-            axis_rate = np.cross(omega, axes[j])
-            if kinds[j] == "revolute":
-                v_origin = velocity_of(origins[j], j)
-                jac_dot[:3, j] = np.cross(axis_rate, target - origins[j]) + np.cross(
-                    axes[j], v_target - v_origin
-                )
-                jac_dot[3:, j] = axis_rate
-                omega = omega + axes[j] * qd[j]
-            else:
-                jac_dot[:3, j] = axis_rate
+        if count == 0:
+            return jac_dot
+        revolute = self._revolute(count)
+        axes = joint_frames[:count, :3, 2]
+        origins = joint_frames[:count, :3, 3]
+        rates = qd[:count]
+        # omega_j: angular velocity of joint frame j, from the revolute joints before it
+        spin = axes * (rates * revolute)[:, None]
+        omega = np.cumsum(spin, axis=0) - spin
+        axis_rate = np.cross(omega, axes)
+
+        def velocity_contributions(points):  # [i, ...]: joint i's share of each point's velocity
+            lever = points[None, :, :] - origins[:, None, :]
+            turn = np.cross(axes[:, None, :], lever)
+            slide = np.broadcast_to(axes[:, None, :], turn.shape)
+            return np.where(revolute[:, None, None], turn, slide) * rates[:, None, None]
+
+        before = np.tri(count, k=-1, dtype=bool).T  # [i, j]: joint i comes before joint j
+        v_origins = np.einsum("ij,ijk->jk", before, velocity_contributions(origins))
+        v_target = velocity_contributions(target[None, :])[:, 0, :].sum(axis=0)
+        linear_rev = np.cross(axis_rate, target - origins) + np.cross(axes, v_target - v_origins)
+        jac_dot[:3, :count] = np.where(revolute[:, None], linear_rev, axis_rate).T
+        jac_dot[3:, :count] = (axis_rate * revolute[:, None]).T
         return jac_dot
 
 

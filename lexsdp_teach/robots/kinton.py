@@ -225,18 +225,25 @@ class Kinton(Robot):
     def cog_jacobian(self, q) -> np.ndarray:
         r""":math:`J_c = \frac{1}{M}\sum_i m_i J_{v,i}` (3, 10), :math:`\dot c = J_c \dot q`."""
         q = self.check_q(q)
-        return sum(
-            m * self.jacobian(q, self._link_frame(i), self.link_coms[i])[:3]
-            for i, m in enumerate(self.link_masses)
-        ) / self.arm_mass
+        outputs, joint_frames = self._forward(q)
+        total = np.zeros((3, self.n))
+        for i, m in enumerate(self.link_masses):
+            index = self._link_frame(i)
+            target = self._point_world(outputs[self._frame_element[index]], self.link_coms[i])
+            total += m * self._columns(joint_frames, self._frame_joints[index], target)[:3]
+        return total / self.arm_mass
 
     def cog_jacobian_dot(self, q, qd) -> np.ndarray:
         r""":math:`\dot J_c = \frac{1}{M}\sum_i m_i \dot J_{v,i}` (3, 10) along :math:`\dot q`."""
         q, qd = self.check_q(q), self.check_qd(qd)
-        return sum(
-            m * self.jacobian_dot(q, qd, self._link_frame(i), self.link_coms[i])[:3]
-            for i, m in enumerate(self.link_masses)
-        ) / self.arm_mass
+        outputs, joint_frames = self._forward(q)
+        total = np.zeros((3, self.n))
+        for i, m in enumerate(self.link_masses):
+            index = self._link_frame(i)
+            target = self._point_world(outputs[self._frame_element[index]], self.link_coms[i])
+            total += m * self._jacobian_dot_at(joint_frames, self._frame_joints[index], target,
+                                               qd)[:3]
+        return total / self.arm_mass
 
     def cog_offset(self, q) -> np.ndarray:
         r"""Horizontal arm-CoG offset from the platform axis, platform yaw frame, (2,).
