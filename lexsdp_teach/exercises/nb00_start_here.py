@@ -204,12 +204,18 @@ def _reference_stack() -> list[Task]:
             Task.equality("elbow", [[0.0, 0.0, 1.0]], [0.0], priority=3)]
 
 
-def _is_row(task: Task, row) -> bool:
-    """True when ``task`` is one row parallel to ``row``."""
+def _is_row(task: Task, k: int) -> bool:
+    """True when ``task`` is one row acting on joint ``k`` alone (any nonzero scale)."""
     if task.rows != 1:
         return False
     J = task.J[0]
-    return bool(np.linalg.norm(J) > 0 and np.allclose(J / np.linalg.norm(J), row, atol=1e-8))
+    others = np.delete(J, k)
+    return bool(J[k] != 0 and np.allclose(others, 0.0, atol=1e-12 * abs(J[k])))
+
+
+def _asked_rate(task: Task, k: int) -> float:
+    """The joint rate a one-row task on joint ``k`` asks for."""
+    return float(task.rhs[0] / task.J[0, k])
 
 
 def check_stack(tasks) -> bool:
@@ -258,16 +264,15 @@ def check_stack(tasks) -> bool:
     l1, l2 = RAIL_LENGTHS
     J = _reference_jacobian(RAIL_Q, l1, l2)
     tip = [t for t in tasks if t.rows == 2]
-    rail = [t for t in tasks if _is_row(t, [1.0, 0.0, 0.0])]
-    elbow = [t for t in tasks if _is_row(t, [0.0, 0.0, 1.0])]
+    rail = [t for t in tasks if _is_row(t, 0)]
+    elbow = [t for t in tasks if _is_row(t, 2)]
     if len(tip) != 1:
         fb.fail("no task has the two rows (vx, vy) of the tip velocity",
                 "the tip task is Task.equality('tip', J[:2], v_des, priority=1)")
         return fb.done()
     tip = tip[0]
     if not np.allclose(tip.J, J[:2], atol=1e-6):
-        if np.allclose(tip.J, J[:2, :2].T, atol=1e-6) or np.allclose(tip.J, J[:2, ::-1],
-                                                                     atol=1e-6):
+        if np.allclose(tip.J, J[:2, ::-1], atol=1e-6):
             hint = "keep the column order (d, q1, q2) and one row per tip coordinate"
         else:
             hint = "use the rows vx, vy of the rail arm's Jacobian (the rail column is [1, 0])"
@@ -279,14 +284,15 @@ def check_stack(tasks) -> bool:
     if len(rail) != 1:
         fb.fail("no task acts on the rail joint alone",
                 "the rail task has J = [[1, 0, 0]] and rhs = [the rail speed]")
-    elif not np.isclose(rail[0].rhs[0] / np.linalg.norm(rail[0].J), RAIL_SPEED, atol=1e-9):
-        fb.fail(f"the rail task asks d_dot = {rail[0].rhs[0] / np.linalg.norm(rail[0].J):.4g}, "
+    elif not np.isclose(_asked_rate(rail[0], 0), RAIL_SPEED, atol=1e-9):
+        fb.fail(f"the rail task asks d_dot = {_asked_rate(rail[0], 0):.4g}, "
                 f"expected {RAIL_SPEED}")
     if len(elbow) != 1:
         fb.fail("no task acts on the elbow joint q2 alone",
                 "the elbow task has J = [[0, 0, 1]] and rhs = [0]")
-    elif not np.isclose(elbow[0].rhs[0], 0.0, atol=1e-12):
-        fb.fail(f"the elbow task asks q2_dot = {elbow[0].rhs[0]:.4g}; keeping it still means 0")
+    elif not np.isclose(_asked_rate(elbow[0], 2), 0.0, atol=1e-12):
+        fb.fail(f"the elbow task asks q2_dot = {_asked_rate(elbow[0], 2):.4g}; keeping it still "
+                "means 0")
     if not fb.ok:
         return fb.done()
     p_tip, p_rail, p_elbow = tip.priority, rail[0].priority, elbow[0].priority

@@ -140,24 +140,26 @@ def check_jacobian3(func) -> bool:
 
 
 def check_manipulability(func) -> bool:
-    r"""Check ``func(q, l1, l2)``: the manipulability of the 2-link arm's positioning task.
+    r"""Check ``func(q, lengths)``: the manipulability of the 3-link arm's positioning task.
 
-    The manipulability is :math:`\sqrt{\det(J_v J_v^\top)}`, with :math:`J_v` of (8).
+    The task is the tip position, :math:`J_v` the first two rows of the planar Jacobian
+    (shape (2, 3)), and the manipulability :math:`w = \sqrt{\det(J_v J_v^\top)}`.
 
     Parameters
     ----------
     func : callable
+        ``func(q, lengths)`` with ``q = (q1, q2, q3)``, ``lengths = (l1, l2, l3)``.
 
     Returns
     -------
     bool
     """
-    fb = Feedback("nb01, exercise 3: the manipulability")
+    fb = Feedback("nb01, exercise 3: the manipulability of a 3-link arm")
     rng = np.random.default_rng(2)
-    cases = [(np.array([0.4, 1.2]), 1.0, 0.8), (np.array([0.1, -2.0]), 0.7, 1.1)]
-    cases += [(rng.uniform(-np.pi, np.pi, 2), *rng.uniform(0.3, 1.5, 2)) for _ in range(4)]
-    for q, l1, l2 in cases:
-        out = _call(fb, func, "your function", q.copy(), float(l1), float(l2))
+    cases = [(np.array([0.4, 1.2, -0.6]), np.array([1.0, 0.8, 0.5]))]
+    cases += [(rng.uniform(-np.pi, np.pi, 3), rng.uniform(0.3, 1.5, 3)) for _ in range(4)]
+    for q, lengths in cases:
+        out = _call(fb, func, "your function", q.copy(), lengths.copy())
         if not fb.ok:
             return fb.done()
         if out is None:
@@ -171,25 +173,27 @@ def check_manipulability(func) -> bool:
                     "the manipulability is one number per configuration")
             return fb.done()
         value = float(arr.reshape(-1)[0])
-        ref = l1 * l2 * abs(np.sin(q[1]))
-        if np.isclose(value, ref, atol=1e-8):
+        J = _reference_jacobian3(q, lengths)
+        Jv = J[:2]
+        ref = float(np.sqrt(np.linalg.det(Jv @ Jv.T)))
+        if np.isclose(value, ref, rtol=1e-8, atol=1e-10):
             continue
-        if np.isclose(value, ref**2, atol=1e-8):
+        if np.isclose(value, ref**2, rtol=1e-8, atol=1e-10):
             fb.fail("your value is det(J_v J_v^T), without the square root")
-        elif np.isclose(abs(value), ref, atol=1e-8):
-            fb.fail("your value has the wrong sign at some configurations",
-                    "det(J_v) can be negative; sqrt(det(J_v J_v^T)) = |det J_v| never is")
+        elif np.isclose(abs(value), abs(np.linalg.det(J)), rtol=1e-8, atol=1e-10):
+            fb.fail("your value is |det J| of the full 3 x 3 Jacobian",
+                    "the task is the position only: use the rows vx, vy, a 2 x 3 matrix J_v")
         elif abs(value) < 1e-5 and ref > 1e-2:
             fb.fail("your value is 0 at a regular configuration",
-                    "use only the two position rows J_v: with the rotation row, J J^T is 3x3 "
-                    "of rank 2, so its determinant is always 0")
+                    "J_v^T J_v is 3 x 3 of rank 2, so its determinant is always 0: take "
+                    "J_v J_v^T (2 x 2) instead")
         else:
-            fb.fail(f"at q = {np.round(q, 3)}, l = ({l1:.3f}, {l2:.3f}) you return "
+            fb.fail(f"at q = {np.round(q, 3)}, lengths = {np.round(lengths, 3)} you return "
                     f"{value:.6g}",
-                    "build J_v (the first two rows of (10)) and take sqrt(det(J_v @ J_v.T))")
+                    "build J_v (the two position rows) and take sqrt(det(J_v @ J_v.T))")
         return fb.done()
-    return fb.done("Correct. For this arm it equals l1 l2 |sin q2|: it depends on the elbow "
-                   "angle only.")
+    return fb.done("Correct. For a wide J_v, sqrt(det(J_v J_v^T)) is the product of its two "
+                   "singular values; det(J_v) itself does not exist.")
 
 
 SINGULAR_CANDIDATES = (

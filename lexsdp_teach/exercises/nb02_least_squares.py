@@ -254,7 +254,9 @@ def check_n_level(func) -> bool:
                         f"{c_ref:.4g} is reachable while the levels above keep their optimum",
                         "update the projector after every level: P_i = P_(i-1) - "
                         "(J_i P_(i-1))^+ (J_i P_(i-1))"
-                        if k > 0 else "level 1 is solved as if alone: q_1 = J_1^+ sigma_1")
+                        if k > 0 else "level 1 must come out as if it were alone; here a lower "
+                        "level disturbed it. Each increment must lie in the null space of the "
+                        "levels above (the factor P_(i-1))")
                 return fb.done()
             if c < c_ref - 1e-8:
                 fb.fail(f"for {label}, level {k + 1} does better than the hierarchy allows, "
