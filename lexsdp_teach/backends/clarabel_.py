@@ -9,9 +9,31 @@ LMI's :math:`1 \times 1` blocks are the non-negative orthant (a :math:`1\times 1
 :math:`s \ge 0`), unless ``single_cone=True``, which puts the whole block-diagonal
 :math:`-F(\tilde z)` into one PSD cone, exactly as (67) is written (Clarabel's chordal
 decomposition then finds the blocks again).
+
+Speed (what a control loop calling this 100 times a second needs):
+
+* the sparse matrices are built straight from the dense blocks with numpy, no intermediate
+  sparse algebra;
+* a QP solver is built once per *structure* (sizes and sparsity pattern) and kept: a later QP
+  with the same structure, e.g. the same level at the next control step, only updates the
+  numbers (``DefaultSolver.update``), which skips Clarabel's setup (symbolic factorisation,
+  allocations). Clarabel allows this only with its presolve off, which changes nothing here
+  (no constraint row has an infinite bound);
+* inequality rows that are exact copies of one another (the box, joint-limit and velocity
+  rows of one joint all read :math:`\pm\ddot q_j`) are merged, keeping the tightest bound,
+  once there are many of them;
+* for the SDP, the epigraph block :math:`[[\gamma, r^\top], [r, I]]` has an *arrow* sparsity
+  pattern: Clarabel's chordal decomposition splits it into the :math:`2\times 2` blocks
+  :math:`[[\gamma_i, r_i], [r_i, 1]]`, one per residual, which is what makes the SDP
+  tractable. Its default clique *merging* heuristic ("clique_graph") is pathologically slow on
+  this pattern (about a second for 200 residuals) and merges nothing useful, so the merge
+  method defaults to ``"none"``. The decomposition itself stays on. A solver with a
+  decomposed cone cannot be updated, so each SDP is built afresh.
 """
 
 from __future__ import annotations
+
+from collections import OrderedDict
 
 import clarabel
 import numpy as np
@@ -20,7 +42,7 @@ import scipy.sparse as sp
 from ..problems import QPData, SDPData
 from . import BackendResult
 
-__all__ = ["solve_qp", "solve_sdp", "settings"]
+__all__ = ["solve_qp", "solve_sdp", "settings", "clear_cache", "cache_info"]
 
 _STATUS = {
     "Solved": "solved",
@@ -38,6 +60,27 @@ QP_TOLERANCES = {"tol_gap_abs": 1e-10, "tol_gap_rel": 1e-10, "tol_feas": 1e-10,
                  "tol_ktratio": 1e-8}
 SDP_TOLERANCES = {"tol_gap_abs": 1e-10, "tol_gap_rel": 1e-10, "tol_feas": 1e-10,
                   "tol_ktratio": 1e-8}
+QP_SETTINGS = {**QP_TOLERANCES, "presolve_enable": False}
+"""Defaults for QPs: the tolerances, and no presolve (so a kept solver can be updated)."""
+SDP_SETTINGS = {**SDP_TOLERANCES, "chordal_decomposition_merge_method": "none"}
+"""Defaults for SDPs: the tolerances, chordal decomposition on, clique merging off."""
+
+MERGE_ROWS_FROM = 48
+"""Identical inequality rows are merged when a problem has at least this many of them
+(below it, looking for copies costs more than it saves)."""
+
+_CACHE_SIZE = 64
+_cache: OrderedDict = OrderedDict()
+
+
+def clear_cache() -> None:
+    """Forget every kept QP solver."""
+    _cache.clear()
+
+
+def cache_info() -> dict:
+    """Return how many QP solvers are kept."""
+    return {"size": len(_cache)}
 
 
 def settings(defaults: dict, options: dict | None) -> clarabel.DefaultSettings:
@@ -51,9 +94,7 @@ def settings(defaults: dict, options: dict | None) -> clarabel.DefaultSettings:
     return s
 
 
-def _run(P, q, A, b, cones, opts) -> BackendResult:
-    solver = clarabel.DefaultSolver(P, q, A, b, cones, opts)
-    sol = solver.solve()
+def _result(sol) -> BackendResult:
     raw = str(sol.status)
     status = _STATUS.get(raw, "failed")
     y = np.array(sol.x) if status in ("solved", "almost_solved", "inaccurate") else None
@@ -61,55 +102,124 @@ def _run(P, q, A, b, cones, opts) -> BackendResult:
                          info={"iterations": sol.iterations, "solve_time": sol.solve_time})
 
 
-def solve_qp(qp: QPData, *, solver_options: dict | None = None) -> BackendResult:
-    r"""Solve the QP ``qp``; :math:`P = H`, :math:`q = f`, :math:`A = [E; C]`."""
-    P = sp.triu(sp.csc_matrix(qp.H), format="csc")
-    A = sp.csc_matrix(np.vstack([qp.E, qp.C]))
-    b = np.concatenate([qp.g, qp.d])
-    cones = []
-    if qp.g.size:
-        cones.append(clarabel.ZeroConeT(qp.g.size))
-    if qp.d.size:
-        cones.append(clarabel.NonnegativeConeT(qp.d.size))
-    if not cones:  # an unconstrained QP still needs one (empty) constraint block
-        A = sp.csc_matrix((1, qp.n_y))
-        b = np.zeros(1)
-        cones = [clarabel.ZeroConeT(1)]
-    return _run(P, qp.f, A, b, cones, settings(QP_TOLERANCES, solver_options))
+def _run(P, q, A, b, cones, opts) -> BackendResult:
+    return _result(clarabel.DefaultSolver(P, q, A, b, cones, opts).solve())
 
 
-def _psd_rows(order: int, rows: np.ndarray, cols: np.ndarray, const: np.ndarray,
-              coef: sp.spmatrix):
-    r"""Return :math:`A, b` such that :math:`b - A\tilde z = \mathrm{svec}(S(\tilde z))`.
+class _Pattern:
+    r"""The CSC layout of the nonzeros of a dense matrix, to gather its values in CSC order.
 
-    ``S`` is symmetric of the given order with upper-triangle entries
-    :math:`S_{ij} = \text{const} + \text{coef}\,\tilde z` at (``rows``, ``cols``),
-    ``rows <= cols``; other entries are zero.
+    For a dense ``M`` of shape ``(m, n)`` with nonzero mask ``mask``: ``indptr`` and
+    ``indices`` are the CSC structure, ``take`` the flat (row-major) positions of the
+    nonzeros in column-major order, so that ``M.ravel()[take]`` is the CSC data.
     """
-    idx = cols * (cols + 1) // 2 + rows
-    scale = np.where(rows == cols, 1.0, np.sqrt(2.0))
-    n_rows = order * (order + 1) // 2
-    b = np.zeros(n_rows)
-    b[idx] = scale * const
-    coef = sp.csr_matrix(coef).multiply(-scale[:, None]).tocoo()
-    A = sp.csr_matrix((coef.data, (idx[coef.row], coef.col)), shape=(n_rows, coef.shape[1]))
-    return A, b
+
+    __slots__ = ("shape", "indptr", "indices", "take")
+
+    def __init__(self, mask: np.ndarray) -> None:
+        m, n = mask.shape
+        cols, rows = np.nonzero(mask.T)
+        self.shape = (m, n)
+        self.indptr = np.zeros(n + 1, dtype=np.int64)
+        np.cumsum(np.count_nonzero(mask, axis=0), out=self.indptr[1:])
+        self.indices = rows.astype(np.int64)
+        self.take = rows * n + cols
+
+    def data(self, M: np.ndarray) -> np.ndarray:
+        return M.ravel()[self.take]
+
+    def matrix(self, M: np.ndarray) -> sp.csc_matrix:
+        return sp.csc_matrix((self.data(M), self.indices, self.indptr), shape=self.shape)
 
 
-def _epigraph_entries(sdp: SDPData, offset: int = 0):
-    r"""Return the upper-triangle entries of :math:`M = [[\gamma, r^\top], [r, I]]`.
+def _merge_copies(C: np.ndarray, d: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    r"""Merge identical rows of :math:`C y \le d`, keeping the smallest right-hand side."""
+    if C.shape[0] < MERGE_ROWS_FROM:
+        return C, d
+    rows = np.ascontiguousarray(C + 0.0)  # + 0.0 turns -0.0 into 0.0: equal rows, equal bytes
+    as_bytes = rows.view(np.dtype((np.void, rows.dtype.itemsize * rows.shape[1]))).ravel()
+    _, first, inverse = np.unique(as_bytes, return_index=True, return_inverse=True)
+    if first.size == C.shape[0]:
+        return C, d
+    d_min = np.full(first.size, np.inf)
+    np.minimum.at(d_min, inverse.reshape(-1), d)
+    return C[first], d_min
 
-    Here :math:`r = R\tilde z - s`; returns row and column indices, constants, coefficients.
+
+def _key(options: dict | None) -> tuple:
+    return tuple(sorted((options or {}).items()))
+
+
+def solve_qp(qp: QPData, *, solver_options: dict | None = None) -> BackendResult:
+    r"""Solve the QP ``qp``; :math:`P = H`, :math:`q = f`, :math:`A = [E; C]`.
+
+    A solver built for an earlier QP with the same sizes and sparsity pattern is updated with
+    the new numbers instead of being built again.
+    """
+    ny = qp.n_y
+    C, d = _merge_copies(qp.C, qp.d)
+    t, m = qp.g.size, d.size
+    H = 2.0 * (qp.L.T @ qp.L)
+    f = -2.0 * (qp.L.T @ qp.m)
+    if t + m:
+        A = np.concatenate([qp.E, C]) if t and m else (qp.E if t else C)
+        b = np.concatenate([qp.g, d]) if t and m else (qp.g if t else d)
+    else:  # an unconstrained QP still needs one (empty) constraint block
+        A, b, t = np.zeros((1, ny)), np.zeros(1), 1
+    P_mask = np.triu(H != 0.0)
+    A_mask = A != 0.0
+    key = (ny, t, m, np.packbits(P_mask).tobytes(), np.packbits(A_mask).tobytes(),
+           _key(solver_options))
+    entry = _cache.get(key)
+    if entry is not None:
+        _cache.move_to_end(key)
+        solver, P_pat, A_pat = entry
+        solver.update(P=P_pat.data(H), q=f, A=A_pat.data(A), b=b)
+        res = _result(solver.solve())
+        if not res.ok:  # do not keep a solver whose last run went wrong
+            _cache.pop(key, None)
+        return res
+    P_pat, A_pat = _Pattern(P_mask), _Pattern(A_mask)
+    cones = []
+    if t:
+        cones.append(clarabel.ZeroConeT(t))
+    if m:
+        cones.append(clarabel.NonnegativeConeT(m))
+    solver = clarabel.DefaultSolver(P_pat.matrix(H), f, A_pat.matrix(A), b, cones,
+                                    settings(QP_SETTINGS, solver_options))
+    res = _result(solver.solve())
+    if res.ok and solver.is_data_update_allowed():
+        _cache[key] = (solver, P_pat, A_pat)
+        if len(_cache) > _CACHE_SIZE:
+            _cache.popitem(last=False)
+    return res
+
+
+def _triplets(M: np.ndarray, row0: int, sign: float = 1.0):
+    """Row indices (offset by ``row0``), column indices and values of the nonzeros of ``M``."""
+    r, c = np.nonzero(M)
+    return r + row0, c, sign * M[r, c]
+
+
+def _epigraph_triplets(sdp: SDPData, row0: int, order: int):
+    r"""Rows of :math:`A\tilde z` and :math:`b` for the epigraph block in a PSD cone.
+
+    Clarabel's cone rows are :math:`b - A\tilde z = \mathrm{svec}(S)` with :math:`S` the
+    matrix the cone constrains (of the given ``order``, the epigraph block :math:`M` in its
+    top-left corner). :math:`M_{00} = \gamma = c^\top\tilde z`, :math:`M_{0,i+1} = r_i =
+    R_i\tilde z - s_i`, :math:`M_{i+1,i+1} = 1`; the svec position of entry :math:`(i, j)`,
+    :math:`i \le j`, is :math:`j(j+1)/2 + i`, and off-diagonal entries carry :math:`\sqrt 2`.
     """
     p = sdp.R.shape[0]
-    nv = sdp.n_var
-    k = np.arange(p)
-    rows = np.concatenate([[0], np.zeros(p, dtype=int), k + 1]) + offset
-    cols = np.concatenate([[0], k + 1, k + 1]) + offset
-    const = np.concatenate([[0.0], -sdp.s, np.ones(p)])
-    coef = sp.vstack([sp.csr_matrix(sdp.c[None, :]), sp.csr_matrix(sdp.R),
-                      sp.csr_matrix((p, nv))])
-    return rows, cols, const, coef
+    k = np.arange(1, p + 1)
+    pos_gamma, pos_r, pos_one = 0, k * (k + 1) // 2, k * (k + 1) // 2 + k
+    b = np.zeros(order * (order + 1) // 2)
+    b[pos_r] = -np.sqrt(2.0) * sdp.s
+    b[pos_one] = 1.0
+    rg, cg, vg = _triplets(sdp.c[None, :], row0 + pos_gamma, -1.0)
+    rr, cr, vr = _triplets(sdp.R, 0, -np.sqrt(2.0))
+    rr = row0 + pos_r[rr]
+    return (np.concatenate([rg, rr]), np.concatenate([cg, cr]), np.concatenate([vg, vr]), b)
 
 
 def solve_sdp(sdp: SDPData, *, single_cone: bool = False,
@@ -117,36 +227,40 @@ def solve_sdp(sdp: SDPData, *, single_cone: bool = False,
     r"""Solve the SDP ``sdp`` of (67).
 
     Minimise :math:`\gamma` subject to :math:`F(\tilde z) \preceq 0` and
-    :math:`E\tilde z = g`.
+    :math:`E\tilde z = g`. With ``single_cone=True`` the whole :math:`-F` is one PSD cone.
     """
-    nv, p, q = sdp.n_var, sdp.R.shape[0], sdp.G.shape[0]
-    blocks_A, blocks_b, cones = [], [], []
-    if sdp.g.size:
-        blocks_A.append(sp.csr_matrix(sdp.E))
-        blocks_b.append(sdp.g)
-        cones.append(clarabel.ZeroConeT(sdp.g.size))
-    rows, cols, const, coef = _epigraph_entries(sdp)
+    nv, p = sdp.n_var, sdp.R.shape[0]
+    G, h = _merge_copies(sdp.G, sdp.h)
+    q, t = G.shape[0], sdp.g.size
+    blocks, rhs, cones = [], [], []  # blocks: (rows, cols, values) of A
+    row = 0
+    if t:
+        blocks.append(_triplets(sdp.E, row))
+        rhs.append(sdp.g)
+        cones.append(clarabel.ZeroConeT(t))
+        row += t
     if single_cone:
-        # -F = diag(M, diag(h - G z)): append the diagonal entries after the epigraph block.
-        d = np.arange(q) + p + 1
-        rows = np.concatenate([rows, d])
-        cols = np.concatenate([cols, d])
-        const = np.concatenate([const, sdp.h])
-        coef = sp.vstack([coef, -sp.csr_matrix(sdp.G)])
-        A_psd, b_psd = _psd_rows(p + 1 + q, rows, cols, const, coef)
-        blocks_A.append(A_psd)
-        blocks_b.append(b_psd)
-        cones.append(clarabel.PSDTriangleConeT(p + 1 + q))
+        order = p + 1 + q
+        *block, b = _epigraph_triplets(sdp, row, order)
+        j = np.arange(p + 1, order)  # -F = diag(M, diag(h - G z)): the diagonal entries
+        pos = j * (j + 1) // 2 + j
+        b[pos] = h
+        rg, cg, vg = _triplets(G, 0)
+        blocks += [tuple(block), (row + pos[rg], cg, vg)]
+        rhs.append(b)
+        cones.append(clarabel.PSDTriangleConeT(order))
     else:
         if q:
-            blocks_A.append(sp.csr_matrix(sdp.G))
-            blocks_b.append(sdp.h)
+            blocks.append(_triplets(G, row))
+            rhs.append(h)
             cones.append(clarabel.NonnegativeConeT(q))
-        A_psd, b_psd = _psd_rows(p + 1, rows, cols, const, coef)
-        blocks_A.append(A_psd)
-        blocks_b.append(b_psd)
+            row += q
+        *block, b = _epigraph_triplets(sdp, row, p + 1)
+        blocks.append(tuple(block))
+        rhs.append(b)
         cones.append(clarabel.PSDTriangleConeT(p + 1))
-    A = sp.vstack(blocks_A, format="csc")
-    b = np.concatenate(blocks_b)
+    b = np.concatenate(rhs)
+    rows, cols, vals = (np.concatenate(parts) for parts in zip(*blocks, strict=True))
+    A = sp.csc_matrix((vals, (rows, cols)), shape=(b.size, nv))
     P = sp.csc_matrix((nv, nv))
-    return _run(P, sdp.c, A, b, cones, settings(SDP_TOLERANCES, solver_options))
+    return _run(P, sdp.c, A, b, cones, settings(SDP_SETTINGS, solver_options))

@@ -44,9 +44,8 @@ from collections import OrderedDict
 import daqp
 import numpy as np
 
-from ..errors import InfeasibleError, MethodError, SolverError
-from ..linalg import SV_CUTOFF, null_space
-from ..methods.cascade import LOCK_TOL, level_results
+from ..errors import InfeasibleError, LexError, MethodError, SolverError
+from ..methods.cascade import LOCK_TOL, level_results, run_cascade
 from ..solution import LevelResult, Solution
 from ..tasks import Level
 
@@ -158,55 +157,55 @@ def _eq_mask(eq: tuple) -> np.ndarray:
     return np.concatenate([np.r_[np.ones(re, bool), np.zeros(ri, bool)] for re, ri in eq])
 
 
-class _DofTracker:
-    r"""Computes, when first asked, the free directions entering and leaving each level.
+class _Replay:
+    r"""Computes, when first asked, the cascade's ``dof_before``, ``dof_after`` and ``status``.
 
-    Exactly the cascade's count: after each level, the rows locked there (its equality rows and
-    its inequality rows violated by more than ``tol``) are scaled by their norms and their
-    null space is taken, :math:`N \leftarrow N\,\mathcal N(L N)`.
+    The records depend on which hard rows *bind* at each level (the cascade locks rows with a
+    positive multiplier), which a one-call solver does not report. They are found by running
+    the cascade itself with DAQP's point as every level's answer: it is optimal at every level,
+    so each level's KKT check certifies it and yields the multipliers. This costs about one
+    cascade without solver calls, and only when a record is read.
     """
 
-    def __init__(self, levels, x, n, tol):
-        self.levels, self.x, self.n, self.tol = levels, x, n, tol
-        self.dof: list[tuple[int, int]] | None = None
+    def __init__(self, levels, x, n, bounds, slack_weight, tol):
+        self.args = (levels, x, n, bounds, slack_weight, tol)
+        self.records: list[tuple[int | None, int | None, str]] | None = None
 
-    def get(self, index: int) -> tuple[int, int]:
-        if self.dof is None:
-            N = np.eye(self.n)
-            dof = []
-            for lv in self.levels:
-                before = N.shape[1]
-                violated = lv.C @ self.x - lv.d > self.tol
-                lock = np.vstack([lv.E, lv.C[violated]])
-                if lock.shape[0] and before:
-                    norms = np.linalg.norm(lock, axis=1)
-                    norms[norms == 0] = 1.0
-                    N = N @ null_space((lock @ N) / norms[:, None], SV_CUTOFF)
-                dof.append((before, N.shape[1]))
-            self.dof = dof
-        return self.dof[index]
+    def get(self, index: int) -> tuple[int | None, int | None, str]:
+        if self.records is None:
+            levels, x, n, bounds, slack_weight, tol = self.args
+
+            def at_x(problem):
+                return problem.N.T @ (x - problem.x0), "solved"
+
+            try:
+                sol = run_cascade(levels, n, bounds, at_x, method="lexqp", backend="daqp",
+                                  slack_weight=slack_weight, tol=tol)
+                self.records = [(lv.dof_before, lv.dof_after, lv.status) for lv in sol.levels]
+            except LexError:  # round-off pushed the point out of a hard row: no count
+                self.records = [(None, None, "solved")] * len(levels)
+        return self.records[index]
 
 
 class HierarchyLevelResult(LevelResult):
     r"""A :class:`~lexsdp_teach.LevelResult` from a one-call hierarchical solver.
 
     ``dof_before``, ``dof_after`` and ``status`` (``"solved"``, or ``"determined"`` when the
-    levels above left no freedom) are computed from the final :math:`x` the first time one is
-    read, with the cascade's rule, because counting ranks level by level would cost more than
-    the whole solve. Assigning any of them stores the value given. ``solve_time`` is 0: the
-    time of the single call is :attr:`Solution.solve_time`.
+    levels above left no freedom) are computed the first time one is read, with the cascade's
+    own bookkeeping at the final :math:`x` (see :class:`_Replay`), because counting them level
+    by level costs more than the whole solve. Assigning any of them stores the value given.
+    ``solve_time`` is 0: the time of the single call is :attr:`Solution.solve_time`.
     """
 
     def _lazy(self, name: str):
         stored = self.__dict__.get("_stored", {})
         if name in stored:
             return stored[name]
-        tracker = self.__dict__.get("_tracker")
-        if tracker is None:
+        replay = self.__dict__.get("_replay")
+        if replay is None:
             return "" if name == "status" else None
-        before, after = tracker.get(self.__dict__["_index"])
-        return {"dof_before": before, "dof_after": after,
-                "status": "solved" if before > 0 else "determined"}[name]
+        before, after, status = replay.get(self.__dict__["_index"])
+        return {"dof_before": before, "dof_after": after, "status": status}[name]
 
     def _store(self, name: str, value) -> None:
         self.__dict__.setdefault("_stored", {})[name] = value
@@ -219,8 +218,8 @@ class HierarchyLevelResult(LevelResult):
                       lambda self, v: self._store("status", v))
 
 
-def _results(levels, x, slack_weight, tol, n) -> list[LevelResult]:
-    tracker = _DofTracker(levels, x, n, tol)
+def _results(levels, x, n, bounds, slack_weight, tol) -> list[LevelResult]:
+    replay = _Replay(levels, x, n, bounds, slack_weight, tol)
     results = level_results(levels, x, slack_weight)
     for i, res in enumerate(results):
         # The records level_results made become lazy ones: same fields, three computed on
@@ -228,7 +227,7 @@ def _results(levels, x, slack_weight, tol, n) -> list[LevelResult]:
         for name in ("dof_before", "dof_after", "status"):
             res.__dict__.pop(name, None)
         res.__class__ = HierarchyLevelResult
-        res.__dict__["_tracker"], res.__dict__["_index"] = tracker, i
+        res.__dict__["_replay"], res.__dict__["_index"] = replay, i
         for name, w in res.slacks.items():
             locked = w > tol
             if locked.any():
@@ -330,7 +329,7 @@ def solve_hierarchy(levels: list[Level], n: int, bounds, *, method: str = "lexqp
                           hint="try backend='clarabel', or raise iter_limit with "
                           "solver_options=", problem=(A, b, bounds))
     x = np.array(x, dtype=float)
-    results = _results(levels, x, slack_weight, tol, n)
+    results = _results(levels, x, n, bounds, slack_weight, tol)
     return Solution(x=x, levels=results, method="lexqp", backend="daqp",
                     solve_time=time.perf_counter() - t_start,
                     info={"exitflag": flag, "iterations": info.get("iterations"),

@@ -1,5 +1,11 @@
 r"""Checkers for the exercises of notebook 00 (start here): the arm on a rail.
 
+Three exercises:
+
+* :func:`check_rail_arm_jacobian` — the rail arm's (3, 3) planar Jacobian;
+* :func:`check_free_dof` — the free directions left after each level of a 3-task stack;
+* :func:`check_stack` — that stack built with :class:`~lexsdp_teach.Task` at :data:`RAIL_Q`.
+
 The robot of these exercises is not one of the course's: a planar arm whose base slides on a
 rail along :math:`x` (a prismatic joint, :math:`d`), followed by two revolute joints
 :math:`q_1, q_2` with links :math:`l_1, l_2`. Its joint vector is :math:`(d, q_1, q_2)` and its

@@ -1,4 +1,12 @@
-r"""Checkers for the exercises of notebook 01 (the task Jacobian, thesis 2.2-2.3, (1)-(10))."""
+r"""Checkers for the exercises of notebook 01 (the task Jacobian, thesis 2.2-2.3, (1)-(10)).
+
+Four exercises:
+
+* :func:`check_dimensions` — :math:`(m, j, r)` of a 7-joint arm placing its tool in 3-D;
+* :func:`check_jacobian3` — the (3, 3) planar Jacobian of a 3-link arm;
+* :func:`check_manipulability` — :math:`\sqrt{\det(J_v J_v^\top)}` of its positioning task;
+* :func:`check_singular_configs` — which of :data:`SINGULAR_CANDIDATES` are singular.
+"""
 
 from __future__ import annotations
 

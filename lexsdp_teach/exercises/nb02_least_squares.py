@@ -1,4 +1,12 @@
-r"""Checkers for the exercises of notebook 02 (least squares and the null space, (11)-(32))."""
+r"""Checkers for the exercises of notebook 02 (least squares and the null space, (11)-(32)).
+
+Four exercises:
+
+* :func:`check_pinv` — a pseudo-inverse with an absolute singular-value cutoff;
+* :func:`check_null_projector` — the null-space projector (21);
+* :func:`check_n_level` — the n-level hierarchy (32);
+* :func:`check_damped_hierarchy` — the same with damped steps and exact projectors.
+"""
 
 from __future__ import annotations
 

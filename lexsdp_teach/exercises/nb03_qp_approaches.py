@@ -1,4 +1,11 @@
-r"""Checkers for the exercises of notebook 03 (the QP approaches, thesis 2.4.2, (33)-(47))."""
+r"""Checkers for the exercises of notebook 03 (the QP approaches, thesis 2.4.2, (33)-(47)).
+
+Three exercises:
+
+* :func:`check_normalisation` — the normalisation factor :math:`h_i` of the weighted QP (36);
+* :func:`check_geq_task` — a ":math:`\ge`" task written as :meth:`Task.inequality`;
+* :func:`check_stack` — an equality above three inequalities, solved by the lexicographic QP.
+"""
 
 from __future__ import annotations
 
@@ -80,8 +87,8 @@ def check_normalisation(func) -> bool:
             fb.fail(f"for J = {np.round(J, 3).tolist()} you return {h:.6g}",
                     "build H = 2 J^T J and take its spectral norm")
         return fb.done()
-    return fb.done("Correct: h_i = ||2 J^T J||_2 = 2 sigma_max(J)^2. Scaling J by c scales "
-                   "w_i/h_i ||J x - b||^2 by nothing at all.")
+    return fb.done("Correct: h_i = ||2 J^T J||_2 = 2 sigma_max(J)^2, so scaling a task's J and "
+                   "rhs by c leaves its term (w_i/h_i) ||J x - b||^2 unchanged.")
 
 
 def _normalised(task: Task):
