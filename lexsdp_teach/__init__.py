@@ -6,11 +6,11 @@ The public interface:
 * :func:`solve` — one stack through ``method="ls" | "wqp" | "lexqp" | "lexsdp"``;
 * :class:`Solution`, :class:`LevelResult` — what came out, level by level;
 * ``build_level_qp``, ``build_level_sdp``, ``build_wqp`` — the matrices a method hands to its
-  solver, to print and inspect;
+  solver, to print and inspect; ``solve_qp``, ``solve_sdp`` to solve them directly;
 * the exceptions in :mod:`lexsdp_teach.errors`.
 """
 
-from .api import METHODS, solve
+from .api import METHODS, solve, solve_qp, solve_sdp
 from .backends import available_backends
 from .errors import (
     BackendNotAvailableError,
@@ -51,6 +51,8 @@ __all__ = [
     "group_levels",
     "qp_to_sdp",
     "solve",
+    "solve_qp",
+    "solve_sdp",
 ]
 
 __version__ = "0.1.0"

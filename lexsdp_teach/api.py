@@ -19,7 +19,7 @@ from .problems import LevelProblem
 from .solution import Solution
 from .tasks import Task, check_bounds, group_levels
 
-__all__ = ["METHODS", "solve"]
+__all__ = ["METHODS", "solve", "solve_qp", "solve_sdp"]
 
 METHODS = ("ls", "wqp", "lexqp", "lexsdp")
 
@@ -166,3 +166,24 @@ def solve(tasks: Iterable[Task], method: str = "lexqp", backend: str | None = No
             hint=f"its options are {allowed}",
         )
     return handler(levels, n, bounds, method, backend, **options)
+
+
+def solve_qp(qp, backend: str = "clarabel", **options):
+    r"""Solve one QP given as :class:`~lexsdp_teach.QPData` (thesis (34)) with a backend.
+
+    For printing and experimenting with exactly what a method hands to its solver, e.g.
+    ``solve_qp(build_level_qp(problem))``. Returns the backend's
+    :class:`~lexsdp_teach.backends.BackendResult` (``.y``, ``.status``, ``.raw_status``);
+    ``options`` (e.g. ``solver_options={...}``) go to the backend.
+    """
+    return get_backend(backend, "lexqp").solve_qp(qp, **options)
+
+
+def solve_sdp(sdp, backend: str = "clarabel", **options):
+    r"""Solve one SDP given as :class:`~lexsdp_teach.SDPData` (thesis (67)) with a backend.
+
+    The SDP counterpart of :func:`solve_qp`, e.g. ``solve_sdp(build_level_sdp(problem),
+    backend="sdpa")``; for Clarabel, ``single_cone=True`` puts the whole :math:`F` in one PSD
+    cone.
+    """
+    return get_backend(backend, "lexsdp").solve_sdp(sdp, **options)

@@ -127,3 +127,18 @@ def test_available_backends_lists_installed_ones():
     avail = available_backends()
     assert avail["clarabel"] and avail["cvxpy"]
     assert set(avail) >= {"clarabel", "cvxpy", "sdpa"}
+
+
+def test_solve_qp_and_sdp_directly():
+    from lexsdp_teach import build_level_qp, build_level_sdp, solve_qp, solve_sdp
+
+    sol = solve(STACK, method="lexqp", keep_problems=True, eliminate=False)
+    problem = sol.level(2).problem
+    qp = build_level_qp(problem)
+    qp_res = solve_qp(qp)
+    sdp_res = solve_sdp(build_level_sdp(problem), backend="cvxpy")
+    assert qp_res.ok and sdp_res.ok
+    # the level's optimum set is a segment: compare the costs (gamma is the last SDP unknown)
+    assert qp.objective(qp_res.y) == pytest.approx(sdp_res.y[-1], abs=1e-6)
+    with pytest.raises(MethodError):
+        solve_qp(build_level_qp(problem), backend="sdpa")
