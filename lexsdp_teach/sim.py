@@ -676,7 +676,8 @@ def _json(name: str) -> dict:
         return json.load(handle)
 
 
-def planar4_scenario(simulation: int = 1, *, orientation: str = "cos", a_max: float | None = 1.0,
+def planar4_scenario(simulation: int = 1, *, orientation: str = "cos",
+                     a_max: float | None | str = "data",
                      priorities: Mapping | None = None) -> Scenario:
     r"""The 4-link planar arm of Appendix B (Figures 24-25).
 
@@ -712,8 +713,11 @@ def planar4_scenario(simulation: int = 1, *, orientation: str = "cos", a_max: fl
     simulation : {1, 2}
         Row of Table 3: 1 = position above orientation, 2 = the reverse.
     orientation : {"cos", "angle"}
-    a_max : float or None
-        Acceleration bound (rad/s^2) on every joint; None for none.
+    a_max : float, None or "data"
+        Acceleration bound (rad/s^2) on every joint; None for none; ``"data"`` (default) for
+        the assumed value in ``data/planar4.json`` (the thesis gives none; without one the
+        stretched arm's position level demands ever larger accelerations near the obstacle
+        and the run diverges).
     priorities : dict, optional
         Replace the Table 3 row (must name the five tasks).
     """
@@ -724,6 +728,10 @@ def planar4_scenario(simulation: int = 1, *, orientation: str = "cos", a_max: fl
     if simulation not in (1, 2):
         raise StackError(f"simulation must be 1 or 2 (a row of Table 3), got {simulation!r}")
     data = _json("planar4.json")
+    if isinstance(a_max, str):
+        if a_max != "data":
+            raise StackError(f"a_max must be a number, None or 'data', got {a_max!r}")
+        a_max = data["acceleration_bound"]["a_max"]
     arm = PlanarArm.from_scenario()
     path_data = data["path"]
     path = TrapezoidalPath(path_data["points"], path_data["v_max"], path_data["a_max"])
@@ -781,9 +789,10 @@ def planar4_scenario(simulation: int = 1, *, orientation: str = "cos", a_max: fl
     )
 
 
-def run_planar4(simulation: int = 1, *, orientation: str = "cos", a_max: float | None = 1.0,
-                method: str = "lexqp", backend: str | None = None,
-                progress: bool | None = None, **options) -> SimResult:
+def run_planar4(simulation: int = 1, *, orientation: str = "cos",
+                a_max: float | None | str = "data", method: str = "lexqp",
+                backend: str | None = None, progress: bool | None = None,
+                **options) -> SimResult:
     """Build :func:`planar4_scenario` and run it; ``options`` go to :meth:`Scenario.run`."""
     scenario = planar4_scenario(simulation, orientation=orientation, a_max=a_max)
     return scenario.run(method=method, backend=backend, progress=progress, **options)
