@@ -39,6 +39,7 @@ import numpy as np
 
 from . import robot_tasks as rt
 from .clik import integrate
+from .datafiles import DATA_DIR, data_path
 from .errors import LexError, StackError, TaskError
 from .tasks import Task
 
@@ -56,7 +57,7 @@ __all__ = [
     "run_uam_mission",
 ]
 
-DATA = Path(__file__).resolve().parents[1] / "data"
+DATA = DATA_DIR
 
 TaskFunction = Callable[..., Any]
 """``fn(t, q, qd) -> Task | (Task, dict)``; optionally also ``J_prev=``, ``dt=``."""
@@ -672,7 +673,7 @@ class Scenario:
 
 
 def _json(name: str) -> dict:
-    with open(DATA / name, encoding="utf-8") as handle:
+    with open(data_path(name), encoding="utf-8") as handle:
         return json.load(handle)
 
 

@@ -45,10 +45,10 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass, field
-from pathlib import Path
 
 import numpy as np
 
+from ..datafiles import data_path as data_file
 from ..errors import TaskError
 
 __all__ = ["ChainLink", "Robot", "JOINT_KINDS", "data_file"]
@@ -411,8 +411,3 @@ class Robot:
         jac_dot[:3, :count] = np.where(revolute[:, None], linear_rev, axis_rate).T
         jac_dot[3:, :count] = (axis_rate * revolute[:, None]).T
         return jac_dot
-
-
-def data_file(name: str) -> Path:
-    """Path of ``name`` in the project's ``data/`` folder (JSON/CSV facts and assumed values)."""
-    return Path(__file__).resolve().parents[2] / "data" / name
