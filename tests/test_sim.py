@@ -380,3 +380,23 @@ def test_plots_run(planar_runs, mission):
     assert animation is not None
     for fig in figs:
         plt.close(fig)
+
+
+@pytest.mark.parametrize("poles", [(2.0, 3.0), (2.5, 2.5)])
+def test_closed_loop_error_follows_equation_54(poles):
+    """One feasible task in closed loop: the simulated error follows the analytic solution of
+    e'' + (l1 + l2) e' + l1 l2 e = 0 with the chosen poles, up to the O(dt) of (63)."""
+    from lexsdp_teach.clik import error_response
+
+    tasks = {
+        "position": lambda t, q, qd: rt.planar_position_tracking(
+            ARM, q, qd, position=GOAL, poles=poles, name="position"),
+        "acceleration": lambda t, q, qd: rt.acceleration_minimization(ARM, q, qd),
+    }
+    dt = 0.002
+    result = sim.simulate(ARM, Q0, np.zeros(3), tasks, dt=dt, duration=2.0,
+                          priorities={"position": 1, "acceleration": 2}, progress=False)
+    error = np.array([GOAL - ARM.position(q)[:2] for q in result.q])
+    expected = error_response(error[0], np.zeros(2), poles[0], poles[1], result.t)
+    assert np.max(np.abs(error - expected)) < 5e-3 * np.max(np.abs(error[0]))
+    assert np.max(np.abs(error[-1])) < 0.05 * np.max(np.abs(error[0]))
