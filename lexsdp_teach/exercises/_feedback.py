@@ -1,10 +1,34 @@
-r"""Shared feedback helpers for the exercise checkers."""
+r"""Shared feedback helpers for the exercise checkers.
+
+A checker builds a :class:`Feedback`, records what is wrong with the answer using the helpers
+below and ends with :meth:`Feedback.done`. Each helper that can find a problem records it on
+the :class:`Feedback` and returns ``None`` (or ``False``), so a checker stops with::
+
+    out = call(fb, func, q, returns="a (3, 3) array")
+    if not fb.ok:
+        return fb.done()
+"""
 
 from __future__ import annotations
 
+from collections.abc import Iterable, Sequence
+from numbers import Integral
+
 import numpy as np
 
-__all__ = ["Feedback", "as_array", "close"]
+from ..tasks import Task
+
+__all__ = [
+    "Feedback",
+    "as_array",
+    "call",
+    "close",
+    "compare",
+    "missing",
+    "numbers",
+    "priority_table",
+    "task_list",
+]
 
 
 class Feedback:
@@ -68,3 +92,236 @@ def as_array(fb: Feedback, value, shape: tuple[int, ...] | None = None, name: st
 def close(a, b, tol: float = 1e-6) -> bool:
     """True when ``a`` and ``b`` agree to ``tol`` (absolute, max norm)."""
     return bool(np.max(np.abs(np.asarray(a, float) - np.asarray(b, float))) <= tol)
+
+
+def missing(fb: Feedback, *values,
+            hint: str = "replace None by your answer and run the cell again") -> bool:
+    r"""Record "no answer yet" when any of ``values`` is still ``None``.
+
+    Parameters
+    ----------
+    fb : Feedback
+    *values
+        The parts of the answer.
+    hint : str
+        What to give instead.
+
+    Returns
+    -------
+    bool
+        True when an answer is missing (the problem is recorded).
+    """
+    if any(v is None for v in values):
+        fb.fail("no answer yet", hint)
+        return True
+    return False
+
+
+def call(fb: Feedback, func, *args, what: str = "your function", returns: str | None = None):
+    r"""Call the student's function, turning every way it can fail into feedback.
+
+    Parameters
+    ----------
+    fb : Feedback
+    func
+        The student's answer, expected to be a function.
+    *args
+        Its arguments.
+    what : str
+        How the messages name the function.
+    returns : str, optional
+        What the function should return, for the hint when it returns ``None``.
+
+    Returns
+    -------
+    object or None
+        The function's result; ``None`` when ``func`` is not callable, raises or returns
+        ``None`` (the problem is recorded).
+    """
+    if not callable(func):
+        fb.fail(f"the answer is not a function (got {type(func).__name__})",
+                "pass the function itself, without calling it")
+        return None
+    try:
+        out = func(*args)
+    except Exception as exc:  # noqa: BLE001 - any error of the student's code is feedback
+        fb.fail(f"{what} raised {type(exc).__name__}: {exc}",
+                "run it yourself on a test input and fix the error")
+        return None
+    if out is None:
+        fb.fail(f"{what} returned None", f"return {returns}" if returns else
+                "write the body of the function and return the result")
+    return out
+
+
+def numbers(fb: Feedback, value, count: int, what: str, name: str = "your answer"):
+    r"""Return ``value`` as a flat array of ``count`` finite numbers.
+
+    Parameters
+    ----------
+    fb : Feedback
+    value
+        The answer: a number, a sequence or an array of any shape with ``count`` entries.
+    count : int
+        How many numbers the answer holds.
+    what : str
+        What is expected, e.g. ``"two numbers (K_D, K_P)"``; the messages read "give ..."
+        and "expected ...".
+    name : str
+        How the messages name the answer.
+
+    Returns
+    -------
+    numpy.ndarray or None
+        Shape ``(count,)``; ``None`` when the answer is missing, not numeric, not finite or of
+        another size (the problem is recorded).
+    """
+    if missing(fb, value, hint=f"give {what}"):
+        return None
+    arr = as_array(fb, value, name=name)
+    if arr is None:
+        return None
+    if arr.size != count:
+        fb.fail(f"{name} has {arr.size} numbers, expected {what}")
+        return None
+    return arr.reshape(-1)
+
+
+def compare(fb: Feedback, answer, reference, what: str,
+            mistakes: Iterable[tuple[np.ndarray, str, str | None]] = (),
+            otherwise: tuple[str, str | None] | None = None, *,
+            atol: float = 1e-8, rtol: float = 1e-5) -> bool:
+    r"""Compare an array answer with the reference and name the mistake when they differ.
+
+    In order: a non-numeric answer, a transposed matrix, a wrong shape, then each of the
+    known ``mistakes`` (of the reference's shape); the first that applies is recorded.
+    Closeness is that of :func:`numpy.allclose`.
+
+    Parameters
+    ----------
+    fb : Feedback
+    answer
+        The student's array.
+    reference : array_like
+        The right answer.
+    what : str
+        How the messages name the answer, e.g. ``"the Jacobian"``.
+    mistakes : iterable of (array_like, str, str or None)
+        Typical wrong answers with the message and hint each deserves, e.g.
+        ``(-reference, "the sign is wrong", hint)``.
+    otherwise : (str, str or None), optional
+        The message and hint when the answer is none of the known mistakes; without it,
+        nothing is recorded in that case and ``fb.ok`` stays true, so that the caller can
+        look further.
+    atol, rtol : float
+        Tolerances of :func:`numpy.allclose`.
+
+    Returns
+    -------
+    bool
+        Whether the answer matches the reference.
+    """
+    ref = np.asarray(reference, dtype=float)
+    arr = as_array(fb, answer, name=what)
+    if arr is None:
+        return False
+
+    def same(a, b) -> bool:
+        b = np.asarray(b, dtype=float)
+        return a.shape == b.shape and np.allclose(a, b, rtol=rtol, atol=atol)
+
+    if same(arr, ref):
+        return True
+    if arr.ndim == 2 and same(arr.T, ref):
+        fb.fail(f"{what} is transposed", "one row per task coordinate, one column per joint")
+    elif arr.shape != ref.shape:
+        fb.fail(f"{what} has shape {arr.shape}, expected {ref.shape}")
+    else:
+        for wrong, message, hint in mistakes:
+            if same(arr, wrong):
+                fb.fail(message, hint)
+                break
+        else:
+            if otherwise is not None:
+                fb.fail(*otherwise)
+    return False
+
+
+def task_list(fb: Feedback, tasks, n: int) -> list[Task] | None:
+    r"""Return the answer as a list of :class:`~lexsdp_teach.Task` with ``n`` columns each.
+
+    Parameters
+    ----------
+    fb : Feedback
+    tasks
+        The answer: a list of tasks (or one task).
+    n : int
+        The number of unknowns.
+
+    Returns
+    -------
+    list of Task or None
+        ``None`` when the answer is missing or not such a list (the problem is recorded).
+    """
+    if missing(fb, tasks, hint="pass a list of Task objects"):
+        return None
+    if isinstance(tasks, Task):
+        tasks = [tasks]
+    try:
+        tasks = list(tasks)
+    except TypeError:
+        fb.fail(f"the answer is a {type(tasks).__name__}, not a list of Task objects")
+        return None
+    if not tasks or not all(isinstance(t, Task) for t in tasks):
+        fb.fail("the list must hold Task objects only",
+                "build each with Task.equality(name, J, rhs, priority=p)")
+        return None
+    bad = [t for t in tasks if t.n != n]
+    if bad:
+        fb.fail(f"task {bad[0].name!r} has {bad[0].n} columns, expected {n} (one per unknown)")
+        return None
+    return tasks
+
+
+def priority_table(fb: Feedback, table, names: Sequence[str],
+                   optional: Iterable[str] = ()) -> dict[str, int] | None:
+    r"""Return the answer as a dict task name -> priority (1 = highest) for ``names``.
+
+    Parameters
+    ----------
+    fb : Feedback
+    table
+        The answer.
+    names : sequence of str
+        The tasks the table must rank.
+    optional : iterable of str
+        Further names the table may hold; they are left out of the result.
+
+    Returns
+    -------
+    dict or None
+        ``None`` when the answer is missing, not a dict, names other tasks or holds a priority
+        that is not a positive integer (the problem is recorded).
+    """
+    hint = f"the names are {list(names)}"
+    if missing(fb, table, hint=f"give a dict task name -> priority; {hint}"):
+        return None
+    if not isinstance(table, dict):
+        fb.fail(f"the answer is a {type(table).__name__}, not a dict",
+                "map each task name to its priority number")
+        return None
+    absent = [n for n in names if n not in table]
+    extra = sorted(set(table) - set(names) - set(optional))
+    if absent:
+        fb.fail(f"missing tasks {absent}", hint)
+    if extra:
+        fb.fail(f"unknown tasks {extra}", hint)
+    if absent or extra:
+        return None
+    bad = [n for n in names if isinstance(table[n], bool) or not isinstance(table[n], Integral)
+           or table[n] < 1]
+    if bad:
+        fb.fail(f"priorities of {bad} are not positive integers",
+                "use 1 for the highest level, 2 for the next, ...")
+        return None
+    return {n: int(table[n]) for n in names}

@@ -23,7 +23,7 @@ import numpy as np
 
 from ..api import solve
 from ..tasks import Kind, Task
-from ._feedback import Feedback, as_array
+from ._feedback import Feedback, as_array, call, compare, numbers, task_list
 
 __all__ = [
     "RAIL_LENGTHS",
@@ -66,20 +66,6 @@ def _reference_jacobian(q, l1: float, l2: float) -> np.ndarray:
                      [0.0, 1.0, 1.0]])
 
 
-def _call(fb: Feedback, func, name: str, *args):
-    """Call the student's function; record a problem and return None if it raises."""
-    if not callable(func):
-        fb.fail(f"{name} is not a function (got {type(func).__name__})",
-                f"pass the function itself: check(...)({name}), without calling it")
-        return None
-    try:
-        return func(*args)
-    except Exception as exc:  # noqa: BLE001 - any error of the student's code is feedback
-        fb.fail(f"{name}{args!r} raised {type(exc).__name__}: {exc}",
-                "run your function on these arguments yourself and fix the error")
-        return None
-
-
 def check_rail_arm_jacobian(func) -> bool:
     r"""Check a function ``func(q, l1, l2)`` returning the rail arm's planar Jacobian.
 
@@ -101,31 +87,21 @@ def check_rail_arm_jacobian(func) -> bool:
     cases = [((0.0, 0.0, 0.0), 0.5, 0.4)]
     cases += [(tuple(rng.uniform(-2, 2, 3)), *rng.uniform(0.2, 1.5, 2)) for _ in range(4)]
     for q, l1, l2 in cases:
-        out = _call(fb, func, "func", np.array(q), float(l1), float(l2))
+        out = call(fb, func, np.array(q), float(l1), float(l2),
+                   returns="a numpy array of shape (3, 3)")
         if not fb.ok:
-            return fb.done()
-        if out is None:
-            fb.fail("your function returned None", "return a numpy array of shape (3, 3)")
             return fb.done()
         J = as_array(fb, out, name="the Jacobian")
         if J is None:
             return fb.done()
-        ref = _reference_jacobian(q, l1, l2)
         if J.shape == (2, 3):
             fb.fail("the Jacobian has 2 rows: the rotation row omega_z is missing",
                     "add the row that maps the joint rates to the tip's angular velocity")
             return fb.done()
-        if J.shape != (3, 3):
-            fb.fail(f"the Jacobian has shape {J.shape}, expected (3, 3)",
-                    "one row per tip coordinate (vx, vy, omega_z), one column per joint "
-                    "(d, q1, q2)")
-            return fb.done()
-        if np.allclose(J, ref, atol=1e-8):
+        ref = _reference_jacobian(q, l1, l2)
+        if compare(fb, J, ref, "the Jacobian"):
             continue
-        if np.allclose(J.T, ref, atol=1e-8):
-            fb.fail("your matrix is the transpose of the Jacobian",
-                    "row i must hold the derivatives of tip coordinate i, column k those "
-                    "with respect to joint k")
+        if not fb.ok:
             return fb.done()
         if np.allclose(J[:2], ref[:2], atol=1e-8):
             if np.allclose(J[2], [1.0, 1.0, 1.0]):
@@ -170,15 +146,8 @@ def check_free_dof(answer) -> bool:
     bool
     """
     fb = Feedback("nb00, exercise 2: free DoF level by level")
-    if answer is None:
-        fb.fail("no answer yet", "give three numbers: free DoF after levels 1, 2 and 3")
-        return fb.done()
-    arr = as_array(fb, answer, name="your answer")
+    arr = numbers(fb, answer, 3, "3 numbers: the free DoF after levels 1, 2 and 3")
     if arr is None:
-        return fb.done()
-    arr = arr.reshape(-1)
-    if arr.size != 3:
-        fb.fail(f"your answer has {arr.size} numbers, expected 3 (one per level)")
         return fb.done()
     ref = np.array([1, 0, 0])
     if np.any(arr < 0):
@@ -241,24 +210,8 @@ def check_stack(tasks) -> bool:
     bool
     """
     fb = Feedback("nb00, exercise 3: a stack for the rail arm")
+    tasks = task_list(fb, tasks, 3)
     if tasks is None:
-        fb.fail("no answer yet", "pass a list of Task objects")
-        return fb.done()
-    if isinstance(tasks, Task):
-        tasks = [tasks]
-    try:
-        tasks = list(tasks)
-    except TypeError:
-        fb.fail(f"the answer is a {type(tasks).__name__}, not a list of Task objects")
-        return fb.done()
-    if not tasks or not all(isinstance(t, Task) for t in tasks):
-        fb.fail("the list must hold Task objects only",
-                "build each with Task.equality(name, J, rhs, priority=p)")
-        return fb.done()
-    bad = [t for t in tasks if t.n != 3]
-    if bad:
-        fb.fail(f"task {bad[0].name!r} has {bad[0].n} columns; the rail arm has 3 joints "
-                "(d, q1, q2)")
         return fb.done()
     if any(t.kind is Kind.INEQUALITY for t in tasks):
         fb.fail("one of your tasks is an inequality; all three tasks here are equalities",

@@ -13,7 +13,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..robots.planar import PlanarArm
-from ._feedback import Feedback, as_array
+from ._feedback import Feedback, as_array, call, compare, missing, numbers
 
 __all__ = [
     "check_dimensions",
@@ -23,20 +23,6 @@ __all__ = [
     "SINGULAR_LENGTHS",
     "check_singular_configs",
 ]
-
-
-def _call(fb: Feedback, func, name: str, *args):
-    """Call the student's function; record a problem and return None if it raises."""
-    if not callable(func):
-        fb.fail(f"{name} is not a function (got {type(func).__name__})",
-                "pass the function itself, without calling it")
-        return None
-    try:
-        return func(*args)
-    except Exception as exc:  # noqa: BLE001 - any error of the student's code is feedback
-        fb.fail(f"{name} raised {type(exc).__name__}: {exc}",
-                "run your function on a test input yourself and fix the error")
-        return None
 
 
 def check_dimensions(answer) -> bool:
@@ -52,15 +38,8 @@ def check_dimensions(answer) -> bool:
     bool
     """
     fb = Feedback("nb01, exercise 1: the dimensions m, j, r")
-    if answer is None:
-        fb.fail("no answer yet", "give a tuple (m, j, r)")
-        return fb.done()
-    arr = as_array(fb, answer, name="your answer")
+    arr = numbers(fb, answer, 3, "three numbers (m, j, r)")
     if arr is None:
-        return fb.done()
-    arr = arr.reshape(-1)
-    if arr.size != 3:
-        fb.fail(f"your answer has {arr.size} numbers, expected three: (m, j, r)")
         return fb.done()
     m, j, r = arr
     if m != 6:
@@ -104,30 +83,20 @@ def check_jacobian3(func) -> bool:
     cases = [(np.array([0.3, -0.7, 1.1]), np.array([1.0, 0.8, 0.5]))]
     cases += [(rng.uniform(-np.pi, np.pi, 3), rng.uniform(0.2, 1.5, 3)) for _ in range(4)]
     for q, lengths in cases:
-        out = _call(fb, func, "your function", q.copy(), lengths.copy())
+        out = call(fb, func, q.copy(), lengths.copy(), returns="a numpy array of shape (3, 3)")
         if not fb.ok:
-            return fb.done()
-        if out is None:
-            fb.fail("your function returned None", "return a numpy array of shape (3, 3)")
             return fb.done()
         J = as_array(fb, out, name="the Jacobian")
         if J is None:
             return fb.done()
-        ref = _reference_jacobian3(q, lengths)
         if J.shape == (2, 3):
             fb.fail("the Jacobian has 2 rows: the rotation row omega_z is missing",
                     "the tip's angle is q1 + q2 + q3; add its row of derivatives")
             return fb.done()
-        if J.shape != (3, 3):
-            fb.fail(f"the Jacobian has shape {J.shape}, expected (3, 3)",
-                    "one row per tip coordinate (vx, vy, omega_z), one column per joint")
-            return fb.done()
-        if np.allclose(J, ref, atol=1e-8):
+        ref = _reference_jacobian3(q, lengths)
+        if compare(fb, J, ref, "the Jacobian"):
             continue
-        if np.allclose(J.T, ref, atol=1e-8):
-            fb.fail("your matrix is the transpose of the Jacobian",
-                    "row i holds the derivatives of tip coordinate i; column k those with "
-                    "respect to joint k")
+        if not fb.ok:
             return fb.done()
         if np.allclose(J[:2], -ref[:2], atol=1e-8):
             fb.fail("the position rows have the wrong sign",
@@ -167,20 +136,13 @@ def check_manipulability(func) -> bool:
     cases = [(np.array([0.4, 1.2, -0.6]), np.array([1.0, 0.8, 0.5]))]
     cases += [(rng.uniform(-np.pi, np.pi, 3), rng.uniform(0.3, 1.5, 3)) for _ in range(4)]
     for q, lengths in cases:
-        out = _call(fb, func, "your function", q.copy(), lengths.copy())
+        out = call(fb, func, q.copy(), lengths.copy(), returns="one number")
         if not fb.ok:
             return fb.done()
-        if out is None:
-            fb.fail("your function returned None", "return one number")
-            return fb.done()
-        arr = as_array(fb, out, name="your value")
+        arr = numbers(fb, out, 1, "one scalar (one number per configuration)", "your value")
         if arr is None:
             return fb.done()
-        if arr.size != 1:
-            fb.fail(f"your function returned {arr.size} numbers, expected one scalar",
-                    "the manipulability is one number per configuration")
-            return fb.done()
-        value = float(arr.reshape(-1)[0])
+        value = float(arr[0])
         J = _reference_jacobian3(q, lengths)
         Jv = J[:2]
         ref = float(np.sqrt(np.linalg.det(Jv @ Jv.T)))
@@ -245,9 +207,8 @@ def check_singular_configs(flags) -> bool:
     bool
     """
     fb = Feedback("nb01, exercise 4: which configurations are singular")
-    if flags is None:
-        fb.fail("no answer yet",
-                f"give a list of {len(SINGULAR_CANDIDATES)} booleans, True for singular")
+    if missing(fb, flags,
+               hint=f"give a list of {len(SINGULAR_CANDIDATES)} booleans, True for singular"):
         return fb.done()
     try:
         flags = [bool(f) for f in flags]

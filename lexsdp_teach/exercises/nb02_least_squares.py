@@ -13,7 +13,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..linalg import pinv
-from ._feedback import Feedback, as_array
+from ._feedback import Feedback, as_array, call, compare, numbers
 
 __all__ = [
     "check_damped_hierarchy",
@@ -21,22 +21,6 @@ __all__ = [
     "check_null_projector",
     "check_pinv",
 ]
-
-
-def _call(fb: Feedback, func, *args):
-    """Call the student's function; record a problem and return None if it raises."""
-    if not callable(func):
-        fb.fail(f"the answer is not a function (got {type(func).__name__})",
-                "pass the function itself, without calling it")
-        return None
-    try:
-        return func(*args)
-    except Exception as exc:  # noqa: BLE001 - any error of the student's code is feedback
-        shapes = " x ".join(str(np.shape(a)) for a in args if isinstance(a, np.ndarray))
-        fb.fail(f"your function raised {type(exc).__name__}: {exc}"
-                + (f" (inputs of shape {shapes})" if shapes else ""),
-                "run it yourself on inputs of these shapes")
-        return None
 
 
 def _matrix(s, rows: int, cols: int, seed: int) -> np.ndarray:
@@ -90,16 +74,13 @@ def check_pinv(func) -> bool:
          1e-3),
     ]
     for label, A, cutoff in tests:
-        out = _call(fb, func, A.copy(), cutoff)
+        out = call(fb, func, A.copy(), cutoff, returns="the matrix A^+")
         if not fb.ok:
             if "wide" in label:
                 fb.fail("it works on the tall matrix but not on the wide one: (A^T A)^-1 A^T "
                         "of (17) needs full column rank",
                         "a redundant robot's Jacobian is wide; use the SVD (or A^T (A A^T)^-1 "
                         "for full row rank)")
-            return fb.done()
-        if out is None:
-            fb.fail("your function returned None", "return the matrix A^+")
             return fb.done()
         Ap = as_array(fb, out, name="your A^+")
         if Ap is None:
@@ -159,34 +140,27 @@ def check_null_projector(func) -> bool:
              ("a 3 x 3 matrix of rank 2", _matrix([1.0, 0.5, 0.0], 3, 3, 6)),
              ("a tall 3 x 2 matrix of full column rank", _matrix([1.0, 0.2], 3, 2, 7))]
     for label, A in tests:
-        out = _call(fb, func, A.copy())
+        out = call(fb, func, A.copy(), returns="the matrix P_N")
         if not fb.ok:
-            return fb.done()
-        if out is None:
-            fb.fail("your function returned None", "return the matrix P_N")
             return fb.done()
         P = as_array(fb, out, name="your P_N")
         if P is None:
             return fb.done()
-        n, r = A.shape[1], A.shape[0]
-        ref = np.eye(n) - pinv(A) @ A
-        if P.shape != (n, n):
-            if P.shape == (r, r):
-                fb.fail(f"for {label} your projector is {r} x {r}: it acts on task space",
-                        "A A^+ is the range projector (20), I - A A^+ its complement; the "
-                        "null-space projector acts on x, it is n x n")
-            else:
-                fb.fail(f"for {label} your projector has shape {P.shape}, expected ({n}, {n})")
+        r, n = A.shape
+        if r != n and P.shape == (r, r):
+            fb.fail(f"for {label} your projector is {r} x {r}: it acts on task space",
+                    "A A^+ is the range projector (20), I - A A^+ its complement; the "
+                    "null-space projector acts on x, it is n x n")
             return fb.done()
-        if np.allclose(P, ref, atol=1e-8):
+        if compare(fb, P, np.eye(n) - pinv(A) @ A, f"for {label} your projector", [
+                (pinv(A) @ A, f"for {label} you returned A^+ A, the projector onto the row space",
+                 "the null space is its complement: I - A^+ A"),
+                (np.eye(n) - A.T @ A, f"for {label} you used A^T where A^+ is needed",
+                 "P_N = I - A^+ A; A^T equals A^+ only for orthonormal rows")]):
             continue
-        if np.allclose(P, pinv(A) @ A, atol=1e-8):
-            fb.fail(f"for {label} you returned A^+ A, the projector onto the row space",
-                    "the null space is its complement: I - A^+ A")
-        elif np.allclose(P, np.eye(n) - A.T @ A, atol=1e-8):
-            fb.fail(f"for {label} you used A^T where A^+ is needed",
-                    "P_N = I - A^+ A; A^T equals A^+ only for orthonormal rows")
-        elif not np.allclose(A @ P, 0, atol=1e-8):
+        if not fb.ok:
+            return fb.done()
+        if not np.allclose(A @ P, 0, atol=1e-8):
             fb.fail(f"for {label}, A @ P_N is not zero (max {np.abs(A @ P).max():.3g})",
                     "anything projected onto the null space must be mapped to 0 by A")
         else:
@@ -194,20 +168,6 @@ def check_null_projector(func) -> bool:
                     "it must also be symmetric and idempotent; I - A^+ A is")
         return fb.done()
     return fb.done("Correct. Note that for the tall full-rank matrix P_N = 0: no freedom left.")
-
-
-def _check_hierarchy_output(fb: Feedback, x, n: int, label: str):
-    if x is None:
-        fb.fail("your function returned None", "return q_dot, an array of shape (n,)")
-        return None
-    arr = as_array(fb, x, name="your q_dot")
-    if arr is None:
-        return None
-    arr = arr.reshape(-1) if arr.size == n else arr
-    if arr.shape != (n,):
-        fb.fail(f"for {label} your q_dot has shape {np.shape(x)}, expected ({n},)")
-        return None
-    return arr
 
 
 def check_n_level(func) -> bool:
@@ -240,11 +200,11 @@ def check_n_level(func) -> bool:
     ]
     for label, pairs in tests:
         arg = [(J.copy(), s.copy()) for J, s in pairs]
-        out = _call(fb, func, arg)
+        out = call(fb, func, arg, returns="q_dot, an array of shape (n,)")
         if not fb.ok:
             return fb.done()
         n = pairs[0][0].shape[1]
-        x = _check_hierarchy_output(fb, out, n, label)
+        x = numbers(fb, out, n, f"an array of shape ({n},)", f"for {label}, your q_dot")
         if x is None:
             return fb.done()
         ref = _reference_n_level(pairs)
@@ -305,34 +265,34 @@ def check_damped_hierarchy(func) -> bool:
                (_matrix([0.6, 0.5], 2, 3, 28), rng.normal(size=2))], 0.3)]
     for label, pairs, lam in tests:
         arg = [(J.copy(), s.copy()) for J, s in pairs]
-        out = _call(fb, func, arg, lam)
+        out = call(fb, func, arg, lam, returns="q_dot, an array of shape (n,)")
         if not fb.ok:
             return fb.done()
         n = pairs[0][0].shape[1]
-        x = _check_hierarchy_output(fb, out, n, label)
+        x = numbers(fb, out, n, f"an array of shape ({n},)", f"for {label}, your q_dot")
         if x is None:
             return fb.done()
-        ref = _reference_n_level(pairs, damping=lam)
-        if np.allclose(x, ref, atol=1e-7):
+        # With no damping every variant below is the hierarchy itself.
+        otherwise = ((f"for {label} your q_dot is {np.round(x, 4)}",
+                      "damp each step as s / (s^2 + lambda^2), keep the projector undamped")
+                     if lam else
+                     (f"for {label} your answer is not the hierarchy (32)",
+                      "with damping 0 it must give the undamped recursion; solve exercise 3 "
+                      "first"))
+        if compare(fb, x, _reference_n_level(pairs, damping=lam), "your q_dot", [
+                (_reference_n_level(pairs, lam, damp_projector=True),
+                 f"for {label} you damped the projector update too",
+                 "P_(i-1) - A_damped^+ A_i is no longer a projector, so lower levels leak "
+                 "into the higher ones; update P with the undamped A_i^+"),
+                (_reference_n_level(pairs, lam, first_only=True),
+                 f"for {label} only the first level is damped", "damp the step of every level"),
+                (_reference_n_level(pairs), f"for {label} your answer is undamped",
+                 "is the damping argument used?"),
+                (_reference_n_level(pairs, damping=np.sqrt(lam)),
+                 f"for {label} your damping acts as lambda, not lambda^2",
+                 "s / (s^2 + lambda^2), i.e. (A^T A + lambda^2 I)^-1 A^T")],
+                otherwise, atol=1e-7):
             continue
-        if lam == 0.0:
-            fb.fail(f"for {label} your answer is not the hierarchy (32)",
-                    "with damping 0 it must give the undamped recursion; solve exercise 3 first")
-        elif np.allclose(x, _reference_n_level(pairs, lam, damp_projector=True), atol=1e-7):
-            fb.fail(f"for {label} you damped the projector update too",
-                    "P_(i-1) - A_damped^+ A_i is no longer a projector, so lower levels leak "
-                    "into the higher ones; update P with the undamped A_i^+")
-        elif np.allclose(x, _reference_n_level(pairs, lam, first_only=True), atol=1e-7):
-            fb.fail(f"for {label} only the first level is damped",
-                    "damp the step of every level")
-        elif np.allclose(x, _reference_n_level(pairs), atol=1e-7):
-            fb.fail(f"for {label} your answer is undamped", "is the damping argument used?")
-        elif np.allclose(x, _reference_n_level(pairs, damping=np.sqrt(lam)), atol=1e-7):
-            fb.fail(f"for {label} your damping acts as lambda, not lambda^2",
-                    "s / (s^2 + lambda^2), i.e. (A^T A + lambda^2 I)^-1 A^T")
-        else:
-            fb.fail(f"for {label} your q_dot is {np.round(x, 4)}",
-                    "damp each step as s / (s^2 + lambda^2), keep the projector undamped")
         return fb.done()
     return fb.done("Correct: damped steps, exact projectors. Compare with solve(..., "
                    "method='ls', damping=...), which does the same.")

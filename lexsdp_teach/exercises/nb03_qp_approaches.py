@@ -14,23 +14,9 @@ import numpy as np
 from ..api import solve
 from ..errors import LexError
 from ..tasks import Kind, Task
-from ._feedback import Feedback, as_array
+from ._feedback import Feedback, call, compare, missing, numbers, task_list
 
 __all__ = ["check_geq_task", "check_normalisation", "check_stack"]
-
-
-def _call(fb: Feedback, func, *args):
-    """Call the student's function; record a problem and return None if it raises."""
-    if not callable(func):
-        fb.fail(f"the answer is not a function (got {type(func).__name__})",
-                "pass the function itself, without calling it")
-        return None
-    try:
-        return func(*args)
-    except Exception as exc:  # noqa: BLE001 - any error of the student's code is feedback
-        fb.fail(f"your function raised {type(exc).__name__}: {exc}",
-                "run it yourself on a small matrix")
-        return None
 
 
 def check_normalisation(func) -> bool:
@@ -52,40 +38,27 @@ def check_normalisation(func) -> bool:
     tests = [np.array([[3.0, 0.0, 0.0], [0.0, 0.1, 0.0]]), rng.normal(size=(2, 4)),
              rng.normal(size=(1, 3)) * 5.0, rng.normal(size=(3, 3))]
     for J in tests:
-        out = _call(fb, func, J.copy())
+        out = call(fb, func, J.copy(), returns="one number")
         if not fb.ok:
             return fb.done()
-        if out is None:
-            fb.fail("your function returned None", "return one number")
-            return fb.done()
-        arr = as_array(fb, out, name="your h")
+        arr = numbers(fb, out, 1, "one number: a norm of a matrix is a single number", "your h")
         if arr is None:
             return fb.done()
-        if arr.size != 1:
-            fb.fail(f"your function returned {arr.size} numbers, expected one",
-                    "a norm of a matrix is a single number")
-            return fb.done()
-        h = float(arr.reshape(-1)[0])
+        h = float(arr[0])
         s = np.linalg.svd(J, compute_uv=False)
-        H = 2.0 * J.T @ J
         ref = 2.0 * s[0] ** 2
-        if np.isclose(h, ref, rtol=1e-8):
+        if compare(fb, h, ref, "your h", [
+                (s[0] ** 2, "your h is ||J^T J||_2: the factor 2 of H = 2 J^T J is missing",
+                 "H is the Hessian of ||J x - b||^2, see (34)-(35)"),
+                (s[0], "your h is ||J||_2, the norm of the Jacobian, not of the Hessian",
+                 "h_i = ||H_i||_2 with H_i = 2 J_i^T J_i"),
+                (np.linalg.norm(2.0 * J.T @ J, "fro"), "your h is the Frobenius norm of H",
+                 "the spectral norm is the largest singular value: np.linalg.norm(H, 2)"),
+                (ref**2, "your h is the largest eigenvalue of H^T H, without the square root",
+                 "the spectral norm is the square root of it")],
+                (f"for J = {np.round(J, 3).tolist()} you return {h:.6g}",
+                 "build H = 2 J^T J and take its spectral norm"), rtol=1e-8):
             continue
-        if np.isclose(h, s[0] ** 2, rtol=1e-8):
-            fb.fail("your h is ||J^T J||_2: the factor 2 of H = 2 J^T J is missing",
-                    "H is the Hessian of ||J x - b||^2, see (34)-(35)")
-        elif np.isclose(h, s[0], rtol=1e-8):
-            fb.fail("your h is ||J||_2, the norm of the Jacobian, not of the Hessian",
-                    "h_i = ||H_i||_2 with H_i = 2 J_i^T J_i")
-        elif np.isclose(h, np.linalg.norm(H, "fro"), rtol=1e-8):
-            fb.fail("your h is the Frobenius norm of H",
-                    "the spectral norm is the largest singular value: np.linalg.norm(H, 2)")
-        elif np.isclose(h, ref**2, rtol=1e-8):
-            fb.fail("your h is the largest eigenvalue of H^T H, without the square root",
-                    "the spectral norm is the square root of it")
-        else:
-            fb.fail(f"for J = {np.round(J, 3).tolist()} you return {h:.6g}",
-                    "build H = 2 J^T J and take its spectral norm")
         return fb.done()
     return fb.done("Correct: h_i = ||2 J^T J||_2 = 2 sigma_max(J)^2, so scaling a task's J and "
                    "rhs by c leaves its term (w_i/h_i) ||J x - b||^2 unchanged.")
@@ -111,8 +84,7 @@ def check_geq_task(task) -> bool:
     bool
     """
     fb = Feedback("nb03, exercise 2: a >= task")
-    if task is None:
-        fb.fail("no answer yet", "pass one Task, built with Task.inequality(name, J, rhs)")
+    if missing(fb, task, hint="pass one Task, built with Task.inequality(name, J, rhs)"):
         return fb.done()
     if not isinstance(task, Task):
         fb.fail(f"the answer is a {type(task).__name__}, not a Task",
@@ -176,19 +148,8 @@ def check_stack(tasks) -> bool:
     bool
     """
     fb = Feedback("nb03, exercise 3: a line above three inequalities")
+    tasks = task_list(fb, tasks, 2)
     if tasks is None:
-        fb.fail("no answer yet", "pass a list of Task objects")
-        return fb.done()
-    try:
-        tasks = list(tasks)
-    except TypeError:
-        fb.fail(f"the answer is a {type(tasks).__name__}, not a list of Task objects")
-        return fb.done()
-    if not tasks or not all(isinstance(t, Task) for t in tasks):
-        fb.fail("the list must hold Task objects only")
-        return fb.done()
-    if any(t.n != 2 for t in tasks):
-        fb.fail("every task must have 2 columns (x has 2 components)")
         return fb.done()
     eqs = [t for t in tasks if t.kind is Kind.EQUALITY]
     ineqs = [t for t in tasks if t.kind is Kind.INEQUALITY]

@@ -19,7 +19,7 @@ import numpy as np
 from .. import Task, solve
 from ..methods.lexqp import build_level_qp
 from ..problems import LevelProblem
-from ._feedback import Feedback, as_array, close
+from ._feedback import Feedback, as_array, close, compare, missing
 
 __all__ = [
     "exercise_tasks",
@@ -28,14 +28,6 @@ __all__ = [
     "check_qp_matrices",
     "check_rho_threshold",
 ]
-
-
-def _missing(fb: Feedback, *values) -> bool:
-    """Record a problem and return True when the answer has not been filled in (``None``)."""
-    if any(v is None for v in values):
-        fb.fail("no answer yet", "replace None by your answer and run the cell again")
-        return True
-    return False
 
 
 def exercise_tasks() -> list[Task]:
@@ -87,7 +79,7 @@ def check_modified_example(answer) -> bool:
         Whether the answer is right (to 1e-4).
     """
     fb = Feedback("nb04, exercise 1: the modified slack example")
-    if _missing(fb, answer):
+    if missing(fb, answer):
         return fb.done()
     y = as_array(fb, answer, (3,), "your answer [x, w1, w2]")
     if y is None:
@@ -187,7 +179,7 @@ def check_qp_matrices(H, f, A, b) -> bool:
         Whether the data are right.
     """
     fb = Feedback("nb04, exercise 2: the QP data (113)-(114) of variant 2")
-    if _missing(fb, H, f, A, b):
+    if missing(fb, H, f, A, b):
         return fb.done()
     H = as_array(fb, H, (3, 3), "H")
     f = as_array(fb, f, (3,), "f")
@@ -196,27 +188,22 @@ def check_qp_matrices(H, f, A, b) -> bool:
     if any(v is None for v in (H, f, A, b)):
         return fb.done()
     H_ref, f_ref, A_ref, b_ref = _reference_qp(1.0)
-    H_half = _reference_qp(0.5)[0]
-    if not close(H, H_ref):
-        if close(H, H_half):
-            fb.fail("H = diag(0.5, 1, 1) is the thesis's (114): it weights the slacks by 1/2",
-                    "with 1/2 y^T H y, the term ||w||^2 of (112) needs 2 on the slack diagonal")
-        elif close(H, H_ref / 2):
-            fb.fail("H is half of what it should be",
-                    "the cost is 1/2 y^T H y + f^T y, so H is twice the matrix of the quadratic "
-                    "form: (0.5x)^2 = 1/2 * (2 * 0.25) x^2")
-        else:
-            fb.fail(f"H = {np.round(H, 4).tolist()} is not the Hessian of (112)",
-                    "H is twice the matrix of the quadratic part of (112): expand the squares")
-    if not close(f, f_ref):
-        if close(f, -f_ref):
-            fb.fail("f has the wrong sign (the sign printed in (114))",
-                    "expand (0.5x - 2)^2 = 0.25x^2 - 2x + 4: the linear term is -2x, so "
-                    "f = [-2, 0, 0]")
-        else:
-            fb.fail(f"f = {np.round(f, 4).tolist()} is not the linear term of (112)",
-                    "f = -2 L^T m for the least-squares form ||L y - m||^2 (thesis (34)); "
-                    "the slacks have no linear term")
+    compare(fb, H, H_ref, "H", [
+        (_reference_qp(0.5)[0],
+         "H = diag(0.5, 1, 1) is the thesis's (114): it weights the slacks by 1/2",
+         "with 1/2 y^T H y, the term ||w||^2 of (112) needs 2 on the slack diagonal"),
+        (H_ref / 2, "H is half of what it should be",
+         "the cost is 1/2 y^T H y + f^T y, so H is twice the matrix of the quadratic form: "
+         "(0.5x)^2 = 1/2 * (2 * 0.25) x^2")],
+        (f"H = {np.round(H, 4).tolist()} is not the Hessian of (112)",
+         "H is twice the matrix of the quadratic part of (112): expand the squares"),
+        atol=1e-6, rtol=0)
+    compare(fb, f, f_ref, "f", [
+        (-f_ref, "f has the wrong sign (the sign printed in (114))",
+         "expand (0.5x - 2)^2 = 0.25x^2 - 2x + 4: the linear term is -2x, so f = [-2, 0, 0]")],
+        (f"f = {np.round(f, 4).tolist()} is not the linear term of (112)",
+         "f = -2 L^T m for the least-squares form ||L y - m||^2 (thesis (34)); the slacks "
+         "have no linear term"), atol=1e-6, rtol=0)
     if not _rows_match(A, b, A_ref, b_ref):
         if _rows_match(A, -b, A_ref, b_ref):
             fb.fail("the rows of A are right but b has the wrong sign (the sign printed in "
@@ -269,7 +256,7 @@ def check_rho_threshold(rho) -> bool:
         Whether ``rho`` is the threshold (to 1e-4).
     """
     fb = Feedback("nb04, exercise 3: the slack weight at which x* leaves the hard constraint")
-    if _missing(fb, rho):
+    if missing(fb, rho):
         return fb.done()
     v = as_array(fb, rho, (), "rho")
     if v is None:

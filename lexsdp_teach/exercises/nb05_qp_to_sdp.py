@@ -18,7 +18,7 @@ import numpy as np
 
 from ..lmi import qp_to_sdp, svec
 from ..problems import QPData
-from ._feedback import Feedback, as_array, close
+from ._feedback import Feedback, as_array, close, compare, missing
 
 __all__ = [
     "exercise_qp",
@@ -28,14 +28,6 @@ __all__ = [
     "check_schur_complement",
     "check_svec",
 ]
-
-
-def _missing(fb: Feedback, *values) -> bool:
-    """Record a problem and return True when the answer has not been filled in (``None``)."""
-    if any(v is None for v in values):
-        fb.fail("no answer yet", "replace None by your answer and run the cell again")
-        return True
-    return False
 
 
 def exercise_qp() -> QPData:
@@ -97,7 +89,7 @@ def check_F_matrices(Fs) -> bool:
         Whether the matrices are right.
     """
     fb = Feedback("nb05, exercise 1: the F_i of a one-unknown SDP")
-    if _missing(fb, Fs):
+    if missing(fb, Fs):
         return fb.done()
     try:
         Fs = list(Fs)
@@ -180,7 +172,7 @@ def check_schur_complement(S, is_psd=None) -> bool:
         Whether the answer is right.
     """
     fb = Feedback("nb05, exercise 2: a Schur complement")
-    if _missing(fb, S):
+    if missing(fb, S):
         return fb.done()
     S = as_array(fb, S, (2, 2), "S")
     if S is None:
@@ -188,23 +180,20 @@ def check_schur_complement(S, is_psd=None) -> bool:
     A, B, C = exercise_blocks()
     Ainv = np.linalg.inv(A)
     ref = C - B @ Ainv @ B.T
-    if not close(S, ref, 1e-6):
-        if close(S, C - B.T @ Ainv @ B, 1e-6):
-            fb.fail("this is C - B^T A^-1 B, the formula as printed in (117)",
-                    "in X = [[A, B^T], [B, C]] the lower-left block is B, so eliminating A "
-                    "gives C - B A^-1 B^T (the printed one does not even have matching shapes "
-                    "when B is not square)")
-        elif close(S, C - B @ A @ B.T, 1e-6):
-            fb.fail("you multiplied by A instead of A^-1", "S = C - B A^-1 B^T")
-        elif close(S, A - B.T @ np.linalg.inv(C) @ B, 1e-6):
-            fb.fail("this is the Schur complement of C (eliminating C), not of A",
-                    "it is also a valid test, because C > 0 here, but the exercise asks for "
-                    "C - B A^-1 B^T")
-        elif close(S, C + B @ Ainv @ B.T, 1e-6):
-            fb.fail("sign error: the Schur complement subtracts B A^-1 B^T from C")
-        else:
-            fb.fail(f"S = {np.round(S, 4).tolist()} is not C - B A^-1 B^T",
-                    "compute B @ np.linalg.inv(A) @ B.T and subtract it from C")
+    compare(fb, S, ref, "S", [
+        (C - B.T @ Ainv @ B, "this is C - B^T A^-1 B, the formula as printed in (117)",
+         "in X = [[A, B^T], [B, C]] the lower-left block is B, so eliminating A gives "
+         "C - B A^-1 B^T (the printed one does not even have matching shapes when B is not "
+         "square)"),
+        (C - B @ A @ B.T, "you multiplied by A instead of A^-1", "S = C - B A^-1 B^T"),
+        (A - B.T @ np.linalg.inv(C) @ B,
+         "this is the Schur complement of C (eliminating C), not of A",
+         "it is also a valid test, because C > 0 here, but the exercise asks for "
+         "C - B A^-1 B^T"),
+        (C + B @ Ainv @ B.T, "sign error: the Schur complement subtracts B A^-1 B^T from C",
+         None)],
+        (f"S = {np.round(S, 4).tolist()} is not C - B A^-1 B^T",
+         "compute B @ np.linalg.inv(A) @ B.T and subtract it from C"), atol=1e-6, rtol=0)
     if is_psd is not None:
         X = np.block([[A, B.T], [B, C]])
         truth = bool(np.min(np.linalg.eigvalsh(ref)) >= -1e-9)
@@ -236,7 +225,7 @@ def check_svec(v) -> bool:
         Whether ``v`` is right.
     """
     fb = Feedback("nb05, exercise 3: Clarabel's PSD layout")
-    if _missing(fb, v):
+    if missing(fb, v):
         return fb.done()
     X = exercise_matrix()
     arr = as_array(fb, v, None, "your vector")
@@ -250,29 +239,23 @@ def check_svec(v) -> bool:
     if arr.size != 6:
         fb.fail(f"got {arr.size} numbers, expected 6 (the upper triangle of a 3x3 matrix)")
         return fb.done()
-    ref = svec(X)
-    if close(arr, ref):
-        return fb.done("Correct: [X00, √2 X01, X11, √2 X02, √2 X12, X22].")
     iu, ju = np.triu_indices(3)  # row by row
     col_order = np.lexsort((iu, ju))
     plain_col = X[iu[col_order], ju[col_order]]
-    row_scaled = X[iu, ju] * np.where(iu == ju, 1.0, np.sqrt(2.0))
-    if close(arr, plain_col):
-        fb.fail("the order is right but the off-diagonal entries are not scaled",
-                "multiply each off-diagonal entry by sqrt(2), so that svec(X) . svec(Y) = "
-                "trace(X Y)")
-    elif close(arr, plain_col * np.where(iu[col_order] == ju[col_order], 1.0, 2.0)):
-        fb.fail("the off-diagonal entries are doubled; the factor is sqrt(2), not 2",
-                "each off-diagonal entry appears twice in trace(X Y), and the two vectors "
-                "each carry one sqrt(2)")
-    elif close(arr, row_scaled):
-        fb.fail("the scaling is right but the order is row by row",
-                "Clarabel reads the upper triangle column by column: X00, X01, X11, X02, X12, "
-                "X22")
-    elif close(arr, X[iu, ju]):
-        fb.fail("row-by-row order and no sqrt(2) scaling",
-                "read the upper triangle column by column and scale off-diagonals by sqrt(2)")
-    else:
-        fb.fail("the vector does not match", "column by column: X00, X01, X11, X02, X12, X22; "
-                "off-diagonal entries times sqrt(2)")
+    if compare(fb, arr, svec(X), "your vector", [
+            (plain_col, "the order is right but the off-diagonal entries are not scaled",
+             "multiply each off-diagonal entry by sqrt(2), so that svec(X) . svec(Y) = "
+             "trace(X Y)"),
+            (plain_col * np.where(iu[col_order] == ju[col_order], 1.0, 2.0),
+             "the off-diagonal entries are doubled; the factor is sqrt(2), not 2",
+             "each off-diagonal entry appears twice in trace(X Y), and the two vectors each "
+             "carry one sqrt(2)"),
+            (X[iu, ju] * np.where(iu == ju, 1.0, np.sqrt(2.0)),
+             "the scaling is right but the order is row by row",
+             "Clarabel reads the upper triangle column by column: X00, X01, X11, X02, X12, X22"),
+            (X[iu, ju], "row-by-row order and no sqrt(2) scaling",
+             "read the upper triangle column by column and scale off-diagonals by sqrt(2)")],
+            ("the vector does not match", "column by column: X00, X01, X11, X02, X12, X22; "
+             "off-diagonal entries times sqrt(2)"), atol=1e-6, rtol=0):
+        return fb.done("Correct: [X00, √2 X01, X11, √2 X02, √2 X12, X22].")
     return fb.done()

@@ -14,17 +14,9 @@ from __future__ import annotations
 import numpy as np
 
 from .. import Task, build_level_sdp, solve
-from ._feedback import Feedback, as_array, close
+from ._feedback import Feedback, as_array, close, missing, numbers
 
 __all__ = ["exercise_stack", "check_locked_rows", "check_dof", "check_hard_rows"]
-
-
-def _missing(fb: Feedback, *values) -> bool:
-    """Record a problem and return True when the answer has not been filled in (``None``)."""
-    if any(v is None for v in values):
-        fb.fail("no answer yet", "replace None by your answer and run the cell again")
-        return True
-    return False
 
 
 def exercise_stack() -> list[Task]:
@@ -71,7 +63,7 @@ def check_locked_rows(rows) -> bool:
         Whether the set of rows is right.
     """
     fb = Feedback("nb06, exercise 1: which rows are locked")
-    if _missing(fb, rows):
+    if missing(fb, rows):
         return fb.done()
     got = _as_index_set(fb, rows, 4)
     if got is None:
@@ -120,9 +112,7 @@ def check_dof(dofs) -> bool:
         Whether the counts are right.
     """
     fb = Feedback("nb06, exercise 2: the shrinking freedom")
-    if _missing(fb, dofs):
-        return fb.done()
-    arr = as_array(fb, dofs, (3,), "your list of free directions")
+    arr = numbers(fb, dofs, 3, "three counts, one per level", "your list of free directions")
     if arr is None:
         return fb.done()
     sol = solve(exercise_stack(), method="lexsdp")
@@ -171,7 +161,7 @@ def check_hard_rows(G, h) -> bool:
         Whether the rows are right (any order).
     """
     fb = Feedback("nb06, exercise 3: the hard rows (86) of level 3")
-    if _missing(fb, G, h):
+    if missing(fb, G, h):
         return fb.done()
     sol = solve(exercise_stack(), method="lexsdp", eliminate=False, keep_problems=True)
     sdp = build_level_sdp(sol.level(3).problem)
@@ -213,9 +203,9 @@ def check_hard_rows(G, h) -> bool:
         fb.fail("you included box rows that were violated at level 2",
                 "violated rows are locked as equalities (they go into E, g), not into the "
                 "hard inequalities")
-    missing = ref_pairs - pairs
-    if missing and fb.ok:
-        fb.fail(f"{len(missing)} kept row(s) are missing or have a wrong right-hand side",
+    absent = ref_pairs - pairs
+    if absent and fb.ok:
+        fb.fail(f"{len(absent)} kept row(s) are missing or have a wrong right-hand side",
                 "every row of box that holds at level 2's optimum is kept, each with its own "
                 "right-hand side d_k")
     extra = pairs - ref_pairs - locked_pairs

@@ -6,7 +6,7 @@ import numpy as np
 
 from ..clik import gains_from_poles, reference_acceleration
 from ..robots.planar import PlanarArm
-from ._feedback import Feedback, as_array, close
+from ._feedback import Feedback, as_array, call, close, compare, missing, numbers
 
 __all__ = [
     "check_dt_limit",
@@ -35,15 +35,8 @@ def check_gains(answer) -> bool:
     bool
     """
     fb = Feedback("gains from poles")
-    if answer is None:
-        fb.fail("no answer yet", "give a tuple (K_D, K_P)")
-        return fb.done()
-    arr = as_array(fb, answer, name="your answer")
+    arr = numbers(fb, answer, 2, "two numbers (K_D, K_P)")
     if arr is None:
-        return fb.done()
-    arr = arr.reshape(-1)
-    if arr.size != 2:
-        fb.fail(f"your answer has {arr.size} numbers, expected two: (K_D, K_P)")
         return fb.done()
     k_d, k_p = arr
     l1, l2 = GAIN_POLES
@@ -66,20 +59,6 @@ def check_gains(answer) -> bool:
             fb.fail(f"K_P = {k_p:g} is not right",
                     "(57): the coefficient of e is lambda_1 * lambda_2")
     return fb.done()
-
-
-def _call(fb: Feedback, func, *args):
-    """Call the student's function; record a problem and return None if it raises."""
-    if not callable(func):
-        fb.fail(f"the answer is not a function (got {type(func).__name__})",
-                "pass the function itself, without calling it")
-        return None
-    try:
-        return func(*args)
-    except Exception as exc:  # noqa: BLE001 - any error of the student's code is feedback
-        fb.fail(f"your function raised {type(exc).__name__}: {exc}",
-                "run it on a small example yourself and fix the error")
-        return None
 
 
 def _sigma_tilde_cases():
@@ -114,46 +93,33 @@ def check_sigma_tilde(func) -> bool:
     fb = Feedback("reference acceleration (61)")
     for case in _sigma_tilde_cases():
         J, J_dot, qd, sigma, sigma_d, sigma_d_dot, sigma_d_ddot, K_D, K_P = case
-        out = _call(fb, func, *(np.array(a, copy=True) for a in case))
+        out = call(fb, func, *(np.array(a, copy=True) for a in case),
+                   returns="the vector sigma-tilde, shape (r,)")
         if not fb.ok:
             return fb.done()
+        out = numbers(fb, out, 2, "2 numbers, one per task row", "your result")
         if out is None:
-            fb.fail("your function returned None", "return the vector sigma-tilde, shape (r,)")
-            return fb.done()
-        out = as_array(fb, out, name="your result")
-        if out is None:
-            return fb.done()
-        out = out.reshape(-1)
-        if out.size != 2:
-            fb.fail(f"your result has {out.size} entries; the task has 2 rows",
-                    "sigma-tilde has one entry per task row (r = 2 here)")
             return fb.done()
         ref = reference_acceleration(*case)
-        if close(out, ref, 1e-8):
-            continue
         drift = J_dot @ qd
         e, e_rate = sigma_d - sigma, sigma_d_dot - J @ qd
-        if close(out, ref + 2 * drift, 1e-8):
-            fb.fail("the J_dot q_dot term has the wrong sign",
-                    "from (59), sigma_ddot = J_dot q_dot + J q_ddot: the drift J_dot q_dot is "
-                    "already there, so it is subtracted from the desired acceleration")
-        elif close(out, ref + drift, 1e-8):
-            fb.fail("the J_dot q_dot term is missing",
-                    "(59): the task acceleration has a part J_dot q_dot that q_ddot does not "
-                    "control; subtract it")
-        elif close(out, sigma_d_ddot - drift + K_P @ e_rate + K_D @ e, 1e-8):
-            fb.fail("K_D and K_P are swapped",
-                    "K_D multiplies the rate error (sigma_d_dot - J q_dot), K_P the error")
-        elif close(out, ref - 2 * (K_D @ e_rate + K_P @ e), 1e-8):
-            fb.fail("the error terms have the wrong sign",
-                    "the error is e = sigma_d - sigma (48), not sigma - sigma_d")
-        elif close(out, ref - K_D @ e_rate + K_D @ sigma_d_dot, 1e-8):
-            fb.fail("the rate error uses sigma_d_dot only",
-                    "the rate error is sigma_d_dot - J q_dot: the measured task velocity counts")
-        else:
-            fb.fail("the result does not match (61) on a random test state",
-                    "sigma_tilde = sigma_d_ddot - J_dot qd + K_D (sigma_d_dot - J qd) + "
-                    "K_P (sigma_d - sigma); use @ for the matrix products")
+        if compare(fb, out, ref, "your result", [
+                (ref + 2 * drift, "the J_dot q_dot term has the wrong sign",
+                 "from (59), sigma_ddot = J_dot q_dot + J q_ddot: the drift J_dot q_dot is "
+                 "already there, so it is subtracted from the desired acceleration"),
+                (ref + drift, "the J_dot q_dot term is missing",
+                 "(59): the task acceleration has a part J_dot q_dot that q_ddot does not "
+                 "control; subtract it"),
+                (sigma_d_ddot - drift + K_P @ e_rate + K_D @ e, "K_D and K_P are swapped",
+                 "K_D multiplies the rate error (sigma_d_dot - J q_dot), K_P the error"),
+                (ref - 2 * (K_D @ e_rate + K_P @ e), "the error terms have the wrong sign",
+                 "the error is e = sigma_d - sigma (48), not sigma - sigma_d"),
+                (ref - K_D @ e_rate + K_D @ sigma_d_dot, "the rate error uses sigma_d_dot only",
+                 "the rate error is sigma_d_dot - J q_dot: the measured task velocity counts")],
+                ("the result does not match (61) on a random test state",
+                 "sigma_tilde = sigma_d_ddot - J_dot qd + K_D (sigma_d_dot - J qd) + "
+                 "K_P (sigma_d - sigma); use @ for the matrix products"), rtol=0):
+            continue
         return fb.done()
     return fb.done("Correct: any q_ddot with J q_ddot = sigma_tilde makes the error obey (54).")
 
@@ -183,16 +149,10 @@ def check_dt_limit(answer) -> bool:
     bool
     """
     fb = Feedback("largest stable time step")
-    if answer is None:
-        fb.fail("no answer yet", "give the step in seconds, a number")
-        return fb.done()
-    arr = as_array(fb, answer, name="your answer")
+    arr = numbers(fb, answer, 1, "one number, the step in seconds")
     if arr is None:
         return fb.done()
-    if arr.size != 1:
-        fb.fail(f"your answer has {arr.size} numbers, expected one (seconds)")
-        return fb.done()
-    dt = float(arr.reshape(-1)[0])
+    dt = float(arr[0])
     l1, l2 = DT_POLES
     k_d, k_p = gains_from_poles(l1, l2)
     ref = _dt_limit(l1, l2)
@@ -240,8 +200,7 @@ def check_jacobian_dot(answer) -> bool:
     bool
     """
     fb = Feedback("Jacobian time derivative")
-    if answer is None:
-        fb.fail("no answer yet", "give a (2, 3) array")
+    if missing(fb, answer, hint="give a (2, 3) array"):
         return fb.done()
     arr = as_array(fb, answer, name="your answer")
     if arr is None:
@@ -249,34 +208,25 @@ def check_jacobian_dot(answer) -> bool:
     arm = PlanarArm(ARM_LENGTHS)
     q, qd = np.array(ARM_Q), np.array(ARM_QD)
     ref = arm.planar_jacobian_dot(q, qd)[:2]
-    if arr.shape == (3, 2) and close(arr.T, ref, 1e-6):
-        fb.fail("your array is transposed", "rows are the task coordinates (x, y), columns "
-                "the joints: shape (2, 3)")
-        return fb.done()
     if arr.shape == (3, 3) and close(arr[:2], ref, 1e-6):
         fb.fail("you gave the full planar Jacobian derivative (3 rows)",
                 "the task is the tip position: keep the x and y rows")
         return fb.done()
-    if arr.shape != (2, 3):
-        fb.fail(f"your answer has shape {arr.shape}, expected (2, 3)")
-        return fb.done()
-    if close(arr, ref, 1e-6):
-        return fb.done("Correct: J_dot q_dot is the tip acceleration you get with q_ddot = 0.")
     J = arm.planar_jacobian(q)[:2]
-    if close(arr, -ref, 1e-6):
-        fb.fail("the sign is wrong",
-                "d/dt of -l sin(phi) is -l cos(phi) phi_dot, and of l cos(phi) is "
-                "-l sin(phi) phi_dot")
-    elif close(arr, J, 1e-6):
-        fb.fail("that is J itself, not its time derivative")
+    if compare(fb, arr, ref, "your answer", [
+            (-ref, "the sign is wrong",
+             "d/dt of -l sin(phi) is -l cos(phi) phi_dot, and of l cos(phi) is "
+             "-l sin(phi) phi_dot"),
+            (J, "that is J itself, not its time derivative", None)], atol=1e-6, rtol=0):
+        return fb.done("Correct: J_dot q_dot is the tip acceleration you get with q_ddot = 0.")
+    if not fb.ok:
+        return fb.done()
+    if close(arr, (J - arm.planar_jacobian(q - qd * 0.1)[:2]) / 0.1, 1e-3):
+        fb.fail("that looks like the backward difference (65) with a large step",
+                "use the analytic derivative (or a much smaller step)")
     else:
-        fd = (J - arm.planar_jacobian(q - qd * 0.1)[:2]) / 0.1
-        if close(arr, fd, 1e-3):
-            fb.fail("that looks like the backward difference (65) with a large step",
-                    "use the analytic derivative (or a much smaller step)")
-        else:
-            fb.fail("your J_dot does not match",
-                    "entry (row, j) differentiates J[row, j] along q_dot: for the x row, "
-                    "-sum over links i >= j of l_i cos(phi_i) phi_i_dot, with phi_i = "
-                    "q_1 + ... + q_i")
+        fb.fail("your J_dot does not match",
+                "entry (row, j) differentiates J[row, j] along q_dot: for the x row, "
+                "-sum over links i >= j of l_i cos(phi_i) phi_i_dot, with phi_i = "
+                "q_1 + ... + q_i")
     return fb.done()

@@ -2,12 +2,10 @@ r"""Checkers for the exercises of notebook 08 (the 4-link planar arm of thesis A
 
 from __future__ import annotations
 
-from numbers import Integral
-
 import numpy as np
 
 from ..robots.planar import PlanarArm, load_planar4_scenario
-from ._feedback import Feedback, as_array, close
+from ._feedback import Feedback, as_array, call, close, compare, numbers, priority_table
 
 __all__ = ["check_cos_jacobian_dot", "check_priority_table", "check_reach"]
 
@@ -37,15 +35,8 @@ def check_reach(answer) -> bool:
     bool
     """
     fb = Feedback("reach of the start pose")
-    if answer is None:
-        fb.fail("no answer yet", "give a tuple (distance, reach) in metres")
-        return fb.done()
-    arr = as_array(fb, answer, name="your answer")
+    arr = numbers(fb, answer, 2, "two numbers (distance, reach) in metres")
     if arr is None:
-        return fb.done()
-    arr = arr.reshape(-1)
-    if arr.size != 2:
-        fb.fail(f"your answer has {arr.size} numbers, expected two: (distance, reach)")
         return fb.done()
     distance, reach = arr
     ref_d, ref_r = _reach_reference()
@@ -90,28 +81,9 @@ def check_priority_table(table) -> bool:
     bool
     """
     fb = Feedback("priority table")
-    if table is None:
-        fb.fail("no answer yet", 'give a dict like {"obstacle": 1, ...}')
+    p = priority_table(fb, table, TASKS, optional=["acceleration"])
+    if p is None:
         return fb.done()
-    if not isinstance(table, dict):
-        fb.fail(f"the answer is a {type(table).__name__}, not a dict",
-                "map each task name to its priority number")
-        return fb.done()
-    missing = [n for n in TASKS if n not in table]
-    extra = sorted(set(table) - set(TASKS) - {"acceleration"})
-    if missing:
-        fb.fail(f"missing task(s) {missing}", f"the names are {list(TASKS)}")
-    if extra:
-        fb.fail(f"unknown task(s) {extra}", f"the names are {list(TASKS)}")
-    if not fb.ok:
-        return fb.done()
-    bad = [n for n in TASKS if isinstance(table[n], bool) or not isinstance(table[n], Integral)
-           or table[n] < 1]
-    if bad:
-        fb.fail(f"priorities of {bad} are not positive integers",
-                "use 1 for the highest level, 2 for the next, ...")
-        return fb.done()
-    p = {n: int(table[n]) for n in TASKS}
     safety = max(p["obstacle"], p["joint_limits"])
     if p["orientation"] == p["position"]:
         fb.fail("orientation and position share a level, so neither wins",
@@ -143,22 +115,12 @@ def check_cos_jacobian_dot(func) -> bool:
     bool
     """
     fb = Feedback("J_dot of the cos orientation task")
-    if not callable(func):
-        fb.fail(f"the answer is not a function (got {type(func).__name__})",
-                "pass the function itself, without calling it")
-        return fb.done()
     arm = PlanarArm.from_scenario()
     rng = np.random.default_rng(8)
     for _ in range(3):
         q, qd = rng.uniform(-1.5, 1.5, size=4), rng.uniform(-1.0, 1.0, size=4)
-        try:
-            out = func(q.copy(), qd.copy())
-        except Exception as exc:  # noqa: BLE001 - any error of the student's code is feedback
-            fb.fail(f"your function raised {type(exc).__name__}: {exc}",
-                    "run it on q = qd = np.zeros(4) yourself and fix the error")
-            return fb.done()
-        if out is None:
-            fb.fail("your function returned None", "return a (1, 4) array")
+        out = call(fb, func, q.copy(), qd.copy(), returns="a (1, 4) array")
+        if not fb.ok:
             return fb.done()
         arr = as_array(fb, out, name="your result")
         if arr is None:
@@ -166,25 +128,20 @@ def check_cos_jacobian_dot(func) -> bool:
         if arr.shape == (4,):
             fb.note("you returned shape (4,); a task Jacobian row is (1, 4), reshape it")
             arr = arr.reshape(1, 4)
-        if arr.shape != (1, 4):
-            fb.fail(f"your result has shape {arr.shape}, expected (1, 4)")
-            return fb.done()
         phi = float(np.sum(q))
         phi_dot = float(np.sum(qd))
-        J_phi = arm.jacobian(q)[5]
-        ref = (-np.cos(phi) * phi_dot * J_phi)[None, :]
-        if close(arr, ref, 1e-8):
+        J_phi = arm.jacobian(q)[5][None, :]
+        ref = -np.cos(phi) * phi_dot * J_phi
+        if compare(fb, arr, ref, "your result", [
+                (-ref, "the sign is wrong", "d/dt(-sin phi) = -cos phi * phi_dot"),
+                (-np.cos(phi) * J_phi, "the factor phi_dot is missing",
+                 "chain rule: d/dt sin(phi) = cos(phi) phi_dot"),
+                (-np.sin(phi) * phi_dot * J_phi, "that differentiates sin into sin",
+                 "d/dt(-sin phi) = -cos phi * phi_dot"),
+                (-np.sin(phi) * J_phi, "that is J itself, not its time derivative", None)],
+                ("your J_dot does not match on a random state",
+                 "phi = q.sum(), phi_dot = qd.sum(); J_dot = -cos(phi) phi_dot [1 1 1 1]"),
+                rtol=0):
             continue
-        if close(arr, -ref, 1e-8):
-            fb.fail("the sign is wrong", "d/dt(-sin phi) = -cos phi * phi_dot")
-        elif close(arr, (-np.cos(phi) * J_phi)[None, :], 1e-8):
-            fb.fail("the factor phi_dot is missing", "chain rule: d/dt sin(phi) = cos(phi) phi_dot")
-        elif close(arr, (-np.sin(phi) * phi_dot * J_phi)[None, :], 1e-8):
-            fb.fail("that differentiates sin into sin", "d/dt(-sin phi) = -cos phi * phi_dot")
-        elif close(arr, (-np.sin(phi) * J_phi)[None, :], 1e-8):
-            fb.fail("that is J itself, not its time derivative")
-        else:
-            fb.fail("your J_dot does not match on a random state",
-                    "phi = q.sum(), phi_dot = qd.sum(); J_dot = -cos(phi) phi_dot [1 1 1 1]")
         return fb.done()
     return fb.done("Correct: with it, J_dot q_dot = -cos(phi) phi_dot^2 is the drift of (59).")

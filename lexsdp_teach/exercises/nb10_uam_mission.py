@@ -9,7 +9,7 @@ import numpy as np
 from ..robots.kinton import Kinton
 from ..sim import DATA, load_priority_table
 from ..tasks import Kind, Task
-from ._feedback import Feedback
+from ._feedback import Feedback, call, compare, priority_table
 
 __all__ = ["check_manipulation_table", "check_camera_task", "check_dof_after_ee"]
 
@@ -29,22 +29,13 @@ def check_manipulation_table(answer) -> bool:
     fb = Feedback("manipulation priorities (Table 2)")
     table = load_priority_table(DATA / "table2_priorities.csv")
     ref, nav = table["manipulation"], table["navigation"]
-    if not isinstance(answer, dict):
-        fb.fail(f"give a dict task name -> priority, got {type(answer).__name__}",
-                f"the task names are {sorted(ref)}")
+    answer = priority_table(fb, answer, sorted(ref))
+    if answer is None:
         return fb.done()
-    missing, extra = sorted(set(ref) - set(answer)), sorted(set(answer) - set(ref))
-    if missing or extra:
-        fb.fail(f"missing tasks {missing}, unknown tasks {extra}",
-                f"use exactly the names {sorted(ref)}")
-        return fb.done()
-    if any(isinstance(v, bool) or not isinstance(v, Integral) for v in answer.values()):
-        fb.fail("every priority must be an integer (1 = highest)")
-        return fb.done()
-    if dict(answer) == ref:
+    if answer == ref:
         return fb.done("Correct: safety first, then the end effector with the arm; the CoG "
                        "task is released to the lowest level.")
-    if dict(answer) == nav:
+    if answer == nav:
         fb.fail("this is the navigation row", "in manipulation the arm serves the end effector")
         return fb.done()
     for name in ("obstacle", "joint_position_limits", "joint_velocity_limits"):
@@ -110,10 +101,6 @@ def check_camera_task(builder) -> bool:
     bool
     """
     fb = Feedback("camera-pointing task")
-    if not callable(builder):
-        fb.fail(f"builder is not a function (got {type(builder).__name__})",
-                "pass the function itself, without calling it")
-        return fb.done()
     robot = Kinton.from_data()
     rng = np.random.default_rng(10)
     for k in range(3):
@@ -121,14 +108,9 @@ def check_camera_task(builder) -> bool:
         qd = rng.uniform(-0.3, 0.3, 10)
         target = np.array([0.6, -0.2, 0.3]) + 0.1 * k
         poles = (2.0, 3.0)
-        try:
-            task = builder(robot, q.copy(), qd.copy(), target.copy(), poles)
-        except Exception as exc:  # noqa: BLE001 - any error of the student's code is feedback
-            fb.fail(f"your builder raised {type(exc).__name__}: {exc}",
-                    "call it yourself on robot, q_home, np.zeros(10), target, (2, 3)")
-            return fb.done()
-        if task is None:
-            fb.fail("your builder returned None", "return Task.equality(name, J, rhs)")
+        task = call(fb, builder, robot, q.copy(), qd.copy(), target.copy(), poles,
+                    what="your builder", returns="Task.equality(name, J, rhs)")
+        if not fb.ok:
             return fb.done()
         if isinstance(task, tuple):
             task = task[0]
@@ -139,42 +121,35 @@ def check_camera_task(builder) -> bool:
         if task.kind != Kind.EQUALITY:
             fb.fail("the task is an inequality", "pointing is a goal, sigma = 0: an equality")
             return fb.done()
-        if task.J.shape != (2, robot.n):
-            fb.fail(f"the Jacobian has shape {task.J.shape}, expected (2, {robot.n})",
-                    "two rows: the target's x and y in the camera frame")
-            return fb.done()
         J_ref, rhs_ref = _camera_reference(robot, q, qd, target, poles)
-        if not np.allclose(task.J, J_ref, atol=1e-5):
-            T = robot.pose(q)
-            J_world = _fd_jacobian(lambda y, p=target: (p - robot.position(y))[:2], q)
-            if np.allclose(task.J, -J_ref, atol=1e-5):
-                fb.fail("the Jacobian has the wrong sign",
-                        "sigma is target minus camera; moving the camera towards the target "
-                        "decreases it")
-            elif np.allclose(task.J, J_world, atol=1e-5):
-                fb.fail("your Jacobian ignores the camera's rotation (world-frame difference)",
-                        "sigma uses R_ee^T: turning the camera moves the target in the image")
-            elif np.allclose(task.J[:, :4], J_ref[:, :4], atol=1e-5):
+        J_world = _fd_jacobian(lambda y, p=target: (p - robot.position(y))[:2], q)
+        if not compare(fb, task.J, J_ref, "the Jacobian", [
+                (-J_ref, "the Jacobian has the wrong sign",
+                 "sigma is target minus camera; moving the camera towards the target "
+                 "decreases it"),
+                (J_world, "your Jacobian ignores the camera's rotation (world-frame difference)",
+                 "sigma uses R_ee^T: turning the camera moves the target in the image")],
+                atol=1e-5):
+            if not fb.ok:
+                return fb.done()
+            if np.allclose(task.J[:, :4], J_ref[:, :4], atol=1e-5):
                 fb.fail("the platform columns are right, the arm columns are not",
                         "d/dt R^T v = R^T([v]x J_w - J_v) q_dot, v = p_t - p_ee")
             else:
                 fb.fail("the Jacobian does not match the derivative of sigma",
                         "check it against finite differences of sigma(q); "
-                        f"T_ee z axis here is {np.round(T[:3, 2], 3)}")
+                        f"T_ee z axis here is {np.round(robot.pose(q)[:3, 2], 3)}")
             return fb.done()
-        if not np.allclose(task.rhs, rhs_ref, atol=1e-4):
-            l1, l2 = poles
-            sigma = _camera_sigma(robot, q, target)
-            no_drift = -(l1 + l2) * (J_ref @ qd) - l1 * l2 * sigma
-            if np.allclose(task.rhs, rhs_ref + 2 * l1 * l2 * sigma, atol=1e-4):
-                fb.fail("the K_P term has the wrong sign",
-                        "(61) with sigma_d = 0 gives K_P (0 - sigma)")
-            elif np.allclose(task.rhs, no_drift, atol=1e-4):
-                fb.fail("the drift term -J_dot q_dot is missing from the rhs",
-                        "use a finite difference of J along q_dot, or the analytic J_dot")
-            else:
-                fb.fail("the Jacobian is right but the rhs is not (61)",
-                        "rhs = -J_dot q_dot - (l1 + l2) J q_dot - l1 l2 sigma")
+        l1, l2 = poles
+        sigma = _camera_sigma(robot, q, target)
+        if not compare(fb, task.rhs, rhs_ref, "the rhs", [
+                (rhs_ref + 2 * l1 * l2 * sigma, "the K_P term has the wrong sign",
+                 "(61) with sigma_d = 0 gives K_P (0 - sigma)"),
+                (-(l1 + l2) * (J_ref @ qd) - l1 * l2 * sigma,
+                 "the drift term -J_dot q_dot is missing from the rhs",
+                 "use a finite difference of J along q_dot, or the analytic J_dot")],
+                ("the Jacobian is right but the rhs is not (61)",
+                 "rhs = -J_dot q_dot - (l1 + l2) J q_dot - l1 l2 sigma"), atol=1e-4):
             return fb.done()
     return fb.done("Correct: add it to the mission's tasks and give it a priority in both "
                    "rows of the manager's table.")
