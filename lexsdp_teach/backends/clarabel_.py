@@ -14,6 +14,8 @@ Speed (what a control loop calling this 100 times a second needs):
 
 * the sparse matrices are built straight from the dense blocks with numpy, no intermediate
   sparse algebra;
+* the QP keeps its residuals :math:`r = L y - m` as unknowns and minimises :math:`\|r\|^2`, so
+  that the solver's relative tolerance is relative to the level's cost (see :func:`solve_qp`);
 * a QP solver is built once per *structure* (sizes and sparsity pattern) and kept: a later QP
   with the same structure, e.g. the same level at the next control step, only updates the
   numbers (``DefaultSolver.update``), which skips Clarabel's setup (symbolic factorisation,
@@ -94,10 +96,16 @@ def settings(defaults: dict, options: dict | None) -> clarabel.DefaultSettings:
     return s
 
 
-def _result(sol) -> BackendResult:
+def _result(sol, n_keep: int | None = None) -> BackendResult:
+    """Return the backend result of a Clarabel solution.
+
+    ``n_keep``: how many leading unknowns are the answer (the rest are auxiliary).
+    """
     raw = str(sol.status)
     status = _STATUS.get(raw, "failed")
     y = np.array(sol.x) if status in ("solved", "almost_solved", "inaccurate") else None
+    if y is not None and n_keep is not None:
+        y = y[:n_keep]
     return BackendResult(y=y, status=status, raw_status=raw,
                          info={"iterations": sol.iterations, "solve_time": sol.solve_time})
 
@@ -151,45 +159,62 @@ def _key(options: dict | None) -> tuple:
 
 
 def solve_qp(qp: QPData, *, solver_options: dict | None = None) -> BackendResult:
-    r"""Solve the QP ``qp``; :math:`P = H`, :math:`q = f`, :math:`A = [E; C]`.
+    r"""Solve the QP ``qp`` with its residuals as unknowns.
+
+    Clarabel gets the unknowns :math:`[y;\, r]`, the cost :math:`\|r\|^2`
+    (:math:`P = \mathrm{blkdiag}(0, 2I)`, :math:`q = 0`) and the constraints
+    :math:`L y - r = m`, :math:`E y = g` (zero cone), :math:`C y \le d` (non-negative orthant);
+    it returns :math:`y`. This is the least-squares QP (34) itself, with the cost written as
+    what it is.
+
+    Why not :math:`P = H`, :math:`q = f` of (34): that form drops the constant :math:`m^\top m`,
+    so the solver's objective is the level cost *minus* :math:`m^\top m`, a small difference of
+    large numbers when the right-hand sides are large, and Clarabel's relative gap tolerance
+    then bounds the error by a fraction of :math:`m^\top m` instead of the cost (a level cost of
+    66 came out 6e-4 too high, "solved", with :math:`m^\top m = 5\cdot 10^8`). Shifting
+    :math:`y` to the unconstrained least-squares point does not help either: the objective
+    becomes a cost *excess* near zero, and on levels with free directions the iterates then
+    drift without converging.
 
     A solver built for an earlier QP with the same sizes and sparsity pattern is updated with
     the new numbers instead of being built again.
     """
-    ny = qp.n_y
+    ny, p = qp.n_y, qp.L.shape[0]
     C, d = _merge_copies(qp.C, qp.d)
     t, m = qp.g.size, d.size
-    H = 2.0 * (qp.L.T @ qp.L)
-    f = -2.0 * (qp.L.T @ qp.m)
-    if t + m:
-        A = np.concatenate([qp.E, C]) if t and m else (qp.E if t else C)
-        b = np.concatenate([qp.g, d]) if t and m else (qp.g if t else d)
-    else:  # an unconstrained QP still needs one (empty) constraint block
+    A = np.zeros((p + t + m, ny + p))
+    A[:p, :ny] = qp.L
+    A[:p, ny:] = -np.eye(p)
+    A[p : p + t, :ny] = qp.E
+    A[p + t :, :ny] = C
+    b = np.concatenate([qp.m, qp.g, d])
+    if A.shape[0] == 0:  # nothing at all: one empty constraint block
         A, b, t = np.zeros((1, ny)), np.zeros(1), 1
-    P_mask = np.triu(H != 0.0)
     A_mask = A != 0.0
-    key = (ny, t, m, np.packbits(P_mask).tobytes(), np.packbits(A_mask).tobytes(),
-           _key(solver_options))
+    key = (ny, p, t, m, np.packbits(A_mask).tobytes(), _key(solver_options))
+    q = np.zeros(ny + p)
     entry = _cache.get(key)
     if entry is not None:
         _cache.move_to_end(key)
-        solver, P_pat, A_pat = entry
-        solver.update(P=P_pat.data(H), q=f, A=A_pat.data(A), b=b)
-        res = _result(solver.solve())
+        solver, A_pat = entry
+        solver.update(q=q, A=A_pat.data(A), b=b)
+        res = _result(solver.solve(), ny)
         if not res.ok:  # do not keep a solver whose last run went wrong
             _cache.pop(key, None)
         return res
-    P_pat, A_pat = _Pattern(P_mask), _Pattern(A_mask)
+    A_pat = _Pattern(A_mask)
+    diag = np.arange(ny, ny + p)
+    P = sp.csc_matrix((np.full(p, 2.0), (diag, diag)), shape=(ny + p, ny + p))
     cones = []
-    if t:
-        cones.append(clarabel.ZeroConeT(t))
+    if p + t:
+        cones.append(clarabel.ZeroConeT(p + t))
     if m:
         cones.append(clarabel.NonnegativeConeT(m))
-    solver = clarabel.DefaultSolver(P_pat.matrix(H), f, A_pat.matrix(A), b, cones,
+    solver = clarabel.DefaultSolver(P, q, A_pat.matrix(A), b, cones,
                                     settings(QP_SETTINGS, solver_options))
-    res = _result(solver.solve())
+    res = _result(solver.solve(), ny)
     if res.ok and solver.is_data_update_allowed():
-        _cache[key] = (solver, P_pat, A_pat)
+        _cache[key] = (solver, A_pat)
         if len(_cache) > _CACHE_SIZE:
             _cache.popitem(last=False)
     return res
@@ -261,6 +286,23 @@ def solve_sdp(sdp: SDPData, *, single_cone: bool = False,
         cones.append(clarabel.PSDTriangleConeT(p + 1))
     b = np.concatenate(rhs)
     rows, cols, vals = (np.concatenate(parts) for parts in zip(*blocks, strict=True))
-    A = sp.csc_matrix((vals, (rows, cols)), shape=(b.size, nv))
-    P = sp.csc_matrix((nv, nv))
-    return _run(P, sdp.c, A, b, cones, settings(SDP_SETTINGS, solver_options))
+    return _run(_empty(nv), sdp.c, _csc(rows, cols, vals, (b.size, nv)), b, cones,
+                settings(SDP_SETTINGS, solver_options))
+
+
+def _csc(rows: np.ndarray, cols: np.ndarray, vals: np.ndarray, shape) -> sp.csc_matrix:
+    """A CSC matrix from distinct (row, column, value) triplets, sorted with numpy."""
+    order = np.lexsort((rows, cols))
+    indptr = np.zeros(shape[1] + 1, dtype=np.int64)
+    np.cumsum(np.bincount(cols, minlength=shape[1]), out=indptr[1:])
+    return sp.csc_matrix((vals[order], rows[order].astype(np.int64), indptr), shape=shape)
+
+
+_EMPTY: dict[int, sp.csc_matrix] = {}
+
+
+def _empty(n: int) -> sp.csc_matrix:
+    """The zero ``(n, n)`` matrix (the SDP has no quadratic cost); read only, kept by size."""
+    if n not in _EMPTY:
+        _EMPTY[n] = sp.csc_matrix((n, n))
+    return _EMPTY[n]

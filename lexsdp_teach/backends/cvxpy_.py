@@ -4,17 +4,29 @@ The models read like the mathematics: the QP is ``sum_squares(L @ y - m)`` under
 and ``E @ y == g``; the SDP minimises :math:`\gamma` under the epigraph LMI written with
 ``cp.bmat`` and ``>> 0``. The diagonal LMI (73) is written as the linear inequalities it is
 equivalent to (a diagonal matrix is PSD exactly when its diagonal is non-negative).
+
+:func:`qp_model` and :func:`sdp_model` build a model with the numbers written in, to print and
+read. :func:`solve_qp` and :func:`solve_sdp` solve the *same* models written with
+``cp.Parameter`` matrices instead: cvxpy compiles a parametrised model once, and later solves
+only copy new numbers into the compiled cone program. Each parameter matrix has the sparsity
+pattern of the matrix it stands for, and the compiled models are kept by *structure* (sizes and
+patterns of :math:`L, C, E` or :math:`R, G, E`), so the same level at the next control step
+reuses its model.
 """
 
 from __future__ import annotations
 
+import warnings
+from collections import OrderedDict
+
 import cvxpy as cp
 import numpy as np
+import scipy.sparse as sp
 
 from ..problems import QPData, SDPData
 from . import BackendResult
 
-__all__ = ["solve_qp", "solve_sdp", "qp_model", "sdp_model"]
+__all__ = ["solve_qp", "solve_sdp", "qp_model", "sdp_model", "clear_cache", "cache_info"]
 
 _STATUS = {
     cp.OPTIMAL: "solved",
@@ -24,6 +36,22 @@ _STATUS = {
 }
 
 TOLERANCES = {"tol_gap_abs": 1e-10, "tol_gap_rel": 1e-10, "tol_feas": 1e-10}
+SDP_OPTIONS = {"chordal_decomposition_merge_method": "none"}
+"""Clarabel's clique merging is very slow on the epigraph block's arrow pattern (see
+:mod:`lexsdp_teach.backends.clarabel_`); the decomposition itself stays on."""
+
+_CACHE_SIZE = 32
+_cache: OrderedDict = OrderedDict()
+
+
+def clear_cache() -> None:
+    """Forget every compiled parametrised model."""
+    _cache.clear()
+
+
+def cache_info() -> dict:
+    """Return how many parametrised models are kept, and their keys."""
+    return {"size": len(_cache), "keys": list(_cache)}
 
 
 def qp_model(qp: QPData) -> tuple[cp.Problem, cp.Variable]:
@@ -37,17 +65,20 @@ def qp_model(qp: QPData) -> tuple[cp.Problem, cp.Variable]:
     return cp.Problem(cp.Minimize(cp.sum_squares(qp.L @ y - qp.m)), cons), y
 
 
+def _epigraph(gamma, r, p: int):
+    r"""The epigraph block :math:`[[\gamma, r^\top], [r, I_p]]` as a cvxpy expression."""
+    return cp.bmat([
+        [cp.reshape(gamma, (1, 1), order="F"), cp.reshape(r, (1, p), order="F")],
+        [cp.reshape(r, (p, 1), order="F"), np.eye(p)],
+    ])
+
+
 def sdp_model(sdp: SDPData) -> tuple[cp.Problem, cp.Variable]:
     r"""Return the cvxpy problem of ``sdp`` (minimise :math:`\gamma` s.t. the LMIs)."""
     zt = cp.Variable(sdp.n_var, name="z_tilde")
     p = sdp.R.shape[0]
     gamma = sdp.c @ zt
-    r = sdp.R @ zt - sdp.s
-    M = cp.bmat([
-        [cp.reshape(gamma, (1, 1), order="F"), cp.reshape(r, (1, p), order="F")],
-        [cp.reshape(r, (p, 1), order="F"), np.eye(p)],
-    ])
-    cons = [M >> 0]
+    cons = [_epigraph(gamma, sdp.R @ zt - sdp.s, p) >> 0]
     if sdp.h.size:
         cons.append(sdp.G @ zt <= sdp.h)
     if sdp.g.size:
@@ -55,9 +86,104 @@ def sdp_model(sdp: SDPData) -> tuple[cp.Problem, cp.Variable]:
     return cp.Problem(cp.Minimize(gamma), cons), zt
 
 
-def _solve(problem: cp.Problem, var: cp.Variable, options: dict | None) -> BackendResult:
+class _Matrix:
+    r"""A matrix of the model: a ``cp.Parameter`` with the sparsity pattern of its nonzeros.
+
+    Dense parameters would make every entry a structural nonzero of the compiled cone
+    program, e.g. the :math:`-I` and :math:`0` blocks of the slack columns, and Clarabel would
+    factorise a much denser system. A pattern with no nonzero is the constant zero.
+    """
+
+    def __init__(self, mask: np.ndarray, name: str) -> None:
+        self.rows, self.cols = np.nonzero(mask)
+        self.shape = mask.shape
+        self.expr = (cp.Parameter(mask.shape, name=name, sparsity=(self.rows, self.cols))
+                     if self.rows.size else np.zeros(mask.shape))
+
+    def set(self, M: np.ndarray) -> None:
+        if self.rows.size:
+            self.expr.value_sparse = sp.coo_array(
+                (M[self.rows, self.cols], (self.rows, self.cols)), shape=self.shape)
+
+
+class _Template:
+    """A parametrised model: the problem, its variable, its matrices and vectors by name."""
+
+    def __init__(self, problem: cp.Problem, var: cp.Variable, matrices: dict,
+                 vectors: dict) -> None:
+        self.problem, self.var = problem, var
+        self.matrices, self.vectors = matrices, vectors
+
+    def set(self, **values) -> None:
+        for name, value in values.items():
+            if name in self.matrices:
+                self.matrices[name].set(value)
+            elif name in self.vectors:
+                self.vectors[name].value = value
+
+
+def _masks(**matrices) -> dict:
+    return {name: M != 0.0 for name, M in matrices.items()}
+
+
+def _key(kind: str, masks: dict) -> tuple:
+    return (kind, *((name, m.shape, np.packbits(m).tobytes()) for name, m in masks.items()))
+
+
+def _qp_template(n_y: int, masks: dict) -> _Template:
+    y = cp.Variable(n_y, name="y")
+    mat = {name: _Matrix(mask, name) for name, mask in masks.items()}
+    vec = {"m": cp.Parameter(masks["L"].shape[0], name="m")}
+    cons = []
+    if "C" in mat:
+        vec["d"] = cp.Parameter(masks["C"].shape[0], name="d")
+        cons.append(mat["C"].expr @ y <= vec["d"])
+    if "E" in mat:
+        vec["g"] = cp.Parameter(masks["E"].shape[0], name="g")
+        cons.append(mat["E"].expr @ y == vec["g"])
+    objective = cp.Minimize(cp.sum_squares(mat["L"].expr @ y - vec["m"]))
+    return _Template(cp.Problem(objective, cons), y, mat, vec)
+
+
+def _sdp_template(nv: int, masks: dict) -> _Template:
+    zt = cp.Variable(nv, name="z_tilde")
+    mat = {name: _Matrix(mask, name) for name, mask in masks.items()}
+    p = masks["R"].shape[0]
+    vec = {"c": cp.Parameter(nv, name="c"), "s": cp.Parameter(p, name="s")}
+    gamma = vec["c"] @ zt
+    cons = [_epigraph(gamma, mat["R"].expr @ zt - vec["s"], p) >> 0]
+    if "G" in mat:
+        vec["h"] = cp.Parameter(masks["G"].shape[0], name="h")
+        cons.append(mat["G"].expr @ zt <= vec["h"])
+    if "E" in mat:
+        vec["g"] = cp.Parameter(masks["E"].shape[0], name="g")
+        cons.append(mat["E"].expr @ zt == vec["g"])
+    return _Template(cp.Problem(cp.Minimize(gamma), cons), zt, mat, vec)
+
+
+def _template(kind: str, size: int, masks: dict, build) -> _Template:
+    key = _key(kind, masks)
+    tpl = _cache.get(key)
+    if tpl is None:
+        tpl = build(size, masks)
+        _cache[key] = tpl
+        if len(_cache) > _CACHE_SIZE:
+            _cache.popitem(last=False)
+    else:
+        _cache.move_to_end(key)
+    return tpl
+
+
+def _solve(problem: cp.Problem, var: cp.Variable, options: dict | None,
+           defaults: dict | None = None) -> BackendResult:
     try:
-        problem.solve(solver=cp.CLARABEL, **{**TOLERANCES, **(options or {})})
+        with warnings.catch_warnings():
+            # cvxpy itself reads sparse parameters through .value and warns about it; an
+            # inaccurate solution is reported by the status ("almost_solved") instead
+            warnings.filterwarnings("ignore", message=".*sparse CVXPY expression.*")
+            warnings.filterwarnings("ignore", message="Solution may be inaccurate")
+            problem.solve(solver=cp.CLARABEL,
+                          **{**TOLERANCES, **(defaults or {}), **(options or {})})
     except cp.error.SolverError as exc:
         return BackendResult(y=None, status="failed", raw_status=f"SolverError: {exc}")
     status = _STATUS.get(problem.status, "failed")
@@ -66,10 +192,22 @@ def _solve(problem: cp.Problem, var: cp.Variable, options: dict | None) -> Backe
 
 
 def solve_qp(qp: QPData, *, solver_options: dict | None = None) -> BackendResult:
-    """Solve ``qp`` through cvxpy."""
-    return _solve(*qp_model(qp), solver_options)
+    """Solve ``qp`` through cvxpy, with a parametrised model kept for its structure."""
+    if qp.L.shape[0] == 0:  # no cost rows: a parameter cannot have zero rows
+        return _solve(*qp_model(qp), solver_options)
+    blocks = {"L": qp.L, **({"C": qp.C} if qp.d.size else {}),
+              **({"E": qp.E} if qp.g.size else {})}
+    tpl = _template("qp", qp.n_y, _masks(**blocks), _qp_template)
+    tpl.set(**blocks, m=qp.m, d=qp.d, g=qp.g)
+    return _solve(tpl.problem, tpl.var, solver_options)
 
 
 def solve_sdp(sdp: SDPData, *, solver_options: dict | None = None) -> BackendResult:
-    """Solve ``sdp`` through cvxpy."""
-    return _solve(*sdp_model(sdp), solver_options)
+    """Solve ``sdp`` through cvxpy, with a parametrised model kept for its structure."""
+    if sdp.R.shape[0] == 0:
+        return _solve(*sdp_model(sdp), solver_options, SDP_OPTIONS)
+    blocks = {"R": sdp.R, **({"G": sdp.G} if sdp.h.size else {}),
+              **({"E": sdp.E} if sdp.g.size else {})}
+    tpl = _template("sdp", sdp.n_var, _masks(**blocks), _sdp_template)
+    tpl.set(**blocks, c=sdp.c, s=sdp.s, h=sdp.h, g=sdp.g)
+    return _solve(tpl.problem, tpl.var, solver_options, SDP_OPTIONS)

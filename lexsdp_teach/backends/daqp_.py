@@ -49,7 +49,8 @@ from ..methods.cascade import LOCK_TOL, level_results, run_cascade
 from ..solution import LevelResult, Solution
 from ..tasks import Level
 
-__all__ = ["solve_hierarchy", "RHO", "clear_cache", "cache_info"]
+__all__ = ["solve_hierarchy", "RHO", "FALLBACK_RHO", "SETTINGS", "HierarchyLevelResult",
+           "clear_cache", "cache_info"]
 
 RHO = 1e-7
 r"""Base reciprocal soft weight :math:`\rho_0`: a residual's penalty is
@@ -57,6 +58,10 @@ r"""Base reciprocal soft weight :math:`\rho_0`: a residual's penalty is
 shrink the tie-breaking bias (of order :math:`\rho_0\|x\|`) but make DAQP's inner problems
 worse conditioned; 1e-7 with :data:`SETTINGS` agrees with the cascade to about 1e-7 on the
 benchmark stacks."""
+
+FALLBACK_RHO = (1e-6, 1e-5)
+"""Weights tried in turn when DAQP fails with :data:`RHO` (rarely: an inner problem too badly
+conditioned); each costs another solve, and a larger weight a larger bias."""
 
 SETTINGS = {"primal_tol": 1e-10}
 """DAQP settings used unless ``solver_options`` overrides them. DAQP's default primal
@@ -76,6 +81,7 @@ _EXIT_NAMES = {
     -6: "OVERDETERMINED_INITIAL",
     -7: "TIMELIMIT",
     -8: "UNSUPPORTED",
+    3: "LEVEL_FAILED",  # hierarchical mode: a level failed, the point before it is returned
 }
 _CACHE_SIZE = 32
 _cache: OrderedDict = OrderedDict()
@@ -304,20 +310,23 @@ def solve_hierarchy(levels: list[Level], n: int, bounds, *, method: str = "lexqp
         A, b, norms = A[keep], b[keep], norms[keep]
     An = A / norms[:, None]
     bn = b / norms
-    rho = RHO / (norms * norms)
-    rho[~ws.eq_mask] /= slack_weight
+    scale = 1.0 / (norms * norms)  # rho_i / rho_0
+    scale[~ws.eq_mask] /= slack_weight
     bl = np.where(ws.eq_mask, bn, -_INF)
     if ms:
         lower, upper = bounds
         bu = np.concatenate([upper, bn])
         bl = np.concatenate([lower, bl])
-        rho = np.concatenate([np.full(ms, RHO), rho])
+        scale = np.concatenate([np.ones(ms), scale])
     else:
         bu = bn
     if A.shape[0] == 0 and not ms:  # nothing depends on x: the minimum-norm point
-        x, flag, info = np.zeros(n), 1, {}
+        x, flag, info, rho0 = np.zeros(n), 1, {}, RHO
     else:
-        x, flag, info = ws.run(An, bu, bl, rho)
+        for rho0 in (RHO, *FALLBACK_RHO):
+            x, flag, info = ws.run(An, bu, bl, rho0 * scale)
+            if flag in _STATUS and np.all(np.isfinite(x)):
+                break
     if flag not in _STATUS or not np.all(np.isfinite(x)):
         _cache.pop(key, None)  # do not warm-start from a failed workspace
         raw = _EXIT_NAMES.get(flag, str(flag))
@@ -333,4 +342,4 @@ def solve_hierarchy(levels: list[Level], n: int, bounds, *, method: str = "lexqp
     return Solution(x=x, levels=results, method="lexqp", backend="daqp",
                     solve_time=time.perf_counter() - t_start,
                     info={"exitflag": flag, "iterations": info.get("iterations"),
-                          "daqp_solve_time": info.get("solve_time")})
+                          "daqp_solve_time": info.get("solve_time"), "rho": rho0})

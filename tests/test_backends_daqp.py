@@ -1,0 +1,200 @@
+import importlib.util
+from pathlib import Path
+
+import numpy as np
+import pytest
+from reference_problems import random_stack, uam_like_stack
+
+from lexsdp_teach import InfeasibleError, MethodError, SolverError, Task, solve
+from lexsdp_teach.backends import BACKENDS, available_backends, daqp_
+from lexsdp_teach.tasks import check_bounds, group_levels
+
+pytestmark = pytest.mark.skipif(not available_backends()["daqp"], reason="daqp not installed")
+
+TOL = 1e-6
+
+
+def _benchmark_stacks():
+    path = Path(__file__).resolve().parents[1] / "benchmarks" / "stacks.py"
+    spec = importlib.util.spec_from_file_location("benchmark_stacks", path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def _agree(tasks, bounds=None, **options):
+    ref = solve(tasks, method="lexqp", backend="clarabel", bounds=bounds, **options)
+    sol = solve(tasks, method="lexqp", backend="daqp", bounds=bounds, **options)
+    scale = max(1.0, float(np.max(np.abs(ref.x))))
+    np.testing.assert_allclose(sol.x, ref.x, atol=TOL * scale)
+    np.testing.assert_allclose(sol.costs, ref.costs, atol=1e-6, rtol=1e-6)
+    return sol, ref
+
+
+def test_registered():
+    assert BACKENDS["daqp"][3] == frozenset({"lexqp"})
+    with pytest.raises(MethodError, match="does not implement"):
+        solve(uam_like_stack(np.random.default_rng(0)), method="lexsdp", backend="daqp")
+    with pytest.raises(MethodError, match="lexqp"):
+        daqp_.solve_hierarchy(group_levels([Task.equality("a", [1.0], [1.0])]), 1, None,
+                              method="lexsdp")
+
+
+@pytest.mark.parametrize("seed", range(12))
+def test_agrees_with_the_cascade_on_random_stacks(seed):
+    rng = np.random.default_rng(seed)
+    n = int(rng.integers(2, 9))
+    tasks = random_stack(rng, n, int(rng.integers(1, 5)))
+    _agree(tasks, bounds=(-2.0, 2.0) if seed % 2 else None)
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_agrees_on_uam_like_stacks(seed):
+    _agree(uam_like_stack(np.random.default_rng(seed)), bounds=(-2.0, 2.0))
+
+
+@pytest.mark.parametrize("n", [10, 30])
+def test_agrees_on_the_benchmark_stacks(n):
+    tasks, bounds = _benchmark_stacks().synthetic_stack(n)
+    _agree(tasks, bounds)
+
+
+def test_rows_of_different_norms_count_as_in_the_least_squares_level():
+    """x1 = 1 and 10 x1 = 30 at one level: the least-squares answer weights the second row
+    100 times, x1 = 301/101; DAQP's own normalisation would give 2 (both rows alike)."""
+    tasks = [Task.equality("two rows", [[1.0, 0.0], [10.0, 0.0]], [1.0, 30.0], priority=1),
+             Task.equality("rest", np.eye(2), [0.0, 5.0], priority=2)]
+    sol = solve(tasks, method="lexqp", backend="daqp")
+    np.testing.assert_allclose(sol.x, [301 / 101, 5.0], atol=1e-7)
+
+
+@pytest.mark.parametrize("rho", [0.1, 1.0, 10.0])
+def test_slack_weight_is_honoured(rho):
+    """x = 1 (equality) against x <= 0 (inequality) at one level: min (x-1)^2 + rho w^2 with
+    w = max(x, 0) gives x = 1 / (1 + rho)."""
+    tasks = [Task.equality("x = 1", [1.0, 0.0], [1.0], priority=1),
+             Task.inequality("x <= 0", [1.0, 0.0], [0.0], priority=1),
+             Task.equality("rest", np.eye(2), np.zeros(2), priority=2)]
+    sol = solve(tasks, method="lexqp", backend="daqp", slack_weight=rho)
+    np.testing.assert_allclose(sol.x, [1 / (1 + rho), 0.0], atol=1e-7)
+    np.testing.assert_allclose(sol.level(1).slacks["x <= 0"], [1 / (1 + rho)], atol=1e-7)
+    assert sol.level(1).locked_rows["x <= 0"].tolist() == [0]
+
+
+@pytest.mark.parametrize("rho", [0.3, 3.0])
+def test_slack_weight_agrees_with_the_cascade(rho):
+    _agree(uam_like_stack(np.random.default_rng(3)), bounds=(-1.0, 1.0), slack_weight=rho)
+
+
+def test_bounds_hold_at_every_level():
+    tasks = [Task.equality("far", [[1.0, 1.0, 0.0]], [10.0], priority=1),
+             Task.equality("rest", np.eye(3), np.zeros(3), priority=2)]
+    sol, _ = _agree(tasks, bounds=(-1.0, [2.0, 3.0, 1.0]))
+    np.testing.assert_allclose(sol.x, [2.0, 3.0, 0.0], atol=1e-7)
+
+
+def test_records_match_the_cascade():
+    for seed in range(6):
+        tasks = uam_like_stack(np.random.default_rng(seed))
+        sol, ref = _agree(tasks, bounds=(-1.5, 1.5))
+        for a, b in zip(sol.levels, ref.levels, strict=True):
+            assert (a.dof_before, a.dof_after, a.status) == (b.dof_before, b.dof_after,
+                                                             b.status)
+            assert set(a.residuals) == set(b.residuals)
+            for name in b.kept_rows:
+                np.testing.assert_array_equal(a.kept_rows[name], b.kept_rows[name])
+                np.testing.assert_array_equal(a.locked_rows[name], b.locked_rows[name])
+        assert isinstance(sol.levels[0], daqp_.HierarchyLevelResult)
+        assert "rows locked" in sol.summary()
+
+
+def test_lazy_records_can_be_assigned():
+    sol = solve(uam_like_stack(np.random.default_rng(0)), method="lexqp", backend="daqp")
+    lv = sol.levels[0]
+    lv.status = "checked"
+    lv.dof_after = 3
+    assert (lv.status, lv.dof_after) == ("checked", 3)
+    assert sol.levels[1].status in ("solved", "determined")
+
+
+def test_a_row_of_zeros_is_reported_not_solved():
+    tasks = [Task.equality("constant", [[0.0, 0.0], [1.0, 0.0]], [2.0, 1.0], priority=1),
+             Task.equality("rest", np.eye(2), [0.0, 3.0], priority=2)]
+    sol = solve(tasks, method="lexqp", backend="daqp")
+    np.testing.assert_allclose(sol.x, [1.0, 3.0], atol=1e-7)
+    np.testing.assert_allclose(sol.residual("constant"), [-2.0, 0.0], atol=1e-7)
+    only_zeros = [Task.equality("nothing", [[0.0, 0.0]], [1.0])]
+    np.testing.assert_allclose(solve(only_zeros, method="lexqp", backend="daqp").x, 0.0)
+
+
+def test_a_kept_workspace_gives_the_new_answer():
+    daqp_.clear_cache()
+    rng = np.random.default_rng(11)
+    first = uam_like_stack(rng)
+    solve(first, method="lexqp", backend="daqp", bounds=(-2.0, 2.0))
+    assert daqp_.cache_info()["size"] == 1
+    for _ in range(3):  # same structure, new numbers
+        tasks = uam_like_stack(rng)
+        sol, _ = _agree(tasks, bounds=(-2.0, 2.0))
+        assert daqp_.cache_info()["size"] == 1
+        daqp_.clear_cache()
+        fresh = solve(tasks, method="lexqp", backend="daqp", bounds=(-2.0, 2.0))
+        np.testing.assert_allclose(sol.x, fresh.x, atol=1e-12)
+
+
+class _FakeModel:
+    def __init__(self, flags):
+        self.flags = list(flags)
+        self.settings = {}
+
+    def setup(self, *args, **kwargs):
+        return 1, 0.0
+
+    def update(self, **kwargs):
+        return 0
+
+    def soft_weights(self, **kwargs):
+        pass
+
+    def solve(self):
+        flag = self.flags.pop(0)
+        return np.zeros(3), 0.0, flag, {"iterations": 1, "solve_time": 0.0}
+
+
+@pytest.mark.parametrize("flag, error, status", [(-4, SolverError, "ITERLIMIT"),
+                                                 (3, SolverError, "LEVEL_FAILED"),
+                                                 (-1, InfeasibleError, None)])
+def test_failures_are_mapped(monkeypatch, flag, error, status):
+    daqp_.clear_cache()
+    monkeypatch.setattr(daqp_.daqp, "Model", lambda: _FakeModel([flag] * 3))
+    tasks = uam_like_stack(np.random.default_rng(0), n=3)
+    with pytest.raises(error) as info:
+        solve(tasks, method="lexqp", backend="daqp")
+    if status:
+        assert info.value.status == status
+    assert daqp_.cache_info()["size"] == 0  # a failed workspace is not kept
+
+
+def test_a_failed_solve_is_retried_with_a_larger_weight(monkeypatch):
+    daqp_.clear_cache()
+    monkeypatch.setattr(daqp_.daqp, "Model", lambda: _FakeModel([3, 2]))
+    sol = solve(uam_like_stack(np.random.default_rng(0), n=3), method="lexqp", backend="daqp")
+    assert sol.info["rho"] == daqp_.FALLBACK_RHO[0]
+    daqp_.clear_cache()
+
+
+def test_solver_options():
+    tasks = uam_like_stack(np.random.default_rng(1))
+    sol = solve(tasks, method="lexqp", backend="daqp", solver_options={"iter_limit": 500})
+    assert sol.info["exitflag"] in (1, 2)
+    with pytest.raises(MethodError, match="no setting"):
+        solve(tasks, method="lexqp", backend="daqp", solver_options={"bogus": 1})
+
+
+def test_backend_call_on_grouped_levels():
+    tasks = uam_like_stack(np.random.default_rng(2))
+    levels = group_levels(tasks)
+    sol = daqp_.solve_hierarchy(levels, 10, check_bounds((-2.0, 2.0), 10))
+    ref = solve(tasks, method="lexqp", backend="clarabel", bounds=(-2.0, 2.0))
+    np.testing.assert_allclose(sol.x, ref.x, atol=TOL)
+    assert sol.backend == "daqp" and sol.method == "lexqp"
