@@ -2,6 +2,7 @@ r"""One entry point, :func:`solve`, for the four methods of the course."""
 
 from __future__ import annotations
 
+import functools
 import inspect
 import time
 from collections.abc import Iterable
@@ -108,6 +109,7 @@ def _ls(levels, n, bounds, method, backend, **options):
 _DISPATCH = {"ls": _ls, "wqp": _wqp, "lexqp": _cascade, "lexsdp": _cascade}
 
 
+@functools.cache
 def _options_of(func) -> list[str]:
     params = list(inspect.signature(func).parameters.values())
     return [p.name for p in params if p.kind is p.KEYWORD_ONLY]

@@ -20,8 +20,16 @@ and every later problem is smaller; or passed to the solver as equality constrai
 
 Interior-point solvers stop at a tolerance; the epigraph SDP recovers :math:`x` only to about
 the square root of it. ``polish=True`` (the default) therefore re-solves each level's KKT
-system on the active set the solver found, and keeps the polished point only if it is feasible
-and no worse than the solver's (so a wrong guess of the active set cannot make it worse).
+system on the active set the solver found, and keeps the polished point only if it satisfies
+the KKT conditions, which certify it optimal (a wrong guess of the active set is rejected, and
+the solver's point is kept). The certificate does two more jobs: a solver that stopped early
+(iteration limit, slow progress) is accepted when its point polishes to a certified optimum,
+and hard rows with a positive multiplier, active at every optimum of the level, are locked as
+equalities, so the levels below keep an interior for interior-point solvers.
+
+Tolerances: the Clarabel backend asks for 1e-10 gaps and residuals; with polishing, the
+lexicographic QP and SDP agree to about 1e-9 on the test stacks, where without it the SDP's
+:math:`x` is off by about 1e-5 to 1e-7 (the square root of the solver's tolerance).
 """
 
 from __future__ import annotations
@@ -53,28 +61,25 @@ def bound_rows(bounds, n: int) -> tuple[np.ndarray, np.ndarray, list[str]]:
     if bounds is None:
         return np.zeros((0, n)), np.zeros(0), []
     lower, upper = bounds
-    rows, rhs, labels = [], [], []
-    for i in range(n):
-        if np.isfinite(upper[i]):
-            rows.append(np.eye(n)[i])
-            rhs.append(upper[i])
-            labels.append(f"upper bound on x[{i}]")
-    for i in range(n):
-        if np.isfinite(lower[i]):
-            rows.append(-np.eye(n)[i])
-            rhs.append(-lower[i])
-            labels.append(f"lower bound on x[{i}]")
-    if not rows:
-        return np.zeros((0, n)), np.zeros(0), []
-    return np.array(rows), np.array(rhs), labels
+    eye = np.eye(n)
+    up, lo = np.flatnonzero(np.isfinite(upper)), np.flatnonzero(np.isfinite(lower))
+    labels = [f"upper bound on x[{i}]" for i in up] + [f"lower bound on x[{i}]" for i in lo]
+    return (np.vstack([eye[up], -eye[lo]]), np.concatenate([upper[up], -lower[lo]]), labels)
 
 
 POLISH_TOLERANCES = (1e-8, 1e-7, 1e-6, 1e-5, 1e-4, 1e-3)
 """Active-set thresholds tried in turn by :func:`polish_level`."""
 
 
-def _kkt_point(problem: LevelProblem, z: np.ndarray, active_tol: float, sweeps: int = 4):
-    r"""Solve the level's KKT system on the active set guessed with ``active_tol``.
+def _active_guess(problem: LevelProblem, z: np.ndarray, active_tol: float):
+    """The (violated, boundary, hard-active) row masks that ``active_tol`` reads off ``z``."""
+    res_cur = problem.C @ z - problem.d
+    return (res_cur > active_tol, np.abs(res_cur) <= active_tol,
+            problem.C_hard @ z - problem.d_hard > -active_tol)
+
+
+def _kkt_point(problem: LevelProblem, z: np.ndarray, guess, sweeps: int = 4):
+    r"""Solve the level's KKT system on the active set ``guess`` (see :func:`_active_guess`).
 
     Rows whose multiplier has the wrong sign leave the active set and the system is solved
     again (a few sweeps of a primal active-set method). Returns ``(z_new, ok, binding)``:
@@ -82,10 +87,7 @@ def _kkt_point(problem: LevelProblem, z: np.ndarray, active_tol: float, sweeps: 
     clearly positive.
     """
     rho = np.sqrt(problem.slack_weight)
-    res_cur = problem.C @ z - problem.d
-    violated = res_cur > active_tol
-    boundary = np.abs(res_cur) <= active_tol
-    hard_active = problem.C_hard @ z - problem.d_hard > -active_tol
+    violated, boundary, hard_active = (mask.copy() for mask in guess)
     k = problem.k
     eps = 1e-7 * (1.0 + np.linalg.norm(problem.A.T @ problem.b))
     for _ in range(sweeps):
@@ -166,8 +168,14 @@ def polish_level(problem: LevelProblem, z: np.ndarray) -> Polished:
     """
     if problem.k == 0:
         return Polished(z, True, np.zeros(problem.C_hard.shape[0], dtype=bool))
+    tried = set()
     for active_tol in POLISH_TOLERANCES:
-        z_new, ok, binding = _kkt_point(problem, z, active_tol)
+        guess = _active_guess(problem, z, active_tol)
+        key = b"".join(np.packbits(mask).tobytes() for mask in guess)
+        if key in tried:  # the same active set again: its answer is known
+            continue
+        tried.add(key)
+        z_new, ok, binding = _kkt_point(problem, z, guess)
         if ok:
             return Polished(z_new, True, binding)
     return Polished(z, False, None)
