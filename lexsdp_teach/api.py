@@ -131,8 +131,8 @@ def solve(tasks: Iterable[Task], method: str = "lexqp", backend: str | None = No
         ``"lexsdp"``: the same levels as SDPs (67)-(86).
     backend
         ``None`` (default for the method: ``"clarabel"``), ``"clarabel"``, ``"cvxpy"``,
-        ``"sdpa"`` (``lexsdp`` only; extra ``[sdpa]``), or any registered in
-        :mod:`lexsdp_teach.backends`.
+        ``"sdpa"`` (``lexsdp`` only; extra ``[sdpa]``), ``"daqp"`` (``lexqp`` only, DAQP's
+        hierarchical solver, the fastest; extra ``[daqp]``); see :mod:`lexsdp_teach.backends`.
     bounds
         ``(lower, upper)``: a hard box :math:`l \le x \le u` respected at every level (the
         thesis's acceleration bounds); scalars or arrays of shape ``(n,)``, ``±inf`` for none.

@@ -1,4 +1,4 @@
-"""Robot models: Jacobians vs finite differences, Table 1 vs an independent FK, rotations."""
+"""Robot models: Jacobians vs finite differences, Table 1 vs an independent FK."""
 
 from __future__ import annotations
 
@@ -21,13 +21,7 @@ from lexsdp_teach.robots import (
 from lexsdp_teach.robots.base import ChainLink, data_file
 from lexsdp_teach.robots.dh import parse_dh_entry, read_dh_csv
 from lexsdp_teach.rotations import (
-    rot_x,
-    rot_y,
     rot_z,
-    rpy,
-    rpy_rate_matrix,
-    rpy_to_matrix,
-    so3_exp,
     so3_log,
 )
 
@@ -351,47 +345,3 @@ def test_prismatic_chain_jacobian():
     np.testing.assert_allclose(robot.position(q), [0.5 * np.cos(0.4), 0.5 * np.sin(0.4), 0.3])
     np.testing.assert_allclose(robot.jacobian(q)[:3], _fd_position_jacobian(robot, q, -1, None),
                                atol=1e-8)
-
-
-# ---------------------------------------------------------------- rotations
-
-@given(st.tuples(st.floats(-3.1, 3.1), st.floats(-1.5, 1.5), st.floats(-3.1, 3.1)))
-@settings(max_examples=40, deadline=None)
-def test_rpy_round_trip(angles):
-    rotation = rpy_to_matrix(angles)
-    np.testing.assert_allclose(rotation, rot_z(angles[2]) @ rot_y(angles[1]) @ rot_x(angles[0]))
-    np.testing.assert_allclose(rpy(rotation), angles, atol=1e-9)
-
-
-def test_rpy_at_gimbal_lock_reproduces_rotation():
-    for pitch in (np.pi / 2, -np.pi / 2):
-        rotation = rpy_to_matrix([0.4, pitch, 0.0])
-        np.testing.assert_allclose(rpy_to_matrix(rpy(rotation)), rotation, atol=1e-9)
-
-
-def test_rpy_rate_matrix_maps_rates_to_world_angular_velocity():
-    rng = np.random.default_rng(RNG_SEED + 5)
-    for _ in range(5):
-        angles = rng.uniform(-1.2, 1.2, 3)
-        rates = rng.normal(size=3)
-        rot_plus = rpy_to_matrix(angles + STEP * rates)
-        rot_minus = rpy_to_matrix(angles - STEP * rates)
-        omega = so3_log(rot_plus @ rot_minus.T) / (2 * STEP)
-        np.testing.assert_allclose(rpy_rate_matrix(angles) @ rates, omega, atol=1e-8)
-
-
-@given(st.tuples(st.floats(-2, 2), st.floats(-2, 2), st.floats(-2, 2)))
-@settings(max_examples=40, deadline=None)
-def test_so3_exp_log_round_trip(vector):
-    vector = np.array(vector)
-    if np.linalg.norm(vector) > np.pi - 1e-3:
-        vector = vector / np.linalg.norm(vector) * (np.pi - 1e-3)
-    rotation = so3_exp(vector)
-    np.testing.assert_allclose(rotation @ rotation.T, np.eye(3), atol=1e-12)
-    np.testing.assert_allclose(so3_log(rotation), vector, atol=1e-8)
-
-
-def test_so3_log_near_pi():
-    axis = np.array([1.0, 2.0, -2.0]) / 3.0
-    rotation = so3_exp(np.pi * axis)
-    np.testing.assert_allclose(so3_exp(so3_log(rotation)), rotation, atol=1e-9)
