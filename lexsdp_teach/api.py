@@ -49,7 +49,7 @@ def _check_result(res, *, what: str, backend: str, level=None, problem=None, dat
 
 def _cascade(levels, n, bounds, method, backend, *, slack_weight=1.0, tol=LOCK_TOL,
              eliminate=True, polish=True, keep_problems=False, solver_options=None,
-             single_cone=None) -> Solution:
+             single_cone=None, shortcut=False) -> Solution:
     if not (np.isfinite(slack_weight) and slack_weight > 0):
         raise MethodError(f"slack_weight must be positive, got {slack_weight}")
     if not (np.isfinite(tol) and tol >= 0):
@@ -78,7 +78,7 @@ def _cascade(levels, n, bounds, method, backend, *, slack_weight=1.0, tol=LOCK_T
 
     return run_cascade(levels, n, bounds, solve_level, method=method, backend=backend,
                        eliminate=eliminate, slack_weight=slack_weight, tol=tol, polish=polish,
-                       keep_problems=keep_problems)
+                       keep_problems=keep_problems, shortcut=shortcut)
 
 
 def _wqp(levels, n, bounds, method, backend, *, weight_ratio=100.0, solver_options=None):
@@ -143,8 +143,9 @@ def solve(tasks: Iterable[Task], method: str = "lexqp", backend: str | None = No
         above which a row is locked, default 1e-7), ``eliminate`` (null-space reduction of
         locked equalities, default True), ``polish`` (default True), ``keep_problems``
         (store each :class:`~lexsdp_teach.problems.LevelProblem`), ``solver_options`` (dict
-        passed to the solver), and for ``lexsdp`` with Clarabel ``single_cone`` (the whole
-        :math:`F` in one PSD cone).
+        passed to the solver), ``shortcut`` (skip the solver on levels whose unconstrained
+        least-squares optimum is feasible, default False), and for ``lexsdp`` with Clarabel
+        ``single_cone`` (the whole :math:`F` in one PSD cone).
 
     Returns
     -------

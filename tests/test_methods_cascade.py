@@ -111,3 +111,26 @@ def test_an_early_stopped_solver_is_accepted_only_when_certified(monkeypatch):
         solve(tasks, method="lexqp", bounds=(-2.0, 2.0))
     assert err.value.level in {lv.priority for lv in good.levels}
     assert err.value.problem is not None
+
+
+@settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(seed=st.integers(0, 10_000), n=st.integers(2, 8), levels=st.integers(1, 5))
+def test_shortcut_gives_the_same_answer(seed, n, levels):
+    rng = np.random.default_rng(seed)
+    tasks = random_stack(rng, n, levels)
+    for method in ("lexqp", "lexsdp"):
+        full = solve(tasks, method=method, bounds=(-3.0, 3.0))
+        fast = solve(tasks, method=method, bounds=(-3.0, 3.0), shortcut=True)
+        np.testing.assert_allclose(fast.x, full.x, atol=1e-7)
+        np.testing.assert_allclose(fast.costs, full.costs, atol=1e-7, rtol=1e-7)
+
+
+def test_shortcut_skips_levels_whose_free_optimum_is_feasible():
+    tasks = [Task.inequality("far away", [1.0, 0.0], [5.0], priority=1),
+             Task.equality("reach", [[1.0, 1.0]], [1.0], priority=2),
+             Task.inequality("wall", [1.0, 0.0], [0.2], priority=3),
+             Task.equality("rest", np.eye(2), np.zeros(2), priority=4)]
+    sol = solve(tasks, method="lexqp", shortcut=True)
+    # the wall is violated where level 2 left x, and it binds the last level: both solved
+    assert [lv.status for lv in sol.levels] == ["analytic", "analytic", "solved", "solved"]
+    np.testing.assert_allclose(sol.x, [0.2, 0.8], atol=1e-8)

@@ -42,7 +42,7 @@ import numpy as np
 import scipy.linalg
 
 from ..errors import InfeasibleError, SolverError
-from ..linalg import SV_CUTOFF, null_space
+from ..linalg import SV_CUTOFF, null_space, pinv
 from ..problems import LevelProblem
 from ..solution import LevelResult, Solution
 from ..tasks import Level
@@ -181,6 +181,25 @@ def polish_level(problem: LevelProblem, z: np.ndarray) -> Polished:
     return Polished(z, False, None)
 
 
+def analytic_level(problem: LevelProblem, tol: float = 1e-9) -> np.ndarray | None:
+    r"""Return the level's optimum without a solver when it is the unconstrained one, else None.
+
+    The unconstrained minimiser of the level cost (thesis (44), (47)) with all slacks zero is
+    the least-squares step :math:`z = A^+ b` (:math:`z = 0` for a level of inequalities only:
+    stay where the levels above left :math:`x`). If it satisfies the level's inequality rows
+    (so every slack is zero, the smallest possible) and every hard row, no constrained point can
+    do better: it is optimal, and its multipliers are all zero. Otherwise return None.
+    """
+    z = pinv(problem.A, SV_CUTOFF) @ problem.b if problem.A.shape[0] else np.zeros(problem.k)
+    if problem.C.shape[0] and np.max(problem.C @ z - problem.d) > tol:
+        return None
+    if problem.C_hard.shape[0] and np.max(problem.C_hard @ z - problem.d_hard) > tol:
+        return None
+    if problem.E_lock.shape[0] and np.max(np.abs(problem.E_lock @ z - problem.g_lock)) > tol:
+        return None
+    return z
+
+
 def level_results(levels: list[Level], x: np.ndarray, slack_weight: float) -> list[LevelResult]:
     """Return one :class:`LevelResult` per level, residuals and slacks evaluated at ``x``."""
     out = []
@@ -244,6 +263,7 @@ def run_cascade(
     tol: float = LOCK_TOL,
     polish: bool = True,
     keep_problems: bool = False,
+    shortcut: bool = False,
 ) -> Solution:
     r"""Run Algorithm 1 over ``levels`` with ``solve_level`` solving one level problem.
 
@@ -268,6 +288,11 @@ def run_cascade(
         Refine each level's solution on its active set (see :func:`polish_level`).
     keep_problems
         Store each level's :class:`LevelProblem` in its result.
+    shortcut
+        Skip the solver on levels whose unconstrained least-squares optimum already satisfies
+        every row (see :func:`analytic_level`); their status is ``"analytic"``. The answer is
+        the same optimum; off by default, so that every level goes to the solver as in
+        Algorithm 1.
     """
     t_start = time.perf_counter()
     C_hard_x, d_hard, hard_labels = bound_rows(bounds, n)
@@ -298,9 +323,12 @@ def run_cascade(
                 slack_weight=slack_weight,
                 hard_labels=[hard_labels[i] for i in live],
             )
-            z, status = solve_level(problem)
+            z = analytic_level(problem) if shortcut else None
+            status = "analytic"
+            if z is None:
+                z, status = solve_level(problem)
             binding = None
-            if polish or status == "inaccurate":
+            if status != "analytic" and (polish or status == "inaccurate"):
                 polished = polish_level(problem, z)
                 if status == "inaccurate" and not polished.certified:
                     raise SolverError(
