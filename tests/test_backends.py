@@ -23,3 +23,19 @@ def _has(package):
     import importlib.util
 
     return importlib.util.find_spec(package) is not None
+
+
+def test_structure_cache_drops_the_least_recently_used():
+    from lexsdp_teach.backends import StructureCache
+
+    cache = StructureCache(2)
+    cache.put("a", 1)
+    cache.put("b", 2)
+    assert cache.get("a") == 1  # "a" is now the most recent
+    cache.put("c", 3)
+    assert cache.get("b") is None and cache.info()["keys"] == ["a", "c"]
+    cache.drop("a")
+    cache.drop("missing")
+    assert cache.info() == {"size": 1, "keys": ["c"]}
+    cache.clear()
+    assert cache.info()["size"] == 0

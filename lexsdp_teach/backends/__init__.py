@@ -19,6 +19,7 @@ Each module offers ``solve_qp(qp, **options)`` and/or ``solve_sdp(sdp, **options
 from __future__ import annotations
 
 import importlib
+from collections import OrderedDict
 from dataclasses import dataclass, field
 from types import ModuleType
 from typing import Any
@@ -27,7 +28,8 @@ import numpy as np
 
 from ..errors import BackendNotAvailableError, MethodError
 
-__all__ = ["BackendResult", "BACKENDS", "available_backends", "get_backend", "default_backend"]
+__all__ = ["BackendResult", "BACKENDS", "StructureCache", "available_backends", "get_backend",
+           "default_backend"]
 
 
 @dataclass
@@ -49,6 +51,44 @@ class BackendResult:
         """True when ``y`` is worth checking: success, or stopped early with a finite point."""
         return (self.status in ("solved", "almost_solved", "inaccurate") and self.y is not None
                 and bool(np.all(np.isfinite(self.y))))
+
+
+class StructureCache:
+    """Solver objects kept per problem structure; the least recently used is dropped first.
+
+    A control loop solves problems of the same shapes step after step: keeping the solver built
+    for a structure (and only updating its numbers) skips the setup at every later step.
+    """
+
+    def __init__(self, size: int) -> None:
+        self.size = size
+        self._entries: OrderedDict = OrderedDict()
+
+    def get(self, key):
+        """Return the entry kept for ``key`` (now the most recently used), or None."""
+        entry = self._entries.get(key)
+        if entry is not None:
+            self._entries.move_to_end(key)
+        return entry
+
+    def put(self, key, entry) -> None:
+        """Keep ``entry`` for ``key``, dropping the least recently used beyond ``size``."""
+        self._entries[key] = entry
+        self._entries.move_to_end(key)
+        if len(self._entries) > self.size:
+            self._entries.popitem(last=False)
+
+    def drop(self, key) -> None:
+        """Forget ``key`` (e.g. a solver whose last run failed)."""
+        self._entries.pop(key, None)
+
+    def clear(self) -> None:
+        """Forget every entry."""
+        self._entries.clear()
+
+    def info(self) -> dict:
+        """Return how many entries are kept, and their keys."""
+        return {"size": len(self._entries), "keys": list(self._entries)}
 
 
 # name -> (module, python package it needs, extra that installs it, methods)

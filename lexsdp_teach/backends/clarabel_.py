@@ -35,14 +35,12 @@ Speed (what a control loop calling this 100 times a second needs):
 
 from __future__ import annotations
 
-from collections import OrderedDict
-
 import clarabel
 import numpy as np
 import scipy.sparse as sp
 
 from ..problems import QPData, SDPData
-from . import BackendResult
+from . import BackendResult, StructureCache
 
 __all__ = ["solve_qp", "solve_sdp", "settings", "clear_cache", "cache_info"]
 
@@ -71,18 +69,9 @@ MERGE_ROWS_FROM = 48
 """Identical inequality rows are merged when a problem has at least this many of them
 (below it, looking for copies costs more than it saves)."""
 
-_CACHE_SIZE = 64
-_cache: OrderedDict = OrderedDict()
-
-
-def clear_cache() -> None:
-    """Forget every kept QP solver."""
-    _cache.clear()
-
-
-def cache_info() -> dict:
-    """Return how many QP solvers are kept."""
-    return {"size": len(_cache)}
+_cache = StructureCache(64)
+clear_cache = _cache.clear
+cache_info = _cache.info
 
 
 def settings(defaults: dict, options: dict | None) -> clarabel.DefaultSettings:
@@ -195,12 +184,11 @@ def solve_qp(qp: QPData, *, solver_options: dict | None = None) -> BackendResult
     q = np.zeros(ny + p)
     entry = _cache.get(key)
     if entry is not None:
-        _cache.move_to_end(key)
         solver, A_pat = entry
         solver.update(q=q, A=A_pat.data(A), b=b)
         res = _result(solver.solve(), ny)
         if not res.ok:  # do not keep a solver whose last run went wrong
-            _cache.pop(key, None)
+            _cache.drop(key)
         return res
     A_pat = _Pattern(A_mask)
     diag = np.arange(ny, ny + p)
@@ -214,9 +202,7 @@ def solve_qp(qp: QPData, *, solver_options: dict | None = None) -> BackendResult
                                     settings(QP_SETTINGS, solver_options))
     res = _result(solver.solve(), ny)
     if res.ok and solver.is_data_update_allowed():
-        _cache[key] = (solver, A_pat)
-        if len(_cache) > _CACHE_SIZE:
-            _cache.popitem(last=False)
+        _cache.put(key, (solver, A_pat))
     return res
 
 

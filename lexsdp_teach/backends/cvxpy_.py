@@ -17,14 +17,13 @@ reuses its model.
 from __future__ import annotations
 
 import warnings
-from collections import OrderedDict
 
 import cvxpy as cp
 import numpy as np
 import scipy.sparse as sp
 
 from ..problems import QPData, SDPData
-from . import BackendResult
+from . import BackendResult, StructureCache
 
 __all__ = ["solve_qp", "solve_sdp", "qp_model", "sdp_model", "clear_cache", "cache_info"]
 
@@ -40,18 +39,9 @@ SDP_OPTIONS = {"chordal_decomposition_merge_method": "none"}
 """Clarabel's clique merging is very slow on the epigraph block's arrow pattern (see
 :mod:`lexsdp_teach.backends.clarabel_`); the decomposition itself stays on."""
 
-_CACHE_SIZE = 32
-_cache: OrderedDict = OrderedDict()
-
-
-def clear_cache() -> None:
-    """Forget every compiled parametrised model."""
-    _cache.clear()
-
-
-def cache_info() -> dict:
-    """Return how many parametrised models are kept, and their keys."""
-    return {"size": len(_cache), "keys": list(_cache)}
+_cache = StructureCache(32)
+clear_cache = _cache.clear
+cache_info = _cache.info
 
 
 def qp_model(qp: QPData) -> tuple[cp.Problem, cp.Variable]:
@@ -166,11 +156,7 @@ def _template(kind: str, size: int, masks: dict, build) -> _Template:
     tpl = _cache.get(key)
     if tpl is None:
         tpl = build(size, masks)
-        _cache[key] = tpl
-        if len(_cache) > _CACHE_SIZE:
-            _cache.popitem(last=False)
-    else:
-        _cache.move_to_end(key)
+        _cache.put(key, tpl)
     return tpl
 
 

@@ -39,7 +39,6 @@ the same structure, e.g. every control step of a simulation.
 from __future__ import annotations
 
 import time
-from collections import OrderedDict
 
 import daqp
 import numpy as np
@@ -48,6 +47,7 @@ from ..errors import InfeasibleError, LexError, MethodError, SolverError
 from ..methods.cascade import LOCK_TOL, level_results, run_cascade
 from ..solution import LevelResult, Solution
 from ..tasks import Level
+from . import StructureCache
 
 __all__ = ["solve_hierarchy", "RHO", "FALLBACK_RHO", "SETTINGS", "HierarchyLevelResult",
            "clear_cache", "cache_info"]
@@ -83,18 +83,9 @@ _EXIT_NAMES = {
     -8: "UNSUPPORTED",
     3: "LEVEL_FAILED",  # hierarchical mode: a level failed, the point before it is returned
 }
-_CACHE_SIZE = 32
-_cache: OrderedDict = OrderedDict()
-
-
-def clear_cache() -> None:
-    """Forget every stored solver workspace."""
-    _cache.clear()
-
-
-def cache_info() -> dict:
-    """Return how many workspaces are stored and their structure keys."""
-    return {"size": len(_cache), "keys": list(_cache)}
+_cache = StructureCache(32)
+clear_cache = _cache.clear
+cache_info = _cache.info
 
 
 class _Workspace:
@@ -300,11 +291,7 @@ def solve_hierarchy(levels: list[Level], n: int, bounds, *, method: str = "lexqp
         cuts = np.unique(cuts)  # a level left without rows has no break point
         bp = np.concatenate([[0], cuts + ms]) if ms else cuts  # the box is level 0
         ws = _Workspace(n, ms, mask, bp.astype(np.intc), options)
-        _cache[key] = ws
-        if len(_cache) > _CACHE_SIZE:
-            _cache.popitem(last=False)
-    else:
-        _cache.move_to_end(key)
+        _cache.put(key, ws)
     if has_zero:
         keep = ~zero
         A, b, norms = A[keep], b[keep], norms[keep]
@@ -328,7 +315,7 @@ def solve_hierarchy(levels: list[Level], n: int, bounds, *, method: str = "lexqp
             if flag in _STATUS and np.all(np.isfinite(x)):
                 break
     if flag not in _STATUS or not np.all(np.isfinite(x)):
-        _cache.pop(key, None)  # do not warm-start from a failed workspace
+        _cache.drop(key)  # do not warm-start from a failed workspace
         raw = _EXIT_NAMES.get(flag, str(flag))
         if flag == -1:
             raise InfeasibleError(f"DAQP found the hierarchy infeasible (exit flag {flag}, "
