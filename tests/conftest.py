@@ -1,5 +1,25 @@
-"""Shared test configuration: a non-interactive plotting backend for tests that draw."""
+"""Shared test configuration: a non-interactive plotting backend, and the long closed-loop
+runs that several test modules read (run once per session)."""
 
 import matplotlib
+import pytest
 
 matplotlib.use("Agg")
+
+
+@pytest.fixture(scope="session")
+def planar_runs():
+    """The two 4-link simulations of Table 3: ``(scenarios, results)`` keyed 1 and 2."""
+    from lexsdp_teach import sim
+
+    scenarios = {s: sim.planar4_scenario(s) for s in (1, 2)}
+    return scenarios, {s: scenarios[s].run(progress=False) for s in (1, 2)}
+
+
+@pytest.fixture(scope="session")
+def mission():
+    """The UAM mission, ``(scenario, result)``."""
+    from lexsdp_teach import sim
+
+    scenario = sim.uam_mission()
+    return scenario, scenario.run(progress=False, jdot="fd")

@@ -221,12 +221,6 @@ def test_solver_errors_carry_the_partial_run():
 
 
 # ----------------------------------------------------------------- 4-link (Appendix B)
-@pytest.fixture(scope="module")
-def planar_runs():
-    scenarios = {s: sim.planar4_scenario(s) for s in (1, 2)}
-    return scenarios, {s: scenarios[s].run(progress=False) for s in (1, 2)}
-
-
 def _position_error(result):
     return np.linalg.norm(result.value("position", "error"), axis=1)
 
@@ -287,12 +281,6 @@ def test_planar4_obstacle_margin_and_joint_limits_hold(planar_runs):
 
 
 # ----------------------------------------------------------------- UAM mission
-@pytest.fixture(scope="module")
-def mission():
-    scenario = sim.uam_mission()
-    return scenario, scenario.run(progress=False, jdot="fd")
-
-
 def test_uam_mission_data_put_the_obstacle_on_the_path():
     scenario = sim.uam_mission()
     info = scenario.info
@@ -366,22 +354,6 @@ def test_uam_cog_vector_form_beats_the_squared_form(mission):
 
 
 # ----------------------------------------------------------------- plots
-def test_plots_run(planar_runs, mission):
-    import matplotlib.pyplot as plt
-
-    from lexsdp_teach import plotting
-
-    scenarios, runs = planar_runs
-    figs = [plotting.plot_planar_run(runs[1], scenarios[1]),
-            plotting.plot_task_errors(runs[1]),
-            plotting.plot_priorities(mission[1]),
-            plotting.plot_uam_topview(mission[1], mission[0])]
-    animation = plotting.animate_planar_run(runs[1], scenarios[1], every=60)
-    assert animation is not None
-    for fig in figs:
-        plt.close(fig)
-
-
 @pytest.mark.parametrize("poles", [(2.0, 3.0), (2.5, 2.5)])
 def test_closed_loop_error_follows_equation_54(poles):
     """One feasible task in closed loop: the simulated error follows the analytic solution of

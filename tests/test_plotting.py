@@ -1,0 +1,64 @@
+"""Figures that read a SimResult (plotting.py): what they draw, not only that they run."""
+
+import matplotlib.patches as mpatches
+import matplotlib.pyplot as plt
+import numpy as np
+
+from lexsdp_teach import plotting
+
+
+def _labels(ax):
+    return [line.get_label() for line in ax.get_lines()]
+
+
+def test_planar_run_draws_path_obstacle_margin_tip_and_snapshots(planar_runs):
+    scenarios, runs = planar_runs
+    fig = plotting.plot_planar_run(runs[1], scenarios[1], snapshots=5)
+    ax = fig.axes[0]
+    circles = [p for p in ax.patches if isinstance(p, mpatches.Circle)]
+    info = scenarios[1].info
+    assert sorted(c.get_radius() for c in circles) == [info["obstacle_radius"], info["d_min"]]
+    assert "path" in _labels(ax) and "end effector" in _labels(ax)
+    arms = [line for line in ax.get_lines() if line.get_marker() == "o"]
+    assert len(arms) == 5 and len(arms[0].get_xdata()) == scenarios[1].robot.n + 1
+    tip = next(line for line in ax.get_lines() if line.get_label() == "end effector")
+    assert len(tip.get_xdata()) == len(runs[1].q)
+    plt.close(fig)
+
+
+def test_task_errors_one_line_per_task_and_the_switch_marked(mission):
+    scenario, result = mission
+    fig = plotting.plot_task_errors(result)
+    ax = fig.axes[0]
+    with_error = [n for n in result.task_names if "error" in result.values[n]]
+    assert set(with_error) <= set(_labels(ax))
+    switch = result.events_of("priorities")[0].t
+    dashed = [line for line in ax.get_lines() if line.get_linestyle() == "--"]
+    assert len(dashed) == 1 and np.allclose(dashed[0].get_xdata(), switch)
+    plt.close(fig)
+
+
+def test_priorities_follow_table_2(mission):
+    _, result = mission
+    fig = plotting.plot_priorities(result)
+    ax = fig.axes[0]
+    ee = next(line for line in ax.get_lines() if line.get_label() == "ee_pose")
+    assert ee.get_ydata()[0] == 6 and ee.get_ydata()[-1] == 4  # navigation, then manipulation
+    assert ax.yaxis_inverted()
+    plt.close(fig)
+
+
+def test_uam_topview_shows_obstacle_inflation_and_switch(mission):
+    scenario, result = mission
+    fig = plotting.plot_uam_topview(result, scenario)
+    ax = fig.axes[0]
+    radii = sorted(p.get_radius() for p in ax.patches if isinstance(p, mpatches.Circle))
+    assert radii == sorted([scenario.info["obstacle_radius"], scenario.info["d_min"]])
+    assert {"platform", "end effector", "target", "switch"} <= set(_labels(ax))
+    plt.close(fig)
+
+
+def test_animation_has_one_frame_per_stride(planar_runs):
+    scenarios, runs = planar_runs
+    animation = plotting.animate_planar_run(runs[2], scenarios[2], every=60)
+    assert len(list(animation.new_frame_seq())) == len(range(0, len(runs[2].q), 60))
