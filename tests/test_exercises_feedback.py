@@ -206,3 +206,14 @@ def test_priority_table_failures(table, expected):
     assert priority_table(fb, table, NAMES) is None
     assert expected in text(fb)
 
+
+
+def test_verdict_is_a_quiet_bool(capsys):
+    from lexsdp_teach.exercises._feedback import Feedback, Verdict
+
+    passed = Feedback("demo").done()
+    failed = Feedback("demo").fail("wrong sign", "flip it").done()
+    assert isinstance(passed, Verdict) and passed and not failed
+    assert passed == True and failed == False  # noqa: E712 - comparing with bools is the point
+    assert repr(failed) == "Verdict(False)" and failed._ipython_display_() is None
+    assert "Hint: flip it" in capsys.readouterr().out

@@ -19,6 +19,7 @@ import numpy as np
 from ..tasks import Task
 
 __all__ = [
+    "Verdict",
     "Feedback",
     "as_array",
     "call",
@@ -58,13 +59,39 @@ class Feedback:
         """True when no problem was recorded."""
         return not self.problems
 
-    def done(self, success: str = "Correct.") -> bool:
+    def done(self, success: str = "Correct.") -> Verdict:
         """Print the verdict and findings; return whether the answer passed."""
         lines = [f"[{self.exercise}] " + (success if self.ok else "Not yet.")]
         lines += [f"  - {p}" for p in self.problems]
         lines += [f"  * {n}" for n in self.notes]
         print("\n".join(lines))
+        return Verdict(self.ok)
+
+
+class Verdict:
+    """The outcome of a check: true when the answer passed.
+
+    It behaves as a bool (``if check(...):``, ``assert check(...)``); in a notebook it shows
+    nothing more, since the feedback was printed already.
+    """
+
+    def __init__(self, ok: bool) -> None:
+        self.ok = bool(ok)
+
+    def __bool__(self) -> bool:
         return self.ok
+
+    def __eq__(self, other) -> bool:
+        return self.ok == bool(other)
+
+    def __hash__(self) -> int:
+        return hash(self.ok)
+
+    def __repr__(self) -> str:
+        return f"Verdict({self.ok})"
+
+    def _ipython_display_(self) -> None:
+        """Display nothing: the checker has printed its feedback."""
 
 
 def as_array(fb: Feedback, value, shape: tuple[int, ...] | None = None, name: str = "answer"):
