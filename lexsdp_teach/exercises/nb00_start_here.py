@@ -23,7 +23,7 @@ import numpy as np
 
 from ..api import solve
 from ..tasks import Kind, Task
-from ._feedback import Feedback, as_array, call, compare, numbers, task_list
+from ._feedback import Feedback, Verdict, as_array, call, compare, numbers, task_list
 
 __all__ = [
     "RAIL_LENGTHS",
@@ -66,7 +66,7 @@ def _reference_jacobian(q, l1: float, l2: float) -> np.ndarray:
                      [0.0, 1.0, 1.0]])
 
 
-def check_rail_arm_jacobian(func) -> bool:
+def check_rail_arm_jacobian(func) -> Verdict:
     r"""Check a function ``func(q, l1, l2)`` returning the rail arm's planar Jacobian.
 
     The expected answer is the (3, 3) matrix with rows :math:`[v_x, v_y, \omega_z]` and
@@ -79,7 +79,8 @@ def check_rail_arm_jacobian(func) -> bool:
 
     Returns
     -------
-    bool
+    Verdict
+        True (as a bool) when the answer is right; the feedback is printed.
         Whether the function is right at every test configuration.
     """
     fb = Feedback("nb00, exercise 1: the rail arm's Jacobian")
@@ -129,7 +130,7 @@ def check_rail_arm_jacobian(func) -> bool:
                    "the 2-link arm.")
 
 
-def check_free_dof(answer) -> bool:
+def check_free_dof(answer) -> Verdict:
     r"""Check the free degrees of freedom left after each level of the rail-arm stack.
 
     The stack is the one of :func:`check_stack`: priority 1 the tip velocity (2 rows),
@@ -143,7 +144,8 @@ def check_free_dof(answer) -> bool:
 
     Returns
     -------
-    bool
+    Verdict
+        True (as a bool) when the answer is right; the feedback is printed.
     """
     fb = Feedback("nb00, exercise 2: free DoF level by level")
     arr = numbers(fb, answer, 3, "3 numbers: the free DoF after levels 1, 2 and 3")
@@ -193,7 +195,7 @@ def _asked_rate(task: Task, k: int) -> float:
     return float(task.rhs[0] / task.J[0, k])
 
 
-def check_stack(tasks) -> bool:
+def check_stack(tasks) -> Verdict:
     r"""Check a task stack for the rail arm: tip velocity, then rail speed, then elbow still.
 
     At :data:`RAIL_Q` with :data:`RAIL_LENGTHS`: first the tip moves with :data:`RAIL_V_DES`;
@@ -207,7 +209,8 @@ def check_stack(tasks) -> bool:
 
     Returns
     -------
-    bool
+    Verdict
+        True (as a bool) when the answer is right; the feedback is printed.
     """
     fb = Feedback("nb00, exercise 3: a stack for the rail arm")
     tasks = task_list(fb, tasks, 3)

@@ -13,7 +13,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..robots.planar import PlanarArm
-from ._feedback import Feedback, as_array, call, compare, missing, numbers
+from ._feedback import Feedback, Verdict, as_array, call, compare, missing, numbers
 
 __all__ = [
     "check_dimensions",
@@ -25,7 +25,7 @@ __all__ = [
 ]
 
 
-def check_dimensions(answer) -> bool:
+def check_dimensions(answer) -> Verdict:
     r"""Check :math:`(m, j, r)` for a 7-joint arm in 3-D space that only positions its tool.
 
     Parameters
@@ -35,7 +35,8 @@ def check_dimensions(answer) -> bool:
 
     Returns
     -------
-    bool
+    Verdict
+        True (as a bool) when the answer is right; the feedback is printed.
     """
     fb = Feedback("nb01, exercise 1: the dimensions m, j, r")
     arr = numbers(fb, answer, 3, "three numbers (m, j, r)")
@@ -64,7 +65,7 @@ def _reference_jacobian3(q, lengths) -> np.ndarray:
     return PlanarArm(lengths).planar_jacobian(q)
 
 
-def check_jacobian3(func) -> bool:
+def check_jacobian3(func) -> Verdict:
     r"""Check ``func(q, lengths)``: the planar Jacobian (3, 3) of a 3-link revolute arm.
 
     Rows :math:`[v_x, v_y, \omega_z]` of the tip, columns :math:`\dot q_1, \dot q_2,
@@ -76,7 +77,8 @@ def check_jacobian3(func) -> bool:
 
     Returns
     -------
-    bool
+    Verdict
+        True (as a bool) when the answer is right; the feedback is printed.
     """
     fb = Feedback("nb01, exercise 2: the 3-link Jacobian")
     rng = np.random.default_rng(1)
@@ -116,7 +118,7 @@ def check_jacobian3(func) -> bool:
     return fb.done("Correct: your Jacobian matches the reference at five configurations.")
 
 
-def check_manipulability(func) -> bool:
+def check_manipulability(func) -> Verdict:
     r"""Check ``func(q, lengths)``: the manipulability of the 3-link arm's positioning task.
 
     The task is the tip position, :math:`J_v` the first two rows of the planar Jacobian
@@ -129,7 +131,8 @@ def check_manipulability(func) -> bool:
 
     Returns
     -------
-    bool
+    Verdict
+        True (as a bool) when the answer is right; the feedback is printed.
     """
     fb = Feedback("nb01, exercise 3: the manipulability of a 3-link arm")
     rng = np.random.default_rng(2)
@@ -191,7 +194,7 @@ _WHY = (
 )
 
 
-def check_singular_configs(flags) -> bool:
+def check_singular_configs(flags) -> Verdict:
     r"""Check which :data:`SINGULAR_CANDIDATES` make the 3-link positioning Jacobian singular.
 
     The task is the tip position (the rows :math:`v_x, v_y`, shape (2, 3)) of the 3-link arm
@@ -204,7 +207,8 @@ def check_singular_configs(flags) -> bool:
 
     Returns
     -------
-    bool
+    Verdict
+        True (as a bool) when the answer is right; the feedback is printed.
     """
     fb = Feedback("nb01, exercise 4: which configurations are singular")
     if missing(fb, flags,

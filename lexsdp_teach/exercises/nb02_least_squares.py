@@ -13,7 +13,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..linalg import pinv
-from ._feedback import Feedback, as_array, call, compare, numbers
+from ._feedback import Feedback, Verdict, as_array, call, compare, numbers
 
 __all__ = [
     "check_damped_hierarchy",
@@ -47,7 +47,7 @@ def _reference_n_level(pairs, damping: float = 0.0, damp_projector: bool = False
     return x
 
 
-def check_pinv(func) -> bool:
+def check_pinv(func) -> Verdict:
     r"""Check ``func(A, cutoff)``: the pseudo-inverse with an *absolute* singular-value cutoff.
 
     Singular values :math:`s_k \le` ``cutoff`` count as zero; the others are inverted.
@@ -58,7 +58,8 @@ def check_pinv(func) -> bool:
 
     Returns
     -------
-    bool
+    Verdict
+        True (as a bool) when the answer is right; the feedback is printed.
     """
     fb = Feedback("nb02, exercise 1: the pseudo-inverse")
     tests = [
@@ -124,7 +125,7 @@ def check_pinv(func) -> bool:
                    "is absolute.")
 
 
-def check_null_projector(func) -> bool:
+def check_null_projector(func) -> Verdict:
     r"""Check ``func(A)``: the null-space projector :math:`P_\mathcal{N} = I - A^+ A` (21).
 
     Parameters
@@ -133,7 +134,8 @@ def check_null_projector(func) -> bool:
 
     Returns
     -------
-    bool
+    Verdict
+        True (as a bool) when the answer is right; the feedback is printed.
     """
     fb = Feedback("nb02, exercise 2: the null-space projector")
     tests = [("a wide 2 x 4 matrix", _matrix([1.2, 0.3], 2, 4, 5)),
@@ -170,7 +172,7 @@ def check_null_projector(func) -> bool:
     return fb.done("Correct. Note that for the tall full-rank matrix P_N = 0: no freedom left.")
 
 
-def check_n_level(func) -> bool:
+def check_n_level(func) -> Verdict:
     r"""Check ``func(pairs)``: the n-level hierarchy (32).
 
     ``pairs`` is a list of ``(J_i, sigma_i)``, highest priority first.
@@ -182,7 +184,8 @@ def check_n_level(func) -> bool:
 
     Returns
     -------
-    bool
+    Verdict
+        True (as a bool) when the answer is right; the feedback is printed.
     """
     fb = Feedback("nb02, exercise 3: the n-level hierarchy (32)")
     rng = np.random.default_rng(13)
@@ -238,7 +241,7 @@ def check_n_level(func) -> bool:
     return fb.done("Correct: your loop is the recursion of (32).")
 
 
-def check_damped_hierarchy(func) -> bool:
+def check_damped_hierarchy(func) -> Verdict:
     r"""Check ``func(pairs, damping)``: the n-level hierarchy with damped steps.
 
     Each level's step uses :math:`s \mapsto s / (s^2 + \lambda^2)`; the projector update
@@ -251,7 +254,8 @@ def check_damped_hierarchy(func) -> bool:
 
     Returns
     -------
-    bool
+    Verdict
+        True (as a bool) when the answer is right; the feedback is printed.
     """
     fb = Feedback("nb02, exercise 4: the damped hierarchy")
     rng = np.random.default_rng(23)

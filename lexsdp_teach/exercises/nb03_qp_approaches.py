@@ -14,12 +14,12 @@ import numpy as np
 from ..api import solve
 from ..errors import LexError
 from ..tasks import Kind, Task
-from ._feedback import Feedback, call, compare, missing, numbers, task_list
+from ._feedback import Feedback, Verdict, call, compare, missing, numbers, task_list
 
 __all__ = ["check_geq_task", "check_normalisation", "check_stack"]
 
 
-def check_normalisation(func) -> bool:
+def check_normalisation(func) -> Verdict:
     r"""Check ``func(J)``: the normalisation factor :math:`h_i` of the weighted QP (36).
 
     :math:`h_i` is the spectral norm of the task's Hessian :math:`H_i = 2 J_i^\top J_i`.
@@ -31,7 +31,8 @@ def check_normalisation(func) -> bool:
 
     Returns
     -------
-    bool
+    Verdict
+        True (as a bool) when the answer is right; the feedback is printed.
     """
     fb = Feedback("nb03, exercise 1: the normalisation h_i")
     rng = np.random.default_rng(21)
@@ -70,7 +71,7 @@ def _normalised(task: Task):
     return task.J[0] / norm, task.rhs[0] / norm
 
 
-def check_geq_task(task) -> bool:
+def check_geq_task(task) -> Verdict:
     r"""Check a :class:`Task` that asks :math:`x_1 + 2 x_2 \ge 1`, for :math:`x \in \mathbb R^2`.
 
     The package writes every inequality task as :math:`J x \le b`.
@@ -81,7 +82,8 @@ def check_geq_task(task) -> bool:
 
     Returns
     -------
-    bool
+    Verdict
+        True (as a bool) when the answer is right; the feedback is printed.
     """
     fb = Feedback("nb03, exercise 2: a >= task")
     if missing(fb, task, hint="pass one Task, built with Task.inequality(name, J, rhs)"):
@@ -133,7 +135,7 @@ def _reference_stack() -> list[Task]:
     return tasks
 
 
-def check_stack(tasks) -> bool:
+def check_stack(tasks) -> Verdict:
     r"""Check the stack: the line :math:`x_1 + x_2 = 1` first, then three inequalities.
 
     At priority 2, all three of :math:`x_1 \ge 2`, :math:`x_2 \ge 0`, :math:`x_1 \le 3` (one
@@ -145,7 +147,8 @@ def check_stack(tasks) -> bool:
 
     Returns
     -------
-    bool
+    Verdict
+        True (as a bool) when the answer is right; the feedback is printed.
     """
     fb = Feedback("nb03, exercise 3: a line above three inequalities")
     tasks = task_list(fb, tasks, 2)

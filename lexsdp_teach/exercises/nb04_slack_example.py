@@ -19,7 +19,7 @@ import numpy as np
 from .. import Task, solve
 from ..methods.lexqp import build_level_qp
 from ..problems import LevelProblem
-from ._feedback import Feedback, as_array, close, compare, missing
+from ._feedback import Feedback, Verdict, as_array, close, compare, missing
 
 __all__ = [
     "exercise_tasks",
@@ -65,7 +65,7 @@ def _optimum(tasks: list[Task], slack_weight: float) -> np.ndarray:
     return np.array([sol.x[0], lv.slacks["w1"][0], lv.slacks["w2"][0]])
 
 
-def check_modified_example(answer) -> bool:
+def check_modified_example(answer) -> Verdict:
     r"""Check ``[x, w1, w2]``, the optimum of the second level of :func:`exercise_tasks`.
 
     Parameters
@@ -75,7 +75,8 @@ def check_modified_example(answer) -> bool:
 
     Returns
     -------
-    bool
+    Verdict
+        True (as a bool) when the answer is right; the feedback is printed.
         Whether the answer is right (to 1e-4).
     """
     fb = Feedback("nb04, exercise 1: the modified slack example")
@@ -159,7 +160,7 @@ def _rows_match(A, b, A_ref, b_ref, tol=1e-6) -> bool:
     return len(used) == len(M_ref)
 
 
-def check_qp_matrices(H, f, A, b) -> bool:
+def check_qp_matrices(H, f, A, b) -> Verdict:
     r"""Check the QP data of variant 2 written in the form (113).
 
     The unknown is :math:`y = [x, w_1, w_2]`; the cost is
@@ -175,7 +176,8 @@ def check_qp_matrices(H, f, A, b) -> bool:
 
     Returns
     -------
-    bool
+    Verdict
+        True (as a bool) when the answer is right; the feedback is printed.
         Whether the data are right.
     """
     fb = Feedback("nb04, exercise 2: the QP data (113)-(114) of variant 2")
@@ -240,7 +242,7 @@ def _threshold(lo: float = 1e-3, hi: float = 10.0, iters: int = 45) -> float:
     return 0.5 * (lo + hi)
 
 
-def check_rho_threshold(rho) -> bool:
+def check_rho_threshold(rho) -> Verdict:
     r"""Check the largest slack weight :math:`\rho` at which variant 2 has :math:`x^* = 3`.
 
     At and below it the hard constraint :math:`x \le 3` is active.
@@ -252,7 +254,8 @@ def check_rho_threshold(rho) -> bool:
 
     Returns
     -------
-    bool
+    Verdict
+        True (as a bool) when the answer is right; the feedback is printed.
         Whether ``rho`` is the threshold (to 1e-4).
     """
     fb = Feedback("nb04, exercise 3: the slack weight at which x* leaves the hard constraint")

@@ -18,7 +18,7 @@ import numpy as np
 
 from ..lmi import qp_to_sdp, svec
 from ..problems import QPData
-from ._feedback import Feedback, as_array, close, compare, missing
+from ._feedback import Feedback, Verdict, as_array, close, compare, missing
 
 __all__ = [
     "exercise_qp",
@@ -70,7 +70,7 @@ def _dropped_u_F() -> list[np.ndarray]:
     return [F0, Fx, Fg]
 
 
-def check_F_matrices(Fs) -> bool:
+def check_F_matrices(Fs) -> Verdict:
     r"""Check ``[F_0, F_1, F_2]`` of the SDP (67) equivalent to :func:`exercise_qp`.
 
     Unknown :math:`\tilde z = [x, \gamma]`; :math:`F(\tilde z) = F_0 + F_1 x + F_2 \gamma =
@@ -85,7 +85,8 @@ def check_F_matrices(Fs) -> bool:
 
     Returns
     -------
-    bool
+    Verdict
+        True (as a bool) when the answer is right; the feedback is printed.
         Whether the matrices are right.
     """
     fb = Feedback("nb05, exercise 1: the F_i of a one-unknown SDP")
@@ -153,7 +154,7 @@ def check_F_matrices(Fs) -> bool:
     return fb.done()
 
 
-def check_schur_complement(S, is_psd=None) -> bool:
+def check_schur_complement(S, is_psd=None) -> Verdict:
     r"""Check the Schur complement of :math:`A` in :math:`X = [[A, B^\top], [B, C]]`.
 
     The blocks are those of :func:`exercise_blocks`; optionally also the verdict whether
@@ -168,7 +169,8 @@ def check_schur_complement(S, is_psd=None) -> bool:
 
     Returns
     -------
-    bool
+    Verdict
+        True (as a bool) when the answer is right; the feedback is printed.
         Whether the answer is right.
     """
     fb = Feedback("nb05, exercise 2: a Schur complement")
@@ -210,7 +212,7 @@ def check_schur_complement(S, is_psd=None) -> bool:
     return fb.done("Correct: S = C - B A^-1 B^T.")
 
 
-def check_svec(v) -> bool:
+def check_svec(v) -> Verdict:
     r"""Check Clarabel's scaled upper-triangle vector of :func:`exercise_matrix`.
 
     Parameters
@@ -221,7 +223,8 @@ def check_svec(v) -> bool:
 
     Returns
     -------
-    bool
+    Verdict
+        True (as a bool) when the answer is right; the feedback is printed.
         Whether ``v`` is right.
     """
     fb = Feedback("nb05, exercise 3: Clarabel's PSD layout")

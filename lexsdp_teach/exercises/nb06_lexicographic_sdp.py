@@ -14,7 +14,7 @@ from __future__ import annotations
 import numpy as np
 
 from .. import Task, build_level_sdp, solve
-from ._feedback import Feedback, as_array, close, missing, numbers
+from ._feedback import Feedback, Verdict, as_array, close, missing, numbers
 
 __all__ = ["exercise_stack", "check_locked_rows", "check_dof", "check_hard_rows"]
 
@@ -49,7 +49,7 @@ def _as_index_set(fb: Feedback, rows, n_rows: int) -> set[int] | None:
     return set(vals)
 
 
-def check_locked_rows(rows) -> bool:
+def check_locked_rows(rows) -> Verdict:
     r"""Check which rows of ``box`` (0-based) are locked as equalities after level 2.
 
     Parameters
@@ -59,7 +59,8 @@ def check_locked_rows(rows) -> bool:
 
     Returns
     -------
-    bool
+    Verdict
+        True (as a bool) when the answer is right; the feedback is printed.
         Whether the set of rows is right.
     """
     fb = Feedback("nb06, exercise 1: which rows are locked")
@@ -96,7 +97,7 @@ def check_locked_rows(rows) -> bool:
     return fb.done()
 
 
-def check_dof(dofs) -> bool:
+def check_dof(dofs) -> Verdict:
     r"""Check the number of free directions left after each of the three levels.
 
     These are the ``dof_after`` counts of the null-space elimination.
@@ -108,7 +109,8 @@ def check_dof(dofs) -> bool:
 
     Returns
     -------
-    bool
+    Verdict
+        True (as a bool) when the answer is right; the feedback is printed.
         Whether the counts are right.
     """
     fb = Feedback("nb06, exercise 2: the shrinking freedom")
@@ -142,7 +144,7 @@ def check_dof(dofs) -> bool:
     return fb.done()
 
 
-def check_hard_rows(G, h) -> bool:
+def check_hard_rows(G, h) -> Verdict:
     r"""Check the hard rows (86) of level 3, :math:`[C,\; 0]\, z - d \le 0`.
 
     The unknown is :math:`z = [x_1, x_2, x_3, w, \gamma]`; one row per inequality row kept
@@ -157,7 +159,8 @@ def check_hard_rows(G, h) -> bool:
 
     Returns
     -------
-    bool
+    Verdict
+        True (as a bool) when the answer is right; the feedback is printed.
         Whether the rows are right (any order).
     """
     fb = Feedback("nb06, exercise 3: the hard rows (86) of level 3")

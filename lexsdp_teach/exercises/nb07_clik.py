@@ -6,7 +6,7 @@ import numpy as np
 
 from ..clik import gains_from_poles, reference_acceleration
 from ..robots.planar import PlanarArm
-from ._feedback import Feedback, as_array, call, close, compare, missing, numbers
+from ._feedback import Feedback, Verdict, as_array, call, close, compare, missing, numbers
 
 __all__ = [
     "check_dt_limit",
@@ -22,7 +22,7 @@ ARM_Q = (0.3, 0.8, -0.4)
 ARM_QD = (0.5, -0.2, 0.7)
 
 
-def check_gains(answer) -> bool:
+def check_gains(answer) -> Verdict:
     r"""Check :math:`(K_D, K_P)` for the error poles :math:`-3` and :math:`-6`, (55)-(57).
 
     Parameters
@@ -32,7 +32,8 @@ def check_gains(answer) -> bool:
 
     Returns
     -------
-    bool
+    Verdict
+        True (as a bool) when the answer is right; the feedback is printed.
     """
     fb = Feedback("gains from poles")
     arr = numbers(fb, answer, 2, "two numbers (K_D, K_P)")
@@ -76,7 +77,7 @@ def _sigma_tilde_cases():
     return cases
 
 
-def check_sigma_tilde(func) -> bool:
+def check_sigma_tilde(func) -> Verdict:
     r"""Check ``func(J, J_dot, qd, sigma, sigma_d, sigma_d_dot, sigma_d_ddot, K_D, K_P)``.
 
     It should return :math:`\widetilde{\ddot\sigma} = \ddot\sigma^d - \dot J\dot q +
@@ -88,7 +89,8 @@ def check_sigma_tilde(func) -> bool:
 
     Returns
     -------
-    bool
+    Verdict
+        True (as a bool) when the answer is right; the feedback is printed.
     """
     fb = Feedback("reference acceleration (61)")
     for case in _sigma_tilde_cases():
@@ -134,7 +136,7 @@ def _dt_limit(l1: float, l2: float) -> float:
     return min(2.0 / k_d, 2.0 * k_d / k_p)
 
 
-def check_dt_limit(answer) -> bool:
+def check_dt_limit(answer) -> Verdict:
     r"""Check the largest stable :math:`\delta t` of the one-joint loop with poles (2, 10).
 
     The loop is :math:`\ddot q_k = -K_P q_k - K_D \dot q_k` integrated with (63).
@@ -146,7 +148,8 @@ def check_dt_limit(answer) -> bool:
 
     Returns
     -------
-    bool
+    Verdict
+        True (as a bool) when the answer is right; the feedback is printed.
     """
     fb = Feedback("largest stable time step")
     arr = numbers(fb, answer, 1, "one number, the step in seconds")
@@ -186,7 +189,7 @@ def check_dt_limit(answer) -> bool:
     return fb.done()
 
 
-def check_jacobian_dot(answer) -> bool:
+def check_jacobian_dot(answer) -> Verdict:
     r"""Check :math:`\dot J` (2, 3) of the 3-link arm's tip position Jacobian.
 
     Lengths (0.5, 0.4, 0.3), :math:`q = (0.3, 0.8, -0.4)`, :math:`\dot q = (0.5, -0.2, 0.7)`.
@@ -197,7 +200,8 @@ def check_jacobian_dot(answer) -> bool:
 
     Returns
     -------
-    bool
+    Verdict
+        True (as a bool) when the answer is right; the feedback is printed.
     """
     fb = Feedback("Jacobian time derivative")
     if missing(fb, answer, hint="give a (2, 3) array"):

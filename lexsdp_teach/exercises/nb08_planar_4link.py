@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..robots.planar import PlanarArm, load_planar4_scenario
-from ._feedback import Feedback, as_array, call, close, compare, numbers, priority_table
+from ._feedback import Feedback, Verdict, as_array, call, close, compare, numbers, priority_table
 
 __all__ = ["check_cos_jacobian_dot", "check_priority_table", "check_reach"]
 
@@ -21,7 +21,7 @@ def _reach_reference() -> tuple[float, float]:
     return float(np.linalg.norm(joint4)), float(lengths[:-1].sum())
 
 
-def check_reach(answer) -> bool:
+def check_reach(answer) -> Verdict:
     r"""Check ``(distance, reach)`` for the Appendix B start pose.
 
     Parameters
@@ -32,7 +32,8 @@ def check_reach(answer) -> bool:
 
     Returns
     -------
-    bool
+    Verdict
+        True (as a bool) when the answer is right; the feedback is printed.
     """
     fb = Feedback("reach of the start pose")
     arr = numbers(fb, answer, 2, "two numbers (distance, reach) in metres")
@@ -67,7 +68,7 @@ def check_reach(answer) -> bool:
     return fb.done()
 
 
-def check_priority_table(table) -> bool:
+def check_priority_table(table) -> Verdict:
     r"""Check a priority table under which orientation wins over position (Table 3 style).
 
     Parameters
@@ -78,7 +79,8 @@ def check_priority_table(table) -> bool:
 
     Returns
     -------
-    bool
+    Verdict
+        True (as a bool) when the answer is right; the feedback is printed.
     """
     fb = Feedback("priority table")
     p = priority_table(fb, table, TASKS, optional=["acceleration"])
@@ -100,7 +102,7 @@ def check_priority_table(table) -> bool:
     return fb.done("Correct: this is Simulation 2 of Table 3 (Figure 25).")
 
 
-def check_cos_jacobian_dot(func) -> bool:
+def check_cos_jacobian_dot(func) -> Verdict:
     r"""Check ``func(q, qd)``: :math:`\dot J` (1, 4) of the task :math:`\sigma = \cos\varphi`.
 
     With :math:`\varphi = \sum_i q_i`, :math:`J = -\sin\varphi\,[1\,1\,1\,1]`, so
@@ -112,7 +114,8 @@ def check_cos_jacobian_dot(func) -> bool:
 
     Returns
     -------
-    bool
+    Verdict
+        True (as a bool) when the answer is right; the feedback is printed.
     """
     fb = Feedback("J_dot of the cos orientation task")
     arm = PlanarArm.from_scenario()

@@ -6,7 +6,7 @@ import numpy as np
 
 from ..robots.kinton import Kinton
 from ..rotations import rpy, so3_exp, so3_log
-from ._feedback import Feedback, as_array, call, compare, numbers
+from ._feedback import Feedback, Verdict, as_array, call, compare, numbers
 
 __all__ = ["check_obstacle_rhs", "check_floor_jacobian", "check_so3_error"]
 
@@ -19,7 +19,7 @@ def _obstacle_cases():
     return cases
 
 
-def check_obstacle_rhs(func) -> bool:
+def check_obstacle_rhs(func) -> Verdict:
     r"""Check ``func(sigma, sigma_dot, jdot_qd, lam1, lam2)``: the corrected rhs of (89).
 
     The obstacle row is :math:`J_o \ddot q \le b` with :math:`\sigma_o \le 0`; the answer is the
@@ -32,7 +32,8 @@ def check_obstacle_rhs(func) -> bool:
 
     Returns
     -------
-    bool
+    Verdict
+        True (as a bool) when the answer is right; the feedback is printed.
     """
     fb = Feedback("obstacle rhs (89)")
     for s, sd, jq, l1, l2 in _obstacle_cases():
@@ -70,7 +71,7 @@ def _floor_reference(robot, q) -> np.ndarray:
     return -robot.jacobian(q)[2:3]
 
 
-def check_floor_jacobian(func) -> bool:
+def check_floor_jacobian(func) -> Verdict:
     r"""Check ``func(robot, q)``: the (1, 10) Jacobian of :math:`\sigma_f = h_{min} - z_{ee}`.
 
     The task keeps the Kinton's end effector above a height :math:`h_{min}`,
@@ -82,7 +83,8 @@ def check_floor_jacobian(func) -> bool:
 
     Returns
     -------
-    bool
+    Verdict
+        True (as a bool) when the answer is right; the feedback is printed.
     """
     fb = Feedback("floor-clearance Jacobian")
     robot = Kinton.from_data()
@@ -119,7 +121,7 @@ def check_floor_jacobian(func) -> bool:
                    "nonzero among the first four.")
 
 
-def check_so3_error(func) -> bool:
+def check_so3_error(func) -> Verdict:
     r"""Check ``func(R, R_d)``: the world-frame rotation error :math:`\log(R_d R^\top)^\vee`.
 
     Parameters
@@ -129,7 +131,8 @@ def check_so3_error(func) -> bool:
 
     Returns
     -------
-    bool
+    Verdict
+        True (as a bool) when the answer is right; the feedback is printed.
     """
     fb = Feedback("SO(3) orientation error")
     rng = np.random.default_rng(5)

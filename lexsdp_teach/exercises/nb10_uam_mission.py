@@ -9,12 +9,12 @@ import numpy as np
 from ..robots.kinton import Kinton
 from ..sim import DATA, load_priority_table
 from ..tasks import Kind, Task
-from ._feedback import Feedback, call, compare, priority_table
+from ._feedback import Feedback, Verdict, call, compare, priority_table
 
 __all__ = ["check_manipulation_table", "check_camera_task", "check_dof_after_ee"]
 
 
-def check_manipulation_table(answer) -> bool:
+def check_manipulation_table(answer) -> Verdict:
     r"""Check the priority table of the manipulation phase (Table 2).
 
     Parameters
@@ -24,7 +24,8 @@ def check_manipulation_table(answer) -> bool:
 
     Returns
     -------
-    bool
+    Verdict
+        True (as a bool) when the answer is right; the feedback is printed.
     """
     fb = Feedback("manipulation priorities (Table 2)")
     table = load_priority_table(DATA / "table2_priorities.csv")
@@ -83,7 +84,7 @@ def _camera_reference(robot, q, qd, target, poles):
     return J, rhs
 
 
-def check_camera_task(builder) -> bool:
+def check_camera_task(builder) -> Verdict:
     r"""Check ``builder(robot, q, qd, target, poles)``: the camera-pointing :class:`Task`.
 
     The camera looks along the :math:`z` axis of the ``ee`` frame. The task drives
@@ -98,7 +99,8 @@ def check_camera_task(builder) -> bool:
 
     Returns
     -------
-    bool
+    Verdict
+        True (as a bool) when the answer is right; the feedback is printed.
     """
     fb = Feedback("camera-pointing task")
     robot = Kinton.from_data()
@@ -176,7 +178,7 @@ def _reference_dof() -> int:
     raise RuntimeError("no ee_pose level")
 
 
-def check_dof_after_ee(answer) -> bool:
+def check_dof_after_ee(answer) -> Verdict:
     r"""Check the free directions left after the ``ee_pose`` level, manipulation, at the start.
 
     Parameters
@@ -187,7 +189,8 @@ def check_dof_after_ee(answer) -> bool:
 
     Returns
     -------
-    bool
+    Verdict
+        True (as a bool) when the answer is right; the feedback is printed.
     """
     fb = Feedback("DoF left after the end-effector level")
     if isinstance(answer, bool) or not isinstance(answer, Integral):

@@ -11,7 +11,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ._feedback import Feedback
+from ._feedback import Feedback, Verdict
 
 __all__ = ["RESULTS", "load_results", "within_budget", "check_merge_copies",
            "check_epigraph_sizes", "check_real_time"]
@@ -57,7 +57,7 @@ def _bounds_by_row(C, d) -> dict:
     return out
 
 
-def check_merge_copies(merge_copies) -> bool:
+def check_merge_copies(merge_copies) -> Verdict:
     r"""Check a function that merges identical rows of :math:`C y \le d`.
 
     ``merge_copies(C, d)`` takes ``C`` of shape ``(m, n)`` and ``d`` of shape ``(m,)`` and must
@@ -117,7 +117,7 @@ def _sizes(r_e: int, r_i: int) -> tuple[int, int, int]:
     return order, order * (order + 1) // 2, r_e + r_i
 
 
-def check_epigraph_sizes(sizes) -> bool:
+def check_epigraph_sizes(sizes) -> Verdict:
     r"""Check ``sizes(r_e, r_i) -> (order, svec_entries, blocks)`` for the epigraph LMI.
 
     For a level with ``r_e`` equality rows and ``r_i`` inequality rows (each with a slack):
@@ -167,7 +167,7 @@ def check_epigraph_sizes(sizes) -> bool:
 
 # ---------------------------------------------------------------------------- exercise 3
 def check_real_time(answer: Iterable[str], *, stack: str = "synthetic n=100",
-                    budget_ms: float = 10.0, results: dict | None = None) -> bool:
+                    budget_ms: float = 10.0, results: dict | None = None) -> Verdict:
     r"""Check the set of configurations that fit a control-step budget in the stored results.
 
     ``answer``: the labels (``results["results"][i]["label"]``) of the configurations whose
