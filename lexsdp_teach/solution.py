@@ -37,8 +37,10 @@ class LevelResult:
         For each inequality task, the indices of the rows locked as equalities
         :math:`c_k x = c_k x^*` for lower levels (violated at this level, line 15).
     status
-        The solver's status (``"solved"``, ``"analytic"`` for least squares, ``"determined"``
-        when no freedom was left and nothing was solved).
+        ``"solved"`` or ``"almost_solved"`` (the solver's word), ``"certified"`` (the solver
+        stopped early but its point polished to a certified optimum), ``"analytic"`` (least
+        squares, or a level skipped by ``shortcut=True``), ``"determined"`` (no freedom was
+        left, nothing to solve).
     solve_time
         Wall time spent on this level, seconds.
     dof_before, dof_after

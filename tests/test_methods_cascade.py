@@ -99,6 +99,7 @@ def test_an_early_stopped_solver_is_accepted_only_when_certified(monkeypatch):
     monkeypatch.setattr(clarabel_, "solve_qp", stopped)
     sol = solve(tasks, method="lexqp", bounds=(-2.0, 2.0))
     np.testing.assert_allclose(sol.x, good.x, atol=1e-8)
+    assert {lv.status for lv in sol.levels} <= {"certified", "determined"}
 
     def garbage(qp, **kw):
         return BackendResult(y=np.full(qp.n_y, 0.123), status="inaccurate",

@@ -337,6 +337,8 @@ def run_cascade(
                         hint="try another backend, or pass looser solver_options=",
                     )
                 z = polished.z
+                if status == "inaccurate":
+                    status = "certified"  # stopped early, but its point polished to an optimum
                 if polished.certified and eliminate:
                     binding = live[polished.binding]
             x_star = problem.x_of(z)
