@@ -1,17 +1,13 @@
 """Closed-loop simulation: bookkeeping, bad input, the 4-link runs and the UAM mission."""
 
-import os
+import numpy as np
+import pytest
 
-os.environ.setdefault("MPLBACKEND", "Agg")
-
-import numpy as np  # noqa: E402
-import pytest  # noqa: E402
-
-from lexsdp_teach import robot_tasks as rt  # noqa: E402
-from lexsdp_teach import sim  # noqa: E402
-from lexsdp_teach.errors import LexError, StackError, TaskError  # noqa: E402
-from lexsdp_teach.robots import PlanarArm  # noqa: E402
-from lexsdp_teach.tasks import Task  # noqa: E402
+from lexsdp_teach import robot_tasks as rt
+from lexsdp_teach import sim
+from lexsdp_teach.errors import LexError, StackError, TaskError
+from lexsdp_teach.robots import PlanarArm
+from lexsdp_teach.tasks import Task
 
 ARM = PlanarArm([1.0, 0.8, 0.5])
 Q0 = np.array([0.3, 0.8, 0.6])
