@@ -12,7 +12,7 @@ import numpy as np
 from .backends import default_backend, get_backend
 from .errors import InfeasibleError, MethodError, SolverError
 from .lmi import build_level_sdp
-from .methods.cascade import LOCK_TOL, run_cascade
+from .methods.cascade import LOCK_TOL, level_results, run_cascade
 from .methods.lexqp import build_level_qp
 from .methods.ls import solve_ls
 from .methods.wqp import build_wqp
@@ -84,8 +84,6 @@ def _cascade(levels, n, bounds, method, backend, *, slack_weight=1.0, tol=LOCK_T
 def _wqp(levels, n, bounds, method, backend, *, weight_ratio=100.0, solver_options=None):
     if not (np.isfinite(weight_ratio) and weight_ratio > 0):
         raise MethodError(f"weight_ratio must be positive, got {weight_ratio}")
-    from .methods.cascade import level_results
-
     module = get_backend(backend, method)
     t0 = time.perf_counter()
     qp, weights = build_wqp(levels, n, bounds, weight_ratio=weight_ratio)

@@ -197,15 +197,19 @@ def _gain_matrix(gain, size: int, what: str) -> np.ndarray:
     return matrix
 
 
-def _vector(value, size: int, what: str) -> np.ndarray:
-    array = np.array(value, dtype=float)
+def check_vector(value, size: int, what: str, task: str | None = None) -> np.ndarray:
+    """Return ``value`` as a finite float array of shape ``(size,)``; raise TaskError if not."""
+    try:
+        array = np.array(value, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise TaskError(f"{what} is not numeric ({exc})", task=task) from exc
     if array.ndim == 0 and size == 1:
         array = array.reshape(1)
     if array.shape != (size,):
-        raise TaskError(f"{what} has shape {array.shape}, expected ({size},)",
+        raise TaskError(f"{what} has shape {array.shape}, expected ({size},)", task=task,
                         hint="give one value per task row (per joint for q_dot)")
     if not np.all(np.isfinite(array)):
-        raise TaskError(f"{what} contains NaN or inf")
+        raise TaskError(f"{what} contains NaN or inf", task=task)
     return array
 
 
@@ -227,8 +231,8 @@ def velocity_reference(sigma, sigma_d, sigma_d_dot, lam) -> np.ndarray:
     sigma_d = np.atleast_1d(np.array(sigma_d, dtype=float))
     size = sigma_d.size
     gain = _gain_matrix(lam, size, "lambda")
-    return _vector(sigma_d_dot, size, "sigma_d_dot") + gain @ (
-        _vector(sigma_d, size, "sigma_d") - _vector(sigma, size, "sigma")
+    return check_vector(sigma_d_dot, size, "sigma_d_dot") + gain @ (
+        check_vector(sigma_d, size, "sigma_d") - check_vector(sigma, size, "sigma")
     )
 
 
@@ -256,12 +260,13 @@ def reference_acceleration(J, J_dot, qd, sigma, sigma_d, sigma_d_dot, sigma_d_dd
     rows, cols = J.shape
     if J_dot.shape != J.shape:
         raise TaskError(f"J_dot has shape {J_dot.shape} but J has shape {J.shape}")
-    qd = _vector(qd, cols, "q_dot")
+    qd = check_vector(qd, cols, "q_dot")
     k_d = _gain_matrix(K_D, rows, "K_D")
     k_p = _gain_matrix(K_P, rows, "K_P")
-    error = _vector(sigma_d, rows, "sigma_d") - _vector(sigma, rows, "sigma")
-    error_rate = _vector(sigma_d_dot, rows, "sigma_d_dot") - J @ qd
-    return _vector(sigma_d_ddot, rows, "sigma_d_ddot") - J_dot @ qd + k_d @ error_rate + k_p @ error
+    error = check_vector(sigma_d, rows, "sigma_d") - check_vector(sigma, rows, "sigma")
+    error_rate = check_vector(sigma_d_dot, rows, "sigma_d_dot") - J @ qd
+    acceleration = check_vector(sigma_d_ddot, rows, "sigma_d_ddot")
+    return acceleration - J_dot @ qd + k_d @ error_rate + k_p @ error
 
 
 def integrate(q, qd, qdd, dt):
@@ -286,9 +291,9 @@ def integrate(q, qd, qdd, dt):
     dt = _dt(dt)
     q = np.atleast_1d(np.array(q, dtype=float))
     size = q.size
-    q = _vector(q, size, "q")
-    qd = _vector(qd, size, "q_dot")
-    qdd = _vector(qdd, size, "q_ddot")
+    q = check_vector(q, size, "q")
+    qd = check_vector(qd, size, "q_dot")
+    qdd = check_vector(qdd, size, "q_ddot")
     return q + qd * dt + qdd * (dt**2 / 2.0), qd + qdd * dt
 
 
@@ -305,7 +310,7 @@ def velocity_fd(q_k, q_km1, dt) -> np.ndarray:
     r"""Backward difference :math:`\dot q_k \simeq (q_k - q_{k-1})/\delta t`, (66); shape (n,)."""
     dt = _dt(dt)
     q_k = np.atleast_1d(np.array(q_k, dtype=float))
-    return (_vector(q_k, q_k.size, "q_k") - _vector(q_km1, q_k.size, "q_km1")) / dt
+    return (check_vector(q_k, q_k.size, "q_k") - check_vector(q_km1, q_k.size, "q_km1")) / dt
 
 
 def task_acceleration_fd(sigma_dot_k, sigma_dot_km1, dt) -> np.ndarray:
@@ -315,8 +320,8 @@ def task_acceleration_fd(sigma_dot_k, sigma_dot_km1, dt) -> np.ndarray:
     """
     dt = _dt(dt)
     rate = np.atleast_1d(np.array(sigma_dot_k, dtype=float))
-    return (_vector(rate, rate.size, "sigma_dot_k")
-            - _vector(sigma_dot_km1, rate.size, "sigma_dot_km1")) / dt
+    return (check_vector(rate, rate.size, "sigma_dot_k")
+            - check_vector(sigma_dot_km1, rate.size, "sigma_dot_km1")) / dt
 
 
 def error_response(e0, ed0, l1, l2, t, *, return_rate: bool = False):

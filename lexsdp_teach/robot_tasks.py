@@ -72,7 +72,7 @@ from numbers import Real
 
 import numpy as np
 
-from .clik import jacobian_dot_fd, reference_acceleration
+from .clik import check_vector, jacobian_dot_fd, reference_acceleration
 from .errors import TaskError
 from .rotations import rpy, rpy_rate_matrix, rpy_to_matrix, so3_log
 from .tasks import Task
@@ -170,21 +170,10 @@ def _single_gain(pole, rows: int, name: str) -> np.ndarray:
 
 
 def _vector(value, size: int, what: str, name: str) -> np.ndarray:
+    """A reference of ``size`` numbers (``None`` means zeros), validated by :mod:`.clik`."""
     if value is None:
         return np.zeros(size)
-    try:
-        array = np.asarray(value, dtype=float).reshape(-1)
-    except (TypeError, ValueError) as exc:
-        raise TaskError(f"{what} is not numeric ({exc})", task=name) from exc
-    if array.size != size:
-        raise TaskError(
-            f"{what} has {array.size} entries, expected {size}",
-            task=name,
-            hint=f"give {size} numbers",
-        )
-    if not np.all(np.isfinite(array)):
-        raise TaskError(f"{what} contains NaN or inf", task=name)
-    return array
+    return check_vector(np.ravel(np.asarray(value, dtype=object)), size, what, task=name)
 
 
 def _state(robot, q, qd):

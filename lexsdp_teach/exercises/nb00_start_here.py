@@ -77,10 +77,6 @@ def check_rail_arm_jacobian(func) -> Verdict:
     func : callable
         ``func(q, l1, l2)`` with ``q = (d, q1, q2)``.
 
-    Returns
-    -------
-    Verdict
-        True (as a bool) when the answer is right; the feedback is printed.
         Whether the function is right at every test configuration.
     """
     fb = Feedback("nb00, exercise 1: the rail arm's Jacobian")
@@ -141,11 +137,6 @@ def check_free_dof(answer) -> Verdict:
     ----------
     answer : sequence of int
         Free DoF after level 1, 2 and 3.
-
-    Returns
-    -------
-    Verdict
-        True (as a bool) when the answer is right; the feedback is printed.
     """
     fb = Feedback("nb00, exercise 2: free DoF level by level")
     arr = numbers(fb, answer, 3, "3 numbers: the free DoF after levels 1, 2 and 3")
@@ -206,11 +197,6 @@ def check_stack(tasks) -> Verdict:
     ----------
     tasks : list of Task
         The stack, built with :meth:`Task.equality`.
-
-    Returns
-    -------
-    Verdict
-        True (as a bool) when the answer is right; the feedback is printed.
     """
     fb = Feedback("nb00, exercise 3: a stack for the rail arm")
     tasks = task_list(fb, tasks, 3)

@@ -32,11 +32,6 @@ def check_dimensions(answer) -> Verdict:
     ----------
     answer : tuple of int
         ``(m, j, r)``: operational-space, joint-space and task dimensions (thesis 2.2).
-
-    Returns
-    -------
-    Verdict
-        True (as a bool) when the answer is right; the feedback is printed.
     """
     fb = Feedback("nb01, exercise 1: the dimensions m, j, r")
     arr = numbers(fb, answer, 3, "three numbers (m, j, r)")
@@ -74,11 +69,6 @@ def check_jacobian3(func) -> Verdict:
     Parameters
     ----------
     func : callable
-
-    Returns
-    -------
-    Verdict
-        True (as a bool) when the answer is right; the feedback is printed.
     """
     fb = Feedback("nb01, exercise 2: the 3-link Jacobian")
     rng = np.random.default_rng(1)
@@ -128,11 +118,6 @@ def check_manipulability(func) -> Verdict:
     ----------
     func : callable
         ``func(q, lengths)`` with ``q = (q1, q2, q3)``, ``lengths = (l1, l2, l3)``.
-
-    Returns
-    -------
-    Verdict
-        True (as a bool) when the answer is right; the feedback is printed.
     """
     fb = Feedback("nb01, exercise 3: the manipulability of a 3-link arm")
     rng = np.random.default_rng(2)
@@ -204,11 +189,6 @@ def check_singular_configs(flags) -> Verdict:
     ----------
     flags : sequence of bool
         One per candidate, ``True`` for singular.
-
-    Returns
-    -------
-    Verdict
-        True (as a bool) when the answer is right; the feedback is printed.
     """
     fb = Feedback("nb01, exercise 4: which configurations are singular")
     if missing(fb, flags,

@@ -55,11 +55,6 @@ def check_pinv(func) -> Verdict:
     Parameters
     ----------
     func : callable
-
-    Returns
-    -------
-    Verdict
-        True (as a bool) when the answer is right; the feedback is printed.
     """
     fb = Feedback("nb02, exercise 1: the pseudo-inverse")
     tests = [
@@ -131,11 +126,6 @@ def check_null_projector(func) -> Verdict:
     Parameters
     ----------
     func : callable
-
-    Returns
-    -------
-    Verdict
-        True (as a bool) when the answer is right; the feedback is printed.
     """
     fb = Feedback("nb02, exercise 2: the null-space projector")
     tests = [("a wide 2 x 4 matrix", _matrix([1.2, 0.3], 2, 4, 5)),
@@ -181,11 +171,6 @@ def check_n_level(func) -> Verdict:
     ----------
     func : callable
         Returns :math:`\dot q` of shape ``(n,)``.
-
-    Returns
-    -------
-    Verdict
-        True (as a bool) when the answer is right; the feedback is printed.
     """
     fb = Feedback("nb02, exercise 3: the n-level hierarchy (32)")
     rng = np.random.default_rng(13)
@@ -251,11 +236,6 @@ def check_damped_hierarchy(func) -> Verdict:
     ----------
     func : callable
         ``func(pairs, damping)`` returns :math:`\dot q` of shape ``(n,)``.
-
-    Returns
-    -------
-    Verdict
-        True (as a bool) when the answer is right; the feedback is printed.
     """
     fb = Feedback("nb02, exercise 4: the damped hierarchy")
     rng = np.random.default_rng(23)

@@ -28,11 +28,6 @@ def check_normalisation(func) -> Verdict:
     ----------
     func : callable
         Returns one number for a task Jacobian ``J`` of shape ``(r, n)``.
-
-    Returns
-    -------
-    Verdict
-        True (as a bool) when the answer is right; the feedback is printed.
     """
     fb = Feedback("nb03, exercise 1: the normalisation h_i")
     rng = np.random.default_rng(21)
@@ -79,11 +74,6 @@ def check_geq_task(task) -> Verdict:
     Parameters
     ----------
     task : Task
-
-    Returns
-    -------
-    Verdict
-        True (as a bool) when the answer is right; the feedback is printed.
     """
     fb = Feedback("nb03, exercise 2: a >= task")
     if missing(fb, task, hint="pass one Task, built with Task.inequality(name, J, rhs)"):
@@ -144,11 +134,6 @@ def check_stack(tasks) -> Verdict:
     Parameters
     ----------
     tasks : list of Task
-
-    Returns
-    -------
-    Verdict
-        True (as a bool) when the answer is right; the feedback is printed.
     """
     fb = Feedback("nb03, exercise 3: a line above three inequalities")
     tasks = task_list(fb, tasks, 2)

@@ -73,10 +73,6 @@ def check_modified_example(answer) -> Verdict:
     answer
         Three numbers: :math:`x^*` and the two slacks :math:`w_1^*, w_2^*` at the optimum.
 
-    Returns
-    -------
-    Verdict
-        True (as a bool) when the answer is right; the feedback is printed.
         Whether the answer is right (to 1e-4).
     """
     fb = Feedback("nb04, exercise 1: the modified slack example")
@@ -174,10 +170,6 @@ def check_qp_matrices(H, f, A, b) -> Verdict:
     H, f, A, b
         Shapes ``(3, 3)``, ``(3,)``, ``(3, 3)``, ``(3,)``.
 
-    Returns
-    -------
-    Verdict
-        True (as a bool) when the answer is right; the feedback is printed.
         Whether the data are right.
     """
     fb = Feedback("nb04, exercise 2: the QP data (113)-(114) of variant 2")
@@ -252,10 +244,6 @@ def check_rho_threshold(rho) -> Verdict:
     rho
         A positive number.
 
-    Returns
-    -------
-    Verdict
-        True (as a bool) when the answer is right; the feedback is printed.
         Whether ``rho`` is the threshold (to 1e-4).
     """
     fb = Feedback("nb04, exercise 3: the slack weight at which x* leaves the hard constraint")

@@ -83,10 +83,6 @@ def check_F_matrices(Fs) -> Verdict:
     Fs
         A list of three ``(3, 3)`` arrays.
 
-    Returns
-    -------
-    Verdict
-        True (as a bool) when the answer is right; the feedback is printed.
         Whether the matrices are right.
     """
     fb = Feedback("nb05, exercise 1: the F_i of a one-unknown SDP")
@@ -167,10 +163,6 @@ def check_schur_complement(S, is_psd=None) -> Verdict:
     is_psd
         ``True`` or ``False``: is :math:`X` positive semidefinite? (Optional.)
 
-    Returns
-    -------
-    Verdict
-        True (as a bool) when the answer is right; the feedback is printed.
         Whether the answer is right.
     """
     fb = Feedback("nb05, exercise 2: a Schur complement")
@@ -221,10 +213,6 @@ def check_svec(v) -> Verdict:
         Six numbers: the upper triangle read column by column, off-diagonal entries times
         :math:`\sqrt 2`.
 
-    Returns
-    -------
-    Verdict
-        True (as a bool) when the answer is right; the feedback is printed.
         Whether ``v`` is right.
     """
     fb = Feedback("nb05, exercise 3: Clarabel's PSD layout")

@@ -57,10 +57,6 @@ def check_locked_rows(rows) -> Verdict:
     rows
         A list of row indices, e.g. ``[0, 3]``; ``[]`` if none.
 
-    Returns
-    -------
-    Verdict
-        True (as a bool) when the answer is right; the feedback is printed.
         Whether the set of rows is right.
     """
     fb = Feedback("nb06, exercise 1: which rows are locked")
@@ -107,10 +103,6 @@ def check_dof(dofs) -> Verdict:
     dofs
         Three non-negative integers.
 
-    Returns
-    -------
-    Verdict
-        True (as a bool) when the answer is right; the feedback is printed.
         Whether the counts are right.
     """
     fb = Feedback("nb06, exercise 2: the shrinking freedom")
@@ -157,10 +149,6 @@ def check_hard_rows(G, h) -> Verdict:
     h
         Their right-hand sides, shape ``(s,)`` (the row reads ``G[k] @ z <= h[k]``).
 
-    Returns
-    -------
-    Verdict
-        True (as a bool) when the answer is right; the feedback is printed.
         Whether the rows are right (any order).
     """
     fb = Feedback("nb06, exercise 3: the hard rows (86) of level 3")

@@ -29,11 +29,6 @@ def check_gains(answer) -> Verdict:
     ----------
     answer : tuple of float
         ``(K_D, K_P)``.
-
-    Returns
-    -------
-    Verdict
-        True (as a bool) when the answer is right; the feedback is printed.
     """
     fb = Feedback("gains from poles")
     arr = numbers(fb, answer, 2, "two numbers (K_D, K_P)")
@@ -86,11 +81,6 @@ def check_sigma_tilde(func) -> Verdict:
     Parameters
     ----------
     func : callable
-
-    Returns
-    -------
-    Verdict
-        True (as a bool) when the answer is right; the feedback is printed.
     """
     fb = Feedback("reference acceleration (61)")
     for case in _sigma_tilde_cases():
@@ -145,11 +135,6 @@ def check_dt_limit(answer) -> Verdict:
     ----------
     answer : float
         The step (s) at which the loop becomes unstable.
-
-    Returns
-    -------
-    Verdict
-        True (as a bool) when the answer is right; the feedback is printed.
     """
     fb = Feedback("largest stable time step")
     arr = numbers(fb, answer, 1, "one number, the step in seconds")
@@ -197,11 +182,6 @@ def check_jacobian_dot(answer) -> Verdict:
     Parameters
     ----------
     answer : array_like, shape (2, 3)
-
-    Returns
-    -------
-    Verdict
-        True (as a bool) when the answer is right; the feedback is printed.
     """
     fb = Feedback("Jacobian time derivative")
     if missing(fb, answer, hint="give a (2, 3) array"):

@@ -29,11 +29,6 @@ def check_reach(answer) -> Verdict:
     answer : tuple of float
         Distance (m) of joint 4 from the base when the tip is at (1.2, 0.8) pointing at 90 deg,
         and the reach (m) of links 1-3.
-
-    Returns
-    -------
-    Verdict
-        True (as a bool) when the answer is right; the feedback is printed.
     """
     fb = Feedback("reach of the start pose")
     arr = numbers(fb, answer, 2, "two numbers (distance, reach) in metres")
@@ -76,11 +71,6 @@ def check_priority_table(table) -> Verdict:
     table : dict
         ``{"obstacle": p, "joint_limits": p, "position": p, "orientation": p}`` with positive
         integers (1 = highest, equal numbers share a level).
-
-    Returns
-    -------
-    Verdict
-        True (as a bool) when the answer is right; the feedback is printed.
     """
     fb = Feedback("priority table")
     p = priority_table(fb, table, TASKS, optional=["acceleration"])
@@ -111,11 +101,6 @@ def check_cos_jacobian_dot(func) -> Verdict:
     Parameters
     ----------
     func : callable
-
-    Returns
-    -------
-    Verdict
-        True (as a bool) when the answer is right; the feedback is printed.
     """
     fb = Feedback("J_dot of the cos orientation task")
     arm = PlanarArm.from_scenario()

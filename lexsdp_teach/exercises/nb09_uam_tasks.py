@@ -29,11 +29,6 @@ def check_obstacle_rhs(func) -> Verdict:
     Parameters
     ----------
     func : callable
-
-    Returns
-    -------
-    Verdict
-        True (as a bool) when the answer is right; the feedback is printed.
     """
     fb = Feedback("obstacle rhs (89)")
     for s, sd, jq, l1, l2 in _obstacle_cases():
@@ -80,11 +75,6 @@ def check_floor_jacobian(func) -> Verdict:
     Parameters
     ----------
     func : callable
-
-    Returns
-    -------
-    Verdict
-        True (as a bool) when the answer is right; the feedback is printed.
     """
     fb = Feedback("floor-clearance Jacobian")
     robot = Kinton.from_data()
@@ -128,11 +118,6 @@ def check_so3_error(func) -> Verdict:
     ----------
     func : callable
         Takes two (3, 3) rotation matrices and returns the rotation vector (3,).
-
-    Returns
-    -------
-    Verdict
-        True (as a bool) when the answer is right; the feedback is printed.
     """
     fb = Feedback("SO(3) orientation error")
     rng = np.random.default_rng(5)

@@ -21,11 +21,6 @@ def check_manipulation_table(answer) -> Verdict:
     ----------
     answer : dict
         Task name -> priority (1 = highest), for the six tasks of Table 2.
-
-    Returns
-    -------
-    Verdict
-        True (as a bool) when the answer is right; the feedback is printed.
     """
     fb = Feedback("manipulation priorities (Table 2)")
     table = load_priority_table(DATA / "table2_priorities.csv")
@@ -96,11 +91,6 @@ def check_camera_task(builder) -> Verdict:
     ----------
     builder : callable
         Returns an equality :class:`~lexsdp_teach.Task` with 2 rows and 10 columns.
-
-    Returns
-    -------
-    Verdict
-        True (as a bool) when the answer is right; the feedback is printed.
     """
     fb = Feedback("camera-pointing task")
     robot = Kinton.from_data()
@@ -186,11 +176,6 @@ def check_dof_after_ee(answer) -> Verdict:
     answer : int
         The ``dof_after`` of the level holding ``ee_pose``, at the mission's initial state
         with the manipulation row of Table 2.
-
-    Returns
-    -------
-    Verdict
-        True (as a bool) when the answer is right; the feedback is printed.
     """
     fb = Feedback("DoF left after the end-effector level")
     if isinstance(answer, bool) or not isinstance(answer, Integral):
