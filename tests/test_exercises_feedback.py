@@ -217,3 +217,23 @@ def test_verdict_is_a_quiet_bool(capsys):
     assert passed == True and failed == False  # noqa: E712 - comparing with bools is the point
     assert repr(failed) == "Verdict(False)" and failed._ipython_display_() is None
     assert "Hint: flip it" in capsys.readouterr().out
+
+
+def test_call_own_refuses_the_package_implementation():
+    import numpy as np
+
+    from lexsdp_teach import Task, solve
+    from lexsdp_teach.exercises._feedback import Feedback, call_own
+    from lexsdp_teach.robots.planar import PlanarArm
+
+    renamed = solve
+    fb = Feedback("t")
+    out = call_own(fb, lambda: renamed([Task.equality("a", [[1.0]], [2.0])]).x,
+                   forbidden=[solve])
+    assert out is None and "calls the package's solve" in fb.problems[0]
+    fb = Feedback("t")
+    out = call_own(fb, lambda q: PlanarArm([1.0, 1.0]).planar_jacobian(q), np.zeros(2),
+                   forbidden=[PlanarArm.planar_jacobian])
+    assert out is None and "PlanarArm.planar_jacobian" in fb.problems[0]
+    fb = Feedback("t")
+    assert call_own(fb, lambda q: 2 * q, 3.0, forbidden=[solve]) == 6.0 and fb.ok

@@ -11,7 +11,8 @@ the :class:`Feedback` and returns ``None`` (or ``False``), so a checker stops wi
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Sequence
+import sys
+from collections.abc import Callable, Iterable, Sequence
 from numbers import Integral
 
 import numpy as np
@@ -23,6 +24,7 @@ __all__ = [
     "Feedback",
     "as_array",
     "call",
+    "call_own",
     "close",
     "compare",
     "missing",
@@ -178,6 +180,66 @@ def call(fb: Feedback, func, *args, what: str = "your function", returns: str | 
     if out is None:
         fb.fail(f"{what} returned None", f"return {returns}" if returns else
                 "write the body of the function and return the result")
+    return out
+
+
+def _code(target) -> object:
+    target = getattr(target, "__func__", target)
+    code = getattr(target, "__code__", None)
+    if code is None:
+        raise TypeError(f"{target!r} is not a Python function or method")
+    return code
+
+
+def call_own(fb: Feedback, func, *args, forbidden: Sequence[Callable], what: str = "your function",
+             returns: str | None = None):
+    r"""Call the student's function like :func:`call`, and refuse the package's own answer.
+
+    The exercise asks the student to write the computation; calling the package function that
+    does it would pass any comparison. While ``func`` runs, a profile hook watches for calls of
+    the ``forbidden`` functions (however they were imported or renamed); one is a mistake of its
+    own kind, reported without any number.
+
+    Parameters
+    ----------
+    fb : Feedback
+    func
+        The student's answer, expected to be a function.
+    *args
+        Its arguments.
+    forbidden : sequence of callable
+        The package functions or methods that compute the answer, e.g.
+        ``[PlanarArm.planar_jacobian]``.
+    what : str
+        How the messages name the function.
+    returns : str, optional
+        What the function should return, for the hint when it returns ``None``.
+
+    Returns
+    -------
+    object or None
+        The function's result; ``None`` when :func:`call` records a problem or a forbidden
+        function ran (the problem is recorded).
+    """
+    codes = {_code(f): getattr(f, "__qualname__", repr(f)) for f in forbidden}
+    seen: list[str] = []
+
+    def watch(frame, event, arg):  # noqa: ARG001 - the signature sys.setprofile asks for
+        if event == "call" and frame.f_code in codes and not seen:
+            seen.append(codes[frame.f_code])
+
+    previous = sys.getprofile()
+    sys.setprofile(watch)
+    try:
+        out = call(fb, func, *args, what=what, returns=returns)
+    finally:
+        sys.setprofile(previous)
+    if seen:
+        fb.fail(f"{what} calls the package's {seen[0]}: the exercise asks for your own "
+                "implementation",
+                "write the computation yourself with numpy; the package's function stays yours "
+                "to use outside the exercises")
+        return None
     return out
 
 
