@@ -1,95 +1,161 @@
-r"""Checkers for the exercises of notebook 07 (CLIK in the acceleration domain, thesis 2.5)."""
+r"""Checkers for the exercises of notebook 07 (CLIK in the acceleration domain, thesis 2.5).
+
+Every checker calls the student's function on inputs it draws itself (poles, random states,
+random planar arms), compares with a reference computed here, names the kind of mistake and
+never prints the expected value. Calls of the package functions that compute the answer
+(:func:`~lexsdp_teach.clik.gains_from_poles`, :func:`~lexsdp_teach.clik.reference_acceleration`,
+:meth:`~lexsdp_teach.robots.planar.PlanarArm.planar_jacobian_dot`) are refused.
+"""
 
 from __future__ import annotations
+
+from collections.abc import Callable
 
 import numpy as np
 
 from ..clik import gains_from_poles, reference_acceleration
 from ..robots.planar import PlanarArm
-from ._feedback import Feedback, Verdict, as_array, call, close, compare, missing, numbers
+from ._feedback import Feedback, Verdict, call_own, close, compare, missing, numbers
 
 __all__ = [
+    "check_approach_speed",
     "check_dt_limit",
     "check_gains",
     "check_jacobian_dot",
     "check_sigma_tilde",
 ]
 
-GAIN_POLES = (3.0, 6.0)
-DT_POLES = (2.0, 10.0)
-ARM_LENGTHS = (0.5, 0.4, 0.3)
-ARM_Q = (0.3, 0.8, -0.4)
-ARM_QD = (0.5, -0.2, 0.7)
+
+def _rng(exercise: int) -> np.random.Generator:
+    # fresh draws on every call: a number copied from an earlier run does not fit the next one
+    return np.random.default_rng([7, exercise, int(np.random.SeedSequence().entropy % 2**32)])
 
 
-def check_gains(answer) -> Verdict:
-    r"""Check :math:`(K_D, K_P)` for the error poles :math:`-3` and :math:`-6`, (55)-(57).
-
-    Parameters
-    ----------
-    answer : tuple of float
-        ``(K_D, K_P)``.
-    """
-    fb = Feedback("gains from poles")
-    arr = numbers(fb, answer, 2, "two numbers (K_D, K_P)")
-    if arr is None:
-        return fb.done()
-    k_d, k_p = arr
-    l1, l2 = GAIN_POLES
-    ref_d, ref_p = gains_from_poles(l1, l2)
-    if close(arr, (ref_d, ref_p)):
-        return fb.done(f"Correct: s^2 + {ref_d:g} s + {ref_p:g} = (s + {l1:g})(s + {l2:g}).")
-    if close(arr, (ref_p, ref_d)):
-        fb.fail("K_D and K_P are swapped",
-                "expand (s + l1)(s + l2): the coefficient of s is the damping K_D, the "
-                "constant term is the stiffness K_P")
-    elif close(arr, (-ref_d, ref_p)) or close(arr, (-ref_d, -ref_p)) or close(arr, (ref_d, -ref_p)):
-        fb.fail("a sign is wrong",
-                "the poles are at -3 and -6; (s + 3)(s + 6) has only positive coefficients, "
-                "and positive gains are what makes the error converge")
-    else:
-        if not close(k_d, ref_d):
-            fb.fail(f"K_D = {k_d:g} is not right",
-                    "(57): the coefficient of e_dot is lambda_1 + lambda_2")
-        if not close(k_p, ref_p):
-            fb.fail(f"K_P = {k_p:g} is not right",
-                    "(57): the coefficient of e is lambda_1 * lambda_2")
-    return fb.done()
+def _poles(rng: np.random.Generator, count: int) -> list[tuple[float, float]]:
+    """Distinct pole pairs (lambda_1, lambda_2), unordered, one double pole among them."""
+    pairs = [tuple(np.round(rng.uniform(0.5, 12.0, 2), 2)) for _ in range(count - 1)]
+    double = round(float(rng.uniform(1.0, 8.0)), 2)
+    return [*pairs, (double, double)]
 
 
-def _sigma_tilde_cases():
-    """Random test states (r = 2, n = 3) with diagonal gains of different values."""
-    rng = np.random.default_rng(2024)
-    cases = []
-    for _ in range(3):
-        J = rng.normal(size=(2, 3))
-        J_dot = rng.normal(size=(2, 3))
-        qd = rng.normal(size=3)
-        sigma, sigma_d, sigma_d_dot, sigma_d_ddot = rng.normal(size=(4, 2))
-        K_D = np.diag(rng.uniform(2.0, 6.0, size=2))
-        K_P = np.diag(rng.uniform(7.0, 12.0, size=2))
-        cases.append((J, J_dot, qd, sigma, sigma_d, sigma_d_dot, sigma_d_ddot, K_D, K_P))
-    return cases
+def _own(fb: Feedback, func, *args, forbidden: list, returns: str):
+    """Call the student's function via :func:`call_own`; a stub (None) is "no answer yet"."""
+    hint = f"write the function so that it returns {returns}, then run the cell again"
+    if missing(fb, func, hint=hint):
+        return None
+    out = call_own(fb, func, *args, forbidden=forbidden, returns=returns)
+    if fb.problems and fb.problems[-1].startswith("your function returned None"):
+        fb.problems[-1] = f"no answer yet\n    Hint: {hint}"
+    return out
 
 
-def check_sigma_tilde(func) -> Verdict:
-    r"""Check ``func(J, J_dot, qd, sigma, sigma_d, sigma_d_dot, sigma_d_ddot, K_D, K_P)``.
+# ---------------------------------------------------------------------------- exercise 1
+def check_gains(func: Callable) -> Verdict:
+    r"""Check ``func(l1, l2) -> (K_D, K_P)``, the gains (57) of the poles :math:`-\lambda_{1,2}`.
 
-    It should return :math:`\widetilde{\ddot\sigma} = \ddot\sigma^d - \dot J\dot q +
-    K_D(\dot\sigma^d - J\dot q) + K_P(\sigma^d - \sigma)`, thesis (61), of shape (r,).
+    Called with scalar poles and with per-coordinate poles (arrays of shape ``(r,)``, for
+    which ``K_D`` and ``K_P`` are the diagonal gain matrices of (54), shape ``(r, r)``).
 
     Parameters
     ----------
     func : callable
+        The student's function.
+
+    Returns
+    -------
+    Verdict
+        True when every test case matches.
     """
-    fb = Feedback("reference acceleration (61)")
-    for case in _sigma_tilde_cases():
-        J, J_dot, qd, sigma, sigma_d, sigma_d_dot, sigma_d_ddot, K_D, K_P = case
-        out = call(fb, func, *(np.array(a, copy=True) for a in case),
-                   returns="the vector sigma-tilde, shape (r,)")
+    fb = Feedback("gains from poles")
+    rng = _rng(1)
+    cases = [(float(a), float(b)) for a, b in _poles(rng, 3)]
+    r = int(rng.integers(2, 4))
+    cases.append((np.round(rng.uniform(0.5, 9.0, r), 2), np.round(rng.uniform(0.5, 9.0, r), 2)))
+    for l1, l2 in cases:
+        out = _own(fb, func, np.copy(l1), np.copy(l2), forbidden=[gains_from_poles],
+                       returns="the pair (K_D, K_P)")
         if not fb.ok:
             return fb.done()
-        out = numbers(fb, out, 2, "2 numbers, one per task row", "your result")
+        try:
+            k_d, k_p = out
+        except (TypeError, ValueError):
+            fb.fail("your function must return a pair (K_D, K_P)")
+            return fb.done()
+        ref_d, ref_p = (np.atleast_2d(g) for g in gains_from_poles(l1, l2))
+        k_d, k_p = (np.asarray(g, dtype=float) for g in (k_d, k_p))
+        if np.ndim(l1) and (k_d.shape != ref_d.shape or k_p.shape != ref_p.shape):
+            fb.fail(f"with {np.size(l1)} poles per coordinate, K_D has shape {k_d.shape} and "
+                    f"K_P {k_p.shape}; (54) needs ({np.size(l1)}, {np.size(l1)}) gain matrices",
+                    "one pair of poles per task coordinate: put the gains on a diagonal "
+                    "(np.diag)")
+            return fb.done()
+        k_d, k_p = np.atleast_2d(k_d), np.atleast_2d(k_p)
+        where = "per-coordinate poles" if np.ndim(l1) else "scalar poles"
+        if k_d.shape != ref_d.shape or k_p.shape != ref_p.shape:
+            fb.fail(f"with {where}, K_D and K_P have shapes {k_d.shape} and {k_p.shape}",
+                    "scalar poles give two numbers")
+        elif close(k_d, ref_d) and close(k_p, ref_p):
+            continue
+        elif close(k_d, ref_p) and close(k_p, ref_d):
+            fb.fail(f"with {where}, K_D and K_P are swapped",
+                    "expand (s + l1)(s + l2): the coefficient of s is the damping K_D, the "
+                    "constant term is the stiffness K_P")
+        elif close(np.abs(k_d), ref_d) and close(np.abs(k_p), ref_p):
+            fb.fail(f"with {where}, a sign is wrong",
+                    "the poles are at -l1 and -l2; (s + l1)(s + l2) has positive "
+                    "coefficients, which is what makes the error converge")
+        elif not close(k_d, ref_d):
+            fb.fail(f"with {where}, K_D is not right",
+                    "(57): the coefficient of e_dot collects both poles")
+        else:
+            fb.fail(f"with {where}, K_P is not right",
+                    "(57): the coefficient of e is what (55) and (56) multiply together")
+        return fb.done()
+    return fb.done("Correct: each pair of poles fixes one coordinate's damping and stiffness.")
+
+
+# ---------------------------------------------------------------------------- exercise 2
+def _sigma_tilde_cases(rng: np.random.Generator) -> list[tuple]:
+    """Random test states with diagonal gains of different values per coordinate."""
+    cases = []
+    for r, n in ((2, 3), (3, 5), (1, 4)):
+        J = rng.normal(size=(r, n))
+        J_dot = rng.normal(size=(r, n))
+        qd = rng.normal(size=n)
+        sigma, sigma_d, sigma_d_dot, sigma_d_ddot = rng.normal(size=(4, r))
+        K_D = np.diag(rng.uniform(2.0, 6.0, size=r))
+        K_P = np.diag(rng.uniform(7.0, 12.0, size=r))
+        cases.append((J, J_dot, qd, sigma, sigma_d, sigma_d_dot, sigma_d_ddot, K_D, K_P))
+    return cases
+
+
+def check_sigma_tilde(func: Callable) -> Verdict:
+    r"""Check ``func(J, J_dot, qd, sigma, sigma_d, sigma_d_dot, sigma_d_ddot, K_D, K_P)``.
+
+    It should return :math:`\widetilde{\ddot\sigma} = \ddot\sigma^d - \dot J\dot q +
+    K_D(\dot\sigma^d - J\dot q) + K_P(\sigma^d - \sigma)`, thesis (61), of shape ``(r,)``,
+    with ``J``, ``J_dot`` of shape ``(r, n)`` and ``K_D``, ``K_P`` of shape ``(r, r)``.
+
+    Parameters
+    ----------
+    func : callable
+        The student's function.
+
+    Returns
+    -------
+    Verdict
+        True when every random state matches.
+    """
+    fb = Feedback("reference acceleration (61)")
+    for case in _sigma_tilde_cases(_rng(2)):
+        J, J_dot, qd, sigma, sigma_d, sigma_d_dot, sigma_d_ddot, K_D, K_P = case
+        r = J.shape[0]
+        out = _own(fb, func, *(np.array(a, copy=True) for a in case),
+                       forbidden=[reference_acceleration],
+                       returns="the vector sigma-tilde, shape (r,)")
+        if not fb.ok:
+            return fb.done()
+        out = numbers(fb, out, r, f"{r} numbers, one per task row", "your result")
         if out is None:
             return fb.done()
         ref = reference_acceleration(*case)
@@ -116,101 +182,172 @@ def check_sigma_tilde(func) -> Verdict:
     return fb.done("Correct: any q_ddot with J q_ddot = sigma_tilde makes the error obey (54).")
 
 
-def _step_matrix(dt: float, k_d: float, k_p: float) -> np.ndarray:
-    return np.array([[1 - k_p * dt**2 / 2, dt - k_d * dt**2 / 2], [-k_p * dt, 1 - k_d * dt]])
-
-
+# ---------------------------------------------------------------------------- exercise 3
 def _dt_limit(l1: float, l2: float) -> float:
-    """Largest stable step of the one-joint loop under (63): Jury's conditions."""
+    """Largest stable step of the one-joint loop under (63), from Jury's conditions."""
     k_d, k_p = gains_from_poles(l1, l2)
     return min(2.0 / k_d, 2.0 * k_d / k_p)
 
 
-def check_dt_limit(answer) -> Verdict:
-    r"""Check the largest stable :math:`\delta t` of the one-joint loop with poles (2, 10).
+def check_dt_limit(func: Callable) -> Verdict:
+    r"""Check ``func(l1, l2) -> dt_max``, the largest stable step of the one-joint loop.
 
-    The loop is :math:`\ddot q_k = -K_P q_k - K_D \dot q_k` integrated with (63).
+    The loop is :math:`\ddot q_k = -K_P q_k - K_D \dot q_k` with the gains of the poles
+    :math:`-\lambda_1, -\lambda_2` (57), integrated with (63) (acceleration held over the step).
+    An answer within 1 % of the limit passes (a bisection on the spectral radius is fine).
 
     Parameters
     ----------
-    answer : float
-        The step (s) at which the loop becomes unstable.
+    func : callable
+        The student's function of two positive floats.
+
+    Returns
+    -------
+    Verdict
+        True when every pole pair matches.
     """
     fb = Feedback("largest stable time step")
-    arr = numbers(fb, answer, 1, "one number, the step in seconds")
-    if arr is None:
+    for l1, l2 in _poles(_rng(3), 4):
+        out = _own(fb, func, float(l1), float(l2), forbidden=[],
+                       returns="one number, the step in seconds")
+        if not fb.ok:
+            return fb.done()
+        arr = numbers(fb, out, 1, "one number, the step in seconds", "your result")
+        if arr is None:
+            return fb.done()
+        dt = float(arr[0])
+        k_d, k_p = gains_from_poles(l1, l2)
+        ref = _dt_limit(l1, l2)
+        poles = f"poles ({l1:g}, {l2:g})"
+        if dt <= 0:
+            fb.fail(f"for {poles} your step is not positive")
+        elif abs(dt - ref) <= 0.01 * ref:
+            continue
+        elif abs(dt - 2.0 * k_d / k_p) <= 0.01 * 2.0 * k_d / k_p:
+            fb.fail(f"for {poles}: that is the limit of the condition |det| < 1 alone",
+                    "the roots must also stay away from -1: check p(-1) > 0 as well, and take "
+                    "the tighter of the conditions")
+        elif min(abs(dt - 2.0 / lam) for lam in (l1, l2)) <= 0.01 * 2.0 / max(l1, l2):
+            fb.fail(f"for {poles}: the limit of a single first-order pole does not carry over",
+                    "the step matrix couples q and q_dot; write its characteristic polynomial "
+                    "z^2 - tr z + det and apply Jury's conditions")
+        elif abs(dt - ref / 2) <= 0.01 * ref / 2:
+            fb.fail(f"for {poles}: a factor of 2 is missing", "look at p(-1) = 1 + tr + det > 0")
+        else:
+            fb.fail(f"for {poles}: at your step the loop is "
+                    + ("still stable, and a larger step is too" if dt < ref else "unstable"),
+                    "compute the trace and determinant of the step matrix in terms of K_D, K_P "
+                    "and dt, then require p(1) > 0, p(-1) > 0 and |det| < 1")
         return fb.done()
-    dt = float(arr[0])
-    l1, l2 = DT_POLES
-    k_d, k_p = gains_from_poles(l1, l2)
-    ref = _dt_limit(l1, l2)
-    if dt <= 0:
-        fb.fail("a time step must be positive")
-        return fb.done()
-    if abs(dt - ref) <= 0.01 * ref:
-        radius = max(abs(np.linalg.eigvals(_step_matrix(1.02 * ref, k_d, k_p))))
-        return fb.done(
-            f"Correct: dt_max = 2 / K_D = 2 / (lambda_1 + lambda_2) = {ref:.4f} s; just above "
-            f"it the spectral radius is {radius:.3f} > 1 (an eigenvalue leaves through -1)."
-        )
-    radius = max(abs(np.linalg.eigvals(_step_matrix(dt, k_d, k_p))))
-    state = "stable" if radius < 1 else "unstable"
-    if abs(dt - 2.0 * k_d / k_p) <= 0.01 * 2.0 * k_d / k_p:
-        fb.fail("that is the limit of the condition |det| < 1 alone",
-                "the roots must also stay away from -1: check p(-1) > 0 as well, and take "
-                "the tighter of the two conditions")
-    elif abs(dt - 2.0 / max(l1, l2)) <= 0.01 * 2.0 / max(l1, l2) or \
-            abs(dt - 2.0 / min(l1, l2)) <= 0.01 * 2.0 / min(l1, l2):
-        fb.fail("the limit 2 / lambda of a single first-order pole does not carry over",
-                "the step matrix couples q and q_dot; write its characteristic polynomial "
-                "z^2 - tr z + det and apply Jury's conditions")
-    elif abs(dt - 1.0 / k_d) <= 0.01 / k_d:
-        fb.fail("a factor of 2 is missing", "look at p(-1) = 1 + tr + det > 0")
-    else:
-        fb.fail(f"dt = {dt:g} s is not the limit (at that step the loop is {state}: spectral "
-                f"radius {radius:.3f})",
-                "compute the trace and determinant of the step matrix in terms of K_D, K_P "
-                "and dt, then require p(1) > 0, p(-1) > 0 and |det| < 1")
-    return fb.done()
+    return fb.done("Correct: the limit depends on the sum of the poles only; an eigenvalue "
+                   "leaves the unit circle through -1.")
 
 
-def check_jacobian_dot(answer) -> Verdict:
-    r"""Check :math:`\dot J` (2, 3) of the 3-link arm's tip position Jacobian.
+# ---------------------------------------------------------------------------- exercise 4
+def check_jacobian_dot(func: Callable) -> Verdict:
+    r"""Check ``func(lengths, q, qd) -> J_dot``, the derivative of a planar tip Jacobian.
 
-    Lengths (0.5, 0.4, 0.3), :math:`q = (0.3, 0.8, -0.4)`, :math:`\dot q = (0.5, -0.2, 0.7)`.
+    For a planar arm of revolute joints with link ``lengths`` (n,), ``J_dot`` (2, n) is the
+    time derivative of the tip's position Jacobian (rows x, y) along ``qd``. Called on random
+    arms of 2 to 5 links.
 
     Parameters
     ----------
-    answer : array_like, shape (2, 3)
+    func : callable
+        The student's function.
+
+    Returns
+    -------
+    Verdict
+        True when every random arm matches to 1e-6.
     """
     fb = Feedback("Jacobian time derivative")
-    if missing(fb, answer, hint="give a (2, 3) array"):
+    rng = _rng(4)
+    for n in (2, 3, 5):
+        lengths = np.round(rng.uniform(0.2, 0.6, n), 3)
+        q, qd = rng.uniform(-np.pi, np.pi, n), rng.normal(size=n)
+        out = _own(fb, func, lengths.copy(), q.copy(), qd.copy(),
+                       forbidden=[PlanarArm.planar_jacobian_dot, PlanarArm.jacobian_dot],
+                       returns="a (2, n) array, n the number of joints")
+        if not fb.ok:
+            return fb.done()
+        arm = PlanarArm(lengths)
+        ref = arm.planar_jacobian_dot(q, qd)[:2]
+        arr = np.asarray(out, dtype=float) if np.ndim(out) else None
+        if arr is not None and arr.shape == (3, n) and close(arr[:2], ref, 1e-6):
+            fb.fail("you gave the full planar Jacobian derivative (3 rows)",
+                    "the task is the tip position: keep the x and y rows")
+            return fb.done()
+        J = arm.planar_jacobian(q)[:2]
+        if compare(fb, out, ref, f"your J_dot for {n} links", [
+                (-ref, "the sign is wrong",
+                 "d/dt of -l sin(phi) is -l cos(phi) phi_dot, and of l cos(phi) is "
+                 "-l sin(phi) phi_dot"),
+                (J, "that is J itself, not its time derivative", None)], atol=1e-6, rtol=0):
+            continue
+        if not fb.ok:
+            return fb.done()
+        lagging = (J - arm.planar_jacobian(q - qd * 0.01)[:2]) / 0.01
+        if close(out, lagging, 0.05 * max(1.0, np.abs(ref).max())):
+            fb.fail("that looks like a one-sided difference with a large step (like (65))",
+                    "use the analytic derivative, or a central difference with a small step")
+        else:
+            fb.fail(f"your J_dot does not match on a random {n}-link arm",
+                    "entry (row, j) differentiates J[row, j] along q_dot: for the x row, "
+                    "-sum over links i >= j of l_i cos(phi_i) phi_i_dot, with phi_i = "
+                    "q_1 + ... + q_i")
         return fb.done()
-    arr = as_array(fb, answer, name="your answer")
-    if arr is None:
+    return fb.done("Correct: J_dot q_dot is the tip acceleration you get with q_ddot = 0.")
+
+
+# ---------------------------------------------------------------------------- exercise 5
+def check_approach_speed(func: Callable) -> Verdict:
+    r"""Check ``func(distance, l1, l2) -> v_max`` for an inequality task under (57).
+
+    A joint at ``distance`` > 0 below its limit moves towards it at speed ``v``; the limit task
+    :math:`\sigma = q - u_b \le 0` with the poles :math:`-\lambda_1, -\lambda_2` brakes it as
+    late as the Gronwall rule allows (the inequality met with equality). ``v_max`` is the
+    largest speed for which the joint never crosses the limit.
+
+    Parameters
+    ----------
+    func : callable
+        The student's function.
+
+    Returns
+    -------
+    Verdict
+        True when every case matches to 1 %.
+    """
+    fb = Feedback("largest safe approach speed")
+    rng = _rng(5)
+    for l1, l2 in _poles(rng, 4):
+        distance = round(float(rng.uniform(0.05, 0.5)), 3)
+        out = _own(fb, func, distance, float(l1), float(l2), forbidden=[],
+                       returns="one number, a speed")
+        if not fb.ok:
+            return fb.done()
+        arr = numbers(fb, out, 1, "one number, the speed", "your result")
+        if arr is None:
+            return fb.done()
+        v = float(arr[0])
+        ref = max(l1, l2) * distance
+        case = f"distance {distance:g}, poles ({l1:g}, {l2:g})"
+        if abs(v - ref) <= 0.01 * ref:
+            continue
+        if abs(v - min(l1, l2) * distance) <= 0.01 * ref:
+            fb.fail(f"for {case}: that speed is safe, but a faster one is too",
+                    "sigma_dot(0) + lambda_1 sigma(0) <= 0 is sufficient for either order of "
+                    "the poles: which order gives the weaker requirement? Then check that "
+                    "nothing faster stays below the limit")
+        elif min(abs(v - (l1 + l2) * distance), abs(v - l1 * l2 * distance)) <= 0.01 * ref:
+            fb.fail(f"for {case}: that mixes the gains K_D, K_P with the poles",
+                    "write sigma(t) as a sum of two exponentials and ask when it changes sign")
+        elif v < 0:
+            fb.fail(f"for {case}: give the speed towards the limit as a positive number")
+        else:
+            fb.fail(f"for {case}: at your speed the joint {'stays below' if v < ref else 'crosses'}"
+                    " the limit", "write sigma(t) = c1 exp(-l1 t) + c2 exp(-l2 t) and ask when "
+                    "the slow mode's coefficient changes sign")
         return fb.done()
-    arm = PlanarArm(ARM_LENGTHS)
-    q, qd = np.array(ARM_Q), np.array(ARM_QD)
-    ref = arm.planar_jacobian_dot(q, qd)[:2]
-    if arr.shape == (3, 3) and close(arr[:2], ref, 1e-6):
-        fb.fail("you gave the full planar Jacobian derivative (3 rows)",
-                "the task is the tip position: keep the x and y rows")
-        return fb.done()
-    J = arm.planar_jacobian(q)[:2]
-    if compare(fb, arr, ref, "your answer", [
-            (-ref, "the sign is wrong",
-             "d/dt of -l sin(phi) is -l cos(phi) phi_dot, and of l cos(phi) is "
-             "-l sin(phi) phi_dot"),
-            (J, "that is J itself, not its time derivative", None)], atol=1e-6, rtol=0):
-        return fb.done("Correct: J_dot q_dot is the tip acceleration you get with q_ddot = 0.")
-    if not fb.ok:
-        return fb.done()
-    if close(arr, (J - arm.planar_jacobian(q - qd * 0.1)[:2]) / 0.1, 1e-3):
-        fb.fail("that looks like the backward difference (65) with a large step",
-                "use the analytic derivative (or a much smaller step)")
-    else:
-        fb.fail("your J_dot does not match",
-                "entry (row, j) differentiates J[row, j] along q_dot: for the x row, "
-                "-sum over links i >= j of l_i cos(phi_i) phi_i_dot, with phi_i = "
-                "q_1 + ... + q_i")
-    return fb.done()
+    return fb.done("Correct: Gronwall's initial condition with the faster pole is exact.")
