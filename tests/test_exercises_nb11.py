@@ -1,6 +1,17 @@
+"""Tests of the notebook 11 checkers: right answers pass, typical mistakes get named, copied
+answers are refused, and no expected value is printed."""
+
 import numpy as np
+import pytest
 
 from lexsdp_teach.exercises import nb11_performance as ex
+
+
+@pytest.fixture
+def fixed_draws(monkeypatch):
+    """Make the checkers' draws reproducible, so that the test knows the expected values."""
+    monkeypatch.setattr(ex, "_rng", lambda k: np.random.default_rng(200 + k))
+    return lambda k: np.random.default_rng(200 + k)
 
 
 def good_merge(C, d):
@@ -43,53 +54,81 @@ def test_merge_copies(capsys):
     assert "pair" in capsys.readouterr().out
     assert not ex.check_merge_copies(good_merge(np.eye(2), np.ones(2)))
     assert "pass your function" in capsys.readouterr().out
+    assert not ex.check_merge_copies(lambda C, d: good_merge(np.eye(3), np.ones(3)))  # copied
+    assert "Not yet" in capsys.readouterr().out
+    assert not ex.check_merge_copies(lambda C, d: None)
+    out = capsys.readouterr().out
+    assert "no answer yet" in out and "distinct" not in out
 
 
-def test_epigraph_sizes(capsys):
+def test_epigraph_sizes(capsys, fixed_draws):
     def sizes(r_e, r_i):
         m = 1 + r_e + r_i
         return m, m * (m + 1) // 2, r_e + r_i
 
     assert ex.check_epigraph_sizes(sizes)
     assert "Correct" in capsys.readouterr().out
-    assert not ex.check_epigraph_sizes(lambda r_e, r_i: (r_e + r_i, 0, 0))
-    assert "gamma" in capsys.readouterr().out
-    assert not ex.check_epigraph_sizes(
-        lambda r_e, r_i: (1 + r_e + r_i, (1 + r_e + r_i) ** 2, r_e + r_i))
-    assert "upper triangle" in capsys.readouterr().out
-    assert not ex.check_epigraph_sizes(
-        lambda r_e, r_i: (1 + r_e + r_i, (1 + r_e + r_i) * (2 + r_e + r_i) // 2, 1))
-    assert "arrow" in capsys.readouterr().out
+    wrong = [(lambda r_e, r_i: (r_e + r_i, 0, 0), "gamma"),
+             (lambda r_e, r_i: (1 + r_e + r_i, (1 + r_e + r_i) ** 2, r_e + r_i), "upper triangle"),
+             (lambda r_e, r_i: (1 + r_e + r_i, (1 + r_e + r_i) * (2 + r_e + r_i) // 2, 1), "arrow"),
+             (lambda r_e, r_i: (7, 28, 6), "Not yet")]  # the numbers of one case, copied
+    rng = fixed_draws(2)
+    cases = [(int(rng.integers(1, 40)), 0), (0, int(rng.integers(1, 40)))]
+    for func, message in wrong:
+        assert not ex.check_epigraph_sizes(func)
+        out = capsys.readouterr().out
+        assert message in out
+        for r_e, r_i in cases:  # the expected sizes are not printed
+            m = 1 + r_e + r_i
+            assert f"expected {m}" not in out and f" {m * (m + 1) // 2}" not in out
+    assert not ex.check_epigraph_sizes(lambda r_e, r_i: None)
+    assert "no answer yet" in capsys.readouterr().out
 
 
-def _results():
-    rows = [
-        {"stack": "s", "label": "fast", "median_ms": 1.0},
-        {"stack": "s", "label": "slow", "median_ms": 50.0},
-        {"stack": "s", "label": "skipped", "skipped": "not run"},
-        {"stack": "other", "label": "fast", "median_ms": 100.0},
-    ]
-    return {"results": rows}
+def fits(samples_ms, dt, kinematics_ms):
+    return {k for k, t in samples_ms.items()
+            if np.percentile(np.asarray(t) + kinematics_ms, 90) <= 1e3 * dt}
 
 
-def test_real_time(capsys):
-    res = _results()
-    assert ex.check_real_time({"fast"}, stack="s", results=res)
+def test_fits_budget(capsys, fixed_draws):
+    assert ex.check_fits_budget(fits)
     assert "Correct" in capsys.readouterr().out
-    assert not ex.check_real_time({"fast", "slow"}, stack="s", results=res)
-    assert "above the budget" in capsys.readouterr().out
-    assert not ex.check_real_time({"fast", "skipped"}, stack="s", results=res)
-    assert "skipped or failed" in capsys.readouterr().out
-    assert not ex.check_real_time(set(), stack="s", results=res)
-    assert "missing" in capsys.readouterr().out
-    assert not ex.check_real_time({"bogus"}, stack="s", results=res)
-    assert "unknown labels" in capsys.readouterr().out
-    assert not ex.check_real_time("fast", stack="s", results=res)
+
+    def by(statistic, kin=True, scale=1e3):
+        return lambda s, dt, k: {label for label, t in s.items()
+                                 if statistic(np.asarray(t) + (k if kin else 0.0)) <= scale * dt}
+
+    cases = [(by(np.median), "median"), (by(np.mean), "mean"), (by(np.max), "slowest step"),
+             (by(lambda t: np.percentile(t, 90), kin=False), "kinematics are missing"),
+             (by(lambda t: np.percentile(t, 90), scale=1.0), "units"),
+             (lambda s, dt, k: set(list(s)[:2]), "Not yet")]  # a set copied from elsewhere
+    samples, dt, kinematics = ex._budget_case(fixed_draws(3))
+    right = fits(samples, dt, kinematics)
+    for func, message in cases:
+        assert not ex.check_fits_budget(func)
+        out = capsys.readouterr().out
+        assert message in out
+        assert not any(label in out for label in right), "the feedback names an answer"
+    assert not ex.check_fits_budget(lambda s, dt, k: {"bogus"})
+    assert "not keys" in capsys.readouterr().out
+    assert not ex.check_fits_budget(lambda s, dt, k: "all")
     assert "set" in capsys.readouterr().out
+    assert not ex.check_fits_budget(None)
+    assert "no answer yet" in capsys.readouterr().out
 
 
-def test_stored_results_load_and_check():
+def test_budget_cases_separate_the_rules():
+    """Each wrong rule must give another set than the 90th percentile on every drawn case."""
+    rng = np.random.default_rng(0)
+    for _ in range(50):
+        samples, dt, kin = ex._budget_case(rng)
+        p90 = ex._fits(samples, 1e3 * dt, kin, lambda t: np.percentile(t, 90))
+        for statistic in (np.median, np.mean, np.max):
+            assert ex._fits(samples, 1e3 * dt, kin, statistic) != p90
+        assert ex._fits(samples, 1e3 * dt, 0.0, lambda t: np.percentile(t, 90)) != p90
+
+
+def test_stored_results_load():
     results = ex.load_results()
     assert {"meta", "stacks", "results"} <= set(results)
-    stack = "synthetic n=100"
-    assert ex.check_real_time(ex.within_budget(results, stack, 10.0), stack=stack)
+    assert all("label" in r and "stack" in r for r in results["results"])

@@ -1,35 +1,37 @@
 r"""Checkers for the exercises of notebook 11 (how fast is a control step?).
 
-Also the loader of the stored benchmark results the notebook reads.
+Also the loader of the stored benchmark results the notebook reads. Every checker calls the
+student's function on inputs it draws itself (fresh on every call), names the kind of mistake
+and never prints the expected value.
 """
 
 from __future__ import annotations
 
 import json
-from collections.abc import Iterable
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
 
 from ._feedback import Feedback, Verdict
+from .nb07_clik import _own
 
-__all__ = ["RESULTS", "load_results", "within_budget", "check_merge_copies",
-           "check_epigraph_sizes", "check_real_time"]
+__all__ = ["RESULTS", "load_results", "check_merge_copies", "check_epigraph_sizes",
+           "check_fits_budget"]
 
 RESULTS = Path(__file__).resolve().parents[2] / "benchmarks" / "results" / "bench_step.json"
 """Where ``benchmarks/bench_step.py`` writes its results."""
 
 
-def load_results(path=None) -> dict:
+def load_results(path: str | Path | None = None) -> dict:
     """Return the stored benchmark results (a dict with ``meta``, ``stacks``, ``results``)."""
     with open(RESULTS if path is None else path, encoding="utf-8") as handle:
         return json.load(handle)
 
 
-def within_budget(results: dict, stack: str, budget_ms: float) -> set[str]:
-    """Labels of the configurations whose median step on ``stack`` took at most ``budget_ms``."""
-    return {r["label"] for r in results["results"]
-            if r["stack"] == stack and r.get("median_ms", np.inf) <= budget_ms}
+def _rng(exercise: int) -> np.random.Generator:
+    # fresh draws on every call: an answer copied from an earlier run does not fit the next one
+    return np.random.default_rng([11, exercise, int(np.random.SeedSequence().entropy % 2**32)])
 
 
 # ---------------------------------------------------------------------------- exercise 1
@@ -57,46 +59,59 @@ def _bounds_by_row(C, d) -> dict:
     return out
 
 
-def check_merge_copies(merge_copies) -> Verdict:
+def check_merge_copies(merge_copies: Callable) -> Verdict:
     r"""Check a function that merges identical rows of :math:`C y \le d`.
 
     ``merge_copies(C, d)`` takes ``C`` of shape ``(m, n)`` and ``d`` of shape ``(m,)`` and must
     return ``(C_merged, d_merged)``: each distinct row of ``C`` once (any order), with the
-    *smallest* bound among its copies, so that the feasible set is unchanged.
+    *smallest* bound among its copies, so that the feasible set :math:`\{y : C y \le d\}` is
+    unchanged. Called on random systems with copied rows (and a row written with ``-0.0``).
+
+    Parameters
+    ----------
+    merge_copies : callable
+        The student's function.
+
+    Returns
+    -------
+    Verdict
+        True when every system is merged right.
     """
     fb = Feedback("merging copies of a row")
-    if not callable(merge_copies):
+    if merge_copies is not None and not callable(merge_copies):
         fb.fail("pass your function, not its result", "check_merge_copies(merge_copies)")
         return fb.done()
-    rng = np.random.default_rng(11)
-    n = 3
+    rng = _rng(1)
+    n = int(rng.integers(3, 6))
     eye = np.eye(n)
+    joints = rng.permutation(n)[:3]
+    box = np.vstack([eye[joints], -eye[joints]])
+    limits = np.vstack([box, box, eye[joints[:1]]])
     cases = [
         ("the box, limit and velocity rows of three joints",
-         np.vstack([eye, -eye, eye, -eye, eye[:1]]), rng.uniform(0.5, 3.0, 13)),
+         limits[rng.permutation(len(limits))], rng.uniform(0.5, 3.0, len(limits))),
         ("rows that are all different", rng.normal(size=(4, n)), rng.normal(size=4)),
         ("a row written once with 0.0 and once with -0.0",
-         np.array([[1.0, 0.0, 0.0], [1.0, -0.0, 0.0]]), np.array([2.0, 1.0])),
+         np.vstack([eye[0], eye[0] * np.r_[1.0, -np.ones(n - 1)]]), rng.uniform(0.5, 3.0, 2)),
     ]
     for what, C, d in cases:
-        try:
-            out = merge_copies(C.copy(), d.copy())
-        except Exception as exc:  # the student's code may raise anything
-            fb.fail(f"on {what}, your function raised {type(exc).__name__}: {exc}")
-            continue
+        out = _own(fb, merge_copies, C.copy(), d.copy(), forbidden=[],
+                   returns="the pair (C_merged, d_merged)")
+        if not fb.ok:
+            return fb.done()
         system = _as_system(out, n, fb)
         if system is None:
             break
         want, got = _bounds_by_row(C, d), _bounds_by_row(*system)
         if len(system[0]) != len(want):
             if len(system[0]) > len(want):
-                fb.fail(f"on {what}: {len(system[0])} rows left, {len(want)} are distinct",
+                fb.fail(f"on {what}: copies of a row remain",
                         "copies remain: compare whole rows (np.unique(..., axis=0) or the "
                         "rows' bytes); 0.0 and -0.0 are the same number but not the same "
                         "bytes, so add 0.0 first")
             else:
-                fb.fail(f"on {what}: only {len(system[0])} rows left, {len(want)} are "
-                        "distinct", "rows that differ in any entry must all stay")
+                fb.fail(f"on {what}: rows that are not copies of each other were merged",
+                        "rows that differ in any entry must all stay")
             continue
         if set(got) != set(want):
             fb.fail(f"on {what}: the rows are not those of C", "keep the rows themselves")
@@ -104,7 +119,7 @@ def check_merge_copies(merge_copies) -> Verdict:
         wrong = [k for k in want if not np.isclose(got[k], want[k])]
         if wrong:
             larger = all(got[k] > want[k] for k in wrong)
-            fb.fail(f"on {what}: {len(wrong)} bound(s) differ from the tightest copy",
+            fb.fail(f"on {what}: some bounds are not the tightest among the copies",
                     "keep the smallest right-hand side: the largest one would let y violate "
                     "the other copies" if larger else "each bound is the minimum over the "
                     "row's copies")
@@ -112,90 +127,166 @@ def check_merge_copies(merge_copies) -> Verdict:
 
 
 # ---------------------------------------------------------------------------- exercise 2
-def _sizes(r_e: int, r_i: int) -> tuple[int, int, int]:
-    order = 1 + r_e + r_i
-    return order, order * (order + 1) // 2, r_e + r_i
-
-
-def check_epigraph_sizes(sizes) -> Verdict:
+def check_epigraph_sizes(sizes: Callable) -> Verdict:
     r"""Check ``sizes(r_e, r_i) -> (order, svec_entries, blocks)`` for the epigraph LMI.
 
     For a level with ``r_e`` equality rows and ``r_i`` inequality rows (each with a slack):
     the order of the epigraph block :math:`M` of (83)-(84), the number of entries of its
     scaled triangle (what a PSD cone of that order takes), and the number of :math:`2\times 2`
-    blocks chordal decomposition splits it into.
+    blocks chordal decomposition splits it into. Called on random row counts.
+
+    Parameters
+    ----------
+    sizes : callable
+        The student's function.
+
+    Returns
+    -------
+    Verdict
+        True when every case matches.
     """
     fb = Feedback("size of the epigraph LMI")
-    if not callable(sizes):
-        fb.fail("pass your function, not its result", "check_epigraph_sizes(sizes)")
-        return fb.done()
-    for r_e, r_i in ((6, 0), (0, 12), (2, 1), (100, 0)):
-        want = _sizes(r_e, r_i)
+    rng = _rng(2)
+    cases = [(int(rng.integers(1, 40)), 0), (0, int(rng.integers(1, 40))),
+             (int(rng.integers(1, 9)), int(rng.integers(1, 9))), (int(rng.integers(50, 200)), 0)]
+    for r_e, r_i in cases:
+        out = _own(fb, sizes, r_e, r_i, forbidden=[], returns="three integers")
+        if not fb.ok:
+            return fb.done()
         try:
-            got = tuple(int(v) for v in sizes(r_e, r_i))
-        except Exception as exc:  # the student's code may raise anything
-            fb.fail(f"sizes({r_e}, {r_i}) raised {type(exc).__name__}: {exc}",
-                    "return three integers")
+            got = tuple(int(v) for v in out)
+        except (TypeError, ValueError):
+            fb.fail(f"sizes({r_e}, {r_i}) did not return three integers")
             return fb.done()
         if len(got) != 3:
             fb.fail(f"sizes({r_e}, {r_i}) returned {len(got)} values, expected 3")
             return fb.done()
         order, svec, blocks = got
-        if order != want[0]:
+        want = 1 + r_e + r_i
+        if order != want:
             hint = ("the block also has the row and column of gamma"
                     if order == r_e + r_i else
                     "each equality row and each slack is one residual r_k: M = [[gamma, "
                     "r^T], [r, I]]")
-            fb.fail(f"sizes({r_e}, {r_i}): order {order}, expected {want[0]}", hint)
-        elif svec != want[1]:
+            fb.fail(f"sizes({r_e}, {r_i}): the order is not right", hint)
+        elif svec != want * (want + 1) // 2:
             hint = ("a symmetric matrix is stored by its upper triangle, not all "
                     "order^2 entries" if svec == order * order else
-                    "the triangle of an order-m matrix has m (m + 1) / 2 entries")
-            fb.fail(f"sizes({r_e}, {r_i}): {svec} triangle entries, expected {want[1]}", hint)
-        elif blocks != want[2]:
+                    "count the entries on and above the diagonal of an order-m matrix")
+            fb.fail(f"sizes({r_e}, {r_i}): the number of triangle entries is not right", hint)
+        elif blocks != r_e + r_i:
             hint = ("M is an arrow: gamma is linked to every r_k, the r_k not to each "
                     "other, so its cliques are the pairs {gamma, r_k}"
                     if blocks in (0, 1) else "one 2x2 block [[gamma_k, r_k], [r_k, 1]] per "
                     "residual r_k")
-            fb.fail(f"sizes({r_e}, {r_i}): {blocks} blocks, expected {want[2]}", hint)
-    if fb.ok:
-        order, svec, _ = _sizes(100, 0)
-        fb.note(f"the acceleration level at n = 100: one {order} x {order} cone with {svec} "
-                "entries, or 100 blocks of 3 entries each")
-    return fb.done("Correct.")
+            fb.fail(f"sizes({r_e}, {r_i}): the number of blocks is not right", hint)
+        if not fb.ok:
+            return fb.done()
+    return fb.done("Correct: the blocks grow linearly with the rows, the single cone "
+                   "quadratically.")
 
 
 # ---------------------------------------------------------------------------- exercise 3
-def check_real_time(answer: Iterable[str], *, stack: str = "synthetic n=100",
-                    budget_ms: float = 10.0, results: dict | None = None) -> Verdict:
-    r"""Check the set of configurations that fit a control-step budget in the stored results.
+def _budget_case(rng: np.random.Generator):
+    """Random step times (ms) per configuration, built so that each rule decides differently."""
+    dt = float(rng.choice([0.01, 0.02, 0.05]))
+    step_ms = 1e3 * dt
+    kinematics = round(float(rng.uniform(0.25, 0.35)) * step_ms, 2)
+    room = step_ms - kinematics  # what the solver may take
 
-    ``answer``: the labels (``results["results"][i]["label"]``) of the configurations whose
-    median step on ``stack`` took at most ``budget_ms`` (10 ms: a 100 Hz loop).
+    def mix(size, parts):
+        chunks = [rng.uniform(lo, hi, int(round(share * size))) for share, lo, hi in parts]
+        return rng.permutation(np.concatenate(chunks))
+
+    size = int(rng.integers(150, 400))
+    samples = {
+        "comfortable": mix(size, [(1.0, 0.1 * room, 0.5 * room)]),
+        "slow tail": mix(size, [(0.75, 0.3 * room, 0.8 * room), (0.25, 1.2 * room, 2.0 * room)]),
+        "rare outliers": mix(size, [(0.95, 0.3 * room, 0.8 * room),
+                                    (0.05, 1.5 * room, 3.0 * room)]),
+        "one stall": mix(size, [(0.98, 0.3 * room, 0.8 * room), (0.02, 40 * room, 60 * room)]),
+        "no room for kinematics": mix(size, [(1.0, 1.07 * room, 1.3 * room)]),
+        "too slow": mix(size, [(1.0, 1.6 * step_ms, 2.5 * step_ms)]),
+    }
+    labels = list(samples)
+    for i in rng.permutation(len(labels))[:2]:  # the names say nothing about the answer
+        samples[f"config {i}"] = samples.pop(labels[i])
+    return samples, dt, kinematics
+
+
+def _fits(samples: dict, budget_ms: float, kinematics_ms: float, statistic) -> set[str]:
+    return {label for label, t in samples.items()
+            if statistic(np.asarray(t) + kinematics_ms) <= budget_ms}
+
+
+def check_fits_budget(func: Callable) -> Verdict:
+    r"""Check ``func(samples_ms, dt, kinematics_ms) -> set of labels``.
+
+    ``samples_ms`` maps a configuration's label to its measured solve times of one control step
+    (ms, an array); ``dt`` is the control step (s); ``kinematics_ms`` is the time the rest of
+    the step takes (building the tasks from the state). A configuration fits when at least
+    90 % of its steps, kinematics included, end within ``dt``: the 90th percentile of
+    ``samples + kinematics_ms`` is at most ``1000 * dt``. Called on random measurements.
+
+    Parameters
+    ----------
+    func : callable
+        The student's function.
+
+    Returns
+    -------
+    Verdict
+        True when every random case matches.
     """
-    fb = Feedback(f"configurations within {budget_ms:g} ms on {stack}")
-    results = load_results() if results is None else results
-    want = within_budget(results, stack, budget_ms)
-    if isinstance(answer, str) or not isinstance(answer, Iterable):
-        fb.fail("give a set (or list) of configuration labels",
-                "e.g. {r['label'] for r in results['results'] if ...}")
+    fb = Feedback("configurations that fit the control step")
+    rng = _rng(3)
+    for _ in range(3):
+        samples, dt, kinematics = _budget_case(rng)
+        out = _own(fb, func, {k: v.copy() for k, v in samples.items()}, dt, kinematics,
+                   forbidden=[], returns="a set of labels")
+        if not fb.ok:
+            return fb.done()
+        if isinstance(out, str) or not hasattr(out, "__iter__"):
+            fb.fail("your function must return a set (or list) of labels")
+            return fb.done()
+        got = set(out)
+        unknown = got - set(samples)
+        if unknown:
+            fb.fail("your set holds labels that are not keys of samples_ms",
+                    "return the keys of the configurations that fit")
+            return fb.done()
+        budget = 1e3 * dt
+
+        def p90(t):
+            return np.percentile(t, 90)
+
+        if got == _fits(samples, budget, kinematics, p90):
+            continue
+        mistakes = [
+            (_fits(samples, budget, kinematics, np.median),
+             "you judged by the median: a loop that is late on one step in five is late",
+             "the requirement is about 90 % of the steps: take the 90th percentile"),
+            (_fits(samples, budget, kinematics, np.mean),
+             "you judged by the mean: a single very long step moves it, and a steady "
+             "fraction of late steps hides in it",
+             "the requirement is about 90 % of the steps: take the 90th percentile"),
+            (_fits(samples, budget, kinematics, np.max),
+             "you judged by the slowest step: that asks for every step, stricter than 90 %",
+             "take the 90th percentile"),
+            (_fits(samples, budget, 0.0, p90),
+             "the kinematics are missing: the solver shares the step with them",
+             "add kinematics_ms to each sample (or subtract it from the budget)"),
+            (_fits(samples, dt, kinematics, p90),
+             "the units are mixed: dt is in seconds, the samples in milliseconds",
+             "compare 1000 * dt with the times in ms"),
+        ]
+        for wrong, message, hint in mistakes:
+            if got == wrong:
+                fb.fail(message, hint)
+                break
+        else:
+            fb.fail("your set is not the configurations whose 90th percentile, kinematics "
+                    "included, fits in the step",
+                    "for each label: np.percentile(samples + kinematics_ms, 90) <= 1000 * dt")
         return fb.done()
-    got = set(answer)
-    labels = {r["label"] for r in results["results"] if r["stack"] == stack}
-    unknown = sorted(got - labels)
-    if unknown:
-        fb.fail(f"unknown labels {unknown}", f"the labels on this stack are {sorted(labels)}")
-        return fb.done()
-    missing, extra = sorted(want - got), sorted(got - want)
-    if missing:
-        fb.fail(f"missing {missing}", "compare each row's median_ms with the budget")
-    if extra:
-        skipped = [e for e in extra if "median_ms" not in next(
-            r for r in results["results"] if r["stack"] == stack and r["label"] == e)]
-        fb.fail(f"too slow or not run: {extra}",
-                "rows without a median were skipped or failed: they do not count"
-                if skipped else "their median is above the budget")
-    if fb.ok:
-        fb.note("none of them solves an SDP" if not any("sdp" in w for w in want) else
-                "an SDP fits: check the ratio to the reference too")
-    return fb.done("Correct.")
+    return fb.done("Correct: the spread decides, not the typical step.")
