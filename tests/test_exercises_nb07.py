@@ -197,3 +197,25 @@ def test_approach_speed_is_the_crossing_speed():
         for factor, crosses in ((0.99, False), (1.05, True)):
             sigma = clik.error_response(-d, factor * v, l1, l2, t)
             assert (sigma.max() > 0) == crosses
+
+
+def stored_exercise_outputs(name):
+    """The printed outputs of the stored notebook's exercise cells (after the last heading)."""
+    import json
+    import re
+    from pathlib import Path
+
+    path = Path(__file__).resolve().parents[1] / "notebooks" / name
+    cells = json.loads(path.read_text(encoding="utf-8"))["cells"]
+    head = max(i for i, c in enumerate(cells) if c["cell_type"] == "markdown"
+               and re.search(r"^#+ .*Exercises", "".join(c["source"]), re.M))
+    return ["".join(o.get("text", "")) for c in cells[head:] for o in c.get("outputs", [])
+            if o.get("output_type") == "stream"]
+
+
+def test_stored_stubs_say_only_no_answer_yet():
+    outputs = stored_exercise_outputs("07_clik_acceleration.ipynb")
+    assert len(outputs) == 5
+    for text in outputs:
+        problems = [line for line in text.splitlines() if line.startswith("  - ")]
+        assert problems == ["  - no answer yet"], text

@@ -132,3 +132,25 @@ def test_stored_results_load():
     results = ex.load_results()
     assert {"meta", "stacks", "results"} <= set(results)
     assert all("label" in r and "stack" in r for r in results["results"])
+
+
+def stored_exercise_outputs(name):
+    """The printed outputs of the stored notebook's exercise cells (after the last heading)."""
+    import json
+    import re
+    from pathlib import Path
+
+    path = Path(__file__).resolve().parents[1] / "notebooks" / name
+    cells = json.loads(path.read_text(encoding="utf-8"))["cells"]
+    head = max(i for i, c in enumerate(cells) if c["cell_type"] == "markdown"
+               and re.search(r"^#+ .*Exercises", "".join(c["source"]), re.M))
+    return ["".join(o.get("text", "")) for c in cells[head:] for o in c.get("outputs", [])
+            if o.get("output_type") == "stream"]
+
+
+def test_stored_stubs_say_only_no_answer_yet():
+    outputs = stored_exercise_outputs("11_performance.ipynb")
+    assert len(outputs) == 3
+    for text in outputs:
+        problems = [line for line in text.splitlines() if line.startswith("  - ")]
+        assert problems == ["  - no answer yet"], text
