@@ -40,8 +40,18 @@ def fetch_assets(build: Path) -> Path:
     installed = all((modules / name / "package.json").is_file() for name in NPM_PACKAGES)
     if not installed:
         subprocess.run(
-            ["npm", "install", "--no-save", "--no-package-lock", "--no-audit", "--no-fund",
-             "--ignore-scripts", "--prefix", str(build / "npm"), *wanted],
+            [
+                "npm",
+                "install",
+                "--no-save",
+                "--no-package-lock",
+                "--no-audit",
+                "--no-fund",
+                "--ignore-scripts",
+                "--prefix",
+                str(build / "npm"),
+                *wanted,
+            ],
             check=True,
         )
     static = build / "static"
@@ -49,10 +59,14 @@ def fetch_assets(build: Path) -> Path:
     mathjax = modules / "mathjax" / "es5"
     (static / "mathjax" / "output" / "chtml").mkdir(parents=True)
     shutil.copy2(mathjax / "tex-chtml-full.js", static / "mathjax")
-    shutil.copytree(mathjax / "output" / "chtml" / "fonts",
-                    static / "mathjax" / "output" / "chtml" / "fonts")
-    shutil.copytree(modules / "@jupyter-widgets" / "html-manager" / "dist", static / "html-manager",
-                    ignore=shutil.ignore_patterns("*.map", "*amd.js"))
+    shutil.copytree(
+        mathjax / "output" / "chtml" / "fonts", static / "mathjax" / "output" / "chtml" / "fonts"
+    )
+    shutil.copytree(
+        modules / "@jupyter-widgets" / "html-manager" / "dist",
+        static / "html-manager",
+        ignore=shutil.ignore_patterns("*.map", "*amd.js"),
+    )
     return static
 
 
@@ -103,8 +117,20 @@ def main(argv: list[str] | None = None) -> int:
     fetch_assets(BUILD)
     source = stage_sources(BUILD)
     status = subprocess.run(
-        [sys.executable, "-m", "sphinx", "-b", "html", "-q", "-c", str(SITE),
-         "-d", str(BUILD / "doctrees"), str(source), str(args.out)],
+        [
+            sys.executable,
+            "-m",
+            "sphinx",
+            "-b",
+            "html",
+            "-q",
+            "-c",
+            str(SITE),
+            "-d",
+            str(BUILD / "doctrees"),
+            str(source),
+            str(args.out),
+        ],
         check=False,
     ).returncode
     if status == 0:

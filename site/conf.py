@@ -48,7 +48,7 @@ napoleon_use_rtype = False
 # Local copies of MathJax and of the widget manager (site/build.py fetches them from npm);
 # the default CDN addresses do not load in a lab or on a train.
 html_static_path = ["static", "_build/static"]
-html_js_files = [("mathjax2_hub.js", {"priority": 100})]
+html_js_files = [("widget_label_typeset.js", {"priority": 100})]
 mathjax_path = "mathjax/tex-chtml-full.js"
 nb_ipywidgets_js = {"html-manager/embed.js": {}}
 
