@@ -39,6 +39,12 @@ def fetch_assets(build: Path) -> Path:
     wanted = [f"{name}@{version}" for name, version in NPM_PACKAGES.items()]
     installed = all((modules / name / "package.json").is_file() for name in NPM_PACKAGES)
     if not installed:
+        if shutil.which("npm") is None:
+            raise SystemExit(
+                "site/build.py needs npm (Node.js) once, to fetch "
+                + ", ".join(wanted)
+                + " into site/_build/npm: install Node.js (Debian: apt-get install npm)"
+            )
         subprocess.run(
             [
                 "npm",

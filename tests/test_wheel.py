@@ -7,6 +7,7 @@ folder; the dependencies come from this environment's site-packages through a ``
 the checkout, so only the installed copy of ``lexsdp_teach`` can be imported.
 """
 
+import importlib.util
 import os
 import subprocess
 import sys
@@ -46,6 +47,8 @@ SCRIPT = textwrap.dedent(
 
 @pytest.fixture(scope="module")
 def wheel(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    if importlib.util.find_spec("hatchling") is None:
+        pytest.fail("the wheel is built with this environment's hatchling: pip install -e '.[dev]'")
     out = tmp_path_factory.mktemp("dist")
     subprocess.run(
         [
