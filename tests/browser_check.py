@@ -13,7 +13,8 @@ and 10 (or those named with ``--notebooks``):
 
 then opens every page of the built website (``site/_build/html``; ``--site``) from the file
 system with every network request blocked, and checks that its figures load, its equations
-render with no MathJax error, and its stored widgets show their controls and figures.
+render with no MathJax error, and its stored widgets show their controls and figures (a page
+whose notebook stores no widget state is skipped, or fails with ``--require-widget-state``).
 
 It stops every process it started, prints one line per check and a closing
 ``N passed, M failed`` line, and exits non-zero when a check failed. This file is not collected
@@ -394,7 +395,9 @@ def move_control(page, control, *, mouse: bool) -> str:
 
 
 # ------------------------------------------------------------------------ website checks
-def check_site(browser, html: Path, sources: dict[str, dict], report: Report) -> None:
+def check_site(
+    browser, html: Path, sources: dict[str, dict], report: Report, strict_state: bool
+) -> None:
     context = browser.new_context()
     blocked: list[str] = []
 
@@ -461,7 +464,14 @@ def check_site(browser, html: Path, sources: dict[str, dict], report: Report) ->
         if not stored.get("views"):
             continue
         if not stored["state"]:
-            report.skip(f"site {name} widgets", "the notebook stores no widget state")
+            what, why = (
+                f"site {name} shows its stored widgets",
+                "the notebook stores no widget state",
+            )
+            if strict_state:
+                report.check(False, what, why)
+            else:
+                report.skip(what, why + " (--require-widget-state makes this a failure)")
             continue
         rendered = wait_js(
             page,
@@ -482,6 +492,37 @@ def check_site(browser, html: Path, sources: dict[str, dict], report: Report) ->
     context.close()
 
 
+def trust_notebooks(workdir: Path, env: dict[str, str], report: Report) -> None:
+    """Trust the copies as the README's set-up does, in this run's own trust database."""
+    trust = subprocess.run(
+        [sys.executable, "-m", "jupyter", "trust", *sorted((workdir / "notebooks").glob("*"))],
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    report.check(
+        trust.returncode == 0, "jupyter trust signs the notebooks", trust.stderr.strip()[-200:]
+    )
+
+
+def check_notebooks_in_lab(browser, lab: JupyterLab, chosen: list[Path], report: Report) -> None:
+    ready = lab.wait_ready()
+    detail = lab.url if ready else lab.log_tail()
+    if not report.check(ready, "JupyterLab starts on 127.0.0.1 with a token", detail):
+        return
+    context = browser.new_context(viewport={"width": 1400, "height": 1000})
+    context.set_default_timeout(60_000)
+    for path in chosen:
+        page = context.new_page()
+        try:
+            check_notebook(page, lab, path.name, stored_notebook(path), report)
+        except Exception as error:  # a control or page that did not behave: report, go on
+            report.check(False, f"{path.name}: the checks ran to the end", repr(error)[:400])
+        page.close()
+    context.close()
+
+
 # ------------------------------------------------------------------------ main
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description="The course in a real browser.")
@@ -499,6 +540,11 @@ def main(argv: list[str] | None = None) -> int:
     )
     parser.add_argument("--no-site", action="store_true", help="skip the website's pages")
     parser.add_argument("--headed", action="store_true", help="show the browser")
+    parser.add_argument(
+        "--require-widget-state",
+        action="store_true",
+        help="fail (instead of skip) a site page whose notebook stores no widget state",
+    )
     args = parser.parse_args(argv)
 
     from playwright.sync_api import sync_playwright
@@ -519,32 +565,14 @@ def main(argv: list[str] | None = None) -> int:
         shutil.copy2(path, workdir / "notebooks")
     lab = None
     try:
-        # The README's set-up trusts the notebooks; do the same in this fresh trust database.
-        trust = subprocess.run(
-            [sys.executable, "-m", "jupyter", "trust", *sorted((workdir / "notebooks").glob("*"))],
-            env=env,
-            capture_output=True,
-            text=True,
-            timeout=120,
-        )
-        report.check(
-            trust.returncode == 0, "jupyter trust signs the notebooks", trust.stderr.strip()[-200:]
-        )
-        lab = JupyterLab(workdir, env)
         with sync_playwright() as playwright:
             browser = playwright.chromium.launch(
                 executable_path=CHROMIUM, headless=not args.headed, args=["--no-sandbox"]
             )
-            ready = lab.wait_ready()
-            detail = lab.url if ready else lab.log_tail()
-            if report.check(ready, "JupyterLab starts on 127.0.0.1 with a token", detail):
-                context = browser.new_context(viewport={"width": 1400, "height": 1000})
-                context.set_default_timeout(60_000)
-                for path in chosen:
-                    page = context.new_page()
-                    check_notebook(page, lab, path.name, stored_notebook(path), report)
-                    page.close()
-                context.close()
+            if chosen:
+                trust_notebooks(workdir, env, report)
+                lab = JupyterLab(workdir, env)
+                check_notebooks_in_lab(browser, lab, chosen, report)
             if not args.no_site:
                 sources = {p.stem: stored_notebook(p) for p in notebooks}
                 if report.check(
@@ -552,7 +580,10 @@ def main(argv: list[str] | None = None) -> int:
                     "the website is built",
                     f"{args.site} (python site/build.py)",
                 ):
-                    check_site(browser, args.site, sources, report)
+                    try:
+                        check_site(browser, args.site, sources, report, args.require_widget_state)
+                    except Exception as error:  # report it and still stop everything
+                        report.check(False, "site: the checks ran to the end", repr(error)[:400])
             browser.close()
     finally:
         if lab is not None:
