@@ -1,271 +1,267 @@
-r"""Checkers for the exercises of notebook 04, the slack-variable example (thesis Appendix A.1).
+r"""Checkers for the exercises of notebook 04, slack variables (thesis Appendix A.1).
 
-Three exercises:
+Each exercise asks for a function of the data of a one-unknown level like (111): an equality
+:math:`a x = b`, soft inequality rows :math:`c_k x \le d_k` (one slack each) and the hard bound
+:math:`x \le u` handed down by priority 1, with the level cost
+:math:`(a x - b)^2 + \rho \|w\|^2` ((112) with the slack weight :math:`\rho`). The checker calls
+the function on levels it draws at random and compares with a reference it computes itself:
 
-* :func:`check_modified_example` — optimum ``[x, w1, w2]`` of a modified version of (111);
-* :func:`check_qp_matrices` — the QP data ``H, f, A, b`` of (113)-(114) for variant 2 of the
-  example, with the cost (112) taken literally (slacks weighted like the equality);
-* :func:`check_rho_threshold` — the largest slack weight for which variant 2's optimum still
-  sits on the hard constraint :math:`x \le 3`.
+* :func:`check_level_optimum` — the optimum :math:`[x^*, w^*]` of such a level;
+* :func:`check_qp_113` — its QP data :math:`H, f, A, b` in the form (113);
+* :func:`check_rho_threshold` — the largest :math:`\rho` at which the optimum of the family of
+  variant 2 still sits on the hard bound.
 
-The problem data are available as :func:`exercise_tasks` and :func:`variant2_tasks`, so the
-notebook and the checker use the same numbers.
+The feedback names the kind of mistake and never prints the expected value.
 """
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
 
-from .. import Task, solve
+from .. import Task, solve, solve_qp
 from ..methods.lexqp import build_level_qp
-from ..problems import LevelProblem
-from ._feedback import Feedback, Verdict, as_array, close, compare, missing
+from ._feedback import Feedback, Verdict, as_array
+from .nb06_lexicographic_sdp import own_answer
 
-__all__ = [
-    "exercise_tasks",
-    "variant2_tasks",
-    "check_modified_example",
-    "check_qp_matrices",
-    "check_rho_threshold",
-]
+__all__ = ["check_level_optimum", "check_qp_113", "check_rho_threshold"]
+
+_FORBIDDEN = [solve, solve_qp, build_level_qp]
 
 
-def exercise_tasks() -> list[Task]:
-    r"""Return the modified example of exercise 1.
-
-    Priority 1: :math:`x - 4 \le 0`. Priority 2: :math:`0.5 x - 2 = 0`, :math:`-x + 5 \le 0`
-    (slack :math:`w_1`), :math:`x - 1 \le 0` (slack :math:`w_2`). Slack weight 1, i.e. the cost
-    (112) as printed: :math:`\|0.5x - 2\|^2 + \|w\|^2`.
-    """
-    return [
-        Task.inequality("hard", [1.0], 4.0, priority=1),
-        Task.equality("eq", [0.5], 2.0, priority=2),
-        Task.inequality("w1", [-1.0], -5.0, priority=2),
-        Task.inequality("w2", [1.0], 1.0, priority=2),
-    ]
-
-
-def variant2_tasks(upper: float = 0.0) -> list[Task]:
-    r"""Return variant 2 of (111), with :math:`x \le` ``upper`` as the last task.
-
-    The thesis replaces :math:`x - 3.5 \le 0` by :math:`x \le 0` (``upper = 0``).
-    """
-    return [
-        Task.inequality("hard", [1.0], 3.0, priority=1),
-        Task.equality("eq", [0.5], 2.0, priority=2),
-        Task.inequality("w1", [-1.0], -5.0, priority=2),
-        Task.inequality("w2", [1.0], upper, priority=2),
-    ]
+def _random_levels(rng: np.random.Generator, count: int = 5):
+    """Levels (a, b, C, d, u, rho) with some soft rows violated at the optimum, some not."""
+    levels = [(0.5, 2.0, np.array([-1.0, 1.0]), np.array([-5.0, 1.0]), 4.0, 1.0),
+              (0.5, 2.0, np.array([-1.0, 1.0]), np.array([-5.0, 3.5]), 3.0, 0.5),
+              (-1.2, -3.0, np.array([1.0]), np.array([4.0]), 1.5, 2.0)]
+    for _ in range(count - 1):
+        m = int(rng.integers(1, 4))
+        a = float(rng.uniform(0.3, 1.5)) * rng.choice([-1.0, 1.0])
+        C = rng.choice([-1.0, 1.0], size=m) * rng.uniform(0.5, 2.0, size=m)
+        d = rng.normal(scale=2.0, size=m)
+        levels.append((a, float(rng.normal(scale=2.0)), C, d, float(rng.uniform(0.0, 3.0)),
+                       float(rng.choice([0.25, 0.5, 2.0, 3.0]))))
+    return levels
 
 
-def _optimum(tasks: list[Task], slack_weight: float) -> np.ndarray:
-    """Return ``[x, w1, w2]`` of the lexicographic optimum of a 1-unknown slack example."""
-    sol = solve(tasks, method="lexqp", slack_weight=slack_weight)
-    lv = sol.levels[1]
-    return np.array([sol.x[0], lv.slacks["w1"][0], lv.slacks["w2"][0]])
+def _level_tasks(a: float, b: float, C: np.ndarray, d: np.ndarray, u: float) -> list[Task]:
+    return ([Task.inequality("hard", [1.0], u, priority=1), Task.equality("eq", [a], b, priority=2)]
+            + [Task.inequality(f"row{k}", [C[k]], d[k], priority=2) for k in range(len(C))])
 
 
-def check_modified_example(answer) -> Verdict:
-    r"""Check ``[x, w1, w2]``, the optimum of the second level of :func:`exercise_tasks`.
+def _optimum(a, b, C, d, u, rho) -> np.ndarray:
+    sol = solve(_level_tasks(a, b, C, d, u), method="lexqp", slack_weight=rho)
+    return np.concatenate([sol.x, [sol.levels[1].slacks[f"row{k}"][0] for k in range(len(C))]])
+
+
+def check_level_optimum(func: Callable) -> Verdict:
+    r"""Check ``func(a, b, C, d, u, rho) -> [x, w_1, ..., w_m]``, the optimum of one level.
+
+    The level minimises :math:`(a x - b)^2 + \rho \sum_k w_k^2` subject to
+    :math:`c_k x - w_k \le d_k` and the hard :math:`x \le u`.
 
     Parameters
     ----------
-    answer
-        Three numbers: :math:`x^*` and the two slacks :math:`w_1^*, w_2^*` at the optimum.
+    func : callable
+        ``func(a, b, C, d, u, rho)`` with floats ``a, b, u, rho`` and arrays ``C, d`` of shape
+        ``(m,)``; returns ``m + 1`` numbers.
 
-        Whether the answer is right (to 1e-4).
+    Returns
+    -------
+    Verdict
+        True when every generated level is answered right (to 1e-5).
     """
-    fb = Feedback("nb04, exercise 1: the modified slack example")
-    if missing(fb, answer):
-        return fb.done()
-    y = as_array(fb, answer, (3,), "your answer [x, w1, w2]")
-    if y is None:
-        return fb.done()
-    tasks = exercise_tasks()
-    ref = _optimum(tasks, 1.0)
-    x, w = y[0], y[1:]
-    tol = 1e-4
-    if not abs(x - ref[0]) <= tol:
-        half = _optimum(tasks, 0.5)
-        eq_only = solve(tasks[:2], method="lexqp").x[0]
-        if x > 4 + tol:
-            fb.fail(f"x = {x:.4g} violates the priority-1 task x - 4 <= 0",
-                    "priority 1 is a hard constraint for level 2: it never gets a slack")
-        elif abs(x - half[0]) <= tol:
-            fb.fail(f"x = {x:.4g} is the optimum with the slacks weighted by 1/2, as in (113)",
-                    "this exercise takes (112) literally: ||0.5x - 2||^2 + ||w||^2, slack "
-                    "weight 1")
-        elif abs(x - eq_only) <= tol:
-            fb.fail(f"x = {x:.4g} minimises the equality task alone",
-                    "the violated inequalities of priority 2 add w1^2 + w2^2 to the cost; "
-                    "they pull x away from 4")
+    fb = Feedback("nb04, exercise 1: the optimum of a level with slacks")
+    for a, b, C, d, u, rho in _random_levels(np.random.default_rng(41)):
+        out = own_answer(fb, func, a, b, C.copy(), d.copy(), u, rho, forbidden=_FORBIDDEN,
+                         returns="[x, w_1, ..., w_m]")
+        if out is None:
+            return fb.done()
+        y = as_array(fb, out, None, "your answer")
+        if y is None:
+            return fb.done()
+        y = y.reshape(-1)
+        if y.size != len(C) + 1:
+            fb.fail(f"for a level with {len(C)} soft rows you returned {y.size} numbers",
+                    "return x followed by one slack per soft row")
+            return fb.done()
+        ref = _optimum(a, b, C, d, u, rho)
+        if np.allclose(y, ref, atol=1e-5):
+            continue
+        x, w = y[0], y[1:]
+        tol = 1e-5
+        if x > u + tol:
+            fb.fail("x breaks the hard bound x <= u of priority 1",
+                    "a row handed down from priority 1 is hard: it gets no slack")
+        elif np.any(w < -tol):
+            fb.fail("a slack is negative",
+                    "at the optimum each slack is w_k = max(c_k x - d_k, 0)")
+        elif not np.allclose(w, np.maximum(C * x - d, 0.0), atol=tol):
+            fb.fail("the slacks do not match your x",
+                    "for a given x the smallest admissible slacks are max(c_k x - d_k, 0), and "
+                    "the cost makes them that small")
+        elif rho != 1.0 and np.isclose(x, _optimum(a, b, C, d, u, 1.0)[0], atol=tol):
+            fb.fail("x is the optimum for slack weight 1: rho is not used",
+                    "the cost is (a x - b)^2 + rho * sum w_k^2")
+        elif np.isclose(x, _optimum(a, b, C, d, u, rho / 2)[0], atol=tol):
+            fb.fail("x is the optimum with the slacks weighted by rho / 2",
+                    "the 1/2 of 1/2 y^T H y belongs to the QP form (113), not to the cost (112)")
+        elif np.isclose(x, min(b / a, u), atol=tol) and not np.isclose(x, ref[0], atol=tol):
+            fb.fail("x minimises the equality task alone",
+                    "the violated soft rows add rho * w_k^2 to the cost and pull x away")
         else:
-            fb.fail(f"x = {x:.4g} is not the optimum",
-                    "on the interval where both inequalities are violated, w1 = 5 - x and "
-                    "w2 = x - 1; set the derivative of (0.5x - 2)^2 + w1^2 + w2^2 to zero "
-                    "and check the result against the hard constraint")
-    if np.any(w < -tol):
-        fb.fail(f"the slacks {np.round(w, 4)} contain a negative entry",
-                "at the optimum a slack is w = max(J x - b, 0) >= 0; check the sign of "
-                "-x + 5 <= 0 and x - 1 <= 0")
-    else:
-        consistent = np.maximum(np.array([-x + 5.0, x - 1.0]), 0.0)
-        if not close(w, consistent, tol):
-            fb.fail(f"the slacks {np.round(w, 4)} do not match your x = {x:.4g}: the smallest "
-                    f"admissible slacks there are {np.round(consistent, 4)}",
-                    "w1 >= -x + 5 and w2 >= x - 1, and minimising ||w||^2 makes each as small "
-                    "as allowed")
-        elif fb.ok is False and close(w, ref[1:], tol):
-            fb.note("your slacks are right; only x is off")
-    return fb.done(f"Correct: x* = {ref[0]:.4f}, w* = {np.round(ref[1:], 4)}; both "
-                   "inequalities are violated and both rows would be locked for lower levels.")
+            fb.fail("x is not the optimum",
+                    "the cost is a convex piecewise quadratic in x: on each interval between "
+                    "the breakpoints d_k / c_k set its derivative to zero, then respect x <= u")
+        return fb.done()
+    return fb.done("Correct: the optimum of every level, slacks max(c_k x - d_k, 0).")
 
 
-def _reference_qp(slack_weight: float = 1.0):
-    """Return (H, f, A, b) of variant 2 in the thesis's row order, from the package."""
-    problem = LevelProblem(
-        priority=2, task_names=("eq", "w1", "w2"),
-        A=np.array([[0.5]]), b=np.array([2.0]),
-        C=np.array([[-1.0], [1.0]]), d=np.array([-5.0, 0.0]),
-        C_hard=np.array([[1.0]]), d_hard=np.array([3.0]),
-        E_lock=np.zeros((0, 1)), g_lock=np.zeros(0),
-        x0=np.zeros(1), N=np.eye(1), slack_weight=slack_weight,
-    )
-    qp = build_level_qp(problem)
-    order = [2, 0, 1]  # the package puts slack rows first; (114) puts the hard row first
-    return qp.H, qp.f, qp.C[order], qp.d[order]
-
-
-def _rows_match(A, b, A_ref, b_ref, tol=1e-6) -> bool:
-    """Return whether [A | b] and [A_ref | b_ref] hold the same rows (any order and scale)."""
-    M = np.column_stack([A, b])
-    M_ref = np.column_stack([A_ref, b_ref])
-
+def _rows_match(A: np.ndarray, b: np.ndarray, A_ref: np.ndarray, b_ref: np.ndarray,
+                tol: float = 1e-6) -> bool:
+    """Return whether [A | b] and [A_ref | b_ref] hold the same rows (any order, positive scale)."""
     def normalise(rows):
         norms = np.linalg.norm(rows, axis=1)
         norms[norms == 0] = 1.0
         return rows / norms[:, None]
 
-    M, M_ref = normalise(M), normalise(M_ref)
-    used = set()
+    M, M_ref = normalise(np.column_stack([A, b])), normalise(np.column_stack([A_ref, b_ref]))
+    if M.shape != M_ref.shape:
+        return False
+    used: set[int] = set()
     for row in M:
-        hit = [i for i in range(len(M_ref)) if i not in used and close(row, M_ref[i], tol)]
+        hit = [i for i in range(len(M_ref)) if i not in used and np.allclose(row, M_ref[i],
+                                                                            atol=tol)]
         if not hit:
             return False
         used.add(hit[0])
-    return len(used) == len(M_ref)
+    return True
 
 
-def check_qp_matrices(H, f, A, b) -> Verdict:
-    r"""Check the QP data of variant 2 written in the form (113).
+def check_qp_113(func: Callable) -> Verdict:
+    r"""Check ``func(a, b, C, d, u, rho) -> (H, f, A, bvec)``, the QP (113) of one level.
 
-    The unknown is :math:`y = [x, w_1, w_2]`; the cost is
-    :math:`\tfrac12 y^\top H y + f^\top y`, equal to (112) *as printed*,
-    :math:`\|0.5x - 2\|^2 + \|w\|^2`, up to a constant; the constraints are
-    :math:`A y - b \le 0`, one row per inequality (the hard one first, as in (114); any order
-    and any positive scaling of a row is accepted).
-
-    Parameters
-    ----------
-    H, f, A, b
-        Shapes ``(3, 3)``, ``(3,)``, ``(3, 3)``, ``(3,)``.
-
-        Whether the data are right.
-    """
-    fb = Feedback("nb04, exercise 2: the QP data (113)-(114) of variant 2")
-    if missing(fb, H, f, A, b):
-        return fb.done()
-    H = as_array(fb, H, (3, 3), "H")
-    f = as_array(fb, f, (3,), "f")
-    A = as_array(fb, A, (3, 3), "A")
-    b = as_array(fb, b, (3,), "b")
-    if any(v is None for v in (H, f, A, b)):
-        return fb.done()
-    H_ref, f_ref, A_ref, b_ref = _reference_qp(1.0)
-    compare(fb, H, H_ref, "H", [
-        (_reference_qp(0.5)[0],
-         "H = diag(0.5, 1, 1) is the thesis's (114): it weights the slacks by 1/2",
-         "with 1/2 y^T H y, the term ||w||^2 of (112) needs 2 on the slack diagonal"),
-        (H_ref / 2, "H is half of what it should be",
-         "the cost is 1/2 y^T H y + f^T y, so H is twice the matrix of the quadratic form: "
-         "(0.5x)^2 = 1/2 * (2 * 0.25) x^2")],
-        (f"H = {np.round(H, 4).tolist()} is not the Hessian of (112)",
-         "H is twice the matrix of the quadratic part of (112): expand the squares"),
-        atol=1e-6, rtol=0)
-    compare(fb, f, f_ref, "f", [
-        (-f_ref, "f has the wrong sign (the sign printed in (114))",
-         "expand (0.5x - 2)^2 = 0.25x^2 - 2x + 4: the linear term is -2x, so f = [-2, 0, 0]")],
-        (f"f = {np.round(f, 4).tolist()} is not the linear term of (112)",
-         "f = -2 L^T m for the least-squares form ||L y - m||^2 (thesis (34)); the slacks "
-         "have no linear term"), atol=1e-6, rtol=0)
-    if not _rows_match(A, b, A_ref, b_ref):
-        if _rows_match(A, -b, A_ref, b_ref):
-            fb.fail("the rows of A are right but b has the wrong sign (the sign printed in "
-                    "(114))",
-                    "with A y - b <= 0 the hard row x - 3 <= 0 needs b = +3, and -x - w1 + 5 <= 0 "
-                    "needs b = -5")
-        elif _rows_match(A * np.array([1.0, -1.0, -1.0]), b, A_ref, b_ref):
-            fb.fail("the slack columns of A have the wrong sign",
-                    "a slack relaxes its row: c x - w <= d, so the slack column holds -1")
-        elif not np.any(np.all(np.abs(A[:, 1:]) < 1e-12, axis=1)):
-            fb.fail("no row of A is free of slack variables",
-                    "the priority-1 task is a hard constraint: its row has zeros in the slack "
-                    "columns")
-        else:
-            fb.fail("the constraint rows [A | b] do not encode the three inequalities",
-                    "one row per inequality (the hard one and the two relaxed by a slack), "
-                    "each written as (row) . [x, w1, w2] - b <= 0")
-    return fb.done("Correct: these are (113)-(114) with the signs fixed and the slack weight "
-                   "of (112).")
-
-
-def _x_of_rho(rho: float) -> float:
-    return float(solve(variant2_tasks(), method="lexqp", slack_weight=rho).x[0])
-
-
-def _threshold(lo: float = 1e-3, hi: float = 10.0, iters: int = 45) -> float:
-    """Bisection on the slack weight: the largest rho with x*(rho) = 3."""
-    for _ in range(iters):
-        mid = 0.5 * (lo + hi)
-        if _x_of_rho(mid) >= 3.0 - 1e-9:
-            lo = mid
-        else:
-            hi = mid
-    return 0.5 * (lo + hi)
-
-
-def check_rho_threshold(rho) -> Verdict:
-    r"""Check the largest slack weight :math:`\rho` at which variant 2 has :math:`x^* = 3`.
-
-    At and below it the hard constraint :math:`x \le 3` is active.
+    Unknown :math:`y = [x, w_1, \dots, w_m]`; cost :math:`\tfrac12 y^\top H y + f^\top y`, equal
+    to :math:`(a x - b)^2 + \rho\|w\|^2` up to a constant; constraints :math:`A y - b_{vec} \le 0`:
+    the hard row :math:`x \le u` and one row :math:`c_k x - w_k \le d_k` per soft row (any order,
+    any positive scaling of a row).
 
     Parameters
     ----------
-    rho
-        A positive number.
+    func : callable
+        Same arguments as in :func:`check_level_optimum`; returns ``H`` ``(m+1, m+1)``, ``f``
+        ``(m+1,)``, ``A`` ``(m+1, m+1)``, ``bvec`` ``(m+1,)``.
 
-        Whether ``rho`` is the threshold (to 1e-4).
+    Returns
+    -------
+    Verdict
+        True when every generated level is answered right.
     """
-    fb = Feedback("nb04, exercise 3: the slack weight at which x* leaves the hard constraint")
-    if missing(fb, rho):
-        return fb.done()
-    v = as_array(fb, rho, (), "rho")
-    if v is None:
-        return fb.done()
-    rho = float(v)
-    ref = _threshold()
-    if rho <= 0:
-        fb.fail(f"rho = {rho:g} is not a valid slack weight", "the slack weight is positive")
-    elif abs(rho - ref) > 1e-4:
-        x = _x_of_rho(rho)
-        if x >= 3.0 - 1e-9:
-            fb.fail(f"at rho = {rho:g} the optimum is still x* = 3: the threshold is larger",
-                    "the slacks pull x down towards the middle of 0 and 5 more strongly as rho "
-                    "grows")
+    fb = Feedback("nb04, exercise 2: the QP data (113)")
+    for a, b, C, d, u, rho in _random_levels(np.random.default_rng(42)):
+        out = own_answer(fb, func, a, b, C.copy(), d.copy(), u, rho, forbidden=_FORBIDDEN,
+                         returns="H, f, A, bvec")
+        if out is None:
+            return fb.done()
+        try:
+            H, f, A, bvec = out
+        except (TypeError, ValueError):
+            fb.fail("the function does not return four arrays", "return H, f, A, bvec")
+            return fb.done()
+        k = len(C) + 1
+        arrays = [as_array(fb, v, shape, name) for v, shape, name in
+                  [(H, (k, k), "H"), (f, (k,), "f"), (A, (k, k), "A"), (bvec, (k,), "bvec")]]
+        if any(v is None for v in arrays):
+            return fb.done()
+        H, f, A, bvec = arrays
+        H_ref = np.diag([2 * a * a] + [2 * rho] * len(C))
+        f_ref = np.concatenate([[-2 * a * b], np.zeros(len(C))])
+        A_ref = np.vstack([np.eye(1, k), np.column_stack([C, -np.eye(len(C))])])
+        b_ref = np.concatenate([[u], d])
+        if not np.allclose(H, H_ref, atol=1e-9):
+            if np.allclose(H, H_ref / 2, atol=1e-9):
+                fb.fail("H is half of what it should be",
+                        "the cost is 1/2 y^T H y: H is twice the matrix of the quadratic form")
+            elif np.allclose(np.diag(H)[1:], rho, atol=1e-9) and np.isclose(H[0, 0], 2 * a * a):
+                fb.fail("the slack entries of H weight the slacks by rho / 2, as (114) does",
+                        "rho * w^2 = 1/2 * (2 rho) w^2: the slack diagonal holds 2 rho")
+            else:
+                fb.fail("H is not the Hessian of the level cost",
+                        "H = diag(2 a^2, 2 rho, ..., 2 rho)")
+        elif not np.allclose(f, f_ref, atol=1e-9):
+            if np.allclose(f, -f_ref, atol=1e-9):
+                fb.fail("f has the wrong sign (the sign printed in (114))",
+                        "the linear term of (a x - b)^2 is -2 a b x, as l = -2 A^T b in (34)")
+            else:
+                fb.fail("f is not the linear term of the level cost",
+                        "only x has a linear term; the slacks have none")
+        elif not _rows_match(A, bvec, A_ref, b_ref):
+            if _rows_match(A, -bvec, A_ref, b_ref):
+                fb.fail("the rows of A are right but bvec has the wrong sign (the sign printed in "
+                        "(114))", "with A y - bvec <= 0 the row x <= u needs bvec = +u")
+            elif _rows_match(A * np.concatenate([[1.0], -np.ones(len(C))]), bvec, A_ref, b_ref):
+                fb.fail("the slack columns of A have the wrong sign",
+                        "a slack relaxes its row, c x - w <= d: its column holds -1")
+            elif not np.any(np.all(np.abs(A[:, 1:]) < 1e-12, axis=1)):
+                fb.fail("no row of A is free of slacks",
+                        "the hard row x <= u has zeros in the slack columns")
+            else:
+                fb.fail("the rows [A | bvec] do not encode the hard row and the relaxed rows",
+                        "one row per inequality, written as row . y - bvec <= 0")
+        if not fb.ok:
+            return fb.done()
+    return fb.done("Correct: (113) with the signs of (34) and the slack weight of the cost.")
+
+
+def check_rho_threshold(func: Callable) -> Verdict:
+    r"""Check ``func(u, c) -> rho``: where the optimum of variant 2 leaves the hard bound.
+
+    The level of variant 2 with the hard bound :math:`x \le u` and the soft row :math:`x \le c`:
+    :math:`(0.5x - 2)^2 + \rho(w_1^2 + w_2^2)`, :math:`-x - w_1 \le -5`, :math:`x - w_2 \le c`.
+    The answer is the largest :math:`\rho` at which :math:`x^* = u` (for :math:`c < 2u - 5`,
+    :math:`u < 4`, both soft rows violated at :math:`x = u`).
+
+    Parameters
+    ----------
+    func : callable
+        ``func(u, c)`` with floats; returns a float.
+
+    Returns
+    -------
+    Verdict
+        True when every generated pair is answered right (relative 1e-6).
+    """
+    fb = Feedback("nb04, exercise 3: the slack weight at which x* leaves the hard bound")
+    rng = np.random.default_rng(43)
+    pairs = [(3.2, -0.5)] + [(float(u), float(rng.uniform(-1.0, 2 * u - 5.2)))
+                             for u in rng.uniform(2.8, 3.8, size=4)]
+    for u, c in pairs:
+        out = own_answer(fb, func, u, c, forbidden=_FORBIDDEN, returns="a number rho")
+        if out is None:
+            return fb.done()
+        v = as_array(fb, out, None, "rho")
+        if v is None:
+            return fb.done()
+        if v.size != 1:
+            fb.fail("return one number")
+            return fb.done()
+        rho = float(v.reshape(-1)[0])
+        # d/dx of the cost at x = u is (0.5u - 2) + 2 rho (2u - 5 - c), zero at the threshold
+        ref = (2.0 - 0.5 * u) / (2.0 * (2.0 * u - 5.0 - c))
+        if np.isclose(rho, ref, rtol=1e-6, atol=0):
+            continue
+        if rho <= 0:
+            fb.fail("rho is not positive", "a slack weight is positive")
+        elif np.isclose(rho, 2 * ref, rtol=1e-6) or np.isclose(rho, ref / 2, rtol=1e-6):
+            fb.fail("off by a factor 2",
+                    "the derivative of (0.5x - 2)^2 is 2 * 0.5 * (0.5x - 2), and of rho w^2 it "
+                    "is 2 rho w dw/dx")
+        elif np.isclose(rho, -ref, rtol=1e-6):
+            fb.fail("the sign is wrong", "x* stays at u while the cost still decreases there")
         else:
-            fb.fail(f"at rho = {rho:g} the optimum is x* = {x:.4f} < 3 already: the threshold "
-                    "is smaller",
-                    "write x*(rho) from the derivative of (0.5x - 2)^2 + rho[(5 - x)^2 + x^2] "
-                    "and solve x*(rho) = 3")
-    return fb.done(f"Correct: rho = {ref:.4f}. Below it the hard row x <= 3 is active; above "
-                   "it the optimum moves towards 2.5 as rho grows.")
+            fb.fail("rho is not the threshold",
+                    "write the derivative of the cost at x = u (both soft rows violated) and "
+                    "find the rho that makes it zero")
+        return fb.done()
+    return fb.done("Correct: below this rho the hard bound is active, above it x* moves inside.")
