@@ -1,127 +1,140 @@
-"""The checkers of notebook 05 accept right answers and explain typical wrong ones."""
+"""The checkers of notebook 05 call the student's function on data they draw, accept right
+answers, name typical mistakes, refuse the package's own implementation and never print the
+expected value."""
+
+import re
 
 import numpy as np
 
+from lexsdp_teach import QPData, qp_to_sdp
 from lexsdp_teach.exercises import nb05_qp_to_sdp as ex
-
-F0 = np.array([[0.0, 1.0, 0.0], [1.0, -1.0, 0.0], [0.0, 0.0, -0.25]])
-F1 = np.array([[0.0, -2.0, 0.0], [-2.0, 0.0, 0.0], [0.0, 0.0, 1.0]])
-F2 = np.array([[-1.0, 0.0, 0.0], [0.0, 0.0, 0.0], [0.0, 0.0, 0.0]])
+from lexsdp_teach.lmi import svec
 
 
-def test_F_matrices_accepts_the_right_answer(capsys):
-    assert ex.check_F_matrices([F0, F1, F2])
-    assert "Correct" in capsys.readouterr().out
+def epigraph_F(L, m, C, d, sign=1.0, corner=1.0, ineq=1.0):
+    p, n = L.shape
+    s = C.shape[0]
+    size = 1 + p + s
+    Fs = []
+    for i in range(n + 2):                     # constant, x_1..x_n, gamma
+        M = np.zeros((1 + p, 1 + p))
+        D = np.zeros(s)
+        if i == 0:
+            M[1:, 1:] = np.eye(p)
+            M[0, 1:] = M[1:, 0] = -m
+            D = -d
+        elif i <= n:
+            M[0, 1:] = M[1:, 0] = L[:, i - 1]
+            D = C[:, i - 1]
+        else:
+            M[0, 0] = corner
+        F = np.zeros((size, size))
+        F[:1 + p, :1 + p] = -sign * M
+        F[1 + p:, 1 + p:] = ineq * np.diag(D)
+        Fs.append(F)
+    return Fs
 
 
-def test_F_matrices_accepts_the_congruent_sign_of_r(capsys):
-    T = np.diag([1.0, -1.0, 1.0])
-    assert ex.check_F_matrices([T @ F @ T for F in (F0, F1, F2)])
-    assert "1 - 2x" in capsys.readouterr().out
+def schur(A, B, C):
+    S = C - B @ np.linalg.solve(A, B.T)
+    scale = max(np.linalg.norm(C, 2), np.linalg.norm(B, 2) ** 2 / np.linalg.eigvalsh(A)[0])
+    return S, bool(np.linalg.eigvalsh(S).min() >= -1e-9 * scale)
 
 
-def test_F_matrices_rejects_plus_M(capsys):
-    S = np.diag([-1.0, -1.0, 1.0])
-    assert not ex.check_F_matrices([S @ F for F in (F0, F1, F2)])
-    assert "+M" in capsys.readouterr().out
+def my_svec(X):
+    k = X.shape[0]
+    return np.array([X[i, j] * (1.0 if i == j else np.sqrt(2.0)) for j in range(k)
+                     for i in range(j + 1)])
 
 
-def test_F_matrices_rejects_dropped_constant(capsys):
-    G0 = np.diag([0.0, -1.0, -0.25])
-    G1 = np.array([[-4.0, -2.0, 0.0], [-2.0, 0.0, 0.0], [0.0, 0.0, 1.0]])
-    assert not ex.check_F_matrices([G0, G1, F2])
-    assert "drops the constant" in capsys.readouterr().out
+def _out(capsys):
+    return capsys.readouterr().out
 
 
-def test_F_matrices_rejects_inequality_sign(capsys):
-    flip = np.ones((3, 3))
-    flip[2, 2] = -1.0
-    assert not ex.check_F_matrices([F * flip for F in (F0, F1, F2)])
-    assert "inequality block has the wrong sign" in capsys.readouterr().out
+def test_right_answers_accepted(capsys):
+    assert ex.check_epigraph_F(epigraph_F)
+    assert ex.check_epigraph_F(lambda L, m, C, d: epigraph_F(-L, -m, C, d))   # r -> -r
+    assert ex.check_schur_complement(schur)
+    assert ex.check_svec(my_svec)
+    assert _out(capsys).count("Correct") == 4
 
 
-def test_F_matrices_rejects_missing_identity(capsys):
-    G0 = F0.copy()
-    G0[1, 1] = 0.0
-    assert not ex.check_F_matrices([G0, F1, F2])
-    assert "F_0" in capsys.readouterr().out
+def test_stubs_say_no_answer_yet(capsys):
+    for check in (ex.check_epigraph_F, ex.check_schur_complement, ex.check_svec):
+        assert not check(lambda *args: None)
+        assert not check(None)
+    out = _out(capsys)
+    assert out.count("no answer yet") == 6 and "returned None" not in out
 
 
-def test_F_matrices_rejects_asymmetric(capsys):
-    G1 = F1.copy()
-    G1[1, 0] = 0.0
-    assert not ex.check_F_matrices([F0, G1, F2])
-    assert "not symmetric" in capsys.readouterr().out
+def test_epigraph_mistakes(capsys):
+    assert not ex.check_epigraph_F(lambda L, m, C, d: epigraph_F(L, m, C, d, sign=-1.0))
+    assert "+M" in _out(capsys)
+    assert not ex.check_epigraph_F(lambda L, m, C, d: epigraph_F(L, m, C, d, ineq=-1.0))
+    assert "inequality block has the wrong sign" in _out(capsys)
+    assert not ex.check_epigraph_F(lambda L, m, C, d: epigraph_F(L, 0 * m, C, d))
+    assert "border" in _out(capsys)
+    assert not ex.check_epigraph_F(lambda L, m, C, d: epigraph_F(L, m, C, d, corner=-1.0))
+    assert "corner" in _out(capsys)
 
 
-def test_F_matrices_rejects_wrong_count(capsys):
-    assert not ex.check_F_matrices([F0, F1])
-    assert "expected 3" in capsys.readouterr().out
+def test_schur_mistakes(capsys):
+    def printed(A, B, C):
+        return C - B.T @ np.linalg.solve(A, B), True
+
+    def times_a(A, B, C):
+        return C - B @ A @ B.T, True
+
+    def exact_zero(A, B, C):
+        S = C - B @ np.linalg.inv(A) @ B.T
+        return S, bool(np.linalg.eigvalsh(S).min() >= 0)
+
+    assert not ex.check_schur_complement(printed)
+    assert "printed in (117)" in _out(capsys)
+    assert not ex.check_schur_complement(times_a)
+    assert "instead of A^-1" in _out(capsys)
+    assert not ex.check_schur_complement(exact_zero)
+    assert "tolerance relative" in _out(capsys)
+    assert not ex.check_schur_complement(lambda A, B, C: (schur(A, B, C)[0], True))
+    assert "called PSD" in _out(capsys)
 
 
-def _blocks():
-    return ex.exercise_blocks()
+def test_svec_mistakes(capsys):
+    def unscaled(X):
+        return np.array([X[i, j] for j in range(len(X)) for i in range(j + 1)])
+
+    def row_order(X):
+        iu, ju = np.triu_indices(len(X))
+        return X[iu, ju] * np.where(iu == ju, 1.0, np.sqrt(2.0))
+
+    assert not ex.check_svec(unscaled)
+    assert "not scaled" in _out(capsys)
+    assert not ex.check_svec(row_order)
+    assert "row by row" in _out(capsys)
+    assert not ex.check_svec(lambda X: X.ravel())
+    assert "all k^2 entries" in _out(capsys)
 
 
-def test_schur_accepts(capsys):
-    A, B, C = _blocks()
-    assert ex.check_schur_complement(C - B @ np.linalg.inv(A) @ B.T, True)
-    assert "Correct" in capsys.readouterr().out
+def test_copied_numbers_rejected(capsys):
+    # the notebook's 3x3 example matrix, vectorised right, is not the answer for other matrices
+    fixed = my_svec(np.array([[4.0, 1.0, 2.0], [1.0, 5.0, 3.0], [2.0, 3.0, 6.0]]))
+    assert not ex.check_svec(lambda X: fixed)
+    assert "Not yet" in _out(capsys)
 
 
-def test_schur_rejects_the_printed_formula(capsys):
-    A, B, C = _blocks()
-    assert not ex.check_schur_complement(C - B.T @ np.linalg.inv(A) @ B)
-    assert "(117)" in capsys.readouterr().out
+def test_package_calls_rejected(capsys):
+    def via_package(L, m, C, d):
+        n = L.shape[1]
+        return qp_to_sdp(QPData(L=L, m=m, C=C, d=d, E=np.zeros((0, n)), g=np.zeros(0),
+                                n_x=n)).F_matrices()
+
+    assert not ex.check_epigraph_F(via_package)
+    assert not ex.check_svec(svec)
+    assert _out(capsys).count("the exercise asks for your own") == 2
 
 
-def test_schur_rejects_missing_inverse(capsys):
-    A, B, C = _blocks()
-    assert not ex.check_schur_complement(C - B @ A @ B.T)
-    assert "instead of A^-1" in capsys.readouterr().out
-
-
-def test_schur_rejects_the_complement_of_C(capsys):
-    A, B, C = _blocks()
-    assert not ex.check_schur_complement(A - B.T @ np.linalg.inv(C) @ B)
-    assert "Schur complement of C" in capsys.readouterr().out
-
-
-def test_schur_rejects_wrong_psd_verdict(capsys):
-    A, B, C = _blocks()
-    assert not ex.check_schur_complement(C - B @ np.linalg.inv(A) @ B.T, False)
-    assert "singular, not indefinite" in capsys.readouterr().out
-
-
-def test_svec_accepts(capsys):
-    r = np.sqrt(2.0)
-    assert ex.check_svec([4.0, r * 1.0, 5.0, r * 2.0, r * 3.0, 6.0])
-    assert "Correct" in capsys.readouterr().out
-
-
-def test_svec_rejects_missing_sqrt2(capsys):
-    assert not ex.check_svec([4.0, 1.0, 5.0, 2.0, 3.0, 6.0])
-    assert "sqrt(2)" in capsys.readouterr().out
-
-
-def test_svec_rejects_factor_two(capsys):
-    assert not ex.check_svec([4.0, 2.0, 5.0, 4.0, 6.0, 6.0])
-    assert "not 2" in capsys.readouterr().out
-
-
-def test_svec_rejects_row_order(capsys):
-    r = np.sqrt(2.0)
-    assert not ex.check_svec([4.0, r, 2 * r, 5.0, 3 * r, 6.0])
-    assert "row by row" in capsys.readouterr().out
-
-
-def test_svec_rejects_full_matrix(capsys):
-    assert not ex.check_svec(ex.exercise_matrix())
-    assert "all 9 entries" in capsys.readouterr().out
-
-
-def test_unanswered_exercises_say_so(capsys):
-    assert not ex.check_F_matrices(None)
-    assert not ex.check_schur_complement(None)
-    assert not ex.check_svec(None)
-    assert capsys.readouterr().out.count("no answer yet") == 3
+def test_feedback_never_prints_the_expected_value(capsys):
+    ex.check_epigraph_F(lambda L, m, C, d: [2 * F for F in epigraph_F(L, m, C, d)])
+    ex.check_schur_complement(lambda A, B, C: (schur(A, B, C)[0] + 0.1, True))
+    ex.check_svec(lambda X: my_svec(X) + 0.1)
+    assert not re.search(r"\d\.\d", _out(capsys))
