@@ -28,7 +28,11 @@ from ._feedback import Feedback, Verdict, as_array, call_own, missing
 __all__ = ["check_lock_or_keep", "check_free_directions", "check_hard_rows", "check_two_levels"]
 
 _EPS = np.finfo(float).eps
-_FORBIDDEN = [solve, build_level_sdp, build_level_qp, linalg.pinv, linalg.rank, linalg.null_space]
+# the package's solvers and its rank and least-squares helpers (whichever this version has)
+_FORBIDDEN = [solve, build_level_sdp, build_level_qp] + [
+    getattr(linalg, name) for name in ("pinv", "rank", "null_space", "lstsq_min_norm",
+                                       "constrained_lstsq", "reduce_rows", "complement")
+    if callable(getattr(linalg, name, None))]
 
 
 def own_answer(fb: Feedback, func: Callable, *args, forbidden: list[Callable], returns: str):
