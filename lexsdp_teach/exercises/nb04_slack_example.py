@@ -50,11 +50,6 @@ def _level_tasks(a: float, b: float, C: np.ndarray, d: np.ndarray, u: float) -> 
             + [Task.inequality(f"row{k}", [C[k]], d[k], priority=2) for k in range(len(C))])
 
 
-def _optimum(a, b, C, d, u, rho) -> np.ndarray:
-    sol = solve(_level_tasks(a, b, C, d, u), method="lexqp", slack_weight=rho)
-    return np.concatenate([sol.x, [sol.levels[1].slacks[f"row{k}"][0] for k in range(len(C))]])
-
-
 def check_level_optimum(func: Callable) -> Verdict:
     r"""Check ``func(a, b, C, d, u, rho) -> [x, w_1, ..., w_m]``, the optimum of one level.
 
@@ -73,6 +68,12 @@ def check_level_optimum(func: Callable) -> Verdict:
         True when every generated level is answered right (to 1e-5).
     """
     fb = Feedback("nb04, exercise 1: the optimum of a level with slacks")
+
+    def optimum(a, b, C, d, u, rho):
+        sol = solve(_level_tasks(a, b, C, d, u), method="lexqp", slack_weight=rho)
+        return np.concatenate([sol.x, [sol.levels[1].slacks[f"row{k}"][0]
+                                       for k in range(len(C))]])
+
     for a, b, C, d, u, rho in _random_levels(np.random.default_rng(41)):
         out = own_answer(fb, func, a, b, C.copy(), d.copy(), u, rho, forbidden=_FORBIDDEN,
                          returns="[x, w_1, ..., w_m]")
@@ -86,7 +87,7 @@ def check_level_optimum(func: Callable) -> Verdict:
             fb.fail(f"for a level with {len(C)} soft rows you returned {y.size} numbers",
                     "return x followed by one slack per soft row")
             return fb.done()
-        ref = _optimum(a, b, C, d, u, rho)
+        ref = optimum(a, b, C, d, u, rho)
         if np.allclose(y, ref, atol=1e-5):
             continue
         x, w = y[0], y[1:]
@@ -101,10 +102,10 @@ def check_level_optimum(func: Callable) -> Verdict:
             fb.fail("the slacks do not match your x",
                     "for a given x the smallest admissible slacks are max(c_k x - d_k, 0), and "
                     "the cost makes them that small")
-        elif rho != 1.0 and np.isclose(x, _optimum(a, b, C, d, u, 1.0)[0], atol=tol):
+        elif rho != 1.0 and np.isclose(x, optimum(a, b, C, d, u, 1.0)[0], atol=tol):
             fb.fail("x is the optimum for slack weight 1: rho is not used",
                     "the cost is (a x - b)^2 + rho * sum w_k^2")
-        elif np.isclose(x, _optimum(a, b, C, d, u, rho / 2)[0], atol=tol):
+        elif np.isclose(x, optimum(a, b, C, d, u, rho / 2)[0], atol=tol):
             fb.fail("x is the optimum with the slacks weighted by rho / 2",
                     "the 1/2 of 1/2 y^T H y belongs to the QP form (113), not to the cost (112)")
         elif np.isclose(x, min(b / a, u), atol=tol) and not np.isclose(x, ref[0], atol=tol):
