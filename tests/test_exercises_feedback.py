@@ -63,8 +63,8 @@ def test_call_returns_the_result():
         ("text", {}, "the answer is not a function (got str)"),
         (lambda x: 1 / 0, {}, "your function raised ZeroDivisionError: division by zero"),
         (lambda x: 1 / 0, {"what": "your builder"}, "your builder raised ZeroDivisionError"),
-        (lambda x: None, {}, "your function returned None\n    Hint: write the body"),
-        (lambda x: None, {"returns": "a (2, 3) array"}, "Hint: return a (2, 3) array"),
+        (lambda x: None, {}, "no answer yet: your function returned None\n    Hint: write the"),
+        (lambda x: None, {"returns": "a (2, 3) array"}, "and return a (2, 3) array"),
     ],
 )
 def test_call_turns_failures_into_feedback(func, kwargs, expected):

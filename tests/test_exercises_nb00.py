@@ -1,12 +1,16 @@
-"""Checkers of notebook 00: right answers pass, typical wrong ones fail with a useful message."""
+"""Checkers of notebook 00: right answers pass, typical wrong ones fail with a useful message,
+the package's own implementation is refused and no message gives the answer away."""
 
 from __future__ import annotations
+
+import re
 
 import numpy as np
 import pytest
 
-from lexsdp_teach import Task
+from lexsdp_teach import Task, solve
 from lexsdp_teach.exercises import nb00_start_here as ex
+from lexsdp_teach.robots.base import ChainLink, Robot
 
 
 def rail_jacobian(q, l1, l2):
@@ -17,11 +21,8 @@ def rail_jacobian(q, l1, l2):
                      [0.0, 1.0, 1.0]])
 
 
-def right_stack():
-    J = rail_jacobian(ex.RAIL_Q, *ex.RAIL_LENGTHS)
-    return [Task.equality("tip", J[:2], ex.RAIL_V_DES, priority=1),
-            Task.equality("rail", [[1.0, 0.0, 0.0]], [ex.RAIL_SPEED], priority=2),
-            Task.equality("elbow", [[0.0, 0.0, 1.0]], [0.0], priority=3)]
+def numbers_in(text):
+    return [float(x) for x in re.findall(r"-?\d+\.\d+", text)]
 
 
 def test_rail_jacobian_right(capsys):
@@ -45,6 +46,8 @@ def test_rail_jacobian_matches_finite_differences():
         (lambda q, l1, l2: rail_jacobian(q, l1, l2) + np.outer([0, 0, 1], [1, 0, 0]),
          "does not turn"),
         (lambda q, l1, l2: rail_jacobian(q, l1, l2) - np.outer([1, 0, 0], [1, 0, 0]), "rail"),
+        (lambda q, l1, l2: rail_jacobian(q, l1, l2) * np.array([1, 1, 0.5]), "column(s) of q2"),
+        (lambda q, l1, l2: rail_jacobian([0.3, 0.4, 1.1], l1, l2), "position rows"),
         (lambda q, l1, l2: None, "None"),
         (lambda q, l1, l2: 1 / 0, "ZeroDivisionError"),
         ("not a function", "not a function"),
@@ -56,61 +59,113 @@ def test_rail_jacobian_wrong(answer, expected, capsys):
     assert "Not yet" in out and expected in out
 
 
-def test_free_dof(capsys):
-    assert ex.check_free_dof([1, 0, 0])
-    capsys.readouterr()
-    assert not ex.check_free_dof([1, 0, -1])
-    assert "negative" in capsys.readouterr().out
-    assert not ex.check_free_dof([2, 1, 0])
-    assert "after level 1" in capsys.readouterr().out
-    assert not ex.check_free_dof([1, 0])
-    assert "expected 3" in capsys.readouterr().out
-    assert not ex.check_free_dof(None)
-    assert "no answer" in capsys.readouterr().out
+def test_rail_jacobian_refuses_the_package_robot(capsys):
+    def with_package(q, l1, l2):
+        Robot("rail", [ChainLink("prismatic")]).jacobian(np.zeros(1))
+        return rail_jacobian(q, l1, l2)
+
+    assert not ex.check_rail_arm_jacobian(with_package)
+    assert "package's" in capsys.readouterr().out
 
 
-def test_stack_right(capsys):
-    assert ex.check_stack(right_stack())
+def test_rail_jacobian_feedback_never_shows_the_expected_matrix(capsys):
+    ex.check_rail_arm_jacobian(lambda q, l1, l2: rail_jacobian(q, l1, l2) * 1.1)
+    out = capsys.readouterr().out
+    assert "Not yet" in out and "[1, 0, 0]" not in out and "[[" not in out
+
+
+def free_dof(jacobians):
+    n = jacobians[0].shape[1]
+    return [n - np.linalg.matrix_rank(np.vstack(jacobians[: k + 1]))
+            for k in range(len(jacobians))]
+
+
+def test_free_dof_right(capsys):
+    assert ex.check_free_dof(free_dof)
     assert "Correct" in capsys.readouterr().out
 
 
-def test_stack_right_with_scaled_rows_and_other_priority_numbers(capsys):
-    tip, rail, elbow = right_stack()
-    tasks = [tip.with_priority(2),
-             Task.equality("rail", [[2.0, 0.0, 0.0]], [2 * ex.RAIL_SPEED], priority=5),
-             Task.equality("elbow", [[0.0, 0.0, -1.0]], [0.0], priority=9)]
-    assert ex.check_stack(tasks)
+def test_free_dof_wrong(capsys):
+    def by_rows(jacobians):
+        n = jacobians[0].shape[1]
+        return list(np.maximum(n - np.cumsum([J.shape[0] for J in jacobians]), 0))
+
+    def by_ranks(jacobians):
+        n = jacobians[0].shape[1]
+        return list(np.maximum(n - np.cumsum([np.linalg.matrix_rank(J) for J in jacobians]), 0))
+
+    assert not ex.check_free_dof(by_rows)
+    assert "number of rows" in capsys.readouterr().out
+    assert not ex.check_free_dof(by_ranks)
+    assert "one by one" in capsys.readouterr().out
+    assert not ex.check_free_dof(lambda js: free_dof(js)[:-1])
+    assert "one count per level" in capsys.readouterr().out
+    assert not ex.check_free_dof(lambda js: [1, 0, 0])             # the rail arm's, copied
+    assert "Not yet" in capsys.readouterr().out
+    assert not ex.check_free_dof(None)
+    assert "not a function" in capsys.readouterr().out
 
 
-def test_stack_swapped(capsys):
-    tip, rail, elbow = right_stack()
-    assert not ex.check_stack([tip, rail.with_priority(3), elbow.with_priority(2)])
-    assert "swapped" in capsys.readouterr().out
+def test_free_dof_refuses_the_package_solver(capsys):
+    def with_solver(jacobians):
+        tasks = [Task.equality(f"t{i}", J, np.zeros(J.shape[0]), priority=i + 1)
+                 for i, J in enumerate(jacobians)]
+        return [lv.dof_after for lv in solve(tasks, method="ls").levels]
+
+    assert not ex.check_free_dof(with_solver)
+    assert "package's" in capsys.readouterr().out
 
 
-def test_stack_one_level(capsys):
-    assert not ex.check_stack([t.with_priority(1) for t in right_stack()])
-    assert "share a priority" in capsys.readouterr().out
+def right_stack(q, lengths, v_des, rail_speed):
+    J = rail_jacobian(q, *lengths)
+    return [Task.equality("tip", J[:2], v_des, priority=1),
+            Task.equality("rail", [[1.0, 0.0, 0.0]], [rail_speed], priority=2),
+            Task.equality("elbow", [[0.0, 0.0, 1.0]], [0.0], priority=3)]
 
 
-def test_stack_tip_below(capsys):
-    tip, rail, elbow = right_stack()
-    assert not ex.check_stack([tip.with_priority(3), rail.with_priority(1),
-                               elbow.with_priority(2)])
-    assert "not on top" in capsys.readouterr().out
+def test_stack_right(capsys):
+    assert ex.check_rail_stack(right_stack)
+    assert "Correct" in capsys.readouterr().out
 
 
-def test_stack_wrong_rhs_and_kind(capsys):
-    tip, rail, elbow = right_stack()
-    assert not ex.check_stack([tip, Task.equality("rail", [[1.0, 0, 0]], [0.0], priority=2),
-                               elbow])
-    assert "rail task asks" in capsys.readouterr().out
-    assert not ex.check_stack([tip, rail, Task.inequality("elbow", [[0, 0, 1.0]], [0.0],
-                                                          priority=3)])
-    assert "inequality" in capsys.readouterr().out
-    transposed = Task.equality("tip", rail_jacobian(ex.RAIL_Q, *ex.RAIL_LENGTHS)[:2, ::-1],
-                               ex.RAIL_V_DES, priority=1)
-    assert not ex.check_stack([transposed, rail, elbow])
-    assert "column order" in capsys.readouterr().out
-    assert not ex.check_stack(None)
-    assert "no answer" in capsys.readouterr().out
+def test_stack_right_with_scaled_rows_and_other_priority_numbers():
+    def scaled(q, lengths, v_des, rail_speed):
+        tip, _, _ = right_stack(q, lengths, v_des, rail_speed)
+        return [tip.with_priority(2),
+                Task.equality("rail", [[2.0, 0.0, 0.0]], [2 * rail_speed], priority=5),
+                Task.equality("elbow", [[0.0, 0.0, -1.0]], [0.0], priority=9)]
+
+    assert ex.check_rail_stack(scaled)
+
+
+def reorder(p_tip, p_rail, p_elbow):
+    def stack(*args):
+        tip, rail, elbow = right_stack(*args)
+        return [tip.with_priority(p_tip), rail.with_priority(p_rail),
+                elbow.with_priority(p_elbow)]
+    return stack
+
+
+@pytest.mark.parametrize(
+    ("answer", "expected"),
+    [
+        (reorder(1, 3, 2), "swapped"),
+        (reorder(1, 1, 1), "share a priority"),
+        (reorder(3, 1, 2), "not on top"),
+        (lambda q, L, v, s: right_stack(q, L, v, 0.0), "d_dot = rail_speed"),
+        (lambda q, L, v, s: right_stack(q, L, -v, s), "desired tip velocity"),
+        (lambda q, L, v, s: right_stack([0.3, 0.4, 1.1], L, v, s), "position Jacobian"),
+        (lambda q, L, v, s: right_stack(q, L, v, s)[:2], "expected 3"),
+        (lambda q, L, v, s: None, "returned None"),
+    ],
+)
+def test_stack_wrong(answer, expected, capsys):
+    assert not ex.check_rail_stack(answer)
+    out = capsys.readouterr().out
+    assert "Not yet" in out and expected in out
+
+
+def test_stack_feedback_never_shows_the_expected_tasks(capsys):
+    ex.check_rail_stack(lambda q, L, v, s: right_stack(q, L, v, 2 * s + 0.1))
+    out = capsys.readouterr().out
+    assert "Not yet" in out and "[[" not in out and "q_dot =" not in out

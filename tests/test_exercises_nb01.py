@@ -1,4 +1,5 @@
-"""Checkers of notebook 01: right answers pass, typical wrong ones fail with a useful message."""
+"""Checkers of notebook 01: right answers pass, typical wrong ones fail with a useful message,
+the package's own Jacobians are refused and no message gives the answer away."""
 
 from __future__ import annotations
 
@@ -6,6 +7,7 @@ import numpy as np
 import pytest
 
 from lexsdp_teach.exercises import nb01_task_jacobian as ex
+from lexsdp_teach.robots.planar import PlanarArm
 
 
 def jacobian3(q, lengths):
@@ -26,11 +28,17 @@ def test_dimensions(capsys):
     assert not ex.check_dimensions((3, 7, 3))
     assert "planar case" in capsys.readouterr().out
     assert not ex.check_dimensions((6, 7, 6))
-    assert "orientation" in capsys.readouterr().out
+    assert "whole pose" in capsys.readouterr().out
     assert not ex.check_dimensions((6, 6, 3))
     assert "number of joints" in capsys.readouterr().out
     assert not ex.check_dimensions(None)
     assert "no answer" in capsys.readouterr().out
+
+
+def test_dimensions_feedback_never_names_the_numbers(capsys):
+    ex.check_dimensions((3, 7, 6))
+    out = capsys.readouterr().out
+    assert "Not yet" in out and "6" not in out.replace("r = 6", "")
 
 
 def test_jacobian3_right(capsys):
@@ -44,8 +52,10 @@ def test_jacobian3_right(capsys):
         (lambda q, lengths: jacobian3(q, lengths).T, "transpose"),
         (lambda q, lengths: jacobian3(q, lengths)[:2], "rotation row"),
         (lambda q, lengths: -jacobian3(q, lengths) + np.outer([0, 0, 2], [1, 1, 1]), "wrong sign"),
-        (lambda q, lengths: jacobian3(q, lengths) - np.outer([0, 0, 1], [0, 0, 1]), "[1, 1, 1]"),
+        (lambda q, lengths: jacobian3(q, lengths) - np.outer([0, 0, 1], [0, 0, 1]),
+         "its own rate"),
         (lambda q, lengths: jacobian3(q, lengths)[:, [0, 1, 1]], "joint(s) 3"),
+        (lambda q, lengths: jacobian3([0.3, -0.7, 1.1], lengths), "are wrong"),   # copied
         (lambda q, lengths: np.zeros((2, 2)), "expected (3, 3)"),
         (lambda q, lengths: None, "None"),
     ],
@@ -56,14 +66,27 @@ def test_jacobian3_wrong(answer, expected, capsys):
     assert "Not yet" in out and expected in out
 
 
-def test_manipulability(capsys):
-    def right(q, lengths):
-        Jv = jacobian3(q, lengths)[:2]
-        return np.sqrt(np.linalg.det(Jv @ Jv.T))
+def test_jacobian3_refuses_the_package(capsys):
+    assert not ex.check_jacobian3(lambda q, lengths: PlanarArm(lengths).planar_jacobian(q))
+    out = capsys.readouterr().out
+    assert "package's" in out and "your own" in out
 
-    assert ex.check_manipulability(right)
+
+def test_jacobian3_feedback_never_shows_the_expected_matrix(capsys):
+    ex.check_jacobian3(lambda q, lengths: jacobian3(q, lengths) * 1.01)
+    out = capsys.readouterr().out
+    assert "Not yet" in out and "[[" not in out and "[1, 1, 1]" not in out
+
+
+def manipulability(q, lengths):
+    Jv = jacobian3(q, lengths)[:2]
+    return np.sqrt(np.linalg.det(Jv @ Jv.T))
+
+
+def test_manipulability(capsys):
+    assert ex.check_manipulability(manipulability)
     assert "Correct" in capsys.readouterr().out
-    assert not ex.check_manipulability(lambda q, lengths: right(q, lengths) ** 2)
+    assert not ex.check_manipulability(lambda q, lengths: manipulability(q, lengths) ** 2)
     assert "without the square root" in capsys.readouterr().out
     assert not ex.check_manipulability(lambda q, lengths: abs(np.linalg.det(jacobian3(q, lengths))))
     assert "full 3 x 3 Jacobian" in capsys.readouterr().out
@@ -76,20 +99,68 @@ def test_manipulability(capsys):
     assert "J_v J_v^T (2 x 2)" in capsys.readouterr().out
     assert not ex.check_manipulability(lambda q, lengths: [1.0, 2.0])
     assert "one scalar" in capsys.readouterr().out
-
-
-def test_singular_configs(capsys):
-    right = [bool(np.linalg.svd(jacobian3(q, ex.SINGULAR_LENGTHS)[:2], compute_uv=False)[-1]
-                  < 1e-9) for q in ex.SINGULAR_CANDIDATES]
-    assert right == [True, True, False, False, True, False]
-    assert ex.check_singular_configs(right)
-    assert "Correct" in capsys.readouterr().out
-    two_aligned = list(right)
-    two_aligned[3] = True                      # "links 1 and 2 aligned" is not enough
-    assert not ex.check_singular_configs(two_aligned)
+    assert not ex.check_manipulability(lambda q, lengths: 0.713)          # a copied number
     out = capsys.readouterr().out
-    assert "candidate 3" in out and "is regular" in out
-    assert not ex.check_singular_configs([True] * 3)
-    assert "expected 6" in capsys.readouterr().out
-    assert not ex.check_singular_configs(None)
+    assert "Not yet" in out
+
+
+def test_manipulability_refuses_the_package_and_hides_the_value(capsys):
+    def package(q, lengths):
+        Jv = PlanarArm(lengths).planar_jacobian(q)[:2]
+        return np.sqrt(np.linalg.det(Jv @ Jv.T))
+
+    assert not ex.check_manipulability(package)
+    assert "package's" in capsys.readouterr().out
+    ex.check_manipulability(lambda q, lengths: 1.05 * manipulability(q, lengths))
+    out = capsys.readouterr().out
+    assert "Not yet" in out and "you return" not in out
+
+
+def test_why_not_det(capsys):
+    assert ex.check_why_not_det("c")
+    assert "Correct" in capsys.readouterr().out
+    for wrong in ("a", "b", "d"):
+        assert not ex.check_why_not_det(wrong)
+        out = capsys.readouterr().out
+        assert "Not yet" in out and "(c)" not in out and "'c'" not in out
+    assert not ex.check_why_not_det("z")
+    assert "not one of the choices" in capsys.readouterr().out
+    assert not ex.check_why_not_det(None)
     assert "no answer" in capsys.readouterr().out
+
+
+def is_singular(q, lengths):
+    return bool(np.linalg.svd(jacobian3(q, lengths)[:2], compute_uv=False)[-1] < 1e-9)
+
+
+def test_is_singular_right(capsys):
+    assert ex.check_is_singular(is_singular)
+    assert "Correct" in capsys.readouterr().out
+    assert ex.check_is_singular(lambda q, L: np.linalg.matrix_rank(jacobian3(q, L)[:2]) < 2)
+
+
+@pytest.mark.parametrize(
+    ("answer", "expected"),
+    [
+        (lambda q, L: bool(np.linalg.det(jacobian3(q, L)[:2] @ jacobian3(q, L)[:2].T) == 0.0),
+         "regular"),
+        (lambda q, L: bool(abs(np.linalg.det(jacobian3(q, L))) < 1e-9), "full 3 x 3"),
+        (lambda q, L: bool(np.linalg.svd(jacobian3(q, L)[:2], compute_uv=False)[-1] < 0.03),
+         "too loose"),
+        (lambda q, L: np.linalg.svd(jacobian3(q, L)[:2], compute_uv=False)[-1], "not True"),
+        (lambda q, L: [True, True, False, False, True, False], "not True"),   # a copied list
+    ],
+)
+def test_is_singular_wrong(answer, expected, capsys):
+    assert not ex.check_is_singular(answer)
+    out = capsys.readouterr().out
+    assert "Not yet" in out and expected in out
+
+
+def test_is_singular_refuses_the_package(capsys):
+    def package(q, lengths):
+        s = np.linalg.svd(PlanarArm(lengths).planar_jacobian(q)[:2], compute_uv=False)
+        return bool(s[-1] < 1e-9)
+
+    assert not ex.check_is_singular(package)
+    assert "package's" in capsys.readouterr().out

@@ -7,6 +7,7 @@ import pytest
 
 from lexsdp_teach import Task, solve
 from lexsdp_teach.exercises import nb02_least_squares as ex
+from lexsdp_teach.linalg import null_space, pinv
 
 
 def svd_pinv(A, cutoff=1e-9, damping=0.0):
@@ -102,13 +103,26 @@ def test_damped_hierarchy(capsys):
     assert ex.check_damped_hierarchy(hierarchy)
     assert "Correct" in capsys.readouterr().out
 
+    def without_cutoff(pairs, damping):
+        """Damped steps s / (s^2 + lambda^2) with no cutoff at all: right for lambda > 0."""
+        n = pairs[0][0].shape[1]
+        x, P = np.zeros(n), np.eye(n)
+        for J, s in pairs:
+            A = J @ P
+            U, sv, Vt = np.linalg.svd(A, full_matrices=False)
+            x = x + (Vt.T * (sv / (sv**2 + damping**2))) @ U.T @ (s - J @ x)
+            P = P - svd_pinv(A) @ A
+        return x
+
+    assert ex.check_damped_hierarchy(without_cutoff)
+    capsys.readouterr()
+
     def normal_equations(pairs, damping):
         n = pairs[0][0].shape[1]
         x, P = np.zeros(n), np.eye(n)
         for J, s in pairs:
             A = J @ P
-            x = x + np.linalg.solve(A.T @ A + damping**2 * np.eye(n), A.T @ (s - J @ x)) \
-                if damping > 0 else x + svd_pinv(A) @ (s - J @ x)
+            x = x + np.linalg.solve(A.T @ A + damping**2 * np.eye(n), A.T @ (s - J @ x))
             P = P - svd_pinv(A) @ A
         return x
 
@@ -120,3 +134,33 @@ def test_damped_hierarchy(capsys):
     assert "undamped" in capsys.readouterr().out
     assert not ex.check_damped_hierarchy(lambda p, lam: hierarchy(p, np.sqrt(lam)))
     assert "lambda^2" in capsys.readouterr().out
+    assert not ex.check_damped_hierarchy(lambda p, lam: np.zeros(p[0][0].shape[1]))
+    out = capsys.readouterr().out
+    assert "not the damped hierarchy" in out
+
+
+def test_hierarchies_refuse_the_package(capsys):
+    def package(pairs, damping=0.0):
+        tasks = [Task.equality(f"t{i}", J, s, priority=i + 1) for i, (J, s) in enumerate(pairs)]
+        return solve(tasks, method="ls", damping=damping).x
+
+    assert not ex.check_n_level(package)
+    assert "package's" in capsys.readouterr().out
+    assert not ex.check_damped_hierarchy(package)
+    assert "package's" in capsys.readouterr().out
+
+
+def test_pinv_and_projector_refuse_the_package(capsys):
+    assert not ex.check_pinv(lambda A, c: pinv(A, c))
+    assert "package's" in capsys.readouterr().out
+    assert not ex.check_null_projector(lambda A: null_space(A) @ null_space(A).T)
+    assert "package's" in capsys.readouterr().out
+
+
+def test_feedback_never_prints_the_reference(capsys):
+    assert not ex.check_n_level(lambda pairs: hierarchy(pairs) * 0.9)
+    out = capsys.readouterr().out
+    assert "Not yet" in out and "[" not in out.split("\n", 1)[1]
+    assert not ex.check_damped_hierarchy(lambda p, lam: hierarchy(p, lam) + 0.01)
+    out = capsys.readouterr().out
+    assert "Not yet" in out and "[" not in out.split("\n", 1)[1]

@@ -1,4 +1,5 @@
-"""Checkers of notebook 03: right answers pass, typical wrong ones fail with a useful message."""
+"""Checkers of notebook 03: right answers pass, typical wrong ones fail with a useful message,
+the package's own implementation is refused and no message gives the answer away."""
 
 from __future__ import annotations
 
@@ -7,6 +8,8 @@ import pytest
 
 from lexsdp_teach import Task
 from lexsdp_teach.exercises import nb03_qp_approaches as ex
+from lexsdp_teach.methods.wqp import build_wqp
+from lexsdp_teach.tasks import group_levels
 
 
 def test_normalisation_right(capsys):
@@ -24,6 +27,7 @@ def test_normalisation_right(capsys):
         (lambda J: np.linalg.norm(2 * J.T @ J), "Frobenius"),
         (lambda J: np.linalg.norm(2 * J.T @ J, 2) ** 2, "square root"),
         (lambda J: 2 * J.T @ J, "expected one"),
+        (lambda J: 18.0, "your h is wrong"),                     # a copied number
         (lambda J: None, "None"),
     ],
 )
@@ -33,47 +37,108 @@ def test_normalisation_wrong(answer, expected, capsys):
     assert "Not yet" in out and expected in out
 
 
-def test_geq_task(capsys):
-    assert ex.check_geq_task(Task.inequality("g", [[-1.0, -2.0]], [-1.0]))
-    assert ex.check_geq_task(Task.inequality("g", [[-3.0, -6.0]], [-3.0]))
-    capsys.readouterr()
-    assert not ex.check_geq_task(Task.inequality("g", [[1.0, 2.0]], [1.0]))
-    assert "other half-plane" in capsys.readouterr().out
-    assert not ex.check_geq_task(Task.inequality("g", [[-1.0, -2.0]], [1.0]))
-    assert "right-hand side has the wrong sign" in capsys.readouterr().out
-    assert not ex.check_geq_task(Task.equality("g", [[1.0, 2.0]], [1.0]))
-    assert "equality" in capsys.readouterr().out
-    assert not ex.check_geq_task(None)
-    assert "no answer" in capsys.readouterr().out
+def test_normalisation_refuses_the_package_and_hides_the_value(capsys):
+    def package(J):
+        tasks = [Task.equality("t", J, np.zeros(J.shape[0]))]
+        build_wqp(group_levels(tasks), J.shape[1])
+        return np.linalg.norm(2 * J.T @ J, 2)
+
+    assert not ex.check_normalisation(package)
+    assert "package's" in capsys.readouterr().out
+    ex.check_normalisation(lambda J: 1.5 * np.linalg.norm(2 * J.T @ J, 2))
+    out = capsys.readouterr().out
+    assert "Not yet" in out and "you return" not in out
 
 
-def right_stack():
-    return [Task.equality("line", [[1.0, 1.0]], [1.0], priority=1),
-            Task.inequality("a", [[-1.0, 0.0]], [-2.0], priority=2),
-            Task.inequality("b", [[0.0, -1.0]], [0.0], priority=2),
-            Task.inequality("c", [[1.0, 0.0]], [3.0], priority=2)]
+def band(name, J, lower, upper):
+    return Task.inequality(name, np.vstack([J, -J]), np.concatenate([upper, -lower]))
 
 
-def test_stack_right(capsys):
-    assert ex.check_stack(right_stack())
+def test_band_right(capsys):
+    assert ex.check_band_task(band)
     assert "Correct" in capsys.readouterr().out
-    one_task = [right_stack()[0],
-                Task.inequality("all", [[-1.0, 0.0], [0.0, -1.0], [1.0, 0.0]], [-2.0, 0.0, 3.0],
-                                priority=2)]
-    assert ex.check_stack(one_task)
+    assert ex.check_band_task(lambda n, J, lo, up: Task.inequality(
+        n, np.vstack([-3 * J, J]), np.concatenate([-3 * lo, up])))
 
 
-def test_stack_wrong(capsys):
-    line, a, b, c = right_stack()
-    assert not ex.check_stack([line.with_priority(3), a, b, c])
-    assert "swapped" in capsys.readouterr().out
-    assert not ex.check_stack([line.with_priority(2), a, b, c])
-    assert "share a level" in capsys.readouterr().out
-    assert not ex.check_stack([line, Task.inequality("a", [[1.0, 0.0]], [2.0], priority=2), b, c])
-    assert "x1 >= 2 points the wrong way" in capsys.readouterr().out
-    assert not ex.check_stack([line, a, b, c.with_priority(3)])
-    assert "different levels" in capsys.readouterr().out
-    assert not ex.check_stack([line, Task.equality("a", [[1.0, 0.0]], [2.0], priority=2), b, c])
-    assert "equality rows" in capsys.readouterr().out
-    assert not ex.check_stack(None)
+@pytest.mark.parametrize(
+    ("answer", "expected"),
+    [
+        (lambda n, J, lo, up: Task.inequality(n, np.vstack([J, J]), np.concatenate([up, lo])),
+         "J x <= l"),
+        (lambda n, J, lo, up: Task.inequality(n, np.vstack([J, -J]), np.concatenate([up, lo])),
+         "negates J but not"),
+        (lambda n, J, lo, up: Task.inequality(n, np.vstack([J, J]), np.concatenate([up, -lo])),
+         "negates the bound but not J"),
+        (lambda n, J, lo, up: Task.inequality(n, J, up), "only one side"),
+        (lambda n, J, lo, up: Task.equality(n, J, up), "equality"),
+        (lambda n, J, lo, up: Task.inequality(n, [[-1.0, -2.0]], [-1.0]), "row(s)"),  # copied
+        (lambda n, J, lo, up: None, "returned None"),
+    ],
+)
+def test_band_wrong(answer, expected, capsys):
+    assert not ex.check_band_task(answer)
+    out = capsys.readouterr().out
+    assert "Not yet" in out and expected in out
+
+
+def line_stack(line, halfplanes):
+    a, b = line
+    tasks = [Task.equality("line", [a], [b], priority=1)]
+    for k, (c, d, sense) in enumerate(halfplanes):
+        row, rhs = (c, d) if sense == "<=" else (-c, -d)
+        tasks.append(Task.inequality(f"h{k}", [row], [rhs], priority=2))
+    return tasks
+
+
+def test_line_stack_right(capsys):
+    assert ex.check_line_stack(line_stack)
+    assert "Correct" in capsys.readouterr().out
+
+
+def with_change(change):
+    def stack(line, halfplanes):
+        return change(line_stack(line, halfplanes))
+    return stack
+
+
+@pytest.mark.parametrize(
+    ("answer", "expected"),
+    [
+        (with_change(lambda ts: [ts[0].with_priority(3)] + ts[1:]), "swapped"),
+        (with_change(lambda ts: [ts[0].with_priority(2)] + ts[1:]), "share a level"),
+        (with_change(lambda ts: ts[:-1] + [ts[-1].with_priority(3)]), "different levels"),
+        (lambda line, hp: line_stack(line, [(c, d, "<=") for c, d, _ in hp]),
+         "points the wrong way"),
+        (lambda line, hp: line_stack(line, hp)[:-1], "inequality rows"),
+        (lambda line, hp: [Task.equality("line", [[1.0, 1.0]], [1.0])] + line_stack(line, hp)[1:],
+         "not the line"),
+        (lambda line, hp: None, "returned None"),
+    ],
+)
+def test_line_stack_wrong(answer, expected, capsys):
+    assert not ex.check_line_stack(answer)
+    out = capsys.readouterr().out
+    assert "Not yet" in out and expected in out
+
+
+def test_slack_prediction(capsys):
+    assert ex.check_slack_prediction("b")
+    assert "Correct" in capsys.readouterr().out
+    for wrong in ("a", "c", "d"):
+        assert not ex.check_slack_prediction(wrong)
+        out = capsys.readouterr().out
+        assert "Not yet" in out and "'b'" not in out and "(b)" not in out
+    assert not ex.check_slack_prediction(None)
     assert "no answer" in capsys.readouterr().out
+
+
+def test_slack_prediction_matches_the_solver():
+    from lexsdp_teach import solve
+
+    line = ((np.array([1.0, 1.0]), 1.0))
+    halfplanes = [(np.array([1.0, 0.0]), 2.0, ">="), (np.array([0.0, 1.0]), 0.0, ">="),
+                  (np.array([1.0, 0.0]), 3.0, "<=")]
+    sol = solve(line_stack(line, halfplanes), method="lexqp")
+    slacks = np.concatenate([sol.levels[1].slacks[f"h{k}"] for k in range(3)])
+    assert np.allclose(slacks, [0.5, 0.5, 0.0], atol=1e-6)              # choice (b)

@@ -3,6 +3,7 @@ pictures for widgets (stored widget state), sliders whose stored value lies on t
 figure checked for labels and legends in the cell that draws it, and exercises at the end."""
 
 import json
+import math
 import re
 from pathlib import Path
 
@@ -13,7 +14,7 @@ from lexsdp_teach import plotting
 NOTEBOOKS = sorted((Path(__file__).resolve().parents[1] / "notebooks").glob("[0-9][0-9]_*.ipynb"))
 
 # Notebooks still to be brought to this standard; the set must end empty.
-PENDING = {f"{n:02d}" for n in range(12)}
+PENDING = {"04", "05", "06", "07", "08", "09", "10", "11"}
 
 WIDGET_VIEW = "application/vnd.jupyter.widget-view+json"
 WIDGET_STATE = "application/vnd.jupyter.widget-state+json"
@@ -97,13 +98,17 @@ def test_widgets_have_stored_state_on_their_grid(notebook):
     assert not missing, "widget state not stored: execute with store_widget_state=True"
     for model in state.values():
         attrs = model.get("state", {})
-        if model.get("model_name") not in ("FloatSliderModel", "IntSliderModel"):
+        name = model.get("model_name")
+        if name not in ("FloatSliderModel", "IntSliderModel", "FloatLogSliderModel"):
             continue
         value, low, step = attrs["value"], attrs["min"], attrs["step"]
+        if name == "FloatLogSliderModel":               # the grid is on the exponent
+            value = math.log(value, attrs.get("base", 10.0))
         k = (value - low) / step
         assert abs(k - round(k)) < 1e-6, (
             f"slider {attrs.get('description')!r}: the stored value {value} is not on its grid "
-            f"min + k*step ({low} + k*{step}); the browser would snap it"
+            f"min + k*step ({low} + k*{step}, on the exponent for a log slider); the browser "
+            "would snap it"
         )
 
 
@@ -129,3 +134,23 @@ def test_ends_with_checked_exercises(notebook):
     rest = "".join(_source(c) for c in nb["cells"][heads[-1]:] if c["cell_type"] == "code")
     assert "lexsdp_teach.exercises" in "".join(_source(c) for c in nb["cells"])
     assert re.search(r"\bex\.check_\w+\(", rest) or "check_" in rest, "each exercise has a checker"
+
+
+def test_stored_exercises_hold_stubs(notebook):
+    """A stored exercise cell holds the student's stub: its checker says "no answer yet"."""
+    _, nb = notebook
+    heads = [i for i, c in enumerate(nb["cells"]) if c["cell_type"] == "markdown"
+             and re.search(r"^#+ .*Exercises", _source(c), re.M)]
+    answered = []
+    for i, cell in enumerate(nb["cells"][heads[-1]:] if heads else [], start=heads[-1] if heads
+                             else 0):
+        if cell["cell_type"] != "code" or not re.search(r"\bex\.check_\w+\(", _source(cell)):
+            continue
+        text = "".join(_text(o, "text") for o in cell.get("outputs", [])
+                       if o.get("output_type") == "stream")
+        if "no answer yet" not in text or "Correct" in text:
+            answered.append(i)
+    assert not answered, (
+        f"cells {answered}: a stored exercise shows more than 'no answer yet'; store the stub "
+        "(return None / None), never an answer"
+    )

@@ -178,8 +178,10 @@ def call(fb: Feedback, func, *args, what: str = "your function", returns: str | 
                 "run it yourself on a test input and fix the error")
         return None
     if out is None:
-        fb.fail(f"{what} returned None", f"return {returns}" if returns else
-                "write the body of the function and return the result")
+        # a stub (``return None``) is no answer yet, not a mistake
+        fb.fail(f"no answer yet: {what} returned None",
+                "write the body of the function and return "
+                + (returns if returns else "the result"))
     return out
 
 

@@ -1,10 +1,11 @@
 r"""Checkers for the exercises of notebook 00 (start here): the arm on a rail.
 
-Three exercises:
+Three exercises, each a function the student writes and the checker calls on inputs it makes:
 
 * :func:`check_rail_arm_jacobian` — the rail arm's (3, 3) planar Jacobian;
-* :func:`check_free_dof` — the free directions left after each level of a 3-task stack;
-* :func:`check_stack` — that stack built with :class:`~lexsdp_teach.Task` at :data:`RAIL_Q`.
+* :func:`check_free_dof` — the free directions left after each level of a stack of Jacobians;
+* :func:`check_rail_stack` — the rail arm's 3-task stack (tip, rail, elbow) at any
+  configuration.
 
 The robot of these exercises is not one of the course's: a planar arm whose base slides on a
 rail along :math:`x` (a prismatic joint, :math:`d`), followed by two revolute joints
@@ -15,49 +16,50 @@ tip sits at
 
     p = \begin{bmatrix} d + l_1 c_1 + l_2 c_{12} \\ l_1 s_1 + l_2 s_{12} \end{bmatrix},
     \qquad \varphi = q_1 + q_2 .
+
+No message names the expected matrix, count or joint rates: the feedback names the kind of
+mistake and where it shows (which column, which level, which input).
 """
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
 
 from ..api import solve
+from ..methods.ls import solve_ls
+from ..robots.base import Robot
 from ..tasks import Kind, Task
-from ._feedback import Feedback, Verdict, as_array, call, compare, numbers, task_list
+from ._feedback import Feedback, Verdict, as_array, call, call_own, compare, task_list
 
-__all__ = [
-    "RAIL_LENGTHS",
-    "RAIL_Q",
-    "RAIL_SPEED",
-    "RAIL_V_DES",
-    "check_free_dof",
-    "check_rail_arm_jacobian",
-    "check_stack",
-    "rail_arm_tip",
-]
+__all__ = ["check_free_dof", "check_rail_arm_jacobian", "check_rail_stack", "rail_arm_tip"]
 
-RAIL_LENGTHS = (0.5, 0.4)
-"""Link lengths :math:`l_1, l_2` (m) of the rail arm used by :func:`check_stack`."""
-
-RAIL_Q = (0.3, 0.4, 1.1)
-"""Configuration :math:`(d, q_1, q_2)` (m, rad, rad) used by :func:`check_stack`."""
-
-RAIL_V_DES = (0.1, -0.05)
-"""Desired tip velocity (m/s) used by :func:`check_stack`."""
-
-RAIL_SPEED = 0.2
-"""Desired rail speed (m/s) used by :func:`check_stack`."""
+_PACKAGE_SOLVERS = [solve, solve_ls]
 
 
-def rail_arm_tip(q, l1: float, l2: float) -> np.ndarray:
-    r"""Return the tip pose :math:`(x, y, \varphi)` of the rail arm, shape ``(3,)``."""
+def rail_arm_tip(q: np.ndarray, l1: float, l2: float) -> np.ndarray:
+    r"""Return the tip pose :math:`(x, y, \varphi)` of the rail arm.
+
+    Parameters
+    ----------
+    q : array_like, shape (3,)
+        :math:`(d, q_1, q_2)` in m, rad, rad.
+    l1, l2 : float
+        Link lengths (m).
+
+    Returns
+    -------
+    numpy.ndarray, shape (3,)
+        :math:`x, y` (m) and :math:`\varphi = q_1 + q_2` (rad), for finite differences.
+    """
     d, q1, q2 = np.asarray(q, dtype=float)
     return np.array([d + l1 * np.cos(q1) + l2 * np.cos(q1 + q2),
                      l1 * np.sin(q1) + l2 * np.sin(q1 + q2),
                      q1 + q2])
 
 
-def _reference_jacobian(q, l1: float, l2: float) -> np.ndarray:
+def _jacobian(q, l1: float, l2: float) -> np.ndarray:
     _, q1, q2 = np.asarray(q, dtype=float)
     s1, c1 = np.sin(q1), np.cos(q1)
     s12, c12 = np.sin(q1 + q2), np.cos(q1 + q2)
@@ -66,26 +68,30 @@ def _reference_jacobian(q, l1: float, l2: float) -> np.ndarray:
                      [0.0, 1.0, 1.0]])
 
 
-def check_rail_arm_jacobian(func) -> Verdict:
+def check_rail_arm_jacobian(func: Callable) -> Verdict:
     r"""Check a function ``func(q, l1, l2)`` returning the rail arm's planar Jacobian.
 
-    The expected answer is the (3, 3) matrix with rows :math:`[v_x, v_y, \omega_z]` and
-    columns :math:`(\dot d, \dot q_1, \dot q_2)`.
+    The answer is the (3, 3) matrix with rows :math:`[v_x, v_y, \omega_z]` and columns
+    :math:`(\dot d, \dot q_1, \dot q_2)`, checked at five configurations and link lengths the
+    checker draws; the package's own robot Jacobian is refused.
 
     Parameters
     ----------
     func : callable
-        ``func(q, l1, l2)`` with ``q = (d, q1, q2)``.
+        ``func(q, l1, l2)`` with ``q = (d, q1, q2)``, returning an array of shape (3, 3).
 
-        Whether the function is right at every test configuration.
+    Returns
+    -------
+    Verdict
+        True when the function is right at every test configuration.
     """
     fb = Feedback("nb00, exercise 1: the rail arm's Jacobian")
-    rng = np.random.default_rng(0)
+    rng = np.random.default_rng()
     cases = [((0.0, 0.0, 0.0), 0.5, 0.4)]
     cases += [(tuple(rng.uniform(-2, 2, 3)), *rng.uniform(0.2, 1.5, 2)) for _ in range(4)]
     for q, l1, l2 in cases:
-        out = call(fb, func, np.array(q), float(l1), float(l2),
-                   returns="a numpy array of shape (3, 3)")
+        out = call_own(fb, func, np.array(q), float(l1), float(l2), forbidden=[Robot.jacobian],
+                       returns="a numpy array of shape (3, 3)")
         if not fb.ok:
             return fb.done()
         J = as_array(fb, out, name="the Jacobian")
@@ -95,80 +101,138 @@ def check_rail_arm_jacobian(func) -> Verdict:
             fb.fail("the Jacobian has 2 rows: the rotation row omega_z is missing",
                     "add the row that maps the joint rates to the tip's angular velocity")
             return fb.done()
-        ref = _reference_jacobian(q, l1, l2)
+        ref = _jacobian(q, l1, l2)
         if compare(fb, J, ref, "the Jacobian"):
             continue
         if not fb.ok:
             return fb.done()
+        where = f"at q = {np.round(q, 3).tolist()}, l1 = {l1:.3f}, l2 = {l2:.3f}"
         if np.allclose(J[:2], ref[:2], atol=1e-8):
-            if np.allclose(J[2], [1.0, 1.0, 1.0]):
-                fb.fail("the rotation row is [1, 1, 1]: sliding on the rail does not turn "
-                        "the tip",
-                        "a prismatic joint adds 0 to the angular velocity")
+            if np.isclose(J[2, 0], 1.0) and np.allclose(J[2, 1:], ref[2, 1:]):
+                fb.fail("the rotation row gives the rail joint an angular rate: sliding on the "
+                        "rail does not turn the tip",
+                        "a prismatic joint adds nothing to the tip's angle")
             else:
-                fb.fail(f"the rotation row is {np.round(J[2], 4)}, expected the tip's angle "
-                        "rate phi_dot = q1_dot + q2_dot",
+                fb.fail(f"{where} the rotation row is wrong",
                         "differentiate phi = q1 + q2 with respect to (d, q1, q2)")
             return fb.done()
         wrong_cols = [k for k in range(3) if not np.allclose(J[:2, k], ref[:2, k], atol=1e-8)]
         names = ["d (the rail)", "q1", "q2"]
-        if 0 in wrong_cols:
+        if wrong_cols == [0]:
             fb.fail("the column of the rail joint d is wrong",
-                    "moving the base by delta d moves the tip by delta d along x: the column "
-                    "is [1, 0, 0]")
+                    "differentiate x and y with respect to d: what does moving the base by a "
+                    "small delta along the rail do to the tip?")
         else:
-            fb.fail(f"the position rows are wrong in the column(s) of "
-                    f"{', '.join(names[k] for k in wrong_cols)} at q = {np.round(q, 3)}",
+            fb.fail(f"{where} the position rows are wrong in the column(s) of "
+                    f"{', '.join(names[k] for k in wrong_cols)}",
                     "differentiate x = d + l1 cos q1 + l2 cos(q1+q2) and "
-                    "y = l1 sin q1 + l2 sin(q1+q2); compare with finite differences")
+                    "y = l1 sin q1 + l2 sin(q1+q2); compare with finite differences of "
+                    "ex.rail_arm_tip")
         return fb.done()
-    return fb.done("Correct: the rail column is [1, 0, 0], the revolute columns are those of "
-                   "the 2-link arm.")
+    return fb.done("Correct: the rail translates the tip without turning it; the revolute "
+                   "columns are those of the 2-link arm.")
 
 
-def check_free_dof(answer) -> Verdict:
-    r"""Check the free degrees of freedom left after each level of the rail-arm stack.
+def _stack(n: int, rows: list[int], dependent: list[bool], rng) -> list[np.ndarray]:
+    """Random Jacobians; a ``dependent`` level repeats a combination of the rows above."""
+    jacobians: list[np.ndarray] = []
+    for r, dep in zip(rows, dependent, strict=True):
+        if dep and jacobians:
+            above = np.vstack(jacobians)
+            J = rng.normal(size=(r, above.shape[0])) @ above
+        else:
+            J = rng.normal(size=(r, n))
+        jacobians.append(J)
+    return jacobians
 
-    The stack is the one of :func:`check_stack`: priority 1 the tip velocity (2 rows),
-    priority 2 the rail speed (:math:`\dot d` = a value, 1 row), priority 3 the elbow held
-    still (:math:`\dot q_2 = 0`, 1 row), for the 3-joint rail arm at a regular configuration.
+
+def _free_dof(jacobians: list[np.ndarray]) -> list[int]:
+    n = jacobians[0].shape[1]
+    return [n - int(np.linalg.matrix_rank(np.vstack(jacobians[: k + 1]), tol=1e-9))
+            for k in range(len(jacobians))]
+
+
+def _matches(answer: np.ndarray, counts: np.ndarray) -> bool:
+    """True when ``answer`` is ``counts``, or ``counts`` with negative entries clipped to 0."""
+    return np.array_equal(answer, counts) or np.array_equal(answer, np.maximum(counts, 0))
+
+
+def check_free_dof(func: Callable) -> Verdict:
+    r"""Check ``func(jacobians)``: the free DoF left after each level of a stack.
+
+    After level :math:`k` the free directions are :math:`n - \operatorname{rank}
+    [J_1; \dots; J_k]`: a row that repeats a direction of the levels above takes no freedom.
+    The checker draws stacks on 3 to 7 joints, with levels independent of, partly dependent on
+    and wholly dependent on the levels above; the package's solver is refused.
 
     Parameters
     ----------
-    answer : sequence of int
-        Free DoF after level 1, 2 and 3.
+    func : callable
+        ``func(jacobians)`` with a list of arrays of shape ``(r_i, n)``, highest priority
+        first; returns one integer per level.
+
+    Returns
+    -------
+    Verdict
+        True when every count is right.
     """
     fb = Feedback("nb00, exercise 2: free DoF level by level")
-    arr = numbers(fb, answer, 3, "3 numbers: the free DoF after levels 1, 2 and 3")
-    if arr is None:
+    rng = np.random.default_rng()
+    deficient = _stack(7, [2, 3, 1], [False] * 3, rng)
+    deficient[1][2] = deficient[1][0] + deficient[1][1]          # 3 rows of rank 2
+    cases = [("three independent levels", _stack(6, [2, 1, 2], [False] * 3, rng)),
+             ("a level whose own rows are dependent", deficient),
+             ("a level that only repeats directions of the levels above",
+              _stack(5, [2, 2, 1, 1], [False, False, True, False], rng)),
+             ("more rows than joints", _stack(3, [2, 1, 2], [False] * 3, rng))]
+    for label, jacobians in cases:
+        ref = _free_dof(jacobians)
+        out = call_own(fb, func, [J.copy() for J in jacobians], forbidden=_PACKAGE_SOLVERS,
+                       returns="a list with one integer per level")
+        if not fb.ok:
+            return fb.done()
+        arr = as_array(fb, out, name="your counts")
+        if arr is None:
+            return fb.done()
+        arr = arr.reshape(-1)
+        if arr.size != len(jacobians):
+            fb.fail(f"for {len(jacobians)} levels you return {arr.size} numbers",
+                    "return one count per level, after that level")
+            return fb.done()
+        if np.array_equal(arr, ref):
+            continue
+        n = jacobians[0].shape[1]
+        by_rows = n - np.cumsum([J.shape[0] for J in jacobians])
+        by_ranks = n - np.cumsum([np.linalg.matrix_rank(J) for J in jacobians])
+
+        if _matches(arr, by_ranks):
+            fb.fail(f"on a stack with {label}, you subtract the ranks of the levels one by one",
+                    "a level's rows may repeat directions of the levels above: take the rank "
+                    "of the stacked Jacobians [J_1; ...; J_k]")
+        elif _matches(arr, by_rows):
+            fb.fail(f"on a stack with {label}, you subtract the number of rows",
+                    "a row that repeats a direction already fixed takes no freedom: count "
+                    "independent rows, the rank of all the Jacobians so far, stacked")
+        elif np.any(arr < 0):
+            fb.fail(f"on a stack with {label}, a count is negative",
+                    "once no freedom is left, a lower level gets none: its count stays 0")
+        elif np.any(np.diff(arr) > 0):
+            fb.fail(f"on a stack with {label}, a count grows from one level to the next",
+                    "a level can only use up freedom, never give it back")
+        else:
+            fb.fail(f"on a stack with {label}, your counts are wrong at level(s) "
+                    f"{[int(k) + 1 for k in np.flatnonzero(arr != ref)]}",
+                    "free DoF after level k = number of joints - rank of [J_1; ...; J_k]")
         return fb.done()
-    ref = np.array([1, 0, 0])
-    if np.any(arr < 0):
-        fb.fail("a count of free directions cannot be negative",
-                "once no freedom is left, a lower level gets nothing: its count stays 0 "
-                "(its task is simply not met)")
-    elif np.any(np.diff(arr) > 0):
-        fb.fail("the count grows from one level to the next",
-                "each level can only use up freedom, never give it back")
-    elif not np.array_equal(arr, ref):
-        if arr[0] != 1:
-            fb.fail(f"after level 1 you have {arr[0]:g} free DoF",
-                    "3 joints minus the 2 independent rows of the position task")
-        if arr[1] != 0:
-            fb.fail(f"after level 2 you have {arr[1]:g} free DoF",
-                    "the rail row [1, 0, 0] is independent of the two position rows")
-        if arr[2] != 0:
-            fb.fail(f"after level 3 you have {arr[2]:g} free DoF",
-                    "nothing was left for level 3")
-    return fb.done("Correct: 3 -> 1 -> 0 -> 0. Level 3 gets no freedom, so the elbow task is "
-                   "only met by chance.")
+    return fb.done("Correct: the freedom left is the number of joints minus the rank of "
+                   "everything above, so a repeated direction costs nothing and a level "
+                   "that finds no freedom gets none.")
 
 
-def _reference_stack() -> list[Task]:
-    l1, l2 = RAIL_LENGTHS
-    J = _reference_jacobian(RAIL_Q, l1, l2)
-    return [Task.equality("tip", J[:2], RAIL_V_DES, priority=1),
-            Task.equality("rail", [[1.0, 0.0, 0.0]], [RAIL_SPEED], priority=2),
+def _reference_stack(q, lengths, v_des, rail_speed) -> list[Task]:
+    J = _jacobian(q, *lengths)
+    return [Task.equality("tip", J[:2], v_des, priority=1),
+            Task.equality("rail", [[1.0, 0.0, 0.0]], [rail_speed], priority=2),
             Task.equality("elbow", [[0.0, 0.0, 1.0]], [0.0], priority=3)]
 
 
@@ -186,68 +250,53 @@ def _asked_rate(task: Task, k: int) -> float:
     return float(task.rhs[0] / task.J[0, k])
 
 
-def check_stack(tasks) -> Verdict:
-    r"""Check a task stack for the rail arm: tip velocity, then rail speed, then elbow still.
-
-    At :data:`RAIL_Q` with :data:`RAIL_LENGTHS`: first the tip moves with :data:`RAIL_V_DES`;
-    then, with the freedom left, the rail slides at :data:`RAIL_SPEED`; last, the elbow joint
-    :math:`q_2` stays still. The three tasks have 4 rows for 3 joints, so the order matters.
-
-    Parameters
-    ----------
-    tasks : list of Task
-        The stack, built with :meth:`Task.equality`.
-    """
-    fb = Feedback("nb00, exercise 3: a stack for the rail arm")
-    tasks = task_list(fb, tasks, 3)
-    if tasks is None:
-        return fb.done()
+def _stack_problems(fb: Feedback, tasks: list[Task], q, lengths, v_des, rail_speed) -> None:
+    """Record what is wrong with one stack built for these inputs (nothing when it is right)."""
     if any(t.kind is Kind.INEQUALITY for t in tasks):
         fb.fail("one of your tasks is an inequality; all three tasks here are equalities",
                 "use Task.equality(...)")
-        return fb.done()
+        return
     if len(tasks) != 3:
         fb.fail(f"the stack has {len(tasks)} task(s), expected 3 (tip, rail, elbow)")
-        return fb.done()
-    l1, l2 = RAIL_LENGTHS
-    J = _reference_jacobian(RAIL_Q, l1, l2)
+        return
+    J = _jacobian(q, *lengths)
+    where = f"at q = {np.round(q, 3).tolist()}, lengths = {np.round(lengths, 3).tolist()}"
     tip = [t for t in tasks if t.rows == 2]
     rail = [t for t in tasks if _is_row(t, 0)]
     elbow = [t for t in tasks if _is_row(t, 2)]
     if len(tip) != 1:
         fb.fail("no task has the two rows (vx, vy) of the tip velocity",
-                "the tip task is Task.equality('tip', J[:2], v_des, priority=1)")
-        return fb.done()
+                "the tip task is Task.equality('tip', J_position, v_des, priority=...)")
+        return
     tip = tip[0]
     if not np.allclose(tip.J, J[:2], atol=1e-6):
         if np.allclose(tip.J, J[:2, ::-1], atol=1e-6):
             hint = "keep the column order (d, q1, q2) and one row per tip coordinate"
+        elif np.allclose(tip.J, J[[0, 2]], atol=1e-6) or np.allclose(tip.J, J[1:], atol=1e-6):
+            hint = "the tip velocity task uses the rows vx and vy, not the rotation row"
         else:
-            hint = "use the rows vx, vy of the rail arm's Jacobian (the rail column is [1, 0])"
-        fb.fail(f"the tip task's J is not the rail arm's position Jacobian at q = {RAIL_Q}",
-                hint)
-    elif not np.allclose(tip.rhs, RAIL_V_DES, atol=1e-9):
-        fb.fail(f"the tip task's right-hand side is {np.round(tip.rhs, 4)}, expected the "
-                f"desired velocity {RAIL_V_DES}")
+            hint = "use the rows vx, vy of your rail-arm Jacobian, evaluated at q and lengths"
+        fb.fail(f"{where} the tip task's J is not the rail arm's position Jacobian", hint)
+    elif not np.allclose(tip.rhs, v_des, atol=1e-9):
+        fb.fail("the tip task's right-hand side is not the desired tip velocity v_des",
+                "pass v_des itself as the right-hand side")
     if len(rail) != 1:
         fb.fail("no task acts on the rail joint alone",
-                "the rail task has J = [[1, 0, 0]] and rhs = [the rail speed]")
-    elif not np.isclose(_asked_rate(rail[0], 0), RAIL_SPEED, atol=1e-9):
-        fb.fail(f"the rail task asks d_dot = {_asked_rate(rail[0], 0):.4g}, "
-                f"expected {RAIL_SPEED}")
+                "the rail task has one row that selects d_dot")
+    elif not np.isclose(_asked_rate(rail[0], 0), rail_speed, atol=1e-9):
+        fb.fail("the rail task does not ask d_dot = rail_speed",
+                "its right-hand side, divided by the row's entry, must be rail_speed")
     if len(elbow) != 1:
         fb.fail("no task acts on the elbow joint q2 alone",
-                "the elbow task has J = [[0, 0, 1]] and rhs = [0]")
+                "the elbow task has one row that selects q2_dot")
     elif not np.isclose(_asked_rate(elbow[0], 2), 0.0, atol=1e-12):
-        fb.fail(f"the elbow task asks q2_dot = {_asked_rate(elbow[0], 2):.4g}; keeping it still "
-                "means 0")
+        fb.fail("the elbow task asks the elbow to move; keeping it still asks q2_dot = 0")
     if not fb.ok:
-        return fb.done()
+        return
     p_tip, p_rail, p_elbow = tip.priority, rail[0].priority, elbow[0].priority
     if len({p_tip, p_rail, p_elbow}) < 3:
         fb.fail("two or more tasks share a priority, so they form one level and are traded "
-                "against each other",
-                "give three different priorities: tip 1, rail 2, elbow 3")
+                "against each other", "give the three tasks three different priorities")
     elif p_tip > min(p_rail, p_elbow):
         fb.fail("the tip task is not on top",
                 "priority 1 is the highest; the tip velocity must have the smallest number")
@@ -255,11 +304,49 @@ def check_stack(tasks) -> Verdict:
         fb.fail("the rail and elbow tasks are swapped: the elbow task is above the rail task",
                 "the rail speed comes before keeping the elbow still")
     if not fb.ok:
-        return fb.done()
+        return
     x = solve(tasks, method="ls").x
-    x_ref = solve(_reference_stack(), method="ls").x
+    x_ref = solve(_reference_stack(q, lengths, v_des, rail_speed), method="ls").x
     if not np.allclose(x, x_ref, atol=1e-8):
-        fb.fail(f"your stack gives q_dot = {np.round(x, 4)}, not the answer of the stack asked "
-                "for", "compare each task's J and rhs with the statement")
-    return fb.done("Correct: the tip and the rail get what they ask; the elbow gets no "
-                   "freedom, so q2 moves.")
+        fb.fail(f"{where} your stack asks for something else than the statement",
+                "compare each task's J and rhs with the statement")
+
+
+def check_rail_stack(func: Callable) -> Verdict:
+    r"""Check ``func(q, lengths, v_des, rail_speed)``: the rail arm's task stack.
+
+    At configuration ``q`` with links ``lengths``: first the tip moves with ``v_des``
+    (2 rows); then, with the freedom left, the rail slides at ``rail_speed`` (1 row); last,
+    the elbow joint :math:`q_2` stays still (1 row). The checker calls the function at
+    configurations, lengths and speeds it draws, and compares what each stack asks.
+
+    Parameters
+    ----------
+    func : callable
+        ``func(q, lengths, v_des, rail_speed)`` returning a list of three
+        :class:`~lexsdp_teach.Task` built with :meth:`Task.equality`.
+
+    Returns
+    -------
+    Verdict
+        True when the stack is right for every input.
+    """
+    fb = Feedback("nb00, exercise 3: a stack for the rail arm")
+    rng = np.random.default_rng()
+    for _ in range(4):
+        q = rng.uniform(-1.5, 1.5, 3)
+        q[2] = rng.choice([-1, 1]) * rng.uniform(0.4, 2.5)      # away from the singularity
+        lengths = rng.uniform(0.3, 1.0, 2)
+        v_des, rail_speed = rng.uniform(-0.3, 0.3, 2), float(rng.uniform(-0.3, 0.3))
+        out = call(fb, func, q.copy(), lengths.copy(), v_des.copy(), rail_speed,
+                   returns="a list of three Task objects")
+        if not fb.ok:
+            return fb.done()
+        tasks = task_list(fb, out, 3)
+        if tasks is None:
+            return fb.done()
+        _stack_problems(fb, tasks, q, lengths, v_des, rail_speed)
+        if not fb.ok:
+            return fb.done()
+    return fb.done("Correct: the tip and the rail get what they ask; the elbow finds no "
+                   "freedom left, so q2 moves whatever level 3 asks.")

@@ -1,37 +1,51 @@
 r"""Checkers for the exercises of notebook 01 (the task Jacobian, thesis 2.2-2.3, (1)-(10)).
 
-Four exercises:
+Five exercises:
 
 * :func:`check_dimensions` — :math:`(m, j, r)` of a 7-joint arm placing its tool in 3-D;
-* :func:`check_jacobian3` — the (3, 3) planar Jacobian of a 3-link arm;
+* :func:`check_jacobian3` — the (3, 3) planar Jacobian of a 3-link arm, as a function;
 * :func:`check_manipulability` — :math:`\sqrt{\det(J_v J_v^\top)}` of its positioning task;
-* :func:`check_singular_configs` — which of :data:`SINGULAR_CANDIDATES` are singular.
+* :func:`check_why_not_det` — why :math:`|\det J_v|` does not apply to it (multiple choice);
+* :func:`check_is_singular` — a test for singular configurations of that task.
+
+The functions are called at configurations and link lengths the checkers draw; the
+package's own robot Jacobians are refused, and no message names the expected value.
 """
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
 
-from ..robots.planar import PlanarArm
-from ._feedback import Feedback, Verdict, as_array, call, compare, missing, numbers
+from ..robots.base import Robot
+from ..robots.planar import two_link_jacobian
+from ._feedback import Feedback, Verdict, as_array, call_own, compare, missing, numbers
 
 __all__ = [
+    "WHY_NOT_DET",
     "check_dimensions",
+    "check_is_singular",
     "check_jacobian3",
     "check_manipulability",
-    "SINGULAR_CANDIDATES",
-    "SINGULAR_LENGTHS",
-    "check_singular_configs",
+    "check_why_not_det",
 ]
 
+_PACKAGE_JACOBIANS = [Robot.jacobian, two_link_jacobian]
 
-def check_dimensions(answer) -> Verdict:
+
+def check_dimensions(answer: tuple[int, int, int] | None) -> Verdict:
     r"""Check :math:`(m, j, r)` for a 7-joint arm in 3-D space that only positions its tool.
 
     Parameters
     ----------
     answer : tuple of int
         ``(m, j, r)``: operational-space, joint-space and task dimensions (thesis 2.2).
+
+    Returns
+    -------
+    Verdict
+        True when all three numbers are right.
     """
     fb = Feedback("nb01, exercise 1: the dimensions m, j, r")
     arr = numbers(fb, answer, 3, "three numbers (m, j, r)")
@@ -39,43 +53,58 @@ def check_dimensions(answer) -> Verdict:
         return fb.done()
     m, j, r = arr
     if m != 6:
-        hint = ("m counts the coordinates of a rigid body's pose in the space the robot moves "
-                "in: in 3-D, 3 positions and 3 orientations")
+        hint = ("m counts the numbers that fix a rigid body's pose (where it is and how it is "
+                "turned) in the space the robot moves in")
         if m == 3:
-            hint = "3 is the planar case (x, y, angle); " + hint
+            hint = "3 is the planar case; " + hint
         fb.fail(f"m = {m:g} is not the operational-space dimension", hint)
     if j != 7:
         fb.fail(f"j = {j:g} is not the joint-space dimension", "j is the number of joints")
     if r != 3:
-        hint = "r counts only what the task asks: the tool's position, not its orientation"
-        if r == 6:
-            hint = "6 would be position and orientation; " + hint
+        hint = "r counts only what the task prescribes: the tool's orientation is left free"
+        if r == m:
+            hint = "r = m would prescribe the whole pose; " + hint
         fb.fail(f"r = {r:g} is not the task dimension", hint)
-    success = ("Correct: j > m (kinematic redundancy, 1 extra DoF) and j > r (4 DoF left "
-               "for other tasks).")
-    return fb.done(success)
+    return fb.done("Correct: j > m (kinematic redundancy) and j > r (freedom left for other "
+                   "tasks).")
 
 
-def _reference_jacobian3(q, lengths) -> np.ndarray:
-    return PlanarArm(lengths).planar_jacobian(q)
+def _jacobian3(q, lengths) -> np.ndarray:
+    """The planar Jacobian of an n-link revolute arm, written out."""
+    angles = np.cumsum(np.asarray(q, dtype=float))
+    lengths = np.asarray(lengths, dtype=float)
+    n = angles.size
+    J = np.ones((3, n))
+    for k in range(n):
+        J[0, k] = -np.sum(lengths[k:] * np.sin(angles[k:]))
+        J[1, k] = np.sum(lengths[k:] * np.cos(angles[k:]))
+    return J
 
 
-def check_jacobian3(func) -> Verdict:
+def _random_cases(rng, count: int) -> list[tuple[np.ndarray, np.ndarray]]:
+    return [(rng.uniform(-np.pi, np.pi, 3), rng.uniform(0.2, 1.5, 3)) for _ in range(count)]
+
+
+def check_jacobian3(func: Callable) -> Verdict:
     r"""Check ``func(q, lengths)``: the planar Jacobian (3, 3) of a 3-link revolute arm.
 
     Rows :math:`[v_x, v_y, \omega_z]` of the tip, columns :math:`\dot q_1, \dot q_2,
-    \dot q_3`; ``lengths = (l1, l2, l3)``.
+    \dot q_3`; ``lengths = (l1, l2, l3)``. Checked at five configurations drawn at random.
 
     Parameters
     ----------
     func : callable
+        ``func(q, lengths)`` returning an array of shape (3, 3).
+
+    Returns
+    -------
+    Verdict
+        True when the Jacobian is right at every configuration.
     """
     fb = Feedback("nb01, exercise 2: the 3-link Jacobian")
-    rng = np.random.default_rng(1)
-    cases = [(np.array([0.3, -0.7, 1.1]), np.array([1.0, 0.8, 0.5]))]
-    cases += [(rng.uniform(-np.pi, np.pi, 3), rng.uniform(0.2, 1.5, 3)) for _ in range(4)]
-    for q, lengths in cases:
-        out = call(fb, func, q.copy(), lengths.copy(), returns="a numpy array of shape (3, 3)")
+    for q, lengths in _random_cases(np.random.default_rng(), 5):
+        out = call_own(fb, func, q.copy(), lengths.copy(), forbidden=_PACKAGE_JACOBIANS,
+                       returns="a numpy array of shape (3, 3)")
         if not fb.ok:
             return fb.done()
         J = as_array(fb, out, name="the Jacobian")
@@ -85,7 +114,7 @@ def check_jacobian3(func) -> Verdict:
             fb.fail("the Jacobian has 2 rows: the rotation row omega_z is missing",
                     "the tip's angle is q1 + q2 + q3; add its row of derivatives")
             return fb.done()
-        ref = _reference_jacobian3(q, lengths)
+        ref = _jacobian3(q, lengths)
         if compare(fb, J, ref, "the Jacobian"):
             continue
         if not fb.ok:
@@ -100,15 +129,15 @@ def check_jacobian3(func) -> Verdict:
         hint = ("joint k turns every link from k on: its column sums the terms of links k..3; "
                 "compare with finite differences of your forward kinematics")
         if wrong_rows == ["omega_z"]:
-            hint = "each revolute joint adds its rate to the tip's angle: the row is [1, 1, 1]"
-        fb.fail(f"at q = {np.round(q, 3)}, lengths = {np.round(lengths, 3)}: row(s) "
-                f"{', '.join(wrong_rows)} and column(s) of joint(s) "
+            hint = "each revolute joint adds its own rate to the tip's angle"
+        fb.fail(f"at q = {np.round(q, 3).tolist()}, lengths = {np.round(lengths, 3).tolist()}: "
+                f"row(s) {', '.join(wrong_rows)} and column(s) of joint(s) "
                 f"{', '.join(map(str, wrong_cols))} are wrong", hint)
         return fb.done()
-    return fb.done("Correct: your Jacobian matches the reference at five configurations.")
+    return fb.done("Correct: your Jacobian is right at five random configurations.")
 
 
-def check_manipulability(func) -> Verdict:
+def check_manipulability(func: Callable) -> Verdict:
     r"""Check ``func(q, lengths)``: the manipulability of the 3-link arm's positioning task.
 
     The task is the tip position, :math:`J_v` the first two rows of the planar Jacobian
@@ -117,21 +146,25 @@ def check_manipulability(func) -> Verdict:
     Parameters
     ----------
     func : callable
-        ``func(q, lengths)`` with ``q = (q1, q2, q3)``, ``lengths = (l1, l2, l3)``.
+        ``func(q, lengths)`` with ``q = (q1, q2, q3)``, ``lengths = (l1, l2, l3)``, returning
+        one number.
+
+    Returns
+    -------
+    Verdict
+        True when the value is right at every configuration.
     """
     fb = Feedback("nb01, exercise 3: the manipulability of a 3-link arm")
-    rng = np.random.default_rng(2)
-    cases = [(np.array([0.4, 1.2, -0.6]), np.array([1.0, 0.8, 0.5]))]
-    cases += [(rng.uniform(-np.pi, np.pi, 3), rng.uniform(0.3, 1.5, 3)) for _ in range(4)]
-    for q, lengths in cases:
-        out = call(fb, func, q.copy(), lengths.copy(), returns="one number")
+    for q, lengths in _random_cases(np.random.default_rng(), 5):
+        out = call_own(fb, func, q.copy(), lengths.copy(), forbidden=_PACKAGE_JACOBIANS,
+                       returns="one number")
         if not fb.ok:
             return fb.done()
         arr = numbers(fb, out, 1, "one scalar (one number per configuration)", "your value")
         if arr is None:
             return fb.done()
         value = float(arr[0])
-        J = _reference_jacobian3(q, lengths)
+        J = _jacobian3(q, lengths)
         Jv = J[:2]
         ref = float(np.sqrt(np.linalg.det(Jv @ Jv.T)))
         if np.isclose(value, ref, rtol=1e-8, atol=1e-10):
@@ -146,71 +179,127 @@ def check_manipulability(func) -> Verdict:
                     "J_v^T J_v is 3 x 3 of rank 2, so its determinant is always 0: take "
                     "J_v J_v^T (2 x 2) instead")
         else:
-            fb.fail(f"at q = {np.round(q, 3)}, lengths = {np.round(lengths, 3)} you return "
-                    f"{value:.6g}",
+            fb.fail(f"at q = {np.round(q, 3).tolist()}, lengths = "
+                    f"{np.round(lengths, 3).tolist()} your value is wrong",
                     "build J_v (the two position rows) and take sqrt(det(J_v @ J_v.T))")
         return fb.done()
     return fb.done("Correct. For a wide J_v, sqrt(det(J_v J_v^T)) is the product of its two "
-                   "singular values; det(J_v) itself does not exist.")
+                   "singular values.")
 
 
-SINGULAR_CANDIDATES = (
-    (0.0, 0.0, 0.0),
-    (0.7, 0.0, np.pi),
-    (0.3, 1.2, -0.5),
-    (0.0, 0.0, np.pi / 2),
-    (1.0, np.pi, 0.0),
-    (0.0, 2.0, np.pi),
-)
-"""Candidate configurations :math:`(q_1, q_2, q_3)` (rad) for :func:`check_singular_configs`."""
+WHY_NOT_DET = {
+    "a": "det J_v is zero at every configuration of a 3-link arm",
+    "b": "|det J_v| exists, but it gives another number than sqrt(det(J_v J_v^T))",
+    "c": "J_v is a 2 x 3 matrix, and only a square matrix has a determinant",
+    "d": "the 3-link arm has no singular configurations, so nothing needs measuring",
+}
+"""The choices of :func:`check_why_not_det`: why :math:`|\\det J_v|` does not apply."""
 
-SINGULAR_LENGTHS = (1.0, 1.0, 1.0)
-"""Link lengths of the 3-link arm of :func:`check_singular_configs`."""
-
-_WHY = (
-    "all three links lie on one line through the base",
-    "link 3 is folded back onto link 2, which continues link 1: all on one line",
-    "no two links are aligned",
-    "links 1 and 2 are aligned, but link 3 is not, so joint 3 still moves the tip across the "
-    "line of links 1-2",
-    "link 2 is folded back onto link 1 and link 3 continues it: all on one line",
-    "link 3 is folded back onto link 2 (the tip sits on joint 2), but link 1 is not aligned "
-    "with them: joints 1 and 3 still move the tip in two independent directions",
-)
+_WHY_NOT_DET_WRONG = {
+    "a": ("a determinant that is 'always zero' would have to exist first: J_v has 2 rows and "
+          "3 columns", "which matrices have a determinant?"),
+    "b": ("|det J_v| is not another number: it is not defined for this J_v",
+          "which matrices have a determinant? For the square J_v of the 2-link arm the two "
+          "formulas agree"),
+    "d": ("the 3-link arm has singular configurations (exercise 5 finds them), and the "
+          "manipulability still measures how far it is from them", None),
+}
 
 
-def check_singular_configs(flags) -> Verdict:
-    r"""Check which :data:`SINGULAR_CANDIDATES` make the 3-link positioning Jacobian singular.
-
-    The task is the tip position (the rows :math:`v_x, v_y`, shape (2, 3)) of the 3-link arm
-    with :data:`SINGULAR_LENGTHS`; singular means rank below 2.
+def check_why_not_det(choice: str | None) -> Verdict:
+    r"""Check the answer to "why does :math:`|\det J_v|` not apply to the 3-link arm?".
 
     Parameters
     ----------
-    flags : sequence of bool
-        One per candidate, ``True`` for singular.
+    choice : str
+        One key of :data:`WHY_NOT_DET`.
+
+    Returns
+    -------
+    Verdict
+        True for the right choice.
     """
-    fb = Feedback("nb01, exercise 4: which configurations are singular")
-    if missing(fb, flags,
-               hint=f"give a list of {len(SINGULAR_CANDIDATES)} booleans, True for singular"):
+    fb = Feedback("nb01, exercise 4: why not |det J_v|")
+    if missing(fb, choice, hint=f"give one letter of {sorted(WHY_NOT_DET)}"):
         return fb.done()
-    try:
-        flags = [bool(f) for f in flags]
-    except TypeError:
-        fb.fail("the answer is not a list of booleans")
+    key = str(choice).strip().lower().strip("()")
+    if key not in WHY_NOT_DET:
+        fb.fail(f"{choice!r} is not one of the choices {sorted(WHY_NOT_DET)}")
+    elif key in _WHY_NOT_DET_WRONG:
+        fb.fail(*_WHY_NOT_DET_WRONG[key])
+    return fb.done("Correct: det needs a square matrix. sqrt(det(J_v J_v^T)) works for any "
+                   "full-row-rank J_v and equals |det J_v| when J_v is square.")
+
+
+def _singular_cases(rng) -> list[tuple[str, np.ndarray, np.ndarray, bool]]:
+    """(kind, q, lengths, singular) for the 3-link positioning task, one of each kind."""
+    lengths = [rng.uniform(0.3, 1.5, 3) for _ in range(7)]
+    lengths[2][:2] = rng.uniform(0.3, 0.6), rng.uniform(0.9, 1.5)   # folded: joint 3 off the base
+    q1 = rng.uniform(-np.pi, np.pi, 7)
+    bend = rng.choice([-1, 1], 7) * rng.uniform(0.4, 2.6, 7)
+    flips = [(0.0, 0.0), (0.0, np.pi), (np.pi, 0.0), (np.pi, np.pi)]
+    f2, f3 = flips[rng.integers(4)]
+    return [
+        ("a generic configuration", np.array([q1[0], bend[0], bend[1]]), lengths[0], False),
+        ("a configuration with every link on one line through the base",
+         np.array([q1[1], f2, f3]), lengths[1], True),
+        ("a configuration where only links 1 and 2 are aligned",
+         np.array([q1[2], f2, bend[2]]), lengths[2], False),
+        ("a configuration where only links 2 and 3 are aligned",
+         np.array([q1[3], bend[3], f3]), lengths[3], False),
+        ("a configuration 0.01 rad away from every link lined up",
+         np.array([q1[4], 0.0, 0.01]), lengths[4], False),
+        ("another configuration with every link on one line", np.array([q1[5], np.pi, np.pi]),
+         lengths[5], True),
+        ("a stretched-out arm", np.array([q1[6], 0.0, 0.0]), lengths[6], True),
+    ]
+
+
+def check_is_singular(func: Callable) -> Verdict:
+    r"""Check ``func(q, lengths)``: whether the 3-link arm's positioning task is singular at q.
+
+    Singular means that the (2, 3) position Jacobian :math:`J_v` has rank below 2. The checker
+    draws configurations of every kind (generic, all links lined up, two links aligned, close
+    to lined up) with random link lengths.
+
+    Parameters
+    ----------
+    func : callable
+        ``func(q, lengths)`` returning ``True`` for a singular configuration.
+
+    Returns
+    -------
+    Verdict
+        True when every configuration is classified right.
+    """
+    fb = Feedback("nb01, exercise 5: singular configurations")
+    for kind, q, lengths, _ in _singular_cases(np.random.default_rng()):
+        singular = bool(np.linalg.svd(_jacobian3(q, lengths)[:2], compute_uv=False)[-1] < 1e-9)
+        out = call_own(fb, func, q.copy(), lengths.copy(), forbidden=_PACKAGE_JACOBIANS,
+                       returns="True or False")
+        if not fb.ok:
+            return fb.done()
+        if not isinstance(out, bool | np.bool_):
+            fb.fail(f"your function returns a {type(out).__name__}, not True or False",
+                    "return a comparison, e.g. smallest_singular_value < tol")
+            return fb.done()
+        if bool(out) == singular:
+            continue
+        if singular:
+            fb.fail(f"it calls {kind} regular",
+                    "in floating point the rank loss shows as a singular value of about 1e-16, "
+                    "not an exact 0: compare with a small tolerance")
+        elif "two" in kind or "only" in kind:
+            fb.fail(f"it calls {kind} singular",
+                    "is the full 3 x 3 Jacobian used? The task is the position only: with "
+                    "three joints for two coordinates, one aligned pair still leaves a joint "
+                    "that moves the tip across the line")
+        elif "0.01" in kind:
+            fb.fail(f"it calls {kind} singular: your tolerance is too loose",
+                    "near a singularity the smallest singular value is small but not round-off;"
+                    " use a tolerance near 1e-9, as the package does")
+        else:
+            fb.fail(f"it calls {kind} singular", "compute the singular values of J_v")
         return fb.done()
-    if len(flags) != len(SINGULAR_CANDIDATES):
-        fb.fail(f"your list has {len(flags)} entries, expected {len(SINGULAR_CANDIDATES)} (one "
-                "per candidate)")
-        return fb.done()
-    arm = PlanarArm(SINGULAR_LENGTHS)
-    for k, (q, flag) in enumerate(zip(SINGULAR_CANDIDATES, flags, strict=True)):
-        s = np.linalg.svd(arm.planar_jacobian(q)[:2], compute_uv=False)
-        singular = bool(s[-1] < 1e-9)
-        if flag != singular:
-            verdict = "singular" if singular else "regular"
-            fb.fail(f"candidate {k} {np.round(q, 3).tolist()} is {verdict}: {_WHY[k]}",
-                    "compute the singular values of the 2 x 3 position Jacobian; the rank "
-                    "drops where the smallest is 0 (up to round-off, about 1e-16)")
     return fb.done("Correct: with three joints for two coordinates, the tip loses a direction "
-                   "only when every link lines up with the base.")
+                   "only when every link lies on one line through the base.")

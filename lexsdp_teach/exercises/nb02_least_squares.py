@@ -10,10 +10,14 @@ Four exercises:
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
 
-from ..linalg import pinv
-from ._feedback import Feedback, Verdict, as_array, call, compare, numbers
+from ..api import solve
+from ..linalg import null_space, pinv
+from ..methods.ls import solve_ls
+from ._feedback import Feedback, Verdict, as_array, call_own, compare, numbers
 
 __all__ = [
     "check_damped_hierarchy",
@@ -21,6 +25,8 @@ __all__ = [
     "check_null_projector",
     "check_pinv",
 ]
+
+_PACKAGE_HIERARCHY = [solve, solve_ls]
 
 
 def _matrix(s, rows: int, cols: int, seed: int) -> np.ndarray:
@@ -41,13 +47,14 @@ def _reference_n_level(pairs, damping: float = 0.0, damp_projector: bool = False
     for i, (J, s) in enumerate(pairs):
         A = J @ P
         lam = damping if (i == 0 or not first_only) else 0.0
-        Ap = pinv(A)
-        x = x + pinv(A, damping=lam) @ (s - J @ x)
-        P = P - (pinv(A, damping=lam) if damp_projector else Ap) @ A
+        # a damped step needs no cutoff: s / (s^2 + lambda^2) vanishes with s
+        step = pinv(A, cutoff=0.0, damping=lam) if lam > 0 else pinv(A)
+        x = x + step @ (s - J @ x)
+        P = P - (step if damp_projector else pinv(A)) @ A
     return x
 
 
-def check_pinv(func) -> Verdict:
+def check_pinv(func: Callable) -> Verdict:
     r"""Check ``func(A, cutoff)``: the pseudo-inverse with an *absolute* singular-value cutoff.
 
     Singular values :math:`s_k \le` ``cutoff`` count as zero; the others are inverted.
@@ -55,6 +62,13 @@ def check_pinv(func) -> Verdict:
     Parameters
     ----------
     func : callable
+        ``func(A, cutoff)`` returning :math:`A^+`, shape ``(n, r)`` for ``A`` of shape
+        ``(r, n)``.
+
+    Returns
+    -------
+    Verdict
+        True when the answer is right on every test input.
     """
     fb = Feedback("nb02, exercise 1: the pseudo-inverse")
     tests = [
@@ -70,7 +84,7 @@ def check_pinv(func) -> Verdict:
          1e-3),
     ]
     for label, A, cutoff in tests:
-        out = call(fb, func, A.copy(), cutoff, returns="the matrix A^+")
+        out = call_own(fb, func, A.copy(), cutoff, forbidden=[pinv], returns="the matrix A^+")
         if not fb.ok:
             if "wide" in label:
                 fb.fail("it works on the tall matrix but not on the wide one: (A^T A)^-1 A^T "
@@ -120,19 +134,25 @@ def check_pinv(func) -> Verdict:
                    "is absolute.")
 
 
-def check_null_projector(func) -> Verdict:
+def check_null_projector(func: Callable) -> Verdict:
     r"""Check ``func(A)``: the null-space projector :math:`P_\mathcal{N} = I - A^+ A` (21).
 
     Parameters
     ----------
     func : callable
+        ``func(A)`` returning :math:`P_\mathcal{N}`, shape ``(n, n)``.
+
+    Returns
+    -------
+    Verdict
+        True when the answer is right on every test input.
     """
     fb = Feedback("nb02, exercise 2: the null-space projector")
     tests = [("a wide 2 x 4 matrix", _matrix([1.2, 0.3], 2, 4, 5)),
              ("a 3 x 3 matrix of rank 2", _matrix([1.0, 0.5, 0.0], 3, 3, 6)),
              ("a tall 3 x 2 matrix of full column rank", _matrix([1.0, 0.2], 3, 2, 7))]
     for label, A in tests:
-        out = call(fb, func, A.copy(), returns="the matrix P_N")
+        out = call_own(fb, func, A.copy(), forbidden=[null_space], returns="the matrix P_N")
         if not fb.ok:
             return fb.done()
         P = as_array(fb, out, name="your P_N")
@@ -162,7 +182,7 @@ def check_null_projector(func) -> Verdict:
     return fb.done("Correct. Note that for the tall full-rank matrix P_N = 0: no freedom left.")
 
 
-def check_n_level(func) -> Verdict:
+def check_n_level(func: Callable) -> Verdict:
     r"""Check ``func(pairs)``: the n-level hierarchy (32).
 
     ``pairs`` is a list of ``(J_i, sigma_i)``, highest priority first.
@@ -171,6 +191,11 @@ def check_n_level(func) -> Verdict:
     ----------
     func : callable
         Returns :math:`\dot q` of shape ``(n,)``.
+
+    Returns
+    -------
+    Verdict
+        True when the answer is right on every test input.
     """
     fb = Feedback("nb02, exercise 3: the n-level hierarchy (32)")
     rng = np.random.default_rng(13)
@@ -188,7 +213,8 @@ def check_n_level(func) -> Verdict:
     ]
     for label, pairs in tests:
         arg = [(J.copy(), s.copy()) for J, s in pairs]
-        out = call(fb, func, arg, returns="q_dot, an array of shape (n,)")
+        out = call_own(fb, func, arg, forbidden=_PACKAGE_HIERARCHY,
+                       returns="q_dot, an array of shape (n,)")
         if not fb.ok:
             return fb.done()
         n = pairs[0][0].shape[1]
@@ -206,8 +232,8 @@ def check_n_level(func) -> Verdict:
         ref_costs = [float(np.sum((J @ ref - s) ** 2)) for J, s in pairs]
         for k, (c, c_ref) in enumerate(zip(costs, ref_costs, strict=True)):
             if c > c_ref + 1e-8:
-                fb.fail(f"for {label}, level {k + 1} has residual^2 {c:.4g} where "
-                        f"{c_ref:.4g} is reachable while the levels above keep their optimum",
+                fb.fail(f"for {label}, level {k + 1} has a larger residual than it can reach "
+                        "while the levels above keep their optimum",
                         "update the projector after every level: P_i = P_(i-1) - "
                         "(J_i P_(i-1))^+ (J_i P_(i-1))"
                         if k > 0 else "level 1 must come out as if it were alone; here a lower "
@@ -226,57 +252,62 @@ def check_n_level(func) -> Verdict:
     return fb.done("Correct: your loop is the recursion of (32).")
 
 
-def check_damped_hierarchy(func) -> Verdict:
+def check_damped_hierarchy(func: Callable) -> Verdict:
     r"""Check ``func(pairs, damping)``: the n-level hierarchy with damped steps.
 
     Each level's step uses :math:`s \mapsto s / (s^2 + \lambda^2)`; the projector update
-    uses the undamped pseudo-inverse, so that it stays an exact projector.
+    uses the undamped pseudo-inverse (with the cutoff of exercise 1), so that it stays an exact
+    projector. The checker draws stacks and dampings :math:`\lambda > 0`; with
+    :math:`\lambda > 0` a damped step needs no cutoff, so an answer with or without one passes.
 
     Parameters
     ----------
     func : callable
         ``func(pairs, damping)`` returns :math:`\dot q` of shape ``(n,)``.
+
+    Returns
+    -------
+    Verdict
+        True when every answer matches the damped hierarchy.
     """
     fb = Feedback("nb02, exercise 4: the damped hierarchy")
-    rng = np.random.default_rng(23)
-    three = [(_matrix([1.0, 0.05], 2, 4, 24), rng.normal(size=2)),
-             (_matrix([0.9, 0.4], 2, 4, 25), rng.normal(size=2)),
-             (_matrix([0.7], 1, 4, 26), rng.normal(size=1))]
-    tests = [("three levels, no damping", three, 0.0),
-             ("three levels, damping 0.1", three, 0.1),
-             ("a nearly singular first level, damping 0.3",
-              [(_matrix([1.0, 1e-3], 2, 3, 27), np.array([0.2, 0.5])),
-               (_matrix([0.6, 0.5], 2, 3, 28), rng.normal(size=2))], 0.3)]
+    rng = np.random.default_rng()
+    seeds = rng.integers(1 << 30, size=5)
+    tests = [("three levels on 4 joints, the last with no freedom left",
+              [(_matrix([1.0, 0.05], 2, 4, seeds[0]), rng.normal(size=2)),
+               (_matrix([0.9, 0.4], 2, 4, seeds[1]), rng.normal(size=2)),
+               (_matrix([0.7], 1, 4, seeds[2]), rng.normal(size=1))], rng.uniform(0.05, 0.2)),
+             ("a nearly singular first level",
+              [(_matrix([1.0, 1e-3], 2, 3, seeds[3]), rng.normal(size=2)),
+               (_matrix([0.6, 0.5], 2, 3, seeds[4]), rng.normal(size=2))],
+              rng.uniform(0.2, 0.4))]
     for label, pairs, lam in tests:
         arg = [(J.copy(), s.copy()) for J, s in pairs]
-        out = call(fb, func, arg, lam, returns="q_dot, an array of shape (n,)")
+        out = call_own(fb, func, arg, float(lam), forbidden=_PACKAGE_HIERARCHY,
+                       returns="q_dot, an array of shape (n,)")
         if not fb.ok:
             return fb.done()
         n = pairs[0][0].shape[1]
         x = numbers(fb, out, n, f"an array of shape ({n},)", f"for {label}, your q_dot")
         if x is None:
             return fb.done()
-        # With no damping every variant below is the hierarchy itself.
-        otherwise = ((f"for {label} your q_dot is {np.round(x, 4)}",
-                      "damp each step as s / (s^2 + lambda^2), keep the projector undamped")
-                     if lam else
-                     (f"for {label} your answer is not the hierarchy (32)",
-                      "with damping 0 it must give the undamped recursion; solve exercise 3 "
-                      "first"))
+        where = f"for {label} (damping {lam:.3f})"
         if compare(fb, x, _reference_n_level(pairs, damping=lam), "your q_dot", [
                 (_reference_n_level(pairs, lam, damp_projector=True),
-                 f"for {label} you damped the projector update too",
+                 f"{where} you damped the projector update too",
                  "P_(i-1) - A_damped^+ A_i is no longer a projector, so lower levels leak "
                  "into the higher ones; update P with the undamped A_i^+"),
                 (_reference_n_level(pairs, lam, first_only=True),
-                 f"for {label} only the first level is damped", "damp the step of every level"),
-                (_reference_n_level(pairs), f"for {label} your answer is undamped",
+                 f"{where} only the first level is damped", "damp the step of every level"),
+                (_reference_n_level(pairs), f"{where} your answer is undamped",
                  "is the damping argument used?"),
                 (_reference_n_level(pairs, damping=np.sqrt(lam)),
-                 f"for {label} your damping acts as lambda, not lambda^2",
-                 "s / (s^2 + lambda^2), i.e. (A^T A + lambda^2 I)^-1 A^T")],
-                otherwise, atol=1e-7):
+                 f"{where} your damping acts as lambda, not lambda^2",
+                 "s / (s^2 + lambda^2), i.e. (A^T A + lambda^2 I)^-1 A^T for lambda > 0")],
+                (f"{where} your q_dot is not the damped hierarchy",
+                 "damp each step as s / (s^2 + lambda^2), keep the projector undamped (with "
+                 "the cutoff of exercise 1)"), atol=1e-7):
             continue
         return fb.done()
-    return fb.done("Correct: damped steps, exact projectors. Compare with solve(..., "
-                   "method='ls', damping=...), which does the same.")
+    return fb.done("Correct: damped steps, exact projectors; solve(..., method='ls', "
+                   "damping=...) does the same.")

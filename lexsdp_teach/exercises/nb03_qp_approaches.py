@@ -1,25 +1,39 @@
 r"""Checkers for the exercises of notebook 03 (the QP approaches, thesis 2.4.2, (33)-(47)).
 
-Three exercises:
+Four exercises, three of them functions the checker calls on inputs it draws:
 
 * :func:`check_normalisation` — the normalisation factor :math:`h_i` of the weighted QP (36);
-* :func:`check_geq_task` — a ":math:`\ge`" task written as :meth:`Task.inequality`;
-* :func:`check_stack` — an equality above three inequalities, solved by the lexicographic QP.
+* :func:`check_band_task` — a two-sided bound :math:`l \le J x \le u` as one
+  :meth:`Task.inequality`;
+* :func:`check_line_stack` — an equality above a level of half-planes, for any data;
+* :func:`check_slack_prediction` — what the slacks of the notebook's example do (multiple
+  choice).
+
+No message names the expected value.
 """
 
 from __future__ import annotations
+
+from collections.abc import Callable
 
 import numpy as np
 
 from ..api import solve
 from ..errors import LexError
+from ..methods.wqp import build_wqp
 from ..tasks import Kind, Task
-from ._feedback import Feedback, Verdict, call, compare, missing, numbers, task_list
+from ._feedback import Feedback, Verdict, call, call_own, compare, missing, numbers, task_list
 
-__all__ = ["check_geq_task", "check_normalisation", "check_stack"]
+__all__ = [
+    "SLACK_CHOICES",
+    "check_band_task",
+    "check_line_stack",
+    "check_normalisation",
+    "check_slack_prediction",
+]
 
 
-def check_normalisation(func) -> Verdict:
+def check_normalisation(func: Callable) -> Verdict:
     r"""Check ``func(J)``: the normalisation factor :math:`h_i` of the weighted QP (36).
 
     :math:`h_i` is the spectral norm of the task's Hessian :math:`H_i = 2 J_i^\top J_i`.
@@ -28,13 +42,18 @@ def check_normalisation(func) -> Verdict:
     ----------
     func : callable
         Returns one number for a task Jacobian ``J`` of shape ``(r, n)``.
+
+    Returns
+    -------
+    Verdict
+        True when the value is right for every test Jacobian.
     """
     fb = Feedback("nb03, exercise 1: the normalisation h_i")
-    rng = np.random.default_rng(21)
+    rng = np.random.default_rng()
     tests = [np.array([[3.0, 0.0, 0.0], [0.0, 0.1, 0.0]]), rng.normal(size=(2, 4)),
              rng.normal(size=(1, 3)) * 5.0, rng.normal(size=(3, 3))]
     for J in tests:
-        out = call(fb, func, J.copy(), returns="one number")
+        out = call_own(fb, func, J.copy(), forbidden=[build_wqp], returns="one number")
         if not fb.ok:
             return fb.done()
         arr = numbers(fb, out, 1, "one number: a norm of a matrix is a single number", "your h")
@@ -52,7 +71,7 @@ def check_normalisation(func) -> Verdict:
                  "the spectral norm is the largest singular value: np.linalg.norm(H, 2)"),
                 (ref**2, "your h is the largest eigenvalue of H^T H, without the square root",
                  "the spectral norm is the square root of it")],
-                (f"for J = {np.round(J, 3).tolist()} you return {h:.6g}",
+                (f"for J = {np.round(J, 3).tolist()} your h is wrong",
                  "build H = 2 J^T J and take its spectral norm"), rtol=1e-8):
             continue
         return fb.done()
@@ -60,141 +79,254 @@ def check_normalisation(func) -> Verdict:
                    "rhs by c leaves its term (w_i/h_i) ||J x - b||^2 unchanged.")
 
 
-def _normalised(task: Task):
-    """The rows of a one-row task scaled to a unit normal: ``(J / |J|, rhs / |J|)``."""
-    norm = np.linalg.norm(task.J[0])
-    return task.J[0] / norm, task.rhs[0] / norm
 
 
-def check_geq_task(task) -> Verdict:
-    r"""Check a :class:`Task` that asks :math:`x_1 + 2 x_2 \ge 1`, for :math:`x \in \mathbb R^2`.
+def _row_kind(row: np.ndarray, rhs: float, J_row: np.ndarray, lower: float,
+              upper: float) -> str:
+    """Which half-space a row ``row . x <= rhs`` is, compared with the band's two sides."""
+    scale = np.linalg.norm(row)
+    if scale == 0:
+        return "zero"
+    row, rhs = row / scale, rhs / scale
+    norm = np.linalg.norm(J_row)
+    unit, up, lo = J_row / norm, upper / norm, lower / norm
+    for kind, (r, d) in {"upper": (unit, up), "lower": (-unit, -lo),
+                         "lower, wrong side": (unit, lo), "lower, J only": (-unit, lo),
+                         "lower, rhs only": (unit, -lo), "upper, wrong side": (-unit, -up)
+                         }.items():
+        if np.allclose(row, r, atol=1e-9) and np.isclose(rhs, d, atol=1e-9):
+            return kind
+    return "other"
 
-    The package writes every inequality task as :math:`J x \le b`.
+
+def check_band_task(func: Callable) -> Verdict:
+    r"""Check ``func(name, J, lower, upper)``: the band :math:`l \le J x \le u` as one task.
+
+    The package writes every inequality as :math:`J x \le b` (the convention of
+    notebook 03 for (33)), so the band is one :meth:`Task.inequality` with :math:`2r` rows:
+    :math:`J x \le u` and :math:`-J x \le -l` (rows may be scaled by positive numbers). The
+    checker draws the Jacobians and bounds.
 
     Parameters
     ----------
-    task : Task
+    func : callable
+        ``func(name, J, lower, upper)`` with ``J`` of shape ``(r, n)`` and ``lower``,
+        ``upper`` of shape ``(r,)``; returns one :class:`~lexsdp_teach.Task`.
+
+    Returns
+    -------
+    Verdict
+        True when the task allows exactly the band, for every test input.
     """
-    fb = Feedback("nb03, exercise 2: a >= task")
-    if missing(fb, task, hint="pass one Task, built with Task.inequality(name, J, rhs)"):
-        return fb.done()
-    if not isinstance(task, Task):
-        fb.fail(f"the answer is a {type(task).__name__}, not a Task",
-                "build it with Task.inequality(name, J, rhs)")
-        return fb.done()
-    if task.n != 2:
-        fb.fail(f"the task has {task.n} columns; x has 2 components")
-        return fb.done()
-    if task.rows != 1:
-        fb.fail(f"the task has {task.rows} rows; one inequality is one row")
-        return fb.done()
-    if task.kind is Kind.EQUALITY:
-        fb.fail("the task is an equality: it asks x1 + 2 x2 = 1, a line, not a half-plane",
-                "use Task.inequality(...)")
-        return fb.done()
-    row, rhs = _normalised(task)
-    ref_row, ref_rhs = np.array([-1.0, -2.0]) / np.sqrt(5.0), -1.0 / np.sqrt(5.0)
-    if np.allclose(row, -ref_row) and np.isclose(rhs, -ref_rhs):
-        fb.fail("your task asks x1 + 2 x2 <= 1: the other half-plane",
-                "multiply both sides of x1 + 2 x2 >= 1 by -1 to get the <= form")
-    elif np.allclose(row, ref_row) and np.isclose(rhs, -ref_rhs):
-        fb.fail("J is right but the right-hand side has the wrong sign",
-                "negate both sides: -x1 - 2 x2 <= -1")
-    elif np.allclose(row, -ref_row) and np.isclose(rhs, ref_rhs):
-        fb.fail("the right-hand side is negated but J is not",
-                "negate both sides: -x1 - 2 x2 <= -1")
-    elif not (np.allclose(row, ref_row) and np.isclose(rhs, ref_rhs)):
-        fb.fail(f"your task asks {task.J[0].tolist()} x <= {task.rhs[0]:g}, another half-plane",
-                "J x <= rhs must hold exactly where x1 + 2 x2 >= 1 does")
-    return fb.done("Correct: -x1 - 2 x2 <= -1 (any positive multiple of it works too).")
+    fb = Feedback("nb03, exercise 2: a two-sided bound as one task")
+    rng = np.random.default_rng()
+    for r, n in [(1, 2), (3, 4), (2, 5)]:
+        J = rng.normal(size=(r, n))
+        lower = rng.uniform(-2.0, 0.0, r)
+        upper = lower + rng.uniform(0.5, 2.0, r)
+        task = call(fb, func, "band", J.copy(), lower.copy(), upper.copy(),
+                    returns="one Task built with Task.inequality")
+        if not fb.ok:
+            return fb.done()
+        if not isinstance(task, Task):
+            fb.fail(f"the answer is a {type(task).__name__}, not a Task",
+                    "build it with Task.inequality(name, J_rows, rhs)")
+            return fb.done()
+        if task.n != n:
+            fb.fail(f"the task has {task.n} columns for x of size {n}")
+            return fb.done()
+        if task.kind is Kind.EQUALITY:
+            fb.fail("the task is an equality: it pins J x to one value instead of a band",
+                    "use Task.inequality(...)")
+            return fb.done()
+        found: dict[int, list[str]] = {}
+        for k in range(task.rows):
+            for j in range(r):
+                kind = _row_kind(task.J[k], task.rhs[k], J[j], lower[j], upper[j])
+                if kind != "other":
+                    found.setdefault(j, []).append(kind)
+                    break
+        problems = [kind for kinds_j in found.values() for kind in kinds_j]
+        if "lower, wrong side" in problems:
+            fb.fail("a lower-bound row reads J x <= l: it allows everything below the lower "
+                    "bound", "write J x >= l as -J x <= -l: negate both sides")
+        elif "lower, J only" in problems:
+            fb.fail("a lower-bound row negates J but not the bound",
+                    "negate both sides: -J x <= -l")
+        elif "lower, rhs only" in problems:
+            fb.fail("a lower-bound row negates the bound but not J",
+                    "negate both sides: -J x <= -l")
+        elif "upper, wrong side" in problems:
+            fb.fail("an upper-bound row points the wrong way", "the upper side is J x <= u")
+        elif task.rows == r:
+            fb.fail(f"the task has {r} row(s) for {r} bounded coordinate(s): only one side "
+                    "of the band", "stack the upper rows and the lower rows: 2r rows")
+        elif task.rows != 2 * r or any(sorted(found.get(j, [])) != ["lower", "upper"]
+                                       for j in range(r)):
+            fb.fail(f"with J of shape {J.shape} the task's rows do not say "
+                    "'lower <= J x <= upper', one upper and one lower row per coordinate",
+                    "stack J over -J, and upper over -lower")
+        if not fb.ok:
+            return fb.done()
+    return fb.done("Correct: one inequality task with 2r rows, [J; -J] x <= [u; -l]. Joint "
+                   "limits are written this way.")
 
 
-STACK_EQUALITY = ([1.0, 1.0], 1.0)
-r"""The equality task of :func:`check_stack`: :math:`x_1 + x_2 = 1`."""
-
-STACK_INEQUALITIES = (([-1.0, 0.0], -2.0), ([0.0, -1.0], 0.0), ([1.0, 0.0], 3.0))
-r"""The inequality tasks of :func:`check_stack` as rows :math:`c^\top x \le d`:
-:math:`x_1 \ge 2`, :math:`x_2 \ge 0`, :math:`x_1 \le 3`."""
+def _oriented(c: np.ndarray, d: float, sense: str) -> tuple[np.ndarray, float]:
+    """The row of ``c . x (sense) d`` in the package's form ``row . x <= rhs``."""
+    return (c, d) if sense == "<=" else (-c, -d)
 
 
-def _reference_stack() -> list[Task]:
-    (a, b) = STACK_EQUALITY
+def _reference_line_stack(line, halfplanes) -> list[Task]:
+    a, b = line
     tasks = [Task.equality("line", [a], [b], priority=1)]
-    for k, (row, d) in enumerate(STACK_INEQUALITIES):
-        tasks.append(Task.inequality(f"ineq{k + 1}", [row], [d], priority=2))
+    rows = [_oriented(np.asarray(c, float), float(d), sense) for c, d, sense in halfplanes]
+    tasks.append(Task.inequality("half-planes", [r for r, _ in rows], [d for _, d in rows],
+                                 priority=2))
     return tasks
 
 
-def check_stack(tasks) -> Verdict:
-    r"""Check the stack: the line :math:`x_1 + x_2 = 1` first, then three inequalities.
+def _line_stack_data(rng) -> tuple[tuple, list]:
+    a = rng.normal(size=2)
+    line = (a, float(rng.normal()))
+    halfplanes = []
+    for sense in rng.permutation(["<=", ">=", ">=", "<="]):
+        c = rng.normal(size=2)
+        halfplanes.append((c, float(rng.normal()), str(sense)))
+    return line, halfplanes
 
-    At priority 2, all three of :math:`x_1 \ge 2`, :math:`x_2 \ge 0`, :math:`x_1 \le 3` (one
-    level). The unknown is :math:`x \in \mathbb R^2`; the solver is ``method="lexqp"``.
+
+def _same_halfplane(row, rhs, ref_row, ref_rhs) -> bool:
+    s, t = np.linalg.norm(row), np.linalg.norm(ref_row)
+    return bool(s > 0 and np.allclose(row / s, ref_row / t, atol=1e-9)
+                and np.isclose(rhs / s, ref_rhs / t, atol=1e-9))
+
+
+def check_line_stack(func: Callable) -> Verdict:
+    r"""Check ``func(line, halfplanes)``: an equality above one level of half-planes.
+
+    ``line = (a, b)`` asks :math:`a^\top x = b`; ``halfplanes`` is a list of
+    ``(c, d, sense)`` with ``sense`` ``"<="`` or ``">="``, asking :math:`c^\top x \le d` or
+    :math:`c^\top x \ge d`. The stack puts the line first and every half-plane on one level
+    below it ((46)-(47)). The checker draws the data in 2-D, solves the student's stack and
+    its own with ``method="lexqp"`` and compares the level costs.
 
     Parameters
     ----------
-    tasks : list of Task
+    func : callable
+        ``func(line, halfplanes)`` returning a list of :class:`~lexsdp_teach.Task`.
+
+    Returns
+    -------
+    Verdict
+        True when every stack asks what the statement asks.
     """
-    fb = Feedback("nb03, exercise 3: a line above three inequalities")
-    tasks = task_list(fb, tasks, 2)
-    if tasks is None:
+    fb = Feedback("nb03, exercise 3: a line above a level of half-planes")
+    rng = np.random.default_rng()
+    for _ in range(3):
+        line, halfplanes = _line_stack_data(rng)
+        out = call(fb, func, (line[0].copy(), line[1]),
+                   [(c.copy(), d, sense) for c, d, sense in halfplanes],
+                   returns="a list of Task objects")
+        if not fb.ok:
+            return fb.done()
+        tasks = task_list(fb, out, 2)
+        if tasks is None:
+            return fb.done()
+        eqs = [t for t in tasks if t.kind is Kind.EQUALITY]
+        ineqs = [t for t in tasks if t.kind is Kind.INEQUALITY]
+        if sum(t.rows for t in eqs) != 1:
+            fb.fail(f"the stack has {sum(t.rows for t in eqs)} equality rows; only the line "
+                    "is an equality", "the half-planes are inequalities (Task.inequality)")
+            return fb.done()
+        rows = [(t.J[k], t.rhs[k]) for t in ineqs for k in range(t.rows)]
+        if len(rows) != len(halfplanes):
+            fb.fail(f"the stack has {len(rows)} inequality rows for {len(halfplanes)} "
+                    "half-planes")
+            return fb.done()
+        eq = eqs[0]
+        if not (_same_halfplane(eq.J[0], eq.rhs[0], line[0], line[1])
+                or _same_halfplane(-eq.J[0], -eq.rhs[0], line[0], line[1])):
+            fb.fail("the equality is not the line a . x = b")
+        for c, d, sense in halfplanes:
+            want = _oriented(np.asarray(c), d, sense)
+            if any(_same_halfplane(r, h, *want) for r, h in rows):
+                continue
+            if any(_same_halfplane(-r, -h, *want) for r, h in rows):
+                fb.fail(f"a half-plane with sense {sense!r} points the wrong way",
+                        "the package asks J x <= rhs: write c . x >= d as -c . x <= -d")
+            else:
+                fb.fail(f"no inequality row asks one of the half-planes with sense {sense!r}")
+            break
+        if not fb.ok:
+            return fb.done()
+        levels = {t.priority for t in ineqs}
+        if len(levels) > 1:
+            fb.fail("the half-planes are on different levels",
+                    "give them one priority, so that they share a level (and its slack cost)")
+        elif eq.priority == min(levels):
+            fb.fail("the line and the half-planes share a level, so the line can be traded "
+                    "against the slacks", "put the line on a level of its own, above")
+        elif eq.priority > min(levels):
+            fb.fail("the priorities are swapped: the half-planes are above the line",
+                    "the line has the highest priority (the smallest number)")
+        if not fb.ok:
+            return fb.done()
+        try:
+            costs = solve(tasks, method="lexqp").costs
+        except LexError as exc:
+            fb.fail(f"solve(...) failed on your stack: {exc}")
+            return fb.done()
+        ref = solve(_reference_line_stack(line, halfplanes), method="lexqp").costs
+        if not np.allclose(costs, ref, atol=1e-6, rtol=1e-5):
+            fb.fail("your stack's level costs differ from those of the stack asked for",
+                    "compare each task with the statement")
+            return fb.done()
+    return fb.done("Correct: the line first, all half-planes on one level; the slacks of the "
+                   "rows that cannot hold on the line share the violation.")
+
+
+SLACK_CHOICES = {
+    "a": "all three slacks are zero: the line crosses the region where the three hold",
+    "b": "the rows x1 >= 2 and x2 >= 0 share the violation; x1 <= 3 holds",
+    "c": "only x1 >= 2 is violated; the other two slacks are zero",
+    "d": "the level is infeasible: no point of the line satisfies all three rows",
+}
+"""The choices of :func:`check_slack_prediction`, for the line :math:`x_1 + x_2 = 1` above
+:math:`x_1 \\ge 2`, :math:`x_2 \\ge 0`, :math:`x_1 \\le 3`."""
+
+_SLACK_WRONG = {
+    "a": ("on the line x2 = 1 - x1, so x1 >= 2 forces x2 <= -1: the first two rows cannot hold "
+          "together there", "draw the line and the three half-planes"),
+    "c": ("putting all the violation on one row costs more than sharing it",
+          "the level minimises the sum of squared slacks: compare w = (1, 0) with two smaller "
+          "slacks that add up to the same violation"),
+    "d": ("with slacks the level is always feasible: a large enough w satisfies every row",
+          "see (43)-(44)"),
+}
+
+
+def check_slack_prediction(choice: str | None) -> Verdict:
+    r"""Check the prediction of what the slacks do for the notebook's example stack.
+
+    Parameters
+    ----------
+    choice : str
+        One key of :data:`SLACK_CHOICES`.
+
+    Returns
+    -------
+    Verdict
+        True for the right choice.
+    """
+    fb = Feedback("nb03, exercise 4: what the slacks do")
+    if missing(fb, choice, hint=f"give one letter of {sorted(SLACK_CHOICES)}"):
         return fb.done()
-    eqs = [t for t in tasks if t.kind is Kind.EQUALITY]
-    ineqs = [t for t in tasks if t.kind is Kind.INEQUALITY]
-    rows = [(t, k) for t in ineqs for k in range(t.rows)]
-    if len(eqs) != 1 or eqs[0].rows != 1:
-        n_eq = sum(t.rows for t in eqs)
-        hint = "the only equality is the line x1 + x2 = 1"
-        if n_eq > 1:
-            hint += "; the three others are inequalities (Task.inequality)"
-        fb.fail(f"the stack has {n_eq} equality rows, expected 1", hint)
-        return fb.done()
-    if len(rows) != 3:
-        fb.fail(f"the stack has {len(rows)} inequality rows, expected 3")
-        return fb.done()
-    line = eqs[0]
-    row, rhs = _normalised(line)
-    ref_row = np.array(STACK_EQUALITY[0]) / np.sqrt(2.0)
-    if not ((np.allclose(row, ref_row) and np.isclose(rhs, 1 / np.sqrt(2.0)))
-            or (np.allclose(row, -ref_row) and np.isclose(rhs, -1 / np.sqrt(2.0)))):
-        fb.fail(f"the equality asks {line.J[0].tolist()} x = {line.rhs[0]:g}, not x1 + x2 = 1")
-    wanted = [(np.array(r) / np.linalg.norm(r), d / np.linalg.norm(r))
-              for r, d in STACK_INEQUALITIES]
-    labels = ["x1 >= 2", "x2 >= 0", "x1 <= 3"]
-    found = []
-    for t, k in rows:
-        norm = np.linalg.norm(t.J[k])
-        found.append((t.J[k] / norm, t.rhs[k] / norm))
-    for (w_row, w_d), label in zip(wanted, labels, strict=True):
-        if any(np.allclose(f_row, w_row) and np.isclose(f_d, w_d) for f_row, f_d in found):
-            continue
-        if any(np.allclose(f_row, -w_row) and np.isclose(f_d, -w_d) for f_row, f_d in found):
-            fb.fail(f"the inequality {label} points the wrong way",
-                    "the package asks J x <= rhs: write a >= b as -a <= -b")
-        else:
-            fb.fail(f"no inequality row says {label}")
-    if not fb.ok:
-        return fb.done()
-    p_line = line.priority
-    p_ineq = {t.priority for t in ineqs}
-    if len(p_ineq) > 1:
-        fb.fail("the three inequalities are on different levels",
-                "give them one priority, so that they share a level (and its slack cost)")
-    elif p_line == min(p_ineq):
-        fb.fail("the line and the inequalities share a level, so the line can be traded "
-                "against the slacks", "give the line priority 1 and the inequalities 2")
-    elif p_line > min(p_ineq):
-        fb.fail("the priorities are swapped: the inequalities are above the line",
-                "priority 1 (the highest) goes to the line")
-    if not fb.ok:
-        return fb.done()
-    try:
-        x = solve(tasks, method="lexqp").x
-    except LexError as exc:
-        fb.fail(f"solve(...) failed on your stack: {exc}")
-        return fb.done()
-    x_ref = solve(_reference_stack(), method="lexqp").x
-    if not np.allclose(x, x_ref, atol=1e-6):
-        fb.fail(f"your stack gives x = {np.round(x, 4)}, not the answer of the stack asked for")
-    return fb.done(f"Correct: x = {np.round(x_ref, 4)}. On the line, x1 >= 2 and x2 >= 0 "
-                   "cannot both hold, so their slacks share the violation.")
+    key = str(choice).strip().lower().strip("()")
+    if key not in SLACK_CHOICES:
+        fb.fail(f"{choice!r} is not one of the choices {sorted(SLACK_CHOICES)}")
+    elif key in _SLACK_WRONG:
+        fb.fail(*_SLACK_WRONG[key])
+    return fb.done("Correct: on the line the two rows pull in opposite directions; the sum of "
+                   "squares is smallest when they share the violation equally. Check it with "
+                   "your function of exercise 3.")
