@@ -169,3 +169,24 @@ def test_stack_feedback_never_shows_the_expected_tasks(capsys):
     ex.check_rail_stack(lambda q, L, v, s: right_stack(q, L, v, 2 * s + 0.1))
     out = capsys.readouterr().out
     assert "Not yet" in out and "[[" not in out and "q_dot =" not in out
+
+
+def test_no_reference_number_in_any_feedback(monkeypatch, capsys):
+    """Record every reference Jacobian the checkers compute; none of its entries is printed."""
+    seen = []
+    original = ex._jacobian
+
+    def recording(q, l1, l2):
+        J = original(q, l1, l2)
+        seen.append(J)
+        return J
+
+    monkeypatch.setattr(ex, "_jacobian", recording)
+    ex.check_rail_arm_jacobian(lambda q, l1, l2: rail_jacobian(q, l1, l2) * 1.01)
+    ex.check_rail_stack(lambda q, L, v, s: right_stack(q, L, v, 2 * s + 0.1))
+    out = capsys.readouterr().out
+    assert seen and out.count("Not yet") == 2
+    inputs = {"0.400", "0.500", "0.900"}              # the first case's lengths, printed as input
+    for v in np.concatenate([J.ravel() for J in seen]):
+        if abs(v) > 1e-3 and abs(abs(v) - 1.0) > 1e-9 and f"{abs(v):.3f}" not in inputs:
+            assert f"{v:.3f}" not in out and f"{v:.4g}" not in out

@@ -136,7 +136,8 @@ def is_singular(q, lengths):
 def test_is_singular_right(capsys):
     assert ex.check_is_singular(is_singular)
     assert "Correct" in capsys.readouterr().out
-    assert ex.check_is_singular(lambda q, L: np.linalg.matrix_rank(jacobian3(q, L)[:2]) < 2)
+    assert ex.check_is_singular(
+        lambda q, L: np.linalg.matrix_rank(jacobian3(q, L)[:2], tol=1e-9) < 2)
 
 
 @pytest.mark.parametrize(
@@ -164,3 +165,29 @@ def test_is_singular_refuses_the_package(capsys):
 
     assert not ex.check_is_singular(package)
     assert "package's" in capsys.readouterr().out
+
+
+def test_no_reference_number_in_any_feedback(monkeypatch, capsys):
+    """Record every reference Jacobian the checkers compute; none of its entries is printed."""
+    seen = []
+    original = ex._jacobian3
+
+    def recording(q, lengths):
+        J = original(q, lengths)
+        seen.append(J)
+        return J
+
+    monkeypatch.setattr(ex, "_jacobian3", recording)
+    wrong = [lambda q, L: jacobian3(q, L) * 1.01, lambda q, L: jacobian3(q, L)[:, [0, 1, 1]],
+             lambda q, L: manipulability(q, L) * 1.2]
+    ex.check_jacobian3(wrong[0])
+    ex.check_jacobian3(wrong[1])
+    ex.check_manipulability(wrong[2])
+    out = capsys.readouterr().out
+    assert seen and out.count("Not yet") == 3
+    for J in seen:
+        Jv = J[:2]
+        values = list(J.ravel()) + [np.sqrt(np.linalg.det(Jv @ Jv.T))]
+        for v in values:
+            if abs(v) > 1e-3 and abs(abs(v) - 1.0) > 1e-9:
+                assert f"{v:.3f}" not in out and f"{v:.4g}" not in out

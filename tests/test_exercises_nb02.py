@@ -164,3 +164,23 @@ def test_feedback_never_prints_the_reference(capsys):
     assert not ex.check_damped_hierarchy(lambda p, lam: hierarchy(p, lam) + 0.01)
     out = capsys.readouterr().out
     assert "Not yet" in out and "[" not in out.split("\n", 1)[1]
+
+
+def test_no_reference_number_in_any_feedback(monkeypatch, capsys):
+    """Record every reference q_dot the checkers compute; none of its entries is printed."""
+    seen = []
+    original = ex._reference_n_level
+
+    def recording(*args, **kwargs):
+        x = original(*args, **kwargs)
+        seen.append(x)
+        return x
+
+    monkeypatch.setattr(ex, "_reference_n_level", recording)
+    ex.check_n_level(lambda pairs: hierarchy(pairs) * 1.1)
+    ex.check_damped_hierarchy(lambda p, lam: hierarchy(p, lam) * 1.1)
+    out = capsys.readouterr().out
+    assert seen and out.count("Not yet") == 2
+    for v in np.concatenate(seen):
+        if abs(v) > 1e-3:
+            assert f"{v:.3f}" not in out and f"{v:.4g}" not in out

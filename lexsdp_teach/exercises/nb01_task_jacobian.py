@@ -288,7 +288,9 @@ def check_is_singular(func: Callable) -> Verdict:
         if singular:
             fb.fail(f"it calls {kind} regular",
                     "in floating point the rank loss shows as a singular value of about 1e-16, "
-                    "not an exact 0: compare with a small tolerance")
+                    "not an exact 0: compare with a small tolerance such as 1e-9 "
+                    "(np.linalg.matrix_rank's default tolerance is at round-off level itself: "
+                    "pass tol=1e-9)")
         elif "two" in kind or "only" in kind:
             fb.fail(f"it calls {kind} singular",
                     "is the full 3 x 3 Jacobian used? The task is the position only: with "
