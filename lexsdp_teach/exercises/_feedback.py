@@ -14,8 +14,10 @@ from __future__ import annotations
 import sys
 from collections.abc import Callable, Iterable, Sequence
 from numbers import Integral
+from types import CodeType, FrameType
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..tasks import Task
 
@@ -83,7 +85,7 @@ class Verdict:
     def __bool__(self) -> bool:
         return self.ok
 
-    def __eq__(self, other) -> bool:
+    def __eq__(self, other: object) -> bool:
         return self.ok == bool(other)
 
     def __hash__(self) -> int:
@@ -96,7 +98,8 @@ class Verdict:
         """Display nothing: the checker has printed its feedback."""
 
 
-def as_array(fb: Feedback, value, shape: tuple[int, ...] | None = None, name: str = "answer"):
+def as_array(fb: Feedback, value: object, shape: tuple[int, ...] | None = None,
+             name: str = "answer") -> np.ndarray | None:
     """Convert ``value`` to a float array.
 
     Records a problem (and returns None) when the conversion fails, the shape is wrong or the
@@ -118,12 +121,12 @@ def as_array(fb: Feedback, value, shape: tuple[int, ...] | None = None, name: st
     return arr
 
 
-def close(a, b, tol: float = 1e-6) -> bool:
+def close(a: ArrayLike, b: ArrayLike, tol: float = 1e-6) -> bool:
     """True when ``a`` and ``b`` agree to ``tol`` (absolute, max norm)."""
     return bool(np.max(np.abs(np.asarray(a, float) - np.asarray(b, float))) <= tol)
 
 
-def missing(fb: Feedback, *values,
+def missing(fb: Feedback, *values: object,
             hint: str = "replace None by your answer and run the cell again") -> bool:
     r"""Record "no answer yet" when any of ``values`` is still ``None``.
 
@@ -146,7 +149,8 @@ def missing(fb: Feedback, *values,
     return False
 
 
-def call(fb: Feedback, func, *args, what: str = "your function", returns: str | None = None):
+def call(fb: Feedback, func: object, *args: object, what: str = "your function",
+         returns: str | None = None) -> object:
     r"""Call the student's function, turning every way it can fail into feedback.
 
     Parameters
@@ -185,7 +189,7 @@ def call(fb: Feedback, func, *args, what: str = "your function", returns: str | 
     return out
 
 
-def _code(target) -> object:
+def _code(target: Callable) -> CodeType:
     target = getattr(target, "__func__", target)
     code = getattr(target, "__code__", None)
     if code is None:
@@ -193,8 +197,8 @@ def _code(target) -> object:
     return code
 
 
-def call_own(fb: Feedback, func, *args, forbidden: Sequence[Callable], what: str = "your function",
-             returns: str | None = None):
+def call_own(fb: Feedback, func: object, *args: object, forbidden: Sequence[Callable],
+             what: str = "your function", returns: str | None = None) -> object:
     r"""Call the student's function like :func:`call`, and refuse the package's own answer.
 
     The exercise asks the student to write the computation; calling the package function that
@@ -226,7 +230,7 @@ def call_own(fb: Feedback, func, *args, forbidden: Sequence[Callable], what: str
     codes = {_code(f): getattr(f, "__qualname__", repr(f)) for f in forbidden}
     seen: list[str] = []
 
-    def watch(frame, event, arg):  # noqa: ARG001 - the signature sys.setprofile asks for
+    def watch(frame: FrameType, event: str, arg: object) -> None:  # noqa: ARG001 - setprofile's signature
         if event == "call" and frame.f_code in codes and not seen:
             seen.append(codes[frame.f_code])
 
@@ -245,7 +249,8 @@ def call_own(fb: Feedback, func, *args, forbidden: Sequence[Callable], what: str
     return out
 
 
-def numbers(fb: Feedback, value, count: int, what: str, name: str = "your answer"):
+def numbers(fb: Feedback, value: object, count: int, what: str,
+            name: str = "your answer") -> np.ndarray | None:
     r"""Return ``value`` as a flat array of ``count`` finite numbers.
 
     Parameters
@@ -278,7 +283,7 @@ def numbers(fb: Feedback, value, count: int, what: str, name: str = "your answer
     return arr.reshape(-1)
 
 
-def compare(fb: Feedback, answer, reference, what: str,
+def compare(fb: Feedback, answer: object, reference: ArrayLike, what: str,
             mistakes: Iterable[tuple[np.ndarray, str, str | None]] = (),
             otherwise: tuple[str, str | None] | None = None, *,
             atol: float = 1e-8, rtol: float = 1e-5) -> bool:
@@ -317,7 +322,7 @@ def compare(fb: Feedback, answer, reference, what: str,
     if arr is None:
         return False
 
-    def same(a, b) -> bool:
+    def same(a: np.ndarray, b: ArrayLike) -> bool:
         b = np.asarray(b, dtype=float)
         return a.shape == b.shape and np.allclose(a, b, rtol=rtol, atol=atol)
 
@@ -338,7 +343,7 @@ def compare(fb: Feedback, answer, reference, what: str,
     return False
 
 
-def task_list(fb: Feedback, tasks, n: int) -> list[Task] | None:
+def task_list(fb: Feedback, tasks: object, n: int) -> list[Task] | None:
     r"""Return the answer as a list of :class:`~lexsdp_teach.Task` with ``n`` columns each.
 
     Parameters
@@ -374,7 +379,7 @@ def task_list(fb: Feedback, tasks, n: int) -> list[Task] | None:
     return tasks
 
 
-def priority_table(fb: Feedback, table, names: Sequence[str],
+def priority_table(fb: Feedback, table: object, names: Sequence[str],
                    optional: Iterable[str] = ()) -> dict[str, int] | None:
     r"""Return the answer as a dict task name -> priority (1 = highest) for ``names``.
 
