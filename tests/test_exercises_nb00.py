@@ -171,14 +171,21 @@ def test_stack_feedback_never_shows_the_expected_tasks(capsys):
     assert "Not yet" in out and "[[" not in out and "q_dot =" not in out
 
 
+def shown(number: str, text: str) -> bool:
+    """True when ``number`` appears in ``text`` as a whole number, not inside a longer one."""
+    return re.search(rf"(?<![\d.]){re.escape(number)}(?!\d)", text) is not None
+
+
 def test_no_reference_number_in_any_feedback(monkeypatch, capsys):
-    """Record every reference Jacobian the checkers compute; none of its entries is printed."""
-    seen = []
+    """Record every reference Jacobian the checkers compute; none of its entries is printed
+    (unless it happens to equal an input the message names)."""
+    seen, inputs = [], set()
     original = ex._jacobian
 
     def recording(q, l1, l2):
         J = original(q, l1, l2)
         seen.append(J)
+        inputs.update(f"{abs(v):.3f}" for v in [*np.ravel(q), l1, l2])
         return J
 
     monkeypatch.setattr(ex, "_jacobian", recording)
@@ -186,7 +193,6 @@ def test_no_reference_number_in_any_feedback(monkeypatch, capsys):
     ex.check_rail_stack(lambda q, L, v, s: right_stack(q, L, v, 2 * s + 0.1))
     out = capsys.readouterr().out
     assert seen and out.count("Not yet") == 2
-    inputs = {"0.400", "0.500", "0.900"}              # the first case's lengths, printed as input
     for v in np.concatenate([J.ravel() for J in seen]):
-        if abs(v) > 1e-3 and abs(abs(v) - 1.0) > 1e-9 and f"{abs(v):.3f}" not in inputs:
-            assert f"{v:.3f}" not in out and f"{v:.4g}" not in out
+        if abs(v - round(v)) > 1e-3 and f"{abs(v):.3f}" not in inputs:
+            assert not shown(f"{v:.3f}", out) and not shown(f"{v:.4f}", out)

@@ -3,6 +3,8 @@ the package's own Jacobians are refused and no message gives the answer away."""
 
 from __future__ import annotations
 
+import re
+
 import numpy as np
 import pytest
 
@@ -167,27 +169,31 @@ def test_is_singular_refuses_the_package(capsys):
     assert "package's" in capsys.readouterr().out
 
 
+def shown(number: str, text: str) -> bool:
+    """True when ``number`` appears in ``text`` as a whole number, not inside a longer one."""
+    return re.search(rf"(?<![\d.]){re.escape(number)}(?!\d)", text) is not None
+
+
 def test_no_reference_number_in_any_feedback(monkeypatch, capsys):
-    """Record every reference Jacobian the checkers compute; none of its entries is printed."""
-    seen = []
+    """Record every reference Jacobian the checkers compute; none of its entries is printed
+    (unless it happens to equal an input the message names)."""
+    seen, inputs = [], set()
     original = ex._jacobian3
 
     def recording(q, lengths):
         J = original(q, lengths)
         seen.append(J)
+        inputs.update(f"{abs(v):.3f}" for v in np.concatenate([q, lengths]))
         return J
 
     monkeypatch.setattr(ex, "_jacobian3", recording)
-    wrong = [lambda q, L: jacobian3(q, L) * 1.01, lambda q, L: jacobian3(q, L)[:, [0, 1, 1]],
-             lambda q, L: manipulability(q, L) * 1.2]
-    ex.check_jacobian3(wrong[0])
-    ex.check_jacobian3(wrong[1])
-    ex.check_manipulability(wrong[2])
+    ex.check_jacobian3(lambda q, L: jacobian3(q, L) * 1.01)
+    ex.check_jacobian3(lambda q, L: jacobian3(q, L)[:, [0, 1, 1]])
+    ex.check_manipulability(lambda q, L: manipulability(q, L) * 1.2)
     out = capsys.readouterr().out
     assert seen and out.count("Not yet") == 3
     for J in seen:
         Jv = J[:2]
-        values = list(J.ravel()) + [np.sqrt(np.linalg.det(Jv @ Jv.T))]
-        for v in values:
-            if abs(v) > 1e-3 and abs(abs(v) - 1.0) > 1e-9:
-                assert f"{v:.3f}" not in out and f"{v:.4g}" not in out
+        for v in list(J.ravel()) + [np.sqrt(np.linalg.det(Jv @ Jv.T))]:
+            if abs(v - round(v)) > 1e-3 and f"{abs(v):.3f}" not in inputs:
+                assert not shown(f"{v:.3f}", out) and not shown(f"{v:.4f}", out)

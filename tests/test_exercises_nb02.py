@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import re
+
 import numpy as np
 import pytest
 
@@ -166,14 +168,20 @@ def test_feedback_never_prints_the_reference(capsys):
     assert "Not yet" in out and "[" not in out.split("\n", 1)[1]
 
 
+def shown(number: str, text: str) -> bool:
+    """True when ``number`` appears in ``text`` as a whole number, not inside a longer one."""
+    return re.search(rf"(?<![\d.]){re.escape(number)}(?!\d)", text) is not None
+
+
 def test_no_reference_number_in_any_feedback(monkeypatch, capsys):
     """Record every reference q_dot the checkers compute; none of its entries is printed."""
-    seen = []
+    seen, inputs = [], set()
     original = ex._reference_n_level
 
-    def recording(*args, **kwargs):
-        x = original(*args, **kwargs)
+    def recording(pairs, damping=0.0, *args, **kwargs):
+        x = original(pairs, damping, *args, **kwargs)
         seen.append(x)
+        inputs.add(f"{damping:.3f}")
         return x
 
     monkeypatch.setattr(ex, "_reference_n_level", recording)
@@ -182,5 +190,5 @@ def test_no_reference_number_in_any_feedback(monkeypatch, capsys):
     out = capsys.readouterr().out
     assert seen and out.count("Not yet") == 2
     for v in np.concatenate(seen):
-        if abs(v) > 1e-3:
-            assert f"{v:.3f}" not in out and f"{v:.4g}" not in out
+        if abs(v - round(v)) > 1e-3 and f"{abs(v):.3f}" not in inputs:
+            assert not shown(f"{v:.3f}", out) and not shown(f"{v:.4f}", out)

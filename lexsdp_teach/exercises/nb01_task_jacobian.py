@@ -252,6 +252,12 @@ def _singular_cases(rng) -> list[tuple[str, np.ndarray, np.ndarray, bool]]:
         ("another configuration with every link on one line", np.array([q1[5], np.pi, np.pi]),
          lengths[5], True),
         ("a stretched-out arm", np.array([q1[6], 0.0, 0.0]), lengths[6], True),
+    ] + [
+        # more lined-up arms: round-off makes each look exactly singular only now and then
+        ("another configuration with every link on one line",
+         np.array([rng.uniform(-np.pi, np.pi), *flips[rng.integers(4)]]),
+         rng.uniform(0.3, 1.5, 3), True)
+        for _ in range(7)
     ]
 
 
