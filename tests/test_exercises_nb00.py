@@ -103,7 +103,7 @@ def test_free_dof_wrong(capsys):
     assert not ex.check_free_dof(lambda js: [1, 0, 0])             # the rail arm's, copied
     assert "Not yet" in capsys.readouterr().out
     assert not ex.check_free_dof(None)
-    assert "not a function" in capsys.readouterr().out
+    assert "no answer yet" in capsys.readouterr().out
 
 
 def test_free_dof_refuses_the_package_solver(capsys):

@@ -64,7 +64,7 @@ def test_stubs_say_no_answer_yet(capsys):
         assert not check(lambda *args: None)
         assert not check(None)
     out = _out(capsys)
-    assert out.count("no answer yet") == 6 and "returned None" not in out
+    assert out.count("no answer yet") == 6
 
 
 def test_epigraph_mistakes(capsys):

@@ -61,7 +61,7 @@ def test_stubs_say_no_answer_yet(capsys):
         assert not check(stub)
         assert not check(None)
     out = _out(capsys)
-    assert out.count("no answer yet") == 8 and "returned None" not in out
+    assert out.count("no answer yet") == 8
 
 
 def test_lock_or_keep_mistakes(capsys):

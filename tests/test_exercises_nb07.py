@@ -50,7 +50,7 @@ def test_gains(capsys, fixed_draws):
     assert "no answer yet" in capsys.readouterr().out
     assert not ex.check_gains(lambda a, b: None)
     out = capsys.readouterr().out
-    assert "no answer yet" in out and "returned None" not in out
+    assert "no answer yet" in out
     refs = [gains(a, b) for a, b in ex._poles(fixed_draws(1), 3)]
     _printed_none_of(out, refs)
 

@@ -171,6 +171,9 @@ def call(fb: Feedback, func: object, *args: object, what: str = "your function",
         The function's result; ``None`` when ``func`` is not callable, raises or returns
         ``None`` (the problem is recorded).
     """
+    if func is None:
+        fb.fail("no answer yet", "define the function and pass it (without calling it)")
+        return None
     if not callable(func):
         fb.fail(f"the answer is not a function (got {type(func).__name__})",
                 "pass the function itself, without calling it")

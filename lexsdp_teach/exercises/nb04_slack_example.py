@@ -22,8 +22,7 @@ import numpy as np
 
 from .. import Task, solve, solve_qp
 from ..methods.lexqp import build_level_qp
-from ._feedback import Feedback, Verdict, as_array
-from .nb06_lexicographic_sdp import own_answer
+from ._feedback import Feedback, Verdict, as_array, call_own
 
 __all__ = ["check_level_optimum", "check_qp_113", "check_rho_threshold"]
 
@@ -75,7 +74,7 @@ def check_level_optimum(func: Callable) -> Verdict:
                                        for k in range(len(C))]])
 
     for a, b, C, d, u, rho in _random_levels(np.random.default_rng(41)):
-        out = own_answer(fb, func, a, b, C.copy(), d.copy(), u, rho, forbidden=_FORBIDDEN,
+        out = call_own(fb, func, a, b, C.copy(), d.copy(), u, rho, forbidden=_FORBIDDEN,
                          returns="[x, w_1, ..., w_m]")
         if out is None:
             return fb.done()
@@ -161,7 +160,7 @@ def check_qp_113(func: Callable) -> Verdict:
     """
     fb = Feedback("nb04, exercise 2: the QP data (113)")
     for a, b, C, d, u, rho in _random_levels(np.random.default_rng(42)):
-        out = own_answer(fb, func, a, b, C.copy(), d.copy(), u, rho, forbidden=_FORBIDDEN,
+        out = call_own(fb, func, a, b, C.copy(), d.copy(), u, rho, forbidden=_FORBIDDEN,
                          returns="H, f, A, bvec")
         if out is None:
             return fb.done()
@@ -238,7 +237,7 @@ def check_rho_threshold(func: Callable) -> Verdict:
     pairs = [(3.2, -0.5)] + [(float(u), float(rng.uniform(-1.0, 2 * u - 5.2)))
                              for u in rng.uniform(2.8, 3.8, size=4)]
     for u, c in pairs:
-        out = own_answer(fb, func, u, c, forbidden=_FORBIDDEN, returns="a number rho")
+        out = call_own(fb, func, u, c, forbidden=_FORBIDDEN, returns="a number rho")
         if out is None:
             return fb.done()
         v = as_array(fb, out, None, "rho")

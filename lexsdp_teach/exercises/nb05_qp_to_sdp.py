@@ -21,8 +21,7 @@ import numpy as np
 
 from ..lmi import SDPData, build_level_sdp, qp_to_sdp, smat, svec
 from ..problems import QPData
-from ._feedback import Feedback, Verdict, as_array
-from .nb06_lexicographic_sdp import own_answer
+from ._feedback import Feedback, Verdict, as_array, call_own
 
 __all__ = ["check_epigraph_F", "check_schur_complement", "check_svec"]
 
@@ -58,7 +57,7 @@ def check_epigraph_F(func: Callable) -> Verdict:
     for p, n, s in [(1, 1, 1), (2, 2, 1), (3, 2, 2), (2, 3, 0)]:
         L, m = rng.normal(size=(p, n)), rng.normal(size=p)
         C, d = rng.normal(size=(s, n)), rng.normal(size=s)
-        out = own_answer(fb, func, L.copy(), m.copy(), C.copy(), d.copy(), forbidden=forbidden,
+        out = call_own(fb, func, L.copy(), m.copy(), C.copy(), d.copy(), forbidden=forbidden,
                          returns=f"a list of {n + 2} matrices")
         if out is None:
             return fb.done()
@@ -151,7 +150,7 @@ def check_schur_complement(func: Callable) -> Verdict:
             break
     cases.insert(1, (A, B, C))
     for A, B, C in cases:
-        out = own_answer(fb, func, A.copy(), B.copy(), C.copy(), forbidden=[],
+        out = call_own(fb, func, A.copy(), B.copy(), C.copy(), forbidden=[],
                          returns="S and True/False")
         if out is None:
             return fb.done()
@@ -217,7 +216,7 @@ def check_svec(func: Callable) -> Verdict:
     for k in (3, 2, 4, 1):
         G = rng.normal(size=(k, k))
         X = G + G.T
-        out = own_answer(fb, func, X.copy(), forbidden=[svec, smat], returns="a vector")
+        out = call_own(fb, func, X.copy(), forbidden=[svec, smat], returns="a vector")
         if out is None:
             return fb.done()
         v = as_array(fb, out, None, "your vector")

@@ -23,7 +23,7 @@ import numpy as np
 from .. import linalg, solve
 from ..lmi import build_level_sdp
 from ..methods.lexqp import build_level_qp
-from ._feedback import Feedback, Verdict, as_array, call_own, missing
+from ._feedback import Feedback, Verdict, as_array, call_own
 
 __all__ = ["check_lock_or_keep", "check_free_directions", "check_hard_rows", "check_two_levels"]
 
@@ -34,37 +34,6 @@ _FORBIDDEN = [solve, build_level_sdp, build_level_qp] + [
                                        "constrained_lstsq", "reduce_rows", "complement")
     if callable(getattr(linalg, name, None))]
 
-
-def own_answer(fb: Feedback, func: Callable, *args, forbidden: list[Callable], returns: str):
-    r"""Call the student's ``func`` on ``args``; a stub that returns ``None`` is "no answer yet".
-
-    Parameters
-    ----------
-    fb : Feedback
-        Where problems are recorded.
-    func : callable
-        The student's function.
-    *args
-        The inputs the checker made.
-    forbidden : list of callable
-        The package functions that would compute the answer (see ``_feedback.call_own``).
-    returns : str
-        What the function returns, for the hints.
-
-    Returns
-    -------
-    object or None
-        The function's result; ``None`` when a problem was recorded.
-    """
-    if missing(fb, func, hint="define the function and pass it (without calling it)"):
-        return None
-    probe = Feedback(fb.exercise)
-    out = call_own(probe, func, *args, forbidden=forbidden, returns=returns)
-    if out is None and len(probe.problems) == 1 and "returned None" in probe.problems[0]:
-        fb.fail("no answer yet", f"write the body of the function: it returns {returns}")
-        return None
-    fb.problems += probe.problems
-    return out
 
 
 def _index_set(fb: Feedback, value, n_rows: int, what: str) -> set[int] | None:
@@ -115,7 +84,7 @@ def check_lock_or_keep(func: Callable) -> Verdict:
     fb = Feedback("nb06, exercise 1: lock or keep")
     tol = 1e-7
     for C, d, x in _lock_cases(np.random.default_rng(61)):
-        out = own_answer(fb, func, C.copy(), d.copy(), x.copy(), tol, forbidden=_FORBIDDEN,
+        out = call_own(fb, func, C.copy(), d.copy(), x.copy(), tol, forbidden=_FORBIDDEN,
                          returns="two lists of row indices (locked, kept)")
         if out is None:
             return fb.done()
@@ -195,7 +164,7 @@ def check_free_directions(func: Callable) -> Verdict:
     fb = Feedback("nb06, exercise 2: the freedom left")
     wrong = []
     for name, E in _direction_cases(np.random.default_rng(62)):
-        out = own_answer(fb, func, E.copy(), forbidden=_FORBIDDEN, returns="an integer")
+        out = call_own(fb, func, E.copy(), forbidden=_FORBIDDEN, returns="an integer")
         if out is None:
             return fb.done()
         try:
@@ -255,7 +224,7 @@ def check_hard_rows(func: Callable) -> Verdict:
     rng = np.random.default_rng(63)
     for s_rows, n, r_i in [(2, 3, 1), (3, 4, 0), (1, 2, 3), (0, 3, 2)]:
         C, d = rng.normal(size=(s_rows, n)), rng.normal(size=s_rows)
-        out = own_answer(fb, func, C.copy(), d.copy(), r_i, forbidden=_FORBIDDEN,
+        out = call_own(fb, func, C.copy(), d.copy(), r_i, forbidden=_FORBIDDEN,
                          returns="G and h")
         if out is None:
             return fb.done()
@@ -359,7 +328,7 @@ def check_two_levels(func: Callable) -> Verdict:
         return [float(np.sum((E1 @ x - g1) ** 2)), float(np.sum((E2 @ x - g2) ** 2))], x
 
     for name, E1, g1, E2, g2 in _two_level_cases(np.random.default_rng(64)):
-        out = own_answer(fb, func, E1.copy(), g1.copy(), E2.copy(), g2.copy(),
+        out = call_own(fb, func, E1.copy(), g1.copy(), E2.copy(), g2.copy(),
                          forbidden=_FORBIDDEN, returns="x, an array of shape (n,)")
         if out is None:
             return fb.done()

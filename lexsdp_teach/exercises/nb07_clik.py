@@ -15,7 +15,7 @@ import numpy as np
 
 from ..clik import gains_from_poles, reference_acceleration
 from ..robots.planar import PlanarArm
-from ._feedback import Feedback, Verdict, call_own, close, compare, missing, numbers
+from ._feedback import Feedback, Verdict, call_own, close, compare, numbers
 
 __all__ = [
     "check_approach_speed",
@@ -37,16 +37,6 @@ def _poles(rng: np.random.Generator, count: int) -> list[tuple[float, float]]:
     double = round(float(rng.uniform(1.0, 8.0)), 2)
     return [*pairs, (double, double)]
 
-
-def _own(fb: Feedback, func, *args, forbidden: list, returns: str):
-    """Call the student's function via :func:`call_own`; a stub (None) is "no answer yet"."""
-    hint = f"write the function so that it returns {returns}, then run the cell again"
-    if missing(fb, func, hint=hint):
-        return None
-    out = call_own(fb, func, *args, forbidden=forbidden, returns=returns)
-    if fb.problems and fb.problems[-1].startswith("your function returned None"):
-        fb.problems[-1] = f"no answer yet\n    Hint: {hint}"
-    return out
 
 
 # ---------------------------------------------------------------------------- exercise 1
@@ -72,7 +62,7 @@ def check_gains(func: Callable) -> Verdict:
     r = int(rng.integers(2, 4))
     cases.append((np.round(rng.uniform(0.5, 9.0, r), 2), np.round(rng.uniform(0.5, 9.0, r), 2)))
     for l1, l2 in cases:
-        out = _own(fb, func, np.copy(l1), np.copy(l2), forbidden=[gains_from_poles],
+        out = call_own(fb, func, np.copy(l1), np.copy(l2), forbidden=[gains_from_poles],
                        returns="the pair (K_D, K_P)")
         if not fb.ok:
             return fb.done()
@@ -150,7 +140,7 @@ def check_sigma_tilde(func: Callable) -> Verdict:
     for case in _sigma_tilde_cases(_rng(2)):
         J, J_dot, qd, sigma, sigma_d, sigma_d_dot, sigma_d_ddot, K_D, K_P = case
         r = J.shape[0]
-        out = _own(fb, func, *(np.array(a, copy=True) for a in case),
+        out = call_own(fb, func, *(np.array(a, copy=True) for a in case),
                        forbidden=[reference_acceleration],
                        returns="the vector sigma-tilde, shape (r,)")
         if not fb.ok:
@@ -208,7 +198,7 @@ def check_dt_limit(func: Callable) -> Verdict:
     """
     fb = Feedback("largest stable time step")
     for l1, l2 in _poles(_rng(3), 4):
-        out = _own(fb, func, float(l1), float(l2), forbidden=[],
+        out = call_own(fb, func, float(l1), float(l2), forbidden=[],
                        returns="one number, the step in seconds")
         if not fb.ok:
             return fb.done()
@@ -266,7 +256,7 @@ def check_jacobian_dot(func: Callable) -> Verdict:
     for n in (2, 3, 5):
         lengths = np.round(rng.uniform(0.2, 0.6, n), 3)
         q, qd = rng.uniform(-np.pi, np.pi, n), rng.normal(size=n)
-        out = _own(fb, func, lengths.copy(), q.copy(), qd.copy(),
+        out = call_own(fb, func, lengths.copy(), q.copy(), qd.copy(),
                        forbidden=[PlanarArm.planar_jacobian_dot, PlanarArm.jacobian_dot],
                        returns="a (2, n) array, n the number of joints")
         if not fb.ok:
@@ -323,7 +313,7 @@ def check_approach_speed(func: Callable) -> Verdict:
     rng = _rng(5)
     for l1, l2 in _poles(rng, 4):
         distance = round(float(rng.uniform(0.05, 0.5)), 3)
-        out = _own(fb, func, distance, float(l1), float(l2), forbidden=[],
+        out = call_own(fb, func, distance, float(l1), float(l2), forbidden=[],
                        returns="one number, a speed")
         if not fb.ok:
             return fb.done()

@@ -13,8 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ._feedback import Feedback, Verdict
-from .nb07_clik import _own
+from ._feedback import Feedback, Verdict, call_own
 
 __all__ = ["RESULTS", "load_results", "check_merge_copies", "check_epigraph_sizes",
            "check_fits_budget"]
@@ -95,7 +94,7 @@ def check_merge_copies(merge_copies: Callable) -> Verdict:
          np.vstack([eye[0], eye[0] * np.r_[1.0, -np.ones(n - 1)]]), rng.uniform(0.5, 3.0, 2)),
     ]
     for what, C, d in cases:
-        out = _own(fb, merge_copies, C.copy(), d.copy(), forbidden=[],
+        out = call_own(fb, merge_copies, C.copy(), d.copy(), forbidden=[],
                    returns="the pair (C_merged, d_merged)")
         if not fb.ok:
             return fb.done()
@@ -150,7 +149,7 @@ def check_epigraph_sizes(sizes: Callable) -> Verdict:
     cases = [(int(rng.integers(1, 40)), 0), (0, int(rng.integers(1, 40))),
              (int(rng.integers(1, 9)), int(rng.integers(1, 9))), (int(rng.integers(50, 200)), 0)]
     for r_e, r_i in cases:
-        out = _own(fb, sizes, r_e, r_i, forbidden=[], returns="three integers")
+        out = call_own(fb, sizes, r_e, r_i, forbidden=[], returns="three integers")
         if not fb.ok:
             return fb.done()
         try:
@@ -242,7 +241,7 @@ def check_fits_budget(func: Callable) -> Verdict:
     rng = _rng(3)
     for _ in range(3):
         samples, dt, kinematics = _budget_case(rng)
-        out = _own(fb, func, {k: v.copy() for k, v in samples.items()}, dt, kinematics,
+        out = call_own(fb, func, {k: v.copy() for k, v in samples.items()}, dt, kinematics,
                    forbidden=[], returns="a set of labels")
         if not fb.ok:
             return fb.done()
