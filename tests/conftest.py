@@ -10,16 +10,16 @@ matplotlib.use("Agg")
 @pytest.fixture(scope="session")
 def planar_runs():
     """The two 4-link simulations of Table 3: ``(scenarios, results)`` keyed 1 and 2."""
-    from lexsdp_teach import sim
+    from lexsdp_teach.scenarios import planar4_scenario
 
-    scenarios = {s: sim.planar4_scenario(s) for s in (1, 2)}
+    scenarios = {s: planar4_scenario(s) for s in (1, 2)}
     return scenarios, {s: scenarios[s].run(progress=False) for s in (1, 2)}
 
 
 @pytest.fixture(scope="session")
 def mission():
     """The UAM mission, ``(scenario, result)``."""
-    from lexsdp_teach import sim
+    from lexsdp_teach.scenarios import uam_mission
 
-    scenario = sim.uam_mission()
+    scenario = uam_mission()
     return scenario, scenario.run(progress=False, jdot="fd")

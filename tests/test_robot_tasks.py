@@ -1,573 +1,358 @@
-"""Robot tasks: Jacobians against finite differences, signs of the inequalities, errors."""
+r"""Robot tasks and the kinematic State: derivatives, caches, geometry, the physics they change.
+
+The finite-difference checks run over every task class (on the model of mink's
+``check_jacobian_finite_diff``): the value against the Jacobian, and the Jacobian against
+:math:`\dot J` along random motions.
+"""
 
 import numpy as np
 import pytest
 
-from lexsdp_teach import robot_tasks as rt
 from lexsdp_teach.errors import TaskError
+from lexsdp_teach.robot_tasks import (
+    AccelerationMinimization,
+    CogAlignment,
+    JointPositionLimits,
+    JointVelocityLimits,
+    LinkObstacleAvoidance,
+    PlanarOrientationTracking,
+    PlatformPoseTracking,
+    PointObstacleAvoidance,
+    PoseTracking,
+    RobotTask,
+    acceleration_bounds,
+    gains,
+    platform_target_from_ee,
+    segment_distance,
+    wrap_angle,
+)
 from lexsdp_teach.robots import Kinton, PlanarArm
-from lexsdp_teach.rotations import rpy, rpy_to_matrix, so3_log
-from lexsdp_teach.tasks import Task
+from lexsdp_teach.rotations import rpy_to_matrix
+from lexsdp_teach.scenarios import planar4_scenario, uam_mission
+from lexsdp_teach.state import State, cross
 
-RNG = np.random.default_rng(20240611)
-H = 1e-6
-
-
-@pytest.fixture(scope="module")
-def arm():
-    return PlanarArm.from_scenario()
+ARM = PlanarArm.from_scenario()
+KINTON = Kinton.from_data()
+RNG = np.random.default_rng(11)
 
 
-@pytest.fixture(scope="module")
-def kinton():
-    return Kinton.from_data()
+def planar_state(rng):
+    return State(ARM, rng.uniform(-1.2, 1.2, 4) + [0, 0.8, 0.8, 0], rng.uniform(-1, 1, 4))
 
 
-def random_state(robot, scale=1.0):
-    q = RNG.uniform(-1.0, 1.0, robot.n) * scale
-    limits = robot.joint_limits
-    q = np.clip(q, limits[:, 0] + 0.05, limits[:, 1] - 0.05)
-    qd = RNG.normal(size=robot.n)
-    return q, qd
+def kinton_state(rng):
+    q = np.concatenate([rng.uniform(-1, 1, 2), [1.0], rng.uniform(-1.5, 1.5, 7)])
+    return State(KINTON, q, rng.uniform(-0.5, 0.5, 10))
 
 
-def fd_jacobian(sigma, q):
-    cols = []
-    for j in range(q.size):
-        dq = np.zeros_like(q)
-        dq[j] = H
-        cols.append(np.atleast_1d(sigma(q + dq) - sigma(q - dq)) / (2 * H))
-    return np.column_stack(cols)
+TARGET_R = rpy_to_matrix([2.9, 0.2, 1.4])
+CASES = {
+    "point_obstacle_planar": (planar_state, lambda: PointObstacleAvoidance(
+        [1.3, 0.1], 0.4, poles=(10, 10), frame=3)),
+    "point_obstacle_sphere": (kinton_state, lambda: PointObstacleAvoidance(
+        [0.5, 0.2, 0.7], 0.3, poles=(2, 2), frame="link4", point=[0.01, 0.02, 0.03])),
+    "link_obstacle_planar": (planar_state, lambda: LinkObstacleAvoidance(
+        [0.6, 0.5], 0.2, poles=(10, 10))),
+    "link_obstacle_kinton": (kinton_state, lambda: LinkObstacleAvoidance(
+        [0.3, -0.2, 0.8], 0.2, poles=(2, 2))),
+    "joint_position_limits": (kinton_state, lambda: JointPositionLimits.of(
+        KINTON, poles=(3, 3))),
+    "pose_rpy": (kinton_state, lambda: PoseTracking(
+        position=[1, 0, 1], rotation=TARGET_R, poles=(2, 2.5))),
+    "pose_so3": (kinton_state, lambda: PoseTracking(
+        position=[1, 0, 1], rotation=TARGET_R, orientation="so3", poles=(2, 2.5))),
+    "position_planar": (planar_state, lambda: PoseTracking(
+        position=[1.2, 0.8], axes=(0, 1), poles=(2, 3))),
+    "platform_pose": (kinton_state, lambda: PlatformPoseTracking([1, 2, 1, 0.3], poles=(1, 1))),
+    "cog_vector": (kinton_state, lambda: CogAlignment(poles=(2, 2))),
+    "cog_squared": (kinton_state, lambda: CogAlignment(poles=(2, 2), form="squared")),
+    "planar_angle": (planar_state, lambda: PlanarOrientationTracking(1.5, poles=(5, 5))),
+    "planar_cos": (planar_state, lambda: PlanarOrientationTracking(1.5, poles=(5, 5),
+                                                                   form="cos")),
+}
 
 
-def second_derivative(sigma, q, qd, qdd, h=1e-4, wrap=False):
-    """sigma along q(t) = q + qd t + qdd t^2 / 2: (sigma_dot(0), sigma_ddot(0))."""
-    def at(t):
-        return np.atleast_1d(np.asarray(sigma(q + qd * t + 0.5 * qdd * t * t), dtype=float))
-
-    s_m, s_0, s_p = at(-h), at(0.0), at(h)
-    d_p, d_m = s_p - s_0, s_0 - s_m
-    if wrap:
-        d_p, d_m = rt.wrap_angle(d_p), rt.wrap_angle(d_m)
-    return (d_p + d_m) / (2 * h), (d_p - d_m) / h**2
-
-
-def check_equality_law(task, sigma, error, q, qd, k_d, k_p, wrap=False):
-    r"""J qdd - rhs == -(e'' + K_D e' + K_P e) for a random qdd, with sigma_d constant."""
-    qdd = RNG.normal(size=q.size)
-    s_dot, s_ddot = second_derivative(sigma, q, qd, qdd, wrap=wrap)
-    lhs = task.J @ qdd - task.rhs
-    expected = s_ddot + k_d * s_dot - k_p * error
-    np.testing.assert_allclose(lhs, expected, atol=2e-5 * (1 + np.abs(expected).max()))
+def check_jacobian_finite_diff(task, state, h=1e-6, atol=1e-5):
+    """J against central differences of sigma(q), and J-dot against those of J along qd."""
+    robot, q, qd = state.robot, state.q, state.qd
+    J = task.jacobian(state)
+    if not (isinstance(task, PoseTracking) and task.orientation == "so3"
+            and task.rotation is not None):
+        # (the SO(3) value log R has the Jacobian J_omega only at R = I: skipped)
+        numeric = np.array([(task.value(State(robot, q + h * e, qd))
+                             - task.value(State(robot, q - h * e, qd))) / (2 * h)
+                            for e in np.eye(robot.n)]).T
+        np.testing.assert_allclose(J, numeric, atol=atol, rtol=1e-5, err_msg=task.name)
+    plus = task.jacobian(State(robot, q + h * qd, qd))
+    minus = task.jacobian(State(robot, q - h * qd, qd))
+    np.testing.assert_allclose(task.jacobian_dot(state), (plus - minus) / (2 * h),
+                               atol=atol, rtol=1e-5, err_msg=task.name)
 
 
-def check_inequality_law(task, sigma, q, qd, k_d, k_p):
-    r"""J qdd - rhs == sigma'' + (l1+l2) sigma' + l1 l2 sigma (Gronwall twice)."""
-    qdd = RNG.normal(size=q.size)
-    s_dot, s_ddot = second_derivative(sigma, q, qd, qdd)
-    lhs = task.J @ qdd - task.rhs
-    expected = s_ddot + k_d * s_dot + k_p * np.atleast_1d(sigma(q))
-    np.testing.assert_allclose(lhs, expected, atol=2e-5 * (1 + np.abs(expected).max()))
+@pytest.mark.parametrize("case", sorted(CASES))
+def test_every_task_jacobian_and_jacobian_dot_match_finite_differences(case):
+    make_state, make_task = CASES[case]
+    rng = np.random.default_rng(abs(hash(case)) % 2**32)
+    for _ in range(4):
+        state = make_state(rng)
+        task = make_task()
+        if isinstance(task, LinkObstacleAvoidance):
+            # the closest point may not jump between a clipped end and the inside
+            geometry = task._geometry(state)
+            if any(0.0 < abs(g[5] - 0.5) < 1e-3 or g[4] == 0 for g in geometry):
+                continue
+        check_jacobian_finite_diff(task, state)
 
 
-# ----------------------------------------------------------------- gains
-def test_gains_from_poles_and_bad_poles():
-    k_d, k_p = rt.gains((2.0, 3.0), 2)
-    np.testing.assert_allclose(k_d, [5.0, 5.0])
-    np.testing.assert_allclose(k_p, [6.0, 6.0])
-    k_d, k_p = rt.gains(([1.0, 2.0], [3.0, 4.0]), 2)
-    np.testing.assert_allclose(k_d, [4.0, 6.0])
-    np.testing.assert_allclose(k_p, [3.0, 8.0])
-    with pytest.raises(TaskError, match="not positive"):
-        rt.gains((0.0, 1.0), 1)
-    with pytest.raises(TaskError, match="not positive"):
-        rt.gains((-1.0, 1.0), 1)
-    with pytest.raises(TaskError, match="pair"):
-        rt.gains(3.0, 1)
-    with pytest.raises(TaskError, match="rows"):
-        rt.gains(([1.0, 2.0, 3.0], [1.0, 2.0, 3.0]), 2)
+def test_the_covered_classes_are_every_task_class():
+    covered = {type(make()) for _, make in CASES.values()}
+    every = {cls for cls in _subclasses(RobotTask) if not cls.__name__.startswith("_")}
+    # AccelerationMinimization and JointVelocityLimits set their rows otherwise (J constant)
+    assert every - covered == {AccelerationMinimization, JointVelocityLimits}
 
 
-def test_wrap_angle():
-    np.testing.assert_allclose(rt.wrap_angle([3 * np.pi, -np.pi, 0.1 - 2 * np.pi]),
-                               [np.pi, np.pi, 0.1])
+def _subclasses(cls):
+    out = set()
+    for sub in cls.__subclasses__():
+        out |= {sub} | _subclasses(sub)
+    return out
 
 
-# ----------------------------------------------------------------- obstacle
-@pytest.mark.parametrize("frame", [1, 2, 3, -1])
-def test_obstacle_jacobian_and_law_planar(arm, frame):
-    center, d_min, poles = np.array([1.3, 0.1]), 0.4, (10.0, 7.0)
-    k_d, k_p = 17.0, 70.0
-
-    def sigma(x):
-        e = arm.position(x, frame)[:2] - center
-        return d_min**2 - e @ e
-
-    for _ in range(3):
-        q, qd = random_state(arm)
-        task, info = rt.obstacle_avoidance(arm, q, qd, center=center, d_min=d_min, poles=poles,
-                                           frame=frame, return_info=True)
-        assert not task.is_equality and task.J.shape == (1, arm.n)
-        np.testing.assert_allclose(task.J, fd_jacobian(sigma, q), atol=1e-7)
-        assert info["value"][0] == pytest.approx(sigma(q))
-        check_inequality_law(task, sigma, q, qd, k_d, k_p)
-
-
-def test_obstacle_sphere_point_on_kinton(kinton):
-    center, d_min = np.array([0.5, -0.2, 1.1]), 0.6
-    point = np.array([0.01, 0.02, 0.03])
-
-    def sigma(x):
-        e = kinton.position(x, "link4", point) - center
-        return d_min**2 - e @ e
-
-    q, qd = random_state(kinton)
-    q[2] = 1.0
-    task = rt.obstacle_avoidance(kinton, q, qd, center=center, d_min=d_min, poles=(3.0, 4.0),
-                                 frame="link4", point=point)
-    np.testing.assert_allclose(task.J, fd_jacobian(sigma, q), atol=1e-7)
-    check_inequality_law(task, sigma, q, qd, 7.0, 12.0)
+@pytest.mark.parametrize("case", sorted(CASES))
+def test_equality_rows_impose_equation_54_and_inequalities_the_gronwall_rule(case):
+    """Any q_ddot meeting the task gives sigma_ddot = rhs-implied dynamics (59)."""
+    make_state, make_task = CASES[case]
+    state = make_state(np.random.default_rng(3))
+    task = make_task()
+    built = task.build(state, 0.0)
+    info = task.info()
+    J, J_dot = task.jacobian(state), task.jacobian_dot(state)
+    qdd = np.linalg.lstsq(built.J, built.rhs, rcond=None)[0]
+    sigma_ddot = J_dot @ state.qd + J @ qdd
+    k_d, k_p = gains(task.poles, J.shape[0])
+    if task.kind == "equality":
+        _, v_d, a_d = task.reference(0.0)
+        expected = a_d + k_d * (v_d - J @ state.qd) + k_p * info["error"]
+    else:
+        expected = -k_d * (J @ state.qd) - k_p * info["value"]
+    if np.linalg.matrix_rank(built.J) == built.J.shape[0]:
+        np.testing.assert_allclose(sigma_ddot, expected, atol=1e-8)
 
 
-def test_obstacle_sign_pushes_out_of_the_safety_region(arm):
-    """A point inside the region, at rest: every feasible qdd moves it away (sigma'' < 0)."""
-    center = np.array([1.3, 0.1])
-    q = np.array([0.3, 0.6, 0.6, 0.4])
-    p = arm.position(q, 3)[:2]
-    d_min = np.linalg.norm(p - center) + 0.05  # inside by 5 cm
-    task = rt.obstacle_avoidance(arm, q, np.zeros(4), center=center, d_min=d_min,
-                                 poles=(10.0, 10.0), frame=3)
-    assert task.rhs[0] < 0  # with the printed +l1 l2 sigma it would be > 0
-    # the least-norm qdd that meets the row moves the point outwards
-    qdd = task.J[0] * task.rhs[0] / (task.J[0] @ task.J[0])
-    p_next = arm.position(q + 0.5 * qdd * 0.01**2, 3)[:2]
-    assert np.linalg.norm(p_next - center) > np.linalg.norm(p - center)
+# ----------------------------------------------------------------- State
+def test_state_caches_equal_uncached_kinematics():
+    for robot, make in ((ARM, planar_state), (KINTON, kinton_state)):
+        state = make(RNG)
+        queries = [(f, p) for f in range(len(robot.frame_names))
+                   for p in (None, (0.01, -0.02, 0.03))]
+        for frame, point in queries + queries[::-1]:  # the second pass reads the caches
+            fresh = State(robot, state.q, state.qd)
+            np.testing.assert_array_equal(state.jacobian(frame, point),
+                                          fresh.jacobian(frame, point))
+            np.testing.assert_array_equal(state.jacobian_dot(frame, point),
+                                          fresh.jacobian_dot(frame, point))
+            np.testing.assert_array_equal(state.position(frame, point),
+                                          fresh.position(frame, point))
+            np.testing.assert_allclose(state.velocity(frame, point),
+                                       fresh.jacobian(frame, point)[:3] @ state.qd, atol=1e-12)
+    state = kinton_state(RNG)
+    np.testing.assert_allclose(state.cog_jacobian() @ state.qd,
+                               sum(w * state.velocity(f, c) for w, f, c in zip(
+                                   KINTON.link_masses / KINTON.arm_mass, KINTON.com_frames,
+                                   KINTON.link_coms, strict=True)), atol=1e-12)
+    assert state.q.flags.writeable is False
+    with pytest.raises(TaskError, match="no link masses"):
+        planar_state(RNG).cog()
 
 
-def test_obstacle_bad_input(arm):
-    q = np.zeros(4)
+def test_cross_matches_numpy():
+    a, b = RNG.normal(size=(7, 3)), RNG.normal(size=(7, 3))
+    np.testing.assert_allclose(cross(a, b), np.cross(a, b), atol=1e-15)
+
+
+# ----------------------------------------------------------------- obstacle geometry
+def test_segment_distance_against_brute_force_sampling():
+    s = np.linspace(0.0, 1.0, 200001)
+    for dims in (2, 3):
+        for _ in range(30):
+            a, b, c = RNG.normal(size=(3, dims))
+            distance, s_star = segment_distance(a, b, c)
+            sampled = np.linalg.norm(a + s[:, None] * (b - a) - c, axis=1)
+            assert distance <= sampled.min() + 1e-12
+            assert distance == pytest.approx(sampled.min(), abs=1e-9)
+            assert abs(s_star - s[np.argmin(sampled)]) < 1e-4
+    assert segment_distance([1, 1], [1, 1], [0, 1]) == (1.0, 0.0)  # a point
+
+
+def test_link_task_rows_are_the_links_and_record_their_distances():
+    task = LinkObstacleAvoidance([1.3, 0.1], 0.4, poles=(10, 10))
+    state = State(ARM, [0.3, 0.5, 0.5, 0.5])
+    built = task.build(state)
+    assert built.J.shape == (4, 4) and built.kind.value == "inequality"
+    assert np.all(built.J[0, 1:] == 0)  # link 1 moves with joint 1 only
+    info = task.info()
+    origins = state.frames[:, :2, 3]
+    expected = [segment_distance(origins[i], origins[i + 1], [1.3, 0.1])[0] for i in range(4)]
+    np.testing.assert_allclose(info["distance"], expected)
+    assert info["clearance"] == pytest.approx(min(expected) - 0.4)
+
+
+def test_obstacle_sign_pushes_out_of_the_safety_region():
+    """Erratum (89): inside the margin (sigma > 0) the rhs forces sigma_ddot < 0."""
+    task = PointObstacleAvoidance([1.3, 0.1], 0.4, poles=(10, 10), frame=-1)
+    q = np.array([0.3, 0.5, 0.5, 0.5])
+    tip = ARM.position(q)[:2]
+    task.center = tip + [0.1, 0.0]
+    built = task.build(State(ARM, q))
+    assert task.info()["value"][0] > 0 and built.rhs[0] < 0
+
+
+def test_bad_input_names_the_task():
+    with pytest.raises(TaskError, match="center") as info:
+        PointObstacleAvoidance([1.0], 0.4, poles=(1, 1), name="pole")
+    assert "pole" in str(info.value)
     with pytest.raises(TaskError, match="d_min"):
-        rt.obstacle_avoidance(arm, q, q, center=[1, 0], d_min=0.0, poles=(1, 1))
-    with pytest.raises(TaskError, match="center"):
-        rt.obstacle_avoidance(arm, q, q, center=[1, 0, 0, 0], d_min=1.0, poles=(1, 1))
-    with pytest.raises(TaskError, match="not positive"):
-        rt.obstacle_avoidance(arm, q, q, center=[1, 0], d_min=1.0, poles=(1, -1))
-    with pytest.raises(TaskError, match="shape"):
-        rt.obstacle_avoidance(arm, np.zeros(3), q, center=[1, 0], d_min=1.0, poles=(1, 1))
-
-
-def test_finite_difference_jdot_option(arm):
-    """(65): with J_prev from the previous sample the rhs approaches the analytic one."""
-    q, qd = random_state(arm)
-    dt = 1e-4
-    q_prev = q - qd * dt
-    kwargs = dict(center=[1.3, 0.1], d_min=0.4, poles=(10.0, 10.0), frame=3)
-    _, info_prev = rt.obstacle_avoidance(arm, q_prev, qd, return_info=True, **kwargs)
-    analytic = rt.obstacle_avoidance(arm, q, qd, **kwargs)
-    fd = rt.obstacle_avoidance(arm, q, qd, J_prev=info_prev["J"], dt=dt, **kwargs)
-    np.testing.assert_allclose(fd.rhs, analytic.rhs, rtol=1e-3, atol=1e-3)
-    with pytest.raises(TaskError, match="sampling time"):
-        rt.obstacle_avoidance(arm, q, qd, J_prev=info_prev["J"], **kwargs)
-    with pytest.raises(TaskError, match="shape"):
-        rt.obstacle_avoidance(arm, q, qd, J_prev=np.zeros((2, 4)), dt=dt, **kwargs)
-
-
-# ----------------------------------------------------------------- joint limits
-def test_joint_position_limits_rows_and_law(arm):
-    q, qd = random_state(arm)
-    task, info = rt.joint_position_limits(arm, q, qd, poles=(2.5, 2.5), return_info=True)
-    # joints 2 and 3 (indices 1, 2) are limited on both sides; 1 and 4 are skipped
-    np.testing.assert_array_equal(info["lower_joints"], [1, 2])
-    np.testing.assert_array_equal(info["upper_joints"], [1, 2])
-    assert task.J.shape == (4, 4) and not task.is_equality
-    lower, upper = arm.joint_limits[:, 0], arm.joint_limits[:, 1]
-
-    def sigma(x):
-        return np.concatenate([lower[[1, 2]] - x[[1, 2]], x[[1, 2]] - upper[[1, 2]]])
-
-    np.testing.assert_allclose(task.J, fd_jacobian(sigma, q), atol=1e-8)
-    check_inequality_law(task, sigma, q, qd, 5.0, 6.25)
-
-
-def test_joint_limit_sign_pushes_back_inside(arm):
-    """Joint 2 below its lower limit at rest: the task demands qdd_2 > 0."""
-    q = np.array([0.3, -0.1, 0.5, 0.2])
-    task = rt.joint_position_limits(arm, q, np.zeros(4), poles=(2.5, 2.5), joints=[1])
-    assert task.J.shape == (2, 4)
-    # row 0: -qdd_2 <= rhs < 0  =>  qdd_2 >= -rhs > 0
-    assert task.rhs[0] < 0
-    q = np.array([0.3, 3.3, 0.5, 0.2])  # above the upper limit
-    task = rt.joint_position_limits(arm, q, np.zeros(4), poles=(2.5, 2.5), joints=[1])
-    assert task.rhs[1] < 0  # qdd_2 <= rhs < 0
-
-
-def test_joint_limits_bad_input(arm):
-    q = np.zeros(4)
-    with pytest.raises(TaskError, match="no selected joint"):
-        rt.joint_position_limits(arm, q, q, poles=(1, 1), joints=[0, 3])
-    with pytest.raises(TaskError, match="above"):
-        rt.joint_position_limits(arm, q, q, poles=(1, 1), lower=[1, 0, 0, 0],
-                                 upper=[0, 1, 1, 1])
-    with pytest.raises(TaskError, match="not positive"):
-        rt.joint_position_limits(arm, q, q, poles=(0, 1))
-    with pytest.raises(TaskError, match="positive"):
-        rt.joint_velocity_limits(arm, q, q, pole=0.0, lower=-np.ones(4), upper=np.ones(4))
-
-
-def test_joint_velocity_limits(kinton):
-    q, qd = random_state(kinton)
-    qd[4] = 2.5  # above v_max = 2 of q1
-    task, info = rt.joint_velocity_limits(kinton, q, qd, pole=4.0, return_info=True)
-    assert task.J.shape == (20, 10)
-    np.testing.assert_allclose(task.rhs, -4.0 * info["value"])
-    row = 10 + 4  # upper row of q1
-    assert task.J[row, 4] == 1.0 and task.rhs[row] < 0  # must decelerate
-    # first-order Gronwall: sigma' + l1 sigma = J qdd - rhs
-    qdd = RNG.normal(size=10)
-    vmax = kinton.velocity_limits
-    sig_dot = np.concatenate([-qdd, qdd])
-    sig = np.concatenate([-vmax - qd, qd - vmax])
-    np.testing.assert_allclose(task.J @ qdd - task.rhs, sig_dot + 4.0 * sig)
-
-
-def test_acceleration_bounds_and_minimization(arm):
-    lower, upper = rt.acceleration_bounds(2.0, 4)
-    np.testing.assert_array_equal(lower, -2 * np.ones(4))
-    np.testing.assert_array_equal(upper, 2 * np.ones(4))
-    lower, upper = rt.acceleration_bounds([1, 2, 3])
-    np.testing.assert_array_equal(upper, [1, 2, 3])
-    with pytest.raises(TaskError, match="positive"):
-        rt.acceleration_bounds([1, 0, 3])
-    with pytest.raises(TaskError, match="joints"):
-        rt.acceleration_bounds([1, 2], 4)
-    task = rt.acceleration_minimization(arm, np.zeros(4), np.zeros(4), priority=5)
-    np.testing.assert_array_equal(task.J, np.eye(4))
-    np.testing.assert_array_equal(task.rhs, np.zeros(4))
-    assert task.priority == 5 and task.is_equality
-
-
-# ----------------------------------------------------------------- planar tracking
-def test_planar_position_tracking(arm):
-    k_d, k_p = np.array([8.0, 11.0]), np.array([3.0, 30.25])
-    from lexsdp_teach.clik import poles_from_gains
-
-    poles = poles_from_gains(k_d, k_p)
-    np.testing.assert_allclose(rt.gains(poles, 2), (k_d, k_p))
-    target = np.array([1.2, 0.3])
-    for _ in range(3):
-        q, qd = random_state(arm)
-        task, info = rt.planar_position_tracking(arm, q, qd, position=target, poles=poles,
-                                                 return_info=True)
-        assert task.J.shape == (2, 4)
-
-        def sigma(x):
-            return arm.position(x)[:2]
-
-        np.testing.assert_allclose(task.J, fd_jacobian(sigma, q), atol=1e-7)
-        check_equality_law(task, sigma, target - sigma(q), q, qd, k_d, k_p)
-        np.testing.assert_allclose(info["error"], target - sigma(q))
-
-
-def test_planar_position_tracking_reference_terms(arm):
-    q, qd = random_state(arm)
-    v_d, a_d = np.array([0.1, -0.2]), np.array([0.01, 0.03])
-    base = rt.planar_position_tracking(arm, q, qd, position=[1, 0], poles=(1.0, 2.0))
-    moving = rt.planar_position_tracking(arm, q, qd, position=[1, 0], poles=(1.0, 2.0),
-                                         velocity=v_d, acceleration=a_d)
-    np.testing.assert_allclose(moving.rhs - base.rhs, a_d + 3.0 * v_d)
-
-
-@pytest.mark.parametrize("form", ["angle", "cos"])
-def test_planar_orientation_tracking(arm, form):
-    angle = np.pi / 2
-    for _ in range(3):
-        q, qd = random_state(arm)
-        task, info = rt.planar_orientation_tracking(arm, q, qd, angle=angle, poles=(2.0, 3.0),
-                                                    form=form, return_info=True)
-        if form == "angle":
-            def sigma(x):
-                return np.sum(x)
-
-            error = rt.wrap_angle(angle - np.sum(q))
-        else:
-            def sigma(x):
-                return np.cos(np.sum(x))
-
-            error = np.cos(angle) - np.cos(np.sum(q))
-        np.testing.assert_allclose(task.J, fd_jacobian(sigma, q), atol=1e-7)
-        check_equality_law(task, sigma, np.array([error]), q, qd, 5.0, 6.0)
-        assert info["angle"] == pytest.approx(rt.wrap_angle(np.sum(q)))
-
-
-def test_cos_orientation_is_ill_posed(arm):
-    """cos task: J vanishes at 0 and 180 deg; at +-90 deg both fulfil it."""
-    q0 = np.array([0.5, 0.3, 0.2, -1.0])  # sum 0
-    task = rt.planar_orientation_tracking(arm, q0, np.zeros(4), angle=np.pi / 2,
-                                          poles=(1, 1), form="cos")
-    np.testing.assert_allclose(task.J, 0.0, atol=1e-12)
-    up = np.array([0.5, 0.3, 0.2, np.pi / 2 - 1.0])
-    down = np.array([0.5, 0.3, 0.2, -np.pi / 2 - 1.0])
-    for q in (up, down):
-        _, info = rt.planar_orientation_tracking(arm, q, np.zeros(4), angle=np.pi / 2,
-                                                 poles=(1, 1), form="cos", return_info=True)
-        assert abs(info["error"][0]) < 1e-12
-    _, info = rt.planar_orientation_tracking(arm, down, np.zeros(4), angle=np.pi / 2,
-                                             poles=(1, 1), form="angle", return_info=True)
-    assert info["error"][0] == pytest.approx(np.pi)
-
-
-def test_orientation_angle_error_is_wrapped(arm):
-    q = np.array([3.0, 0.3, 0.2, 0.0])  # sum 3.5 rad = -2.78 rad
-    _, info = rt.planar_orientation_tracking(arm, q, np.zeros(4), angle=-3.0, poles=(1, 1),
-                                             return_info=True)
-    assert info["error"][0] == pytest.approx(rt.wrap_angle(-3.0 - 3.5))
-    assert abs(info["error"][0]) < np.pi
-
-
-# ----------------------------------------------------------------- 3-D pose (Kinton)
-def kinton_state(kinton):
-    q, qd = random_state(kinton, scale=0.8)
-    q[2] = 1.2
-    return q, qd
-
-
-def test_pose_tracking_rpy_jacobian_and_law(kinton):
-    target_p = np.array([0.5, 0.2, 1.0])
-    target_rpy = np.array([0.3, -0.2, 1.0])
-    for _ in range(3):
-        q, qd = kinton_state(kinton)
-        task, info = rt.pose_tracking(kinton, q, qd, position=target_p, rotation=target_rpy,
-                                      poles=(2.0, 3.0), orientation="rpy", return_info=True)
-        assert task.J.shape == (6, 10)
-
-        def sigma(x):
-            return np.concatenate([kinton.position(x), rpy(kinton.pose(x)[:3, :3])])
-
-        J_fd = fd_jacobian(sigma, q)
-        np.testing.assert_allclose(task.J, J_fd, atol=1e-6)
-        error = np.concatenate([target_p - kinton.position(q),
-                                rt.wrap_angle(target_rpy - rpy(kinton.pose(q)))])
-        np.testing.assert_allclose(info["error"], error, atol=1e-12)
-        check_equality_law(task, sigma, error, q, qd, 5.0, 6.0, wrap=True)
-
-
-def test_pose_tracking_so3(kinton):
-    R_d = rpy_to_matrix([0.2, 0.1, -0.4])
-    for _ in range(3):
-        q, qd = kinton_state(kinton)
-        task, info = rt.pose_tracking(kinton, q, qd, rotation=R_d, poles=(2.0, 3.0),
-                                      orientation="so3", return_info=True)
-        R = kinton.pose(q)[:3, :3]
-        # the rows are the angular-velocity rows: log(R(q + h dq) R(q)^T) / h = J_w dq
-        dq = RNG.normal(size=10)
-        rate = so3_log(kinton.pose(q + H * dq)[:3, :3] @ R.T) / H
-        np.testing.assert_allclose(task.J @ dq, rate, atol=1e-5)
-        np.testing.assert_allclose(info["error"], so3_log(R_d @ R.T), atol=1e-12)
-        # the drift term is J_w-dot qd: the angular acceleration at qdd = 0
-        J_dot = kinton.jacobian_dot(q, qd)[3:]
-        np.testing.assert_allclose(
-            task.rhs, -J_dot @ qd - 5.0 * (task.J @ qd) + 6.0 * info["error"], atol=1e-10)
-
-
-def test_pose_tracking_variants_and_errors(kinton):
-    q, qd = kinton_state(kinton)
-    position_only = rt.position_tracking(kinton, q, qd, position=[0, 0, 1], poles=(1, 1))
-    orientation_only = rt.orientation_tracking(kinton, q, qd, rotation=np.eye(3),
-                                               poles=(1, 1))
-    pose = rt.pose_tracking(kinton, q, qd, position=[0, 0, 1], rotation=np.eye(3),
-                            poles=(1, 1))
-    np.testing.assert_allclose(pose.J, np.vstack([position_only.J, orientation_only.J]))
-    np.testing.assert_allclose(pose.rhs, np.concatenate([position_only.rhs,
-                                                         orientation_only.rhs]))
-    assert position_only.name == "position" and orientation_only.name == "orientation"
-    with pytest.raises(TaskError, match="position target"):
-        rt.pose_tracking(kinton, q, qd, poles=(1, 1))
-    with pytest.raises(TaskError, match="rpy"):
-        rt.pose_tracking(kinton, q, qd, rotation=np.eye(3), poles=(1, 1), orientation="euler")
-    with pytest.raises(TaskError, match="rotation matrix"):
-        rt.pose_tracking(kinton, q, qd, rotation=2 * np.eye(3), poles=(1, 1))
-    with pytest.raises(TaskError, match="singular"):
-        rt.orientation_tracking(_Pitched(kinton), q, qd, rotation=np.eye(3), poles=(1, 1))
-
-
-class _Pitched:
-    """The robot with its end effector pitched by 90 deg, where the RPY rate map is singular."""
-
-    def __init__(self, robot):
-        self.robot = robot
-
-    def __getattr__(self, name):
-        return getattr(self.robot, name)
-
-    def pose(self, q, frame=-1):
-        pose = self.robot.pose(q, frame).copy()
-        pose[:3, :3] = rpy_to_matrix([0.0, np.pi / 2, 0.0])
-        return pose
-
-
-def test_uam_split_columns(kinton):
-    q, qd = kinton_state(kinton)
-    target = np.array([1.0, 0.5, 1.5, 0.3])
-    task, info = rt.platform_pose_tracking(kinton, q, qd, target=target, poles=(1.0, 2.0),
-                                           return_info=True)
-    expected_J = np.zeros((4, 10))
-    expected_J[:, :4] = np.eye(4)
-    np.testing.assert_allclose(task.J, expected_J, atol=1e-12)
-    error = target - q[:4]
-    error[3] = rt.wrap_angle(error[3])
-    np.testing.assert_allclose(task.rhs, -3.0 * qd[:4] + 2.0 * error, atol=1e-12)
-    arm_cols = np.arange(4, 10)
-    ee = rt.arm_pose_tracking(kinton, q, qd, arm_columns=arm_cols, position=[1, 0, 1],
-                              rotation=np.zeros(3), poles=(1.0, 2.0))
-    full = rt.pose_tracking(kinton, q, qd, position=[1, 0, 1], rotation=np.zeros(3),
-                            poles=(1.0, 2.0))
-    np.testing.assert_allclose(ee.J[:, :4], 0.0)
-    np.testing.assert_allclose(ee.J[:, 4:], full.J[:, 4:])
-    np.testing.assert_allclose(ee.rhs, full.rhs)  # the drift keeps the platform's motion
-    assert ee.name == "ee_pose"
-
-
-def test_platform_target_from_ee(kinton):
-    q_arm = np.array([0.0, 0.3, -0.6, 0.4, 0.1, 0.0])
-    ee = np.array([1.5, -0.4, 1.2])
-    target = rt.platform_target_from_ee(kinton, ee, q_arm, yaw=0.7)
-    q = np.concatenate([target, q_arm])
-    np.testing.assert_allclose(kinton.position(q), ee, atol=1e-12)
-    assert target[3] == 0.7
-
-
-@pytest.mark.parametrize("form", ["vector", "squared"])
-def test_cog_alignment(kinton, form):
-    for _ in range(3):
-        q, qd = kinton_state(kinton)
-        task, info = rt.cog_alignment(kinton, q, qd, poles=(2.0, 3.0), form=form,
-                                      columns=np.arange(4, 10), return_info=True)
-
-        def offset(x):
-            R = np.array([[np.cos(x[3]), -np.sin(x[3])], [np.sin(x[3]), np.cos(x[3])]])
-            return R.T @ (kinton.cog(x) - x[:3])[:2]
-
-        if form == "vector":
-            sigma = offset
-        else:
-            def sigma(x):
-                return offset(x) @ offset(x)
-
-        J_fd = fd_jacobian(sigma, q)
-        np.testing.assert_allclose(info["J"], J_fd, atol=1e-7)
-        np.testing.assert_allclose(task.J[:, :4], 0.0)
-        full = rt.cog_alignment(kinton, q, qd, poles=(2.0, 3.0), form=form)
-        check_equality_law(full, sigma, -np.atleast_1d(sigma(q)), q, qd, 5.0, 6.0)
-        np.testing.assert_allclose(task.rhs, full.rhs)
-
-
-def test_cog_squared_form_jacobian_vanishes_at_goal(kinton):
-    from scipy.optimize import least_squares
-
-    q = np.zeros(10)
-    q[2] = 1.0
-
-    def offset(arm):
-        return kinton.cog_offset(np.concatenate([q[:4], arm]))
-
-    q[4:] = least_squares(offset, np.full(6, 0.2), xtol=1e-15, ftol=1e-15, gtol=1e-15).x
-    assert np.linalg.norm(kinton.cog_offset(q)) < 1e-12  # CoG on the platform axis
-    squared = rt.cog_alignment(kinton, q, np.zeros(10), poles=(1, 1), form="squared")
-    vector = rt.cog_alignment(kinton, q, np.zeros(10), poles=(1, 1), form="vector")
-    np.testing.assert_allclose(squared.J, 0.0, atol=1e-12)
-    assert np.linalg.matrix_rank(vector.J) == 2
-
-
-def test_cog_bad_form(kinton):
-    q = np.zeros(10)
+        LinkObstacleAvoidance([1.0, 0.0], -1.0, poles=(1, 1))
+    with pytest.raises(TaskError, match="pair"):
+        PointObstacleAvoidance([1.0, 0.0], 0.4, poles=3.0)
+    with pytest.raises(TaskError):
+        PoseTracking(position=[1, 0, 1], poles=(-1.0, 2.0))
+    with pytest.raises(TaskError, match="orientation"):
+        PoseTracking(position=[1, 0, 1], poles=(1, 1), orientation="euler")
     with pytest.raises(TaskError, match="form"):
-        rt.cog_alignment(kinton, q, q, poles=(1, 1), form="norm")
+        CogAlignment(poles=(1, 1), form="cube")
+    with pytest.raises(TaskError, match="no selected joint"):
+        JointPositionLimits([-np.inf] * 2, [np.inf] * 2, poles=(1, 1))
+    with pytest.raises(TaskError, match="damping"):
+        AccelerationMinimization(damping=-1.0)
+    with pytest.raises(TaskError, match="jdot"):
+        CogAlignment(poles=(1, 1), jdot="numeric")
+    with pytest.raises(TaskError, match="singular"):
+        PoseTracking(rotation=np.eye(3), poles=(1, 1)).build(
+            State(KINTON, [0, 0, 1, 0, -0.03797468, 0.21441427, 0.52090418, 0.52090418,
+                           0.52090418, 0.0371047]))  # the fingertip at pitch 90 deg
 
 
-# ----------------------------------------------------------------- closed loop
-def _loop(arm, q, tasks_of, steps, dt=0.05, bounds=None):
-    from lexsdp_teach import solve
-    from lexsdp_teach.clik import integrate
-
-    qd = np.zeros(arm.n)
-    states = [q]
-    for _ in range(steps):
-        x = solve(tasks_of(q, qd), method="lexqp", bounds=bounds).x
-        q, qd = integrate(q, qd, x, dt)
-        states.append(q)
-    return np.array(states)
-
-
-def test_obstacle_task_keeps_a_point_outside_in_closed_loop():
-    """The tip is driven straight through the safety disc; the obstacle task (priority 1)
-    keeps it outside, the position task (priority 2) gives way."""
-    arm = PlanarArm([1.0, 0.8, 0.5])
-    center, d_min = np.array([1.2, 0.9]), 0.3
-    q0 = np.array([0.2, 0.9, 0.6])
-    goal = 2 * center - arm.position(q0)[:2]  # the mirror point beyond the obstacle
-
-    def tasks_of(q, qd):
-        return [
-            rt.obstacle_avoidance(arm, q, qd, center=center, d_min=d_min, poles=(8.0, 8.0)),
-            rt.planar_position_tracking(arm, q, qd, position=goal, poles=(1.5, 1.5),
-                                        priority=2),
-            rt.acceleration_minimization(arm, priority=3),
-        ]
-
-    states = _loop(arm, q0, tasks_of, 120)
-    tips = np.array([arm.position(q)[:2] for q in states])
-    clearance = np.linalg.norm(tips - center, axis=1) - d_min
-    assert clearance[0] > 0.1
-    assert clearance.min() > -2e-3
-    # without the obstacle task the same motion crosses the disc
-    free = _loop(arm, q0, lambda q, qd: tasks_of(q, qd)[1:], 120)
-    tips = np.array([arm.position(q)[:2] for q in free])
-    assert (np.linalg.norm(tips - center, axis=1) - d_min).min() < -0.1
+def test_limits_rows_velocity_rule_and_acceleration_box():
+    limits = JointPositionLimits([-1, -np.inf, 0], [1, 2, np.inf], poles=(2, 3))
+    state = State(PlanarArm([1, 1, 1]), [0.9, 1.9, 0.1], [0.5, 0.5, -0.5])
+    built = limits.build(state)
+    np.testing.assert_array_equal(built.J, [[-1, 0, 0], [0, 0, -1], [1, 0, 0], [0, 1, 0]])
+    sigma = np.array([-1.9, -0.1, -0.1, -0.1])
+    np.testing.assert_allclose(built.rhs, -5 * (built.J @ state.qd) - 6 * sigma)
+    velocity = JointVelocityLimits([-1, -1, -1], [1, 1, 1], pole=4.0)
+    built = velocity.build(state)
+    np.testing.assert_allclose(built.rhs, -4.0 * velocity.info()["value"])
+    lower, upper = acceleration_bounds(2.0, 3)
+    np.testing.assert_array_equal(upper, [2, 2, 2])
+    np.testing.assert_array_equal(lower, -upper)
 
 
-def test_obstacle_printed_sign_would_not_push_out():
-    """Start 5 cm inside the safety disc, the rest of the stack holding still: the derived
-    sign pushes the point out, the sign printed in (89) lets it stay inside."""
-    arm = PlanarArm([1.0, 0.8, 0.5])
-    q0 = np.array([0.2, 0.9, 0.6])
-    tip = arm.position(q0)[:2]
-    center, d_min = tip + np.array([0.1, 0.0]), 0.15
-    poles = (4.0, 4.0)
-
-    def stack(q, qd, printed):
-        task, info = rt.obstacle_avoidance(arm, q, qd, center=center, d_min=d_min,
-                                           poles=poles, return_info=True)
-        if printed:
-            # the printed rhs has +l1 l2 sigma where the derivation gives -l1 l2 sigma
-            task = Task.inequality("obstacle", task.J, task.rhs + 2 * 16.0 * info["value"])
-        hold = rt.planar_position_tracking(arm, q, qd, position=tip, poles=(2.0, 2.0),
-                                           priority=2)
-        return [task, hold, rt.acceleration_minimization(arm, priority=3)]
-
-    def clearance(states):
-        return np.array([np.linalg.norm(arm.position(q)[:2] - center) - d_min
-                         for q in states])
-
-    derived = clearance(_loop(arm, q0, lambda q, qd: stack(q, qd, False), 60))
-    printed = clearance(_loop(arm, q0, lambda q, qd: stack(q, qd, True), 60))
-    assert derived[0] == pytest.approx(-0.05)
-    assert derived[-1] > -1e-3
-    assert printed[-1] < -0.04
+def test_damped_acceleration_task_and_columns():
+    state = State(ARM, [0.3, 0.5, 0.5, 0.5], [1.0, -1.0, 0.5, 0.0])
+    np.testing.assert_array_equal(AccelerationMinimization().build(state).rhs, 0.0)
+    damped = AccelerationMinimization(damping=2.0, joints=[1, 2]).build(state)
+    np.testing.assert_array_equal(damped.J, np.eye(4)[[1, 2]])
+    np.testing.assert_allclose(damped.rhs, [2.0, -1.0])
+    task = PoseTracking(position=[1.2, 0.8], axes=(0, 1), poles=(2, 2), columns=[2, 3])
+    built = task.build(state)
+    assert np.all(built.J[:, :2] == 0) and np.any(built.J[:, 2:] != 0)
 
 
-def test_joint_limit_task_holds_in_closed_loop(arm):
-    """Joint 2 is driven towards 0 (below its 0.1 deg limit); the limit task stops it."""
-    q0 = np.array([0.3, 0.6, 0.5, 0.2])
-    target = q0.copy()
-    target[1] = -0.5
+def test_finite_difference_jdot_uses_the_previous_jacobian():
+    task = PoseTracking(position=[1.2, 0.8], axes=(0, 1), poles=(2, 2), jdot="fd")
+    s0 = State(ARM, [0.3, 0.5, 0.5, 0.5], [0.2, 0.1, 0.0, -0.1])
+    s1 = State(ARM, s0.q + 0.01 * s0.qd, s0.qd)
+    first = task.build(s0, dt=0.01)
+    assert first.rhs == pytest.approx(PoseTracking(position=[1.2, 0.8], axes=(0, 1),
+                                                   poles=(2, 2)).build(s0).rhs)
+    second = task.build(s1, dt=0.01)
+    J_dot = (task.jacobian(s1) - task.jacobian(s0)) / 0.01
+    e = task.info()["error"]
+    np.testing.assert_allclose(second.rhs, -J_dot @ s1.qd - 4 * (task.jacobian(s1) @ s1.qd)
+                               + 4 * e)
+    with pytest.raises(TaskError, match="sampling time"):
+        task.build(s1)
 
-    def tasks_of(q, qd):
-        drive = Task.equality("drive", np.eye(4)[[1]], [4.0 * (target[1] - q[1]) - 4.0 * qd[1]],
-                              priority=2)
-        return [rt.joint_position_limits(arm, q, qd, poles=(2.5, 2.5), joints=[1]), drive,
-                rt.acceleration_minimization(arm, priority=3)]
 
-    states = _loop(arm, q0, tasks_of, 100, dt=0.1)
-    lower = arm.joint_limits[1, 0]
-    assert states[:, 1].min() > lower - 1e-3
-    assert states[-1, 1] == pytest.approx(lower, abs=2e-3)
+def test_wrap_angle_and_platform_target():
+    assert wrap_angle(3 * np.pi) == pytest.approx(np.pi)
+    np.testing.assert_allclose(wrap_angle([-np.pi, 0.1]), [np.pi, 0.1])
+    q_arm = [0.0, 0.3, -0.6, 0.3, 0.0, 0.0]
+    target = platform_target_from_ee(KINTON, [2.5, 0.4, 0.9], q_arm, yaw=0.2)
+    q = np.concatenate([target, q_arm])
+    np.testing.assert_allclose(KINTON.position(q), [2.5, 0.4, 0.9], atol=1e-12)
+
+
+# ----------------------------------------------------------------- physics in closed loop
+@pytest.mark.slow
+def test_damped_mission_keeps_the_arm_still_in_navigation(mission):
+    scenario, result = mission
+    arm = scenario.info["arm_joints"]
+    switch = result.events_of("priorities")[0].step
+    offset = result.value("arm_cog", "offset")
+    converged = int(np.argmax(offset < 1e-4))  # 0.1 mm
+    assert 0 < converged < switch
+    speed = np.abs(result.qd[converged:switch + 1][:, arm]).max()
+    assert speed < 0.01
+    drifting = uam_mission(damping=0.0).run(progress=False, duration=result.t[switch],
+                                            jdot="fd")
+    assert np.abs(drifting.qd[converged:switch + 1][:, arm]).max() > 5 * 0.01
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("simulation", [1, 2])
+def test_every_link_stays_outside_the_obstacle_with_the_segment_task(simulation, planar_runs):
+    _, point_runs = planar_runs
+    depth, inside = point_runs[simulation].penetration()
+    assert depth > 0.04 and inside > 4.0  # guarding joint 4 alone lets the tip go through
+    result = planar4_scenario(simulation, guard="links").run(progress=False)
+    assert result.steps == 360
+    assert result.link_distances["obstacle"].min() > 0.0
+    assert result.value("obstacle", "clearance").min() > -1e-3  # and the margin holds
+
+
+# ----------------------------------------------------------------- regression
+# q at a few steps of the trajectories computed before the robot tasks became objects
+# (default backend; the UAM with the thesis's q_ddot = 0, as then). The DAQP backend is left
+# out: its active-set solutions move by about 2e-7 under 1e-15 changes of the data.
+REFERENCE = {
+    'planar1': (360, [60, 120, 180, 240, 300, 360, 360], [
+        [0.39072957307370343, 0.0017453292519943322, 0.0017453292519943318, 1.1108458728225508],
+        [-0.09575588115283977, 0.24473441877517857, 1.221466646102297, -0.9462790286973686],
+        [-0.794576787957014, 1.3495172939014792, 0.45315995573394857, -1.0819514209398764],
+        [-0.47715196401079246, 0.005743208506080507, 0.633221028794691, 1.3779287901450605],
+        [-0.5035270451798236, 0.0017453656842648132, 0.0018279234105549136, 1.7294707018074462],
+        [-0.5664386789289627, 0.0017453292523264927, 0.0017453300050292993, 1.5774394541067325],
+        [-0.5664386789289627, 0.0017453292523264927, 0.0017453300050292993, 1.5774394541067325],
+    ]),
+    'planar2': (360, [60, 120, 180, 240, 300, 360, 360], [
+        [0.3171263080426362, 0.08886107088703116, 0.07870519220834744, 1.0859806846008322],
+        [-0.5649446829734287, 0.9958503217573788, 0.8157802919684903, 0.3241103552444342],
+        [-0.8555006973155709, 0.8538194775863639, 1.0281431072327671, 0.5443344392778118],
+        [-0.5344927357004011, 0.06754699339128518, 0.6964361003383949, 1.3413059687656128],
+        [-0.5092467318810816, 0.0017459853171830435, 0.0019287091861827238, 2.0763683641726125],
+        [-0.5890319419783546, 0.0017453292579758279, 0.001745330923937204, 2.1563376085913384],
+        [-0.5890319419783546, 0.0017453292579758279, 0.001745330923937204, 2.1563376085913384],
+    ]),
+    'uam_None': (557, [93, 186, 279, 372, 465, 557], [
+        [0.43799017198486795, 0.03754162089052973, 1.0860050254357672, 5.389545967155655e-17, 0.3582295632706005, 0.4024224378797688, -0.17032522255958754, 0.5259659326137011, 0.043755513151344363, 8.348934464824956e-19],
+        [0.5965876542137519, -0.13315737572121455, 1.1459831933254718, 9.86531224717398e-19, 0.4693916106567684, 0.6382602349268561, -0.024661353932716935, 0.6283253877525496, 0.06410089985281413, 4.796372444237635e-18],
+        [1.0456087161181884, -0.43999855868552934, 1.1657552671641391, -4.354857044969849e-17, 0.5976901557485607, 0.8585925211116847, 0.12002156283945896, 0.7278039035401654, 0.08380226341548513, 9.358712317033973e-18],
+        [1.88850893124558, -0.14775200959837512, 1.1712117338720114, -5.083205857977526e-17, 0.7760477013294516, 1.0079472722718226, 0.2956644184270634, 0.8333349185272108, 0.10432401409025292, 1.5763038512085357e-17],
+        [2.291860894274159, 0.2740016137903441, 1.172609471636304, -4.7664963137703034e-17, 0.8602868137038124, 1.0552160306007026, 0.4408328318605917, 0.8941378443081772, 0.0037838634536444594, -0.028279355526655968],
+        [2.4147884328856803, 0.4286541619588021, 1.1729526787772144, -4.427882713840059e-17, 0.023066101624242073, -0.0503040085622946, -0.7815119482318189, 0.8232869360169262, -0.005319355036937986, 0.13811173953606437],
+    ]),
+}
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("key", sorted(REFERENCE))
+def test_trajectories_are_those_of_the_function_based_tasks(key, planar_runs):
+    steps, index, expected = REFERENCE[key]
+    if key.startswith("planar"):
+        result = planar_runs[1][int(key[-1])]
+    else:
+        result = uam_mission(damping=0.0).run(progress=False)
+    assert result.steps == steps
+    np.testing.assert_allclose(result.q[index], np.array(expected), atol=1e-9, rtol=0)

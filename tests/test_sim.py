@@ -3,39 +3,46 @@
 import numpy as np
 import pytest
 
-from lexsdp_teach import robot_tasks as rt
 from lexsdp_teach import sim
+from lexsdp_teach.datafiles import data_path
 from lexsdp_teach.errors import LexError, StackError, TaskError
+from lexsdp_teach.priorities import NavigationManipulationManager, PriorityManager, load_priority_table
+from lexsdp_teach.robot_tasks import (
+    AccelerationMinimization,
+    PlanarOrientationTracking,
+    PointObstacleAvoidance,
+    PoseTracking,
+    wrap_angle,
+)
 from lexsdp_teach.robots import PlanarArm
-from lexsdp_teach.tasks import Task
+from lexsdp_teach.scenarios import planar4_scenario, uam_mission
 
 ARM = PlanarArm([1.0, 0.8, 0.5])
 Q0 = np.array([0.3, 0.8, 0.6])
 GOAL = np.array([1.2, 1.1])
 
 
-def small_tasks():
-    def position(t, q, qd):
-        return rt.planar_position_tracking(ARM, q, qd, position=GOAL, poles=(2.0, 2.0),
-                                           name="position", return_info=True)
-
-    def orientation(t, q, qd, **kw):
-        return rt.planar_orientation_tracking(ARM, q, qd, angle=1.0, poles=(2.0, 2.0),
-                                              name="orientation", return_info=True, **kw)
-
-    def acceleration(t, q, qd):
-        return rt.acceleration_minimization(ARM, q, qd)
-
-    return {"position": position, "orientation": orientation, "acceleration": acceleration}
+def small_tasks(poles=(2.0, 2.0)):
+    return [PoseTracking(position=GOAL, axes=(0, 1), poles=poles, name="position"),
+            PlanarOrientationTracking(1.0, poles=(2.0, 2.0)),
+            AccelerationMinimization()]
 
 
 PRIORITIES = {"position": 1, "orientation": 2, "acceleration": 3}
 
 
-def run_small(**kwargs):
-    options = dict(dt=0.05, duration=1.0, priorities=PRIORITIES, progress=False)
+def run_small(tasks=None, manager=None, **kwargs):
+    options = dict(dt=0.05, duration=1.0, progress=False)
     options.update(kwargs)
-    return sim.simulate(ARM, Q0, np.zeros(3), small_tasks(), **options)
+    return sim.simulate(ARM, Q0, np.zeros(3), tasks or small_tasks(),
+                        PRIORITIES if manager is None else manager, **options)
+
+
+class Switch(PriorityManager):
+    def __call__(self, t, state, history):
+        if t < 0.5:
+            return {"position": 1, "orientation": None, "acceleration": 3}
+        return {"position": 2, "orientation": 1, "acceleration": 3}
 
 
 # ----------------------------------------------------------------- bookkeeping
@@ -55,6 +62,9 @@ def test_record_shapes_and_integration():
     assert result.residuals["position"].shape == (n_steps, 2)
     np.testing.assert_array_equal(result.priorities["orientation"], 2.0)
     assert result.solve_times.shape == (n_steps,) and np.all(result.solve_times >= 0)
+    assert set(result.timings) == {"tasks", "solve", "kinematics", "record"}
+    np.testing.assert_allclose(result.step_times, sum(result.timings.values()))
+    assert result.platform_speed is None and result.link_distances == {}
     assert "position" in result.summary()
     # the position converges (the first level is feasible)
     assert np.linalg.norm(result.value("position", "error")[-1]) < np.linalg.norm(
@@ -66,12 +76,7 @@ def test_record_shapes_and_integration():
 
 
 def test_manager_switch_event_and_disabled_task():
-    def manager(t, q, qd, history):
-        if t < 0.5:
-            return {"position": 1, "orientation": None, "acceleration": 3}
-        return {"position": 2, "orientation": 1, "acceleration": 3}
-
-    result = run_small(priorities=None, manager=manager)
+    result = run_small(manager=Switch())
     events = result.events_of("priorities")
     assert len(events) == 1 and events[0].t == pytest.approx(0.5)
     assert events[0].data["changed"] == {"position": (1, 2), "orientation": (None, 1)}
@@ -83,7 +88,7 @@ def test_manager_switch_event_and_disabled_task():
 
 
 def test_stop_condition():
-    def stop(t, q, qd, history):
+    def stop(t, state, history):
         return "enough" if t >= 0.3 - 1e-9 else False
 
     result = run_small(stop=stop)
@@ -91,10 +96,13 @@ def test_stop_condition():
     assert result.events_of("stop")[0].message == "enough"
 
 
-def test_finite_difference_jdot_matches_analytic():
+def test_finite_difference_jdot_matches_analytic_and_the_mode_is_restored():
     analytic = run_small(duration=2.0)
-    fd = run_small(duration=2.0, jdot="fd")
+    tasks = small_tasks()
+    fd = run_small(tasks, duration=2.0, jdot="fd")
     np.testing.assert_allclose(fd.q, analytic.q, atol=5e-3)
+    assert not np.allclose(fd.q, analytic.q, atol=1e-12)  # it did use the finite difference
+    assert all(task.jdot == "analytic" for task in tasks)
 
 
 def test_progress_text_mode(capsys):
@@ -102,23 +110,46 @@ def test_progress_text_mode(capsys):
     assert "100%" in capsys.readouterr().err
 
 
+def test_gronwall_initial_condition_is_reported():
+    """A point moving at the obstacle fast enough has g(0) = sigma_dot + l1 sigma > 0."""
+    q0 = np.array([0.0, 0.0, 0.0])
+    tip = ARM.position(q0)[:2]
+    obstacle = PointObstacleAvoidance(tip + [0.0, 0.6], 0.5, poles=(1.0, 1.0))
+    tasks = [obstacle, AccelerationMinimization()]
+    table = {"obstacle": 1, "acceleration": 2}
+    moving = sim.simulate(ARM, q0, [0.5, 0.0, 0.0], tasks, table, dt=0.05, duration=0.1,
+                          progress=False)
+    (event,) = moving.events_of("initial_condition")
+    assert "obstacle" in event.message and event.data["rows"].tolist() == [0]
+    assert moving.initial_conditions["obstacle"][0] > 0
+    still = sim.simulate(ARM, q0, np.zeros(3), tasks, table, dt=0.05, duration=0.1,
+                         progress=False)
+    assert not still.events_of("initial_condition")
+    assert still.initial_conditions["obstacle"][0] < 0
+
+
 # ----------------------------------------------------------------- bad input
 def test_bad_priority_tables():
     with pytest.raises(StackError, match="unknown task"):
-        run_small(priorities={**PRIORITIES, "ghost": 4})
+        run_small(manager={**PRIORITIES, "ghost": 4})
     with pytest.raises(StackError, match="no entry for task"):
-        run_small(priorities={"position": 1, "acceleration": 2})
+        run_small(manager={"position": 1, "acceleration": 2})
     with pytest.raises(StackError, match="positive integer"):
-        run_small(priorities={**PRIORITIES, "position": 0})
+        run_small(manager={**PRIORITIES, "position": 0})
     with pytest.raises(StackError, match="disables every task"):
-        run_small(priorities=dict.fromkeys(PRIORITIES))
-    with pytest.raises(StackError, match="exactly one"):
-        run_small(priorities=None)
+        run_small(manager=dict.fromkeys(PRIORITIES))
+    with pytest.raises(StackError, match="PriorityManager"):
+        run_small(manager=lambda t, s, h: PRIORITIES)
+
+    class Ghost(PriorityManager):
+        def __call__(self, t, state, history):
+            return {**PRIORITIES, "ghost": 1}
+
     with pytest.raises(StackError, match="unknown task"):
-        run_small(priorities=None, manager=lambda t, q, qd, h: {**PRIORITIES, "ghost": 1})
+        run_small(manager=Ghost())
 
 
-def test_bad_times_and_state():
+def test_bad_times_state_and_stack():
     with pytest.raises(TaskError, match="dt"):
         run_small(dt=0.0)
     with pytest.raises(TaskError, match="dt"):
@@ -126,93 +157,85 @@ def test_bad_times_and_state():
     with pytest.raises(TaskError, match="duration"):
         run_small(duration=0.0)
     with pytest.raises(TaskError, match="shape"):
-        sim.simulate(ARM, np.zeros(4), np.zeros(3), small_tasks(), dt=0.1, duration=1.0,
-                     priorities=PRIORITIES)
+        sim.simulate(ARM, np.zeros(4), np.zeros(3), small_tasks(), PRIORITIES, dt=0.1,
+                     duration=1.0)
     with pytest.raises(TaskError, match="shape"):
-        sim.simulate(ARM, Q0, np.zeros(2), small_tasks(), dt=0.1, duration=1.0,
-                     priorities=PRIORITIES)
+        sim.simulate(ARM, Q0, np.zeros(2), small_tasks(), PRIORITIES, dt=0.1, duration=1.0)
     with pytest.raises(TaskError, match="jdot"):
         run_small(jdot="numeric")
+    with pytest.raises(StackError, match="not a RobotTask"):
+        run_small([*small_tasks()[:2], np.eye(3)])
+    with pytest.raises(StackError, match="named 'position'"):
+        run_small([*small_tasks(), PoseTracking(position=GOAL, axes=(0, 1), poles=(1, 1),
+                                                name="position")])
+    with pytest.raises(StackError, match="non-empty list"):
+        sim.simulate(ARM, Q0, np.zeros(3), [], {}, dt=0.1, duration=1.0)
 
 
 def test_bad_poles_reach_the_user():
-    tasks = small_tasks()
-    tasks["position"] = lambda t, q, qd: rt.planar_position_tracking(
-        ARM, q, qd, position=GOAL, poles=(0.0, 2.0), name="position")
-    with pytest.raises(TaskError, match="not positive") as info:
-        sim.simulate(ARM, Q0, np.zeros(3), tasks, dt=0.1, duration=1.0, priorities=PRIORITIES)
-    assert info.value.partial_result.steps == 0
-
-
-def test_task_function_must_return_a_task():
-    tasks = small_tasks()
-    tasks["position"] = lambda t, q, qd: np.eye(3)
-    with pytest.raises(TaskError, match="not a Task"):
-        sim.simulate(ARM, Q0, np.zeros(3), tasks, dt=0.1, duration=1.0, priorities=PRIORITIES)
-    with pytest.raises(StackError, match="non-empty dict"):
-        sim.simulate(ARM, Q0, np.zeros(3), {}, dt=0.1, duration=1.0, priorities={})
-
-
-def test_task_name_comes_from_the_table():
-    tasks = small_tasks()
-    tasks["acceleration"] = lambda t, q, qd: Task.equality("whatever", np.eye(3), np.zeros(3),
-                                                           priority=9)
-    result = sim.simulate(ARM, Q0, np.zeros(3), tasks, dt=0.1, duration=0.2,
-                          priorities=PRIORITIES, progress=False)
-    assert result.residuals["acceleration"].shape == (2, 3)
+    with pytest.raises(TaskError, match="position"):
+        small_tasks(poles=(0.0, 2.0))
 
 
 def test_priority_tables_on_disk():
-    table2 = sim.load_priority_table(sim.DATA / "table2_priorities.csv")
+    table2 = load_priority_table(data_path("table2_priorities.csv"))
     assert table2["navigation"] == {"obstacle": 1, "joint_position_limits": 2,
                                     "joint_velocity_limits": 3, "arm_cog": 4,
                                     "platform_pose": 5, "ee_pose": 6}
     assert table2["manipulation"] == {"obstacle": 1, "joint_position_limits": 2,
                                       "joint_velocity_limits": 3, "arm_cog": 6,
                                       "platform_pose": 5, "ee_pose": 4}
-    table3 = sim.load_priority_table(sim.DATA / "table3_priorities.csv")
+    table3 = load_priority_table(data_path("table3_priorities.csv"))
     assert table3["simulation_1"] == {"obstacle": 1, "joint_limits": 1, "position": 2,
                                       "orientation": 3}
     assert table3["simulation_2"] == {"obstacle": 1, "joint_limits": 1, "position": 3,
                                       "orientation": 2}
 
 
-def test_manager_latch_and_hysteresis():
+def test_manager_latch_hysteresis_and_columns():
     table = {"navigation": {"a": 1, "b": 2}, "manipulation": {"a": 2, "b": 1}}
     distance = iter([2.0, 0.5, 2.0, 0.5])
-    latched = sim.NavigationManipulationManager(table, lambda q: next(distance), 1.0,
-                                                extra={"c": 3})
+    latched = NavigationManipulationManager(table, lambda state: next(distance), 1.0,
+                                            extra={"c": 3},
+                                            columns={"a": {"navigation": [0],
+                                                           "manipulation": [1, 2]}})
+    assert latched.columns()["a"].tolist() == [0]
     modes = [latched(t, None, None) and latched.mode for t in range(4)]
     assert modes == ["navigation", "manipulation", "manipulation", "manipulation"]
+    assert latched.columns()["a"].tolist() == [1, 2]
     assert latched.tables["navigation"]["c"] == 3 and len(latched.switches) == 1
     distance = iter([0.5, 1.1, 1.3, 0.9])
-    loose = sim.NavigationManipulationManager(table, lambda q: next(distance), 1.0,
-                                              latch=False, hysteresis=0.2)
+    loose = NavigationManipulationManager(table, lambda state: next(distance), 1.0,
+                                          latch=False, hysteresis=0.2)
     modes = [loose(t, None, None) and loose.mode for t in range(4)]
     assert modes == ["manipulation", "manipulation", "navigation", "manipulation"]
+    loose.reset()
+    assert loose.mode == "navigation" and loose.switches == []
     with pytest.raises(StackError, match="manipulation"):
-        sim.NavigationManipulationManager({"navigation": {}}, len, 1.0)
+        NavigationManipulationManager({"navigation": {}}, len, 1.0)
     with pytest.raises(StackError, match="switch_distance"):
-        sim.NavigationManipulationManager(table, len, 0.0)
+        NavigationManipulationManager(table, len, 0.0)
 
 
 def test_scenario_builders_check_their_input():
     with pytest.raises(StackError, match="simulation must be 1 or 2"):
-        sim.planar4_scenario(3)
+        planar4_scenario(3)
+    with pytest.raises(StackError, match="guard"):
+        planar4_scenario(1, guard="tip")
     with pytest.raises(StackError, match="unknown task"):
-        sim.planar4_scenario(1, priorities={"obstacle": 1, "joint_limits": 1, "position": 2,
-                                            "orientation": 3, "acceleration": 4, "x": 5})
-    scenario = sim.planar4_scenario(2)
+        planar4_scenario(1, priorities={"obstacle": 1, "joint_limits": 1, "position": 2,
+                                        "orientation": 3, "acceleration": 4, "x": 5})
+    scenario = planar4_scenario(2)
     assert scenario.priorities == {"obstacle": 1, "joint_limits": 1, "position": 3,
                                    "orientation": 2, "acceleration": 4}
+    with pytest.raises(KeyError, match="no task"):
+        scenario.task("ghost")
 
 
 def test_solver_errors_carry_the_partial_run():
-    tasks = small_tasks()
     # a hard box that no acceleration can meet is rejected by solve at the first step
     with pytest.raises(LexError) as info:
-        sim.simulate(ARM, Q0, np.zeros(3), tasks, dt=0.1, duration=1.0, priorities=PRIORITIES,
-                     bounds=(1.0, -1.0), progress=False)
+        run_small(bounds=(1.0, -1.0))
     assert info.value.partial_result.steps == 0
 
 
@@ -222,7 +245,7 @@ def _position_error(result):
 
 
 def _angle_error(result):
-    return np.abs(rt.wrap_angle(np.pi / 2 - result.value("orientation", "angle")))
+    return np.abs(wrap_angle(np.pi / 2 - result.value("orientation", "angle")))
 
 
 @pytest.mark.slow
@@ -278,7 +301,7 @@ def test_planar4_obstacle_margin_and_joint_limits_hold(planar_runs):
 
 # ----------------------------------------------------------------- UAM mission
 def test_uam_mission_data_put_the_obstacle_on_the_path():
-    scenario = sim.uam_mission()
+    scenario = uam_mission()
     info = scenario.info
     start, goal = scenario.q0[:2], info["platform_target"][:2]
     s = np.linspace(0.0, 1.0, 1001)[:, None]
@@ -342,7 +365,7 @@ def test_uam_cog_vector_form_beats_the_squared_form(mission):
     t = result.t_steps
     vector_offset = result.value("arm_cog", "offset")[np.argmin(np.abs(t - 3.0))]
     # DAQP stops on the degenerate levels of the squared form; the interior-point QP copes
-    squared = sim.uam_mission(cog_form="squared").run(progress=False, duration=3.0,
+    squared = uam_mission(cog_form="squared").run(progress=False, duration=3.0,
                                                       backend="clarabel", eliminate=False,
                                                       jdot="fd")
     squared_offset = squared.value("arm_cog", "offset")[-1]
@@ -356,14 +379,11 @@ def test_closed_loop_error_follows_equation_54(poles):
     e'' + (l1 + l2) e' + l1 l2 e = 0 with the chosen poles, up to the O(dt) of (63)."""
     from lexsdp_teach.clik import error_response
 
-    tasks = {
-        "position": lambda t, q, qd: rt.planar_position_tracking(
-            ARM, q, qd, position=GOAL, poles=poles, name="position"),
-        "acceleration": lambda t, q, qd: rt.acceleration_minimization(ARM, q, qd),
-    }
+    tasks = [PoseTracking(position=GOAL, axes=(0, 1), poles=poles, name="position"),
+             AccelerationMinimization()]
     dt = 0.002
-    result = sim.simulate(ARM, Q0, np.zeros(3), tasks, dt=dt, duration=2.0,
-                          priorities={"position": 1, "acceleration": 2}, progress=False)
+    result = sim.simulate(ARM, Q0, np.zeros(3), tasks, {"position": 1, "acceleration": 2},
+                          dt=dt, duration=2.0, progress=False)
     error = np.array([GOAL - ARM.position(q)[:2] for q in result.q])
     expected = error_response(error[0], np.zeros(2), poles[0], poles[1], result.t)
     assert np.max(np.abs(error - expected)) < 5e-3 * np.max(np.abs(error[0]))

@@ -47,9 +47,11 @@ from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..datafiles import data_path as data_file
 from ..errors import TaskError
+from ..state import State
 
 __all__ = ["ChainLink", "Robot", "JOINT_KINDS", "data_file"]
 
@@ -182,6 +184,15 @@ class Robot:
                 self._frame_element.append(index)
                 self._frame_joints.append(joints_so_far)
         self.frame_names = tuple(names)
+        count = len(names)
+        # bool is an int: keep True/False out of the lookup (hash(True) == hash(1))
+        self._frame_lookup = {**{name: i for i, name in enumerate(names)},
+                              **{i: i % count for i in range(-count, count)}}
+        self.frame_elements = tuple(self._frame_element)
+        self.frame_joints = tuple(self._frame_joints)
+        self.revolute_mask = np.array([link.kind == "revolute" for link in joint_links])
+        self.revolute_mask.flags.writeable = False
+        self.platform_frame: str | None = None
         self.joint_limits = self._limits(joint_limits)
         self.velocity_limits = self._bounds(velocity_limits, "velocity_limits")
         self.acceleration_limits = self._bounds(acceleration_limits, "acceleration_limits")
@@ -256,8 +267,12 @@ class Robot:
         r"""Validate a joint velocity :math:`\dot q \in \mathbb{R}^n` (as :meth:`check_q`)."""
         return self._check_vector(qd, "q_dot")
 
-    def frame_index(self, frame) -> int:
+    def frame_index(self, frame: int | str) -> int:
         """Index into :attr:`frame_names` of ``frame`` (an int, negative allowed, or a name)."""
+        try:
+            return self._frame_lookup[frame]
+        except (KeyError, TypeError):
+            pass
         count = len(self.frame_names)
         if isinstance(frame, str):
             if frame not in self.frame_names:
@@ -274,24 +289,14 @@ class Robot:
         )
 
     # ------------------------------------------------------------------ kinematics
-    def _forward(self, q: np.ndarray):
-        """World poses of every element output and of every joint frame (before its motion)."""
-        pose = self.base.copy()
-        outputs = []
-        joint_frames = []
-        joint = 0
-        for link in self.chain:
-            joint_frame = pose @ link.before
-            if link.kind == "fixed":
-                pose = joint_frame @ link.after
-            else:
-                joint_frames.append(joint_frame)
-                pose = joint_frame @ link.motion(q[joint]) @ link.after
-                joint += 1
-            outputs.append(pose)
-        return outputs, np.array(joint_frames)
+    # One implementation of the kinematics, in :class:`~lexsdp_teach.state.State`; these
+    # methods are the one-off form of it (a State per call). A control loop makes one State
+    # per step and asks it everything.
+    def state(self, q: ArrayLike, qd: ArrayLike | None = None) -> State:
+        r"""The :class:`~lexsdp_teach.state.State` of the robot at :math:`(q, \dot q)`."""
+        return State(self, q, qd)
 
-    def frames(self, q) -> np.ndarray:
+    def frames(self, q: ArrayLike) -> np.ndarray:
         r"""World poses :math:`{}^0T_i(q)` of all recorded frames.
 
         Returns
@@ -299,34 +304,21 @@ class Robot:
         ndarray, shape (k+1, 4, 4)
             Entry 0 is the base, entry ``-1`` the end effector (order of :attr:`frame_names`).
         """
-        q = self.check_q(q)
-        outputs, _ = self._forward(q)
-        return np.array([self.base] + [outputs[i] for i in self._frame_element[1:]])
+        return State(self, q).frames
 
-    def joint_frames(self, q) -> np.ndarray:
+    def joint_frames(self, q: ArrayLike) -> np.ndarray:
         r"""World poses of the joint frames :math:`T_{i-1} B_i`, shape (n, 4, 4).
 
         Column 2 of the rotation is the joint axis :math:`z_j`, column 3 its origin :math:`o_j`.
         """
-        _, joint_frames = self._forward(self.check_q(q))
-        return joint_frames
+        return State(self, q).joint_frames
 
-    def pose(self, q, frame=-1) -> np.ndarray:
+    def pose(self, q: ArrayLike, frame: int | str = -1) -> np.ndarray:
         """World pose (4, 4) of ``frame`` (index or name; default the end effector)."""
-        index = self.frame_index(frame)
-        return self.frames(q)[index]
+        return State(self, q).pose(frame)
 
-    def _point_world(self, pose: np.ndarray, point) -> np.ndarray:
-        if point is None:
-            return pose[:3, 3].copy()
-        point = np.array(point, dtype=float).reshape(-1)
-        if point.size != 3 or not np.all(np.isfinite(point)):
-            raise ValueError(
-                f"{self.name}: point must be 3 finite coordinates in the frame, got {point}"
-            )
-        return pose[:3, :3] @ point + pose[:3, 3]
-
-    def position(self, q, frame=-1, point=None) -> np.ndarray:
+    def position(self, q: ArrayLike, frame: int | str = -1,
+                 point: ArrayLike | None = None) -> np.ndarray:
         r"""World position (3,) of a point fixed in ``frame``.
 
         Parameters
@@ -336,78 +328,29 @@ class Robot:
         point : array_like, shape (3,), optional
             Coordinates :math:`{}^f p` of the point in the frame (default its origin); the result
             is :math:`R_f\,{}^f p + t_f`.
+
+        Returns
+        -------
+        ndarray, shape (3,)
         """
-        return self._point_world(self.pose(q, frame), point)
+        return State(self, q).position(frame, point)
 
-    def _revolute(self, count: int) -> np.ndarray:
-        """Which of the first ``count`` joints are revolute, (count,) bool."""
-        return np.array([link.kind == "revolute" for link in self.chain
-                         if link.kind != "fixed"][:count], dtype=bool)
-
-    def _columns(self, joint_frames, count, target):
-        """(6, n) Jacobian of a world point ``target`` moved by the first ``count`` joints."""
-        jac = np.zeros((6, self.n))
-        if count == 0:
-            return jac
-        revolute = self._revolute(count)
-        axes = joint_frames[:count, :3, 2]
-        lever = target - joint_frames[:count, :3, 3]
-        jac[:3, :count] = np.where(revolute[:, None], np.cross(axes, lever), axes).T
-        jac[3:, :count] = (axes * revolute[:, None]).T
-        return jac
-
-    def jacobian(self, q, frame=-1, point=None) -> np.ndarray:
+    def jacobian(self, q: ArrayLike, frame: int | str = -1,
+                 point: ArrayLike | None = None) -> np.ndarray:
         r"""Geometric Jacobian (6, n) of a point fixed in ``frame``.
 
-        Rows 0-2: :math:`\partial v_p / \partial \dot q` (linear velocity of the point), rows 3-5:
-        :math:`\partial \omega_f / \partial \dot q` (angular velocity of the frame), both in world
-        coordinates (thesis (6)). Columns of joints after the frame are zero.
+        Rows 0-2: :math:`\partial v_p / \partial \dot q` (linear velocity of the point), rows
+        3-5: :math:`\partial \omega_f / \partial \dot q` (angular velocity of the frame), both
+        in world coordinates (thesis (6)). Columns of joints after the frame are zero.
         """
-        q = self.check_q(q)
-        index = self.frame_index(frame)
-        outputs, joint_frames = self._forward(q)
-        pose = self.base if index == 0 else outputs[self._frame_element[index]]
-        target = self._point_world(pose, point)
-        return self._columns(joint_frames, self._frame_joints[index], target)
+        return State(self, q).jacobian(frame, point)
 
-    def jacobian_dot(self, q, qd, frame=-1, point=None) -> np.ndarray:
+    def jacobian_dot(self, q: ArrayLike, qd: ArrayLike, frame: int | str = -1,
+                     point: ArrayLike | None = None) -> np.ndarray:
         r"""Analytic time derivative :math:`\dot J(q, \dot q)` (6, n) of :meth:`jacobian`.
 
-        Uses :math:`\dot z_j = \omega_j \times z_j`, :math:`\dot o_j = v_{o_j}` (module docstring),
-        so that :math:`\ddot\sigma = \dot J \dot q + J \ddot q` (thesis (59)) holds exactly.
+        Uses :math:`\dot z_j = \omega_j \times z_j`, :math:`\dot o_j = v_{o_j}` (module
+        docstring), so that :math:`\ddot\sigma = \dot J \dot q + J \ddot q` (thesis (59))
+        holds exactly.
         """
-        q = self.check_q(q)
-        qd = self.check_qd(qd)
-        index = self.frame_index(frame)
-        outputs, joint_frames = self._forward(q)
-        pose = self.base if index == 0 else outputs[self._frame_element[index]]
-        target = self._point_world(pose, point)
-        return self._jacobian_dot_at(joint_frames, self._frame_joints[index], target, qd)
-
-    def _jacobian_dot_at(self, joint_frames, count, target, qd) -> np.ndarray:
-        """(6, n) J-dot of a world point ``target`` moved by the first ``count`` joints."""
-        jac_dot = np.zeros((6, self.n))
-        if count == 0:
-            return jac_dot
-        revolute = self._revolute(count)
-        axes = joint_frames[:count, :3, 2]
-        origins = joint_frames[:count, :3, 3]
-        rates = qd[:count]
-        # omega_j: angular velocity of joint frame j, from the revolute joints before it
-        spin = axes * (rates * revolute)[:, None]
-        omega = np.cumsum(spin, axis=0) - spin
-        axis_rate = np.cross(omega, axes)
-
-        def velocity_contributions(points):  # [i, ...]: joint i's share of each point's velocity
-            lever = points[None, :, :] - origins[:, None, :]
-            turn = np.cross(axes[:, None, :], lever)
-            slide = np.broadcast_to(axes[:, None, :], turn.shape)
-            return np.where(revolute[:, None, None], turn, slide) * rates[:, None, None]
-
-        before = np.tri(count, k=-1, dtype=bool).T  # [i, j]: joint i comes before joint j
-        v_origins = np.einsum("ij,ijk->jk", before, velocity_contributions(origins))
-        v_target = velocity_contributions(target[None, :])[:, 0, :].sum(axis=0)
-        linear_rev = np.cross(axis_rate, target - origins) + np.cross(axes, v_target - v_origins)
-        jac_dot[:3, :count] = np.where(revolute[:, None], linear_rev, axis_rate).T
-        jac_dot[3:, :count] = (axis_rate * revolute[:, None]).T
-        return jac_dot
+        return State(self, q, qd).jacobian_dot(frame, point)

@@ -69,8 +69,10 @@ import json
 from pathlib import Path
 
 import numpy as np
+from numpy.typing import ArrayLike
 
-from ..rotations import rot_x, rot_y, rot_z, rpy_to_matrix, skew, transform
+from ..rotations import rot_x, rot_y, rpy_to_matrix, transform
+from ..state import State
 from .base import ChainLink, Robot, data_file
 from .dh import dh_links, read_dh_csv
 
@@ -155,6 +157,10 @@ class Kinton(Robot):
         self.link_coms = coms
         self.arm_mass = float(masses.sum())
         self.platform_mass = float(platform_mass)
+        self.platform_frame = "platform"
+        self.com_frames = tuple(f"link{i + 1}" for i in range(6))
+        # the rigid parts as segments between frame origins: the mount, then the arm's links
+        self.link_frames = ("platform", "arm_base") + self.com_frames + ("ee",)
 
     @classmethod
     def from_data(cls, path=None) -> Kinton:
@@ -207,71 +213,38 @@ class Kinton(Robot):
         return self.check_q(q)[ARM_JOINTS].copy()
 
     # ---------------------------------------------------------------- centre of gravity
-    def _link_frame(self, i: int) -> int:
-        return self.frame_index(f"link{i + 1}")
-
-    def link_com_positions(self, q) -> np.ndarray:
+    # Computed by :class:`~lexsdp_teach.state.State` (one implementation); these are the
+    # one-off forms.
+    def link_com_positions(self, q: ArrayLike) -> np.ndarray:
         """World positions (6, 3) of the six link CoMs."""
-        frames = self.frames(q)
-        return np.array(
-            [frames[self._link_frame(i)][:3, :3] @ self.link_coms[i]
-             + frames[self._link_frame(i)][:3, 3] for i in range(6)]
-        )
+        state = State(self, q)
+        return np.array([state.position(frame, com)
+                         for frame, com in zip(self.com_frames, self.link_coms, strict=True)])
 
-    def cog(self, q) -> np.ndarray:
+    def cog(self, q: ArrayLike) -> np.ndarray:
         r"""Arm centre of gravity :math:`c = \frac{1}{M}\sum_i m_i p_i` (3,), world coordinates."""
-        return self.link_masses @ self.link_com_positions(q) / self.arm_mass
+        return State(self, q).cog()
 
-    def cog_jacobian(self, q) -> np.ndarray:
+    def cog_jacobian(self, q: ArrayLike) -> np.ndarray:
         r""":math:`J_c = \frac{1}{M}\sum_i m_i J_{v,i}` (3, 10), :math:`\dot c = J_c \dot q`."""
-        q = self.check_q(q)
-        outputs, joint_frames = self._forward(q)
-        total = np.zeros((3, self.n))
-        for i, m in enumerate(self.link_masses):
-            index = self._link_frame(i)
-            target = self._point_world(outputs[self._frame_element[index]], self.link_coms[i])
-            total += m * self._columns(joint_frames, self._frame_joints[index], target)[:3]
-        return total / self.arm_mass
+        return State(self, q).cog_jacobian()
 
-    def cog_jacobian_dot(self, q, qd) -> np.ndarray:
+    def cog_jacobian_dot(self, q: ArrayLike, qd: ArrayLike) -> np.ndarray:
         r""":math:`\dot J_c = \frac{1}{M}\sum_i m_i \dot J_{v,i}` (3, 10) along :math:`\dot q`."""
-        q, qd = self.check_q(q), self.check_qd(qd)
-        outputs, joint_frames = self._forward(q)
-        total = np.zeros((3, self.n))
-        for i, m in enumerate(self.link_masses):
-            index = self._link_frame(i)
-            target = self._point_world(outputs[self._frame_element[index]], self.link_coms[i])
-            total += m * self._jacobian_dot_at(joint_frames, self._frame_joints[index], target,
-                                               qd)[:3]
-        return total / self.arm_mass
+        return State(self, q, qd).cog_jacobian_dot()
 
-    def cog_offset(self, q) -> np.ndarray:
+    def cog_offset(self, q: ArrayLike) -> np.ndarray:
         r"""Horizontal arm-CoG offset from the platform axis, platform yaw frame, (2,).
 
         :math:`e = S R_z(\psi)^\top (c - p_b)` (module docstring; thesis 4.1.4, (103) uses
         :math:`\|e\|^2`).
         """
-        q = self.check_q(q)
-        return (rot_z(q[YAW_INDEX]).T @ (self.cog(q) - q[:3]))[:2]
+        return State(self, q).cog_offset()
 
-    def _offset_bracket(self, q):
-        lever = self.cog(q) - q[:3]
-        bracket = self.cog_jacobian(q) - self.platform_jacobian()
-        bracket[:, YAW_INDEX] -= skew([0.0, 0.0, 1.0]) @ lever
-        return bracket
-
-    def cog_offset_jacobian(self, q) -> np.ndarray:
+    def cog_offset_jacobian(self, q: ArrayLike) -> np.ndarray:
         r""":math:`J_e = S R_z^\top (J_c - J_b - [e_z]_\times (c - p_b) e_\psi^\top)` (2, 10)."""
-        q = self.check_q(q)
-        return (rot_z(q[YAW_INDEX]).T @ self._offset_bracket(q))[:2]
+        return State(self, q).cog_offset_jacobian()
 
-    def cog_offset_jacobian_dot(self, q, qd) -> np.ndarray:
+    def cog_offset_jacobian_dot(self, q: ArrayLike, qd: ArrayLike) -> np.ndarray:
         r""":math:`\dot J_e` (2, 10) along :math:`\dot q` (module docstring)."""
-        q, qd = self.check_q(q), self.check_qd(qd)
-        rotation_t = rot_z(q[YAW_INDEX]).T
-        ez = skew([0.0, 0.0, 1.0])
-        bracket = self._offset_bracket(q)
-        bracket_dot = self.cog_jacobian_dot(q, qd)
-        lever_rate = self.cog_jacobian(q) @ qd - qd[:3]
-        bracket_dot[:, YAW_INDEX] -= ez @ lever_rate
-        return (-qd[YAW_INDEX] * rotation_t @ ez @ bracket + rotation_t @ bracket_dot)[:2]
+        return State(self, q, qd).cog_offset_jacobian_dot()

@@ -1,0 +1,352 @@
+r"""The base of every robot task: from a :class:`~lexsdp_teach.state.State` to a :class:`Task`.
+
+A *robot task* is an object that turns the robot's state into a
+:class:`~lexsdp_teach.tasks.Task`, the row block :math:`J\ddot q = b` or :math:`J\ddot q \le b`
+the solvers see. A subclass says only what is particular to it: the task value
+:math:`\sigma(q)` (:meth:`RobotTask.value`), its Jacobian :math:`J = \partial\sigma/\partial q`
+(:meth:`RobotTask.jacobian`), its time derivative :math:`\dot J` (:meth:`RobotTask.jacobian_dot`)
+and, for an equality, the reference and the error (angle wrapping, SO(3) log). Everything else
+is written once, here, in :meth:`RobotTask.build`:
+
+Equality tasks: the CLIK law (61)
+---------------------------------
+With :math:`\dot\sigma = J\dot q`, :math:`\ddot\sigma = \dot J\dot q + J\ddot q` (59) and the
+error :math:`e = \sigma_d - \sigma` (48), the error dynamics
+:math:`\ddot e + K_D\dot e + K_P e = 0` (54), :math:`K_D = \Lambda_1 + \Lambda_2`,
+:math:`K_P = \Lambda_1\Lambda_2` (57), give
+
+.. math::
+
+    J\ddot q = \ddot\sigma_d - \dot J\dot q + K_D(\dot\sigma_d - J\dot q) + K_P e. \qquad (61)
+
+Inequality tasks: Gronwall twice
+--------------------------------
+For :math:`\sigma(q) \le 0`: :math:`\sigma \le 0` is kept if :math:`g = \dot\sigma +
+\lambda_1\sigma \le 0` is kept, which is kept if :math:`\dot g + \lambda_2 g \le 0`, i.e.
+
+.. math::
+
+    J\ddot q \le -\dot J\dot q - (\lambda_1 + \lambda_2) J\dot q - \lambda_1\lambda_2\sigma .
+
+Each application of Gronwall's inequality needs its start to hold: :math:`\sigma(0) \le 0` and
+:math:`g(0) = \dot\sigma(0) + \lambda_1\sigma(0) \le 0`. The second is easy to miss: a robot
+that starts outside the safety region but already moving towards it fast enough has
+:math:`g(0) > 0`, and the rule then lets :math:`\sigma` become positive for a while.
+:meth:`RobotTask.initial_condition` computes :math:`g(0)`; :func:`lexsdp_teach.sim.simulate`
+reports every row where it is positive.
+
+:math:`\dot J`
+--------------
+Analytic by default (from the State). With ``jdot="fd"`` the task keeps its previous Jacobian
+and uses the finite difference (65), :math:`\dot J_k \approx (J_k - J_{k-1})/\delta t`; the
+first build after :meth:`RobotTask.reset`, which has no previous Jacobian, uses the analytic
+one.
+
+Columns
+-------
+``columns`` restricts which joints a task may *use*: the other columns of :math:`J` are set to
+zero (the UAM split (100)-(102)). The right-hand side still uses the full :math:`J\dot q` and
+:math:`\dot J\dot q`: they are the task's actual velocity and drift.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from numbers import Real
+from typing import ClassVar
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from ..clik import gains_from_poles
+from ..errors import TaskError
+from ..state import State
+from ..tasks import Task
+
+__all__ = ["RobotTask", "gains", "check_vector_of", "wrap_angle", "JDOT_MODES"]
+
+JDOT_MODES = ("analytic", "fd")
+
+
+def wrap_angle(angle: ArrayLike) -> np.ndarray | float:
+    r"""Wrap angles to :math:`(-\pi, \pi]`; works on scalars and arrays."""
+    wrapped = np.mod(np.asarray(angle, dtype=float) + np.pi, 2.0 * np.pi) - np.pi
+    wrapped = np.where(wrapped == -np.pi, np.pi, wrapped)
+    return wrapped if wrapped.ndim else float(wrapped)
+
+
+def gains(poles: Sequence, rows: int = 1, *, name: str | None = None
+          ) -> tuple[np.ndarray, np.ndarray]:
+    r"""CLIK gains from two poles per row, (57): :math:`K_D = \lambda_1 + \lambda_2`,
+    :math:`K_P = \lambda_1\lambda_2`.
+
+    Parameters
+    ----------
+    poles : (float or array_like, float or array_like)
+        :math:`(\lambda_1, \lambda_2)`, each positive, scalar or one per row (the closed-loop
+        poles are :math:`-\lambda_1, -\lambda_2`).
+    rows : int
+        Task dimension :math:`r`.
+    name : str, optional
+        Task name for error messages.
+
+    Returns
+    -------
+    k_d, k_p : ndarray, shape (rows,)
+        Diagonals of :math:`K_D` and :math:`K_P`.
+    """
+    try:
+        lambda_1, lambda_2 = poles
+    except (TypeError, ValueError) as exc:
+        raise TaskError(f"poles must be a pair (lambda_1, lambda_2), got {poles!r}", task=name,
+                        hint="e.g. poles=(2.5, 2.5) for a double pole at -2.5") from exc
+    try:
+        k_d, k_p = gains_from_poles(lambda_1, lambda_2)
+    except TaskError as exc:
+        raise TaskError(str(exc), task=name, hint="both poles must be positive") from exc
+    k_d = np.diag(k_d) if np.ndim(k_d) == 2 else np.asarray(k_d, dtype=float)
+    k_p = np.diag(k_p) if np.ndim(k_p) == 2 else np.asarray(k_p, dtype=float)
+    try:
+        return (np.broadcast_to(k_d, (rows,)).astype(float),
+                np.broadcast_to(k_p, (rows,)).astype(float))
+    except ValueError as exc:
+        raise TaskError(f"poles give {k_d.size} gains but the task has {rows} rows", task=name,
+                        hint="give scalar poles or one pole per task row") from exc
+
+
+def check_vector_of(value: ArrayLike | None, size: int, what: str, name: str) -> np.ndarray:
+    """``size`` finite numbers (``None`` means zeros), or a :class:`TaskError` naming the task."""
+    if value is None:
+        return np.zeros(size)
+    try:
+        array = np.asarray(value, dtype=float).reshape(-1)
+    except (TypeError, ValueError) as exc:
+        raise TaskError(f"{what} is not numeric: {value!r}", task=name) from exc
+    if array.size != size:
+        raise TaskError(f"{what} must have {size} entries, got {array.size}", task=name)
+    if not np.all(np.isfinite(array)):
+        raise TaskError(f"{what} contains NaN or inf: {array}", task=name)
+    return array
+
+
+def _positive(value: Real, what: str, name: str) -> float:
+    if isinstance(value, bool) or not isinstance(value, Real) or not np.isfinite(value) \
+            or value <= 0:
+        raise TaskError(f"{what} must be a positive number, got {value!r}", task=name)
+    return float(value)
+
+
+class RobotTask:
+    r"""A task of the robot: value, Jacobian and :math:`\dot J` from a State; :meth:`build`.
+
+    Parameters
+    ----------
+    name : str
+        The task's name: the name of the built :class:`Task`, of its row in a priority table
+        and in the record of a simulation.
+    poles : (float, float), optional
+        :math:`(\lambda_1, \lambda_2)` of (61) or of the Gronwall rule; scalars or one per row.
+        Tasks that set their right-hand side otherwise (acceleration tasks, velocity limits)
+        take no poles.
+    columns : sequence of int or bool mask, optional
+        Joints the task may use (the other columns of :math:`J` are zero).
+    weight : float, optional
+        Weight of the built :class:`Task` in the weighted QP (36).
+    jdot : {"analytic", "fd"}
+        :math:`\dot J` analytic, or by the finite difference (65) of successive Jacobians.
+
+    Notes
+    -----
+    Subclasses implement :meth:`value`, :meth:`jacobian`, :meth:`jacobian_dot` and, for
+    equalities, :meth:`reference` (and :meth:`error` where :math:`\sigma_d - \sigma` is not the
+    right error). They may add entries to the record with :meth:`describe`.
+    """
+
+    kind: ClassVar[str] = "equality"
+
+    def __init__(self, name: str, *, poles: Sequence | None = None,
+                 columns: ArrayLike | None = None, weight: float | None = None,
+                 jdot: str = "analytic") -> None:
+        if not isinstance(name, str) or not name:
+            raise TaskError(f"a robot task needs a non-empty name, got {name!r}")
+        self.name = name
+        self.poles = poles
+        if poles is not None:  # fail here, at construction, on bad poles
+            try:
+                first = poles[0]
+            except (TypeError, IndexError, KeyError):
+                first = None
+            gains(poles, max(np.size(first), 1), name=name)
+        self.columns = columns
+        self.weight = weight
+        self.jdot = jdot
+        self._gain_rows = -1
+        self.reset()
+
+    # ------------------------------------------------------------------ configuration
+    @property
+    def jdot(self) -> str:
+        r""":math:`\dot J` mode, ``"analytic"`` or ``"fd"`` (65)."""
+        return self._jdot
+
+    @jdot.setter
+    def jdot(self, mode: str) -> None:
+        if mode not in JDOT_MODES:
+            raise TaskError(f"jdot must be one of {JDOT_MODES}, got {mode!r}", task=self.name)
+        self._jdot = mode
+
+    @property
+    def columns(self) -> np.ndarray | None:
+        """Joints the task may use (indices or a bool mask), ``None`` for all."""
+        return self._columns
+
+    @columns.setter
+    def columns(self, columns: ArrayLike | None) -> None:
+        self._columns = None if columns is None else np.asarray(columns)
+        self._mask = None
+
+    def _column_mask(self, n: int) -> np.ndarray | None:
+        if self._columns is None:
+            return None
+        if self._mask is None or self._mask.size != n:
+            columns = self._columns
+            if columns.dtype == bool:
+                if columns.size != n:
+                    raise TaskError(f"columns mask has {columns.size} entries, expected {n}",
+                                    task=self.name)
+                mask = columns.reshape(-1).copy()
+            else:
+                mask = np.zeros(n, dtype=bool)
+                try:
+                    mask[columns.astype(int).reshape(-1)] = True
+                except IndexError as exc:
+                    raise TaskError(f"columns {columns.tolist()} are not all joint indices in "
+                                    f"[0, {n - 1}]", task=self.name) from exc
+            self._mask = mask
+        return self._mask
+
+    def reset(self) -> None:
+        """Forget the finite-difference memory and the last record (before a new run)."""
+        self._previous_jacobian: np.ndarray | None = None
+        self._info: dict = {}
+
+    def __repr__(self) -> str:
+        return f"{type(self).__name__}(name={self.name!r}, kind={self.kind!r})"
+
+    # ------------------------------------------------------------------ what subclasses give
+    def value(self, state: State) -> np.ndarray:
+        r"""Task value :math:`\sigma(q)`, shape (r,)."""
+        raise NotImplementedError
+
+    def jacobian(self, state: State) -> np.ndarray:
+        r"""Task Jacobian :math:`J = \partial\sigma/\partial q`, shape (r, n)."""
+        raise NotImplementedError
+
+    def jacobian_dot(self, state: State) -> np.ndarray:
+        r"""Analytic :math:`\dot J(q, \dot q)`, shape (r, n)."""
+        raise NotImplementedError
+
+    def reference(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        r"""Reference :math:`(\sigma_d, \dot\sigma_d, \ddot\sigma_d)` at time ``t`` (equalities)."""
+        raise NotImplementedError
+
+    def error(self, state: State, t: float, sigma: np.ndarray, sigma_d: np.ndarray
+              ) -> np.ndarray:
+        r"""Task error :math:`e = \sigma_d - \sigma` (48); override to wrap angles."""
+        return sigma_d - sigma
+
+    def describe(self, state: State, sigma: np.ndarray) -> dict:
+        """Extra entries for the record (distances, angles); none by default."""
+        return {}
+
+    # ------------------------------------------------------------------ written once
+    def gains(self, rows: int) -> tuple[np.ndarray, np.ndarray]:
+        r"""Diagonals of :math:`K_D = \Lambda_1 + \Lambda_2`, :math:`K_P = \Lambda_1\Lambda_2`."""
+        if self._gain_rows != rows:
+            if self.poles is None:
+                raise TaskError("this task has no poles", task=self.name)
+            self._k_d, self._k_p = gains(self.poles, rows, name=self.name)
+            self._gain_rows = rows
+        return self._k_d, self._k_p
+
+    def _jacobian_dot(self, state: State, J: np.ndarray, dt: float | None) -> np.ndarray:
+        previous = self._previous_jacobian
+        self._previous_jacobian = J
+        if self._jdot == "fd" and previous is not None:
+            if dt is None:
+                raise TaskError("the finite-difference J-dot (65) needs the sampling time",
+                                task=self.name, hint="pass dt= to build()")
+            if previous.shape != J.shape:
+                raise TaskError(f"the Jacobian changed shape from {previous.shape} to "
+                                f"{J.shape} between two steps", task=self.name,
+                                hint="call reset() when the task changes")
+            return (J - previous) / dt
+        return self.jacobian_dot(state)
+
+    def right_hand_side(self, state: State, t: float, J: np.ndarray, J_dot: np.ndarray
+                        ) -> np.ndarray:
+        r"""Right-hand side :math:`b`: law (61) for an equality, Gronwall twice otherwise.
+
+        Also records ``"value"`` (:math:`\sigma`) and, for an equality, ``"error"``.
+        """
+        qd = state.qd
+        sigma = self.value(state)
+        k_d, k_p = self.gains(sigma.size)
+        velocity = J @ qd
+        if self.kind == "equality":
+            sigma_d, sigma_d_dot, sigma_d_ddot = self.reference(t)
+            error = self.error(state, t, sigma, sigma_d)
+            rhs = sigma_d_ddot - J_dot @ qd + k_d * (sigma_d_dot - velocity) + k_p * error
+            self._info = {"value": sigma, "error": error}
+        else:
+            rhs = -(J_dot @ qd) - k_d * velocity - k_p * sigma
+            self._info = {"value": sigma}
+        self._info.update(self.describe(state, sigma))
+        return rhs
+
+    def initial_condition(self, state: State) -> np.ndarray:
+        r"""Gronwall start :math:`g(0) = \dot\sigma(0) + \lambda_1\sigma(0)` per row (r,).
+
+        The inequality rule keeps :math:`\sigma \le 0` only if :math:`g(0) \le 0` (and
+        :math:`\sigma(0) \le 0`); positive entries are rows that may be violated for a while.
+        """
+        if self.kind != "inequality" or self.poles is None:
+            raise TaskError("the Gronwall initial condition is for inequality tasks with poles",
+                            task=self.name)
+        sigma = self.value(state)
+        lambda_1 = np.broadcast_to(np.asarray(self.poles[0], dtype=float), sigma.shape)
+        return self.jacobian(state) @ state.qd + lambda_1 * sigma
+
+    def build(self, state: State, t: float = 0.0, *, priority: int = 1,
+              dt: float | None = None) -> Task:
+        r"""The :class:`Task` of this robot task at ``state`` and time ``t``.
+
+        Parameters
+        ----------
+        state : State
+            The robot's state.
+        t : float
+            Time (s), for time-varying references.
+        priority : int
+            Priority of the built task (1 = highest).
+        dt : float, optional
+            Sampling time, needed by ``jdot="fd"``.
+
+        Returns
+        -------
+        Task
+            ``Task(name, J, rhs, kind, priority, weight)`` with J of shape (r, n).
+        """
+        J = self.jacobian(state)
+        J_dot = self._jacobian_dot(state, J, dt)
+        rhs = self.right_hand_side(state, t, J, J_dot)
+        mask = self._column_mask(state.robot.n)
+        if mask is not None:
+            J = J.copy()
+            J[:, ~mask] = 0.0
+        make = Task.equality if self.kind == "equality" else Task.inequality
+        return make(self.name, J, rhs, priority=priority, weight=self.weight)
+
+    def info(self) -> dict:
+        """What the last :meth:`build` recorded: ``"value"``, ``"error"`` and the task's own."""
+        return dict(self._info)

@@ -1,0 +1,447 @@
+r"""Pose tracking: end-effector position and orientation (95)-(100), the platform (101)-(102),
+and the planar arm's orientation.
+
+:math:`\sigma_p = [p;\ \theta]` (95): position :math:`p(q)` and orientation, each optional.
+
+* Position rows: :math:`J = J_v` (linear rows of the geometric Jacobian), :math:`e = p_d - p`.
+* ``orientation="rpy"`` (as the thesis, (95)): :math:`\theta` are roll-pitch-yaw angles,
+  :math:`e = \mathrm{wrap}(\theta_d - \theta)`. The geometric Jacobian gives the angular velocity
+  :math:`\omega = J_\omega\dot q`, not :math:`\dot\theta`; with :math:`\omega = T(\theta)
+  \dot\theta` the analytic rows are :math:`J_\theta = T^{-1}J_\omega` and
+  :math:`\dot J_\theta = -T^{-1}\dot T T^{-1}J_\omega + T^{-1}\dot J_\omega`. The thesis leaves
+  this map implicit ("computed from homogeneous transformations", (98)). Singular at pitch
+  :math:`\pm 90°`.
+* ``orientation="so3"`` (the thesis's future work): :math:`e_o = \log(R_d R^\top)^\vee`, rows
+  :math:`J_\omega`, references :math:`\omega_d, \dot\omega_d`. For small errors
+  :math:`\dot e_o = \omega_d - \omega + O(\|e_o\|\,\|\omega_d - \omega\|)`, so (61) imposes the
+  same dynamics to first order, with no singularity and no wrap-around.
+
+The UAM split (100)-(102): the end-effector task uses only the arm joints in manipulation
+(``columns``), the platform task :math:`\sigma_p = [p_{pl};\ \psi]` only the platform's.
+
+Erratum (102): the left-hand side is printed :math:`\ddot\sigma_p`, but the expression is the
+right-hand side :math:`\widetilde{\ddot\sigma}_p` of :math:`J_p\ddot q =
+\widetilde{\ddot\sigma}_p` (61); and the sentence after it says :math:`\sigma_p^d` "has been
+offset from :math:`\sigma_p^d`": the second one is the end-effector target. Certain.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from numbers import Real
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from ..errors import TaskError
+from ..rotations import rpy, rpy_rate_matrix, rpy_to_matrix, so3_log
+from ..state import State
+from .base import RobotTask, check_vector_of, wrap_angle
+
+__all__ = ["PoseTracking", "PlatformPoseTracking", "PlanarOrientationTracking",
+           "platform_target_from_ee", "planar_angle"]
+
+Frame = int | str
+
+
+def _rpy_rate_matrix_dot(angles: np.ndarray, angle_rates: np.ndarray) -> np.ndarray:
+    r""":math:`\dot T` (3, 3) of :func:`~lexsdp_teach.rotations.rpy_rate_matrix` (T has no roll)."""
+    _, pitch, yaw = angles
+    _, dpitch, dyaw = angle_rates
+    cp, sp, cy, sy = np.cos(pitch), np.sin(pitch), np.cos(yaw), np.sin(yaw)
+    d_pitch = np.array([[-cy * sp, 0.0, 0.0], [-sy * sp, 0.0, 0.0], [-cp, 0.0, 0.0]])
+    d_yaw = np.array([[-sy * cp, -cy, 0.0], [cy * cp, -sy, 0.0], [0.0, 0.0, 0.0]])
+    return d_pitch * dpitch + d_yaw * dyaw
+
+
+def _as_rotation(target: ArrayLike, name: str) -> np.ndarray:
+    target = np.asarray(target, dtype=float)
+    if target.shape == (4, 4):
+        target = target[:3, :3]
+    if target.shape == (3, 3):
+        if not np.allclose(target @ target.T, np.eye(3), atol=1e-6) or np.linalg.det(target) < 0:
+            raise TaskError("the target rotation is not a rotation matrix", task=name,
+                            hint="pass an orthonormal 3x3 matrix with det +1, or RPY angles")
+        return target
+    if target.size == 3:
+        return rpy_to_matrix(target.reshape(3))
+    raise TaskError(f"rotation target must be a (3, 3) matrix or 3 RPY angles, got shape "
+                    f"{target.shape}", task=name)
+
+
+def _planar_yaw(rotation: np.ndarray) -> float:
+    return float(np.arctan2(rotation[1, 0], rotation[0, 0]))
+
+
+def planar_angle(state: State, frame: Frame = -1) -> float:
+    r"""Absolute angle :math:`\phi = \operatorname{atan2}(R_{21}, R_{11})` of a frame (rad).
+
+    For a planar arm with the base at angle 0, :math:`\phi = \sum_i q_i` (mod :math:`2\pi`).
+    """
+    return _planar_yaw(state.pose(frame))
+
+
+class PoseTracking(RobotTask):
+    r"""Track a frame's position and/or orientation with the CLIK law (61), (95)-(100).
+
+    Parameters
+    ----------
+    poles : (float, float)
+        :math:`(\lambda_1, \lambda_2)`, scalars or one value per row.
+    position : array_like (len(axes),) or path, optional
+        :math:`p_d`, or an object with ``sample(t) -> (p, v, a)`` (e.g.
+        :class:`~lexsdp_teach.paths.TrapezoidalPath`) for a moving reference.
+    velocity, acceleration : array_like, optional
+        :math:`\dot p_d, \ddot p_d` of a fixed target (default zero).
+    rotation : array_like, shape (3, 3) or (3,), optional
+        Target orientation: a rotation matrix or RPY angles.
+    rotation_rate, rotation_acceleration : array_like, shape (3,), optional
+        RPY rates (``"rpy"``) or angular velocity/acceleration (``"so3"``) of the reference.
+    orientation : {"rpy", "so3"}
+        Orientation error.
+    axes : sequence of int, optional
+        Position coordinates to track (default all three; ``(0, 1)`` for a planar arm).
+    frame, point
+        The tracked frame and, for the position rows, a point in it.
+    columns : sequence of int or bool mask, optional
+        Joints the task may use, e.g. the arm joints for (100).
+    name, weight, jdot
+        See :class:`~lexsdp_teach.robot_tasks.base.RobotTask`.
+
+    Notes
+    -----
+    Shape (r, n), r = len(axes) + 3 (or either part alone). Records ``"value"``, ``"error"``,
+    ``"position_error"``, ``"orientation_error"`` (norms of the two parts of :math:`e`) and
+    ``"orientation_angle"``, the angle :math:`\|\log(R_d R^\top)\|` between the orientations
+    whatever the error used. :meth:`set_target` changes the target.
+    """
+
+    def __init__(self, *, poles: Sequence, position: ArrayLike | None = None,
+                 velocity: ArrayLike | None = None, acceleration: ArrayLike | None = None,
+                 rotation: ArrayLike | None = None, rotation_rate: ArrayLike | None = None,
+                 rotation_acceleration: ArrayLike | None = None, orientation: str = "rpy",
+                 axes: Sequence[int] | None = None, frame: Frame = -1,
+                 point: ArrayLike | None = None, columns: ArrayLike | None = None,
+                 name: str = "pose", weight: float | None = None,
+                 jdot: str = "analytic") -> None:
+        if orientation not in ("rpy", "so3"):
+            raise TaskError(f"orientation must be 'rpy' or 'so3', got {orientation!r}", task=name)
+        self.orientation = orientation
+        self.axes = np.arange(3) if axes is None else np.asarray(axes, dtype=int).reshape(-1)
+        self.frame, self.point = frame, point
+        super().__init__(name, poles=poles, columns=columns, weight=weight, jdot=jdot)
+        self.set_target(position=position, velocity=velocity, acceleration=acceleration,
+                        rotation=rotation, rotation_rate=rotation_rate,
+                        rotation_acceleration=rotation_acceleration)
+
+    def set_target(self, *, position: ArrayLike | None = None,
+                   velocity: ArrayLike | None = None, acceleration: ArrayLike | None = None,
+                   rotation: ArrayLike | None = None, rotation_rate: ArrayLike | None = None,
+                   rotation_acceleration: ArrayLike | None = None) -> None:
+        """Set the position and/or orientation target (the parts given; see the class)."""
+        name, size = self.name, self.axes.size
+        if position is None and rotation is None:
+            raise TaskError("give a position target, a rotation target, or both", task=name)
+        self.path = position if hasattr(position, "sample") else None
+        self.position = None
+        if position is not None and self.path is None:
+            self.position = check_vector_of(position, size, "position", name)
+            self.velocity = check_vector_of(velocity, size, "velocity", name)
+            self.acceleration = check_vector_of(acceleration, size, "acceleration", name)
+        self.has_position = position is not None
+        self.rotation = None if rotation is None else _as_rotation(rotation, name)
+        self.rotation_rate = check_vector_of(rotation_rate, 3, "rotation rate", name)
+        self.rotation_acceleration = check_vector_of(rotation_acceleration, 3,
+                                                     "rotation acceleration", name)
+        self._gain_rows = -1
+
+    def _parts(self, state: State) -> dict:
+        return state.memo(("pose", id(self)), lambda: self._compute_parts(state))
+
+    def _compute_parts(self, state: State) -> dict:
+        J_6 = state.jacobian(self.frame, self.point)
+        parts = {"J_6": J_6}
+        if self.rotation is not None:
+            R = state.pose(self.frame)[:3, :3]
+            parts["R"] = R
+            if self.orientation == "rpy":
+                theta = rpy(R)
+                T = rpy_rate_matrix(theta)
+                if abs(np.linalg.det(T)) < 1e-6:
+                    raise TaskError(
+                        f"the RPY rate map T(theta) is singular at pitch "
+                        f"{np.degrees(theta[1]):.1f} deg", task=self.name,
+                        hint="RPY angles cannot represent this orientation's rates; use "
+                             "orientation='so3'")
+                parts.update(theta=theta, T_inv=np.linalg.inv(T))
+        return parts
+
+    def value(self, state: State) -> np.ndarray:
+        r""":math:`[p;\ \theta]`: the tracked position coordinates, then RPY or :math:`\log R`."""
+        values = []
+        if self.has_position:
+            values.append(state.position(self.frame, self.point)[self.axes])
+        if self.rotation is not None:
+            parts = self._parts(state)
+            values.append(parts["theta"] if self.orientation == "rpy" else so3_log(parts["R"]))
+        return np.concatenate(values)
+
+    def jacobian(self, state: State) -> np.ndarray:
+        r""":math:`[J_v;\ T^{-1}J_\omega]` (RPY) or :math:`[J_v;\ J_\omega]` (SO(3))."""
+        parts = self._parts(state)
+        blocks = []
+        if self.has_position:
+            blocks.append(parts["J_6"][self.axes])
+        if self.rotation is not None:
+            J_w = parts["J_6"][3:]
+            blocks.append(parts["T_inv"] @ J_w if self.orientation == "rpy" else J_w)
+        return np.vstack(blocks)
+
+    def jacobian_dot(self, state: State) -> np.ndarray:
+        r""":math:`[\dot J_v;\ -T^{-1}\dot T T^{-1}J_\omega + T^{-1}\dot J_\omega]` or
+        :math:`[\dot J_v;\ \dot J_\omega]`."""
+        parts = self._parts(state)
+        Jd_6 = state.jacobian_dot(self.frame, self.point)
+        blocks = []
+        if self.has_position:
+            blocks.append(Jd_6[self.axes])
+        if self.rotation is not None:
+            if self.orientation == "rpy":
+                T_inv, J_w = parts["T_inv"], parts["J_6"][3:]
+                J_theta = T_inv @ J_w
+                T_dot = _rpy_rate_matrix_dot(parts["theta"], J_theta @ state.qd)
+                blocks.append(-T_inv @ T_dot @ T_inv @ J_w + T_inv @ Jd_6[3:])
+            else:
+                blocks.append(Jd_6[3:])
+        return np.vstack(blocks)
+
+    def reference(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        r""":math:`(\sigma_d, \dot\sigma_d, \ddot\sigma_d)`; the orientation part of
+        :math:`\sigma_d` is filled by :meth:`error`, which needs the current orientation."""
+        sigma_d, rate, acc = [], [], []
+        if self.has_position:
+            if self.path is not None:
+                p, v, a = (np.asarray(x, dtype=float).reshape(-1) for x in self.path.sample(t))
+            else:
+                p, v, a = self.position, self.velocity, self.acceleration
+            sigma_d.append(p)
+            rate.append(v)
+            acc.append(a)
+        if self.rotation is not None:
+            sigma_d.append(np.full(3, np.nan))
+            rate.append(self.rotation_rate)
+            acc.append(self.rotation_acceleration)
+        return np.concatenate(sigma_d), np.concatenate(rate), np.concatenate(acc)
+
+    def error(self, state: State, t: float, sigma: np.ndarray, sigma_d: np.ndarray
+              ) -> np.ndarray:
+        r"""Position :math:`p_d - p`; orientation :math:`\mathrm{wrap}(\theta_d - \theta)` or
+        :math:`\log(R_d R^\top)^\vee`."""
+        errors = []
+        k = 0
+        if self.has_position:
+            k = self.axes.size
+            errors.append(sigma_d[:k] - sigma[:k])
+        if self.rotation is not None:
+            R = self._parts(state)["R"]
+            if self.orientation == "rpy":
+                errors.append(wrap_angle(rpy(self.rotation) - sigma[k:]))
+            else:
+                errors.append(so3_log(self.rotation @ R.T))
+        return np.concatenate(errors)
+
+    def describe(self, state: State, sigma: np.ndarray) -> dict:
+        """``"position_error"``, ``"orientation_error"``, ``"orientation_angle"``."""
+        error = self._info["error"]
+        info = {}
+        k = 0
+        if self.has_position:
+            k = self.axes.size
+            info["position_error"] = float(np.linalg.norm(error[:k]))
+        if self.rotation is not None:
+            R = self._parts(state)["R"]
+            info["orientation_error"] = float(np.linalg.norm(error[k:]))
+            info["orientation_angle"] = float(np.linalg.norm(so3_log(self.rotation @ R.T)))
+        return info
+
+
+class PlatformPoseTracking(RobotTask):
+    r"""Platform pose tracking on :math:`(x, y, z, \psi)`, (101)-(102).
+
+    :math:`\sigma_p = [p_{pl};\ \psi]` with :math:`\psi` the platform yaw (roll and pitch are
+    left to the attitude controller). The rows are the linear rows and the :math:`\omega_z` row
+    of the platform frame's geometric Jacobian (:math:`\dot\psi = \omega_z` with zero roll and
+    pitch). The platform frame precedes the arm, so the arm columns are zero ((101): "the
+    columns related with the joints in the arm will all be 0"); for the Kinton model
+    :math:`J_p = [I_4\ 0]` and :math:`\dot J_p = 0`. The yaw error is wrapped.
+
+    Parameters
+    ----------
+    target : array_like, shape (4,)
+        :math:`(x_d, y_d, z_d, \psi_d)`, e.g. from :func:`platform_target_from_ee`.
+    poles : (float, float)
+    velocity, acceleration : array_like, shape (4,), optional
+        Reference derivatives (default zero).
+    frame : int or str
+        The platform frame.
+    columns, name, jdot
+        See :class:`~lexsdp_teach.robot_tasks.base.RobotTask`.
+
+    Notes
+    -----
+    Shape (4, n). Records ``"value"``, ``"error"``, ``"position_error"``,
+    ``"orientation_error"``.
+    """
+
+    ROWS = [0, 1, 2, 5]
+
+    def __init__(self, target: ArrayLike, *, poles: Sequence, velocity: ArrayLike | None = None,
+                 acceleration: ArrayLike | None = None, frame: Frame = "platform",
+                 columns: ArrayLike | None = None, name: str = "platform_pose",
+                 jdot: str = "analytic") -> None:
+        super().__init__(name, poles=poles, columns=columns, jdot=jdot)
+        self.target = check_vector_of(target, 4, "platform target", name)
+        self.velocity = check_vector_of(velocity, 4, "velocity", name)
+        self.acceleration = check_vector_of(acceleration, 4, "acceleration", name)
+        self.frame = frame
+
+    def value(self, state: State) -> np.ndarray:
+        r""":math:`[x, y, z, \psi]` of the platform frame."""
+        pose = state.pose(self.frame)
+        return np.concatenate([pose[:3, 3], [_planar_yaw(pose)]])
+
+    def jacobian(self, state: State) -> np.ndarray:
+        r"""Rows :math:`v_x, v_y, v_z, \omega_z` of the platform frame's Jacobian, (4, n)."""
+        return state.jacobian(self.frame)[self.ROWS]
+
+    def jacobian_dot(self, state: State) -> np.ndarray:
+        r"""The same rows of :math:`\dot J`."""
+        return state.jacobian_dot(self.frame)[self.ROWS]
+
+    def reference(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The fixed target with its derivatives."""
+        return self.target, self.velocity, self.acceleration
+
+    def error(self, state: State, t: float, sigma: np.ndarray, sigma_d: np.ndarray
+              ) -> np.ndarray:
+        """Position difference and the wrapped yaw difference."""
+        error = sigma_d - sigma
+        error[3] = wrap_angle(error[3])
+        return error
+
+    def describe(self, state: State, sigma: np.ndarray) -> dict:
+        """``"position_error"`` (m) and ``"orientation_error"`` (rad)."""
+        error = self._info["error"]
+        return {"position_error": float(np.linalg.norm(error[:3])),
+                "orientation_error": abs(float(error[3]))}
+
+
+def platform_target_from_ee(robot, ee_position: ArrayLike, q_arm: ArrayLike, *,
+                            yaw: float = 0.0, platform_frame: Frame = "platform",
+                            frame: Frame = -1, point: ArrayLike | None = None) -> np.ndarray:
+    r"""Platform target :math:`\sigma_p^d = (x, y, z, \psi)` for an end-effector target, (102).
+
+    The thesis offsets the desired platform pose from the end-effector target by "the distance
+    of the arm workspace". Here: with the platform at the origin with yaw :math:`\psi` and the
+    arm at ``q_arm``, the end effector sits at :math:`r = p_{ee} - p_{pl}`; the target is
+    :math:`p_{pl}^d = p_{ee}^d - r`, :math:`\psi_d = \psi`, so that the nominal arm reaches the
+    end-effector target and in manipulation the arm only corrects small errors. Assumes the
+    first four joints are the platform's :math:`(x, y, z, \psi)` (the Kinton model).
+
+    Returns
+    -------
+    ndarray, shape (4,)
+    """
+    q_arm = np.asarray(q_arm, dtype=float).reshape(-1)
+    state = State(robot, np.concatenate([[0.0, 0.0, 0.0, yaw], q_arm]))
+    reach = state.position(frame, point) - state.position(platform_frame)
+    ee_position = np.asarray(ee_position, dtype=float).reshape(3)
+    return np.concatenate([ee_position - reach, [yaw]])
+
+
+class PlanarOrientationTracking(RobotTask):
+    r"""Orientation of a planar arm's end effector, two ways.
+
+    The absolute angle is :math:`\phi(q)` (:func:`planar_angle`; :math:`\sum q_i` for a planar
+    arm) with :math:`J_\phi` the :math:`\omega_z` row (:math:`[1 \cdots 1]` for a planar arm).
+
+    * ``form="angle"`` (well posed): :math:`\sigma = \phi`, :math:`e =
+      \mathrm{wrap}(\phi_d - \phi)`, :math:`J = J_\phi`.
+    * ``form="cos"`` (as the thesis's Appendix B code): :math:`\sigma = \cos\phi`,
+      :math:`J = -\sin\phi\, J_\phi`, :math:`\dot J = -\cos\phi\,\dot\phi\, J_\phi -
+      \sin\phi\,\dot J_\phi`, references :math:`\dot\sigma_d = -\sin\phi_d\dot\phi_d`,
+      :math:`\ddot\sigma_d = -\cos\phi_d\dot\phi_d^2 - \sin\phi_d\ddot\phi_d`. Its Jacobian
+      vanishes at :math:`\phi = 0, \pi`; at the Appendix B reference :math:`\phi_d = 90°` it is
+      fine, but :math:`\cos` is not injective: :math:`\phi = -90°` fulfils the task as well.
+
+    Parameters
+    ----------
+    angle : float
+        :math:`\phi_d` (rad).
+    poles : (float, float)
+    angle_rate, angle_acceleration : float
+        :math:`\dot\phi_d, \ddot\phi_d`.
+    form : {"angle", "cos"}
+    frame, name, jdot
+        See :class:`~lexsdp_teach.robot_tasks.base.RobotTask`.
+
+    Notes
+    -----
+    Shape (1, n). Records ``"value"``, ``"error"``, ``"angle"`` (:math:`\phi`) and
+    ``"angle_error"`` (wrapped :math:`\phi_d - \phi`).
+    """
+
+    def __init__(self, angle: float, *, poles: Sequence, angle_rate: float = 0.0,
+                 angle_acceleration: float = 0.0, form: str = "angle", frame: Frame = -1,
+                 name: str = "orientation", jdot: str = "analytic") -> None:
+        if form not in ("angle", "cos"):
+            raise TaskError(f"form must be 'angle' or 'cos', got {form!r}", task=name)
+        for label, v in (("angle", angle), ("angle_rate", angle_rate),
+                         ("angle_acceleration", angle_acceleration)):
+            if isinstance(v, bool) or not isinstance(v, Real) or not np.isfinite(v):
+                raise TaskError(f"{label} must be a finite number (rad), got {v!r}", task=name)
+        super().__init__(name, poles=poles, jdot=jdot)
+        self.angle, self.angle_rate = float(angle), float(angle_rate)
+        self.angle_acceleration = float(angle_acceleration)
+        self.form, self.frame = form, frame
+
+    def value(self, state: State) -> np.ndarray:
+        r""":math:`\phi` or :math:`\cos\phi`, shape (1,)."""
+        phi = planar_angle(state, self.frame)
+        return np.array([phi if self.form == "angle" else np.cos(phi)])
+
+    def jacobian(self, state: State) -> np.ndarray:
+        r""":math:`J_\phi` or :math:`-\sin\phi J_\phi`, shape (1, n)."""
+        J_phi = state.jacobian(self.frame)[5]
+        if self.form == "angle":
+            return J_phi[None, :]
+        return (-np.sin(planar_angle(state, self.frame)) * J_phi)[None, :]
+
+    def jacobian_dot(self, state: State) -> np.ndarray:
+        r""":math:`\dot J_\phi` or :math:`-\cos\phi\,\dot\phi J_\phi - \sin\phi\dot J_\phi`."""
+        Jd_phi = state.jacobian_dot(self.frame)[5]
+        if self.form == "angle":
+            return Jd_phi[None, :]
+        J_phi = state.jacobian(self.frame)[5]
+        phi = planar_angle(state, self.frame)
+        return (-np.cos(phi) * (J_phi @ state.qd) * J_phi - np.sin(phi) * Jd_phi)[None, :]
+
+    def reference(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """:math:`\\phi_d` and its rates, or their images under :math:`\\cos`."""
+        a, rate, acc = self.angle, self.angle_rate, self.angle_acceleration
+        if self.form == "angle":
+            return np.array([a]), np.array([rate]), np.array([acc])
+        return (np.array([np.cos(a)]), np.array([-np.sin(a) * rate]),
+                np.array([-np.cos(a) * rate**2 - np.sin(a) * acc]))
+
+    def error(self, state: State, t: float, sigma: np.ndarray, sigma_d: np.ndarray
+              ) -> np.ndarray:
+        """Wrapped for the angle form."""
+        if self.form == "angle":
+            return np.array([wrap_angle(sigma_d[0] - sigma[0])])
+        return sigma_d - sigma
+
+    def describe(self, state: State, sigma: np.ndarray) -> dict:
+        """``"angle"`` and ``"angle_error"`` (rad)."""
+        phi = planar_angle(state, self.frame)
+        return {"angle": phi, "angle_error": wrap_angle(self.angle - phi)}

@@ -1,0 +1,391 @@
+r"""The kinematic state of a robot at one instant: forward kinematics once, everything else cached.
+
+A :class:`State` holds a robot and its joint positions and velocities :math:`(q, \dot q)`. It
+runs the forward kinematics of the chain once, when it is made, and then computes on demand,
+once each, whatever the robot tasks ask for: the pose of a frame, the position, geometric
+Jacobian :math:`J` and its time derivative :math:`\dot J` of a point fixed in a frame, and the
+arm's centre of gravity with its Jacobian and :math:`\dot J`. A control step makes one State;
+every robot task of the step reads from it, so no task recomputes a chain.
+
+Jacobian of a point (thesis (2), (6))
+-------------------------------------
+Joint :math:`j` moves along or about the axis :math:`z_j` through :math:`o_j` of its joint frame
+(:mod:`lexsdp_teach.robots.base`). For a world point :math:`p` moved by the first :math:`c`
+joints, column :math:`j < c` of the (6, n) geometric Jacobian is
+
+.. math::
+
+    J_j = \begin{bmatrix} z_j \times (p - o_j) \\ z_j \end{bmatrix} \text{ (revolute)},
+    \qquad J_j = \begin{bmatrix} z_j \\ 0 \end{bmatrix} \text{ (prismatic)},
+
+and the other columns are zero. Written as :math:`z_j \times p - z_j \times o_j`, the products
+:math:`z_j \times o_j` are shared by every point and computed once per State.
+
+Its time derivative
+-------------------
+With :math:`w_j = \dot q_j z_j` for a revolute joint (0 otherwise), the angular velocity of joint
+frame :math:`j` is :math:`\omega_j = \sum_{i<j} w_i`, so :math:`\dot z_j = \omega_j \times z_j`,
+and a point moved by the first :math:`c` joints has velocity
+
+.. math::
+
+    v_p = \Big(\sum_{i<c} w_i\Big) \times p - \sum_{i<c} w_i \times o_i
+          + \sum_{i<c,\ \text{prismatic}} \dot q_i z_i ,
+
+three cumulative sums shared by every point (the joint origins :math:`o_j` are such points,
+with :math:`c = j`). Then
+
+.. math::
+
+    \dot J_j = \begin{bmatrix} \dot z_j \times (p - o_j) + z_j \times (v_p - v_{o_j}) \\
+               \dot z_j \end{bmatrix} \text{ (revolute)}, \qquad
+    \dot J_j = \begin{bmatrix} \dot z_j \\ 0 \end{bmatrix} \text{ (prismatic)},
+
+so that :math:`\ddot\sigma = \dot J\dot q + J\ddot q` (59) holds exactly.
+
+Arm centre of gravity (thesis 4.1.4)
+------------------------------------
+:math:`c = \frac{1}{M}\sum_i m_i p_i` over the link CoMs :math:`p_i`, :math:`J_c =
+\frac{1}{M}\sum_i m_i J_{v}(p_i)`, :math:`\dot J_c` likewise. The offset used by the CoG task
+(103) is the horizontal CoG position relative to the platform centre :math:`p_b`, in the
+platform's yaw frame, :math:`e = S R_z(\psi)^\top (c - p_b)` with :math:`S = [I_2\ 0]`. With
+:math:`d = c - p_b`, :math:`J_d = J_c - J_b` and :math:`J_\psi` the :math:`\omega_z` row of the
+platform frame, :math:`\partial R_z^\top/\partial\psi = -R_z^\top [e_z]_\times` gives
+
+.. math::
+
+    J_e = S R_z^\top M, \quad M = J_d - [e_z]_\times d\, J_\psi, \qquad
+    \dot J_e = S R_z^\top (\dot M - \dot\psi [e_z]_\times M), \quad
+    \dot M = \dot J_d - [e_z]_\times (\dot d\, J_\psi + d\, \dot J_\psi).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from .errors import TaskError
+
+if TYPE_CHECKING:
+    from .robots.base import Robot
+
+__all__ = ["State", "cross", "forward_kinematics"]
+
+Frame = int | str
+
+_EZ_CROSS = np.array([[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 0.0]])
+
+
+def cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    r"""Row-wise cross product :math:`a \times b` of (..., 3) arrays.
+
+    Written out by components: for the short arrays of a robot chain this is several times
+    quicker than :func:`numpy.cross`, which dominated the profile of the old kinematics.
+    """
+    a0, a1, a2 = a[..., 0], a[..., 1], a[..., 2]
+    b0, b1, b2 = b[..., 0], b[..., 1], b[..., 2]
+    return np.stack([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0], axis=-1)
+
+
+def _skew(v: np.ndarray) -> np.ndarray:
+    # rows @ _skew(p) == cross(rows, p)
+    return np.array([[0.0, -v[2], v[1]], [v[2], 0.0, -v[0]], [-v[1], v[0], 0.0]])
+
+
+def forward_kinematics(robot: Robot, q: np.ndarray) -> tuple[list[np.ndarray], np.ndarray]:
+    r"""World poses of every chain element's output and of every joint frame.
+
+    :math:`T_i = T_{i-1} B_i M_i(q) A_i` (:mod:`lexsdp_teach.robots.base`).
+
+    Parameters
+    ----------
+    robot : Robot
+    q : ndarray, shape (n,)
+        Validated joint positions.
+
+    Returns
+    -------
+    outputs : list of ndarray, shape (4, 4)
+        :math:`T_i` of every chain element, in chain order.
+    joint_frames : ndarray, shape (n, 4, 4)
+        :math:`T_{i-1} B_i` of every joint (column 2: axis :math:`z_j`, column 3: origin).
+    """
+    pose = robot.base
+    outputs = []
+    joint_frames = []
+    joint = 0
+    for link in robot.chain:
+        joint_frame = pose @ link.before
+        if link.kind == "fixed":
+            pose = joint_frame @ link.after
+        else:
+            joint_frames.append(joint_frame)
+            pose = joint_frame @ link.motion(q[joint]) @ link.after
+            joint += 1
+        outputs.append(pose)
+    return outputs, np.array(joint_frames)
+
+
+class State:
+    r"""Robot, joint positions :math:`q` and velocities :math:`\dot q`, with cached kinematics.
+
+    Parameters
+    ----------
+    robot : Robot
+        Any :class:`~lexsdp_teach.robots.base.Robot`.
+    q : array_like, shape (n,)
+        Joint positions.
+    qd : array_like, shape (n,), optional
+        Joint velocities (default zero: enough for poses and Jacobians).
+
+    Raises
+    ------
+    TaskError
+        If ``q`` or ``qd`` does not have ``n`` finite entries.
+
+    Notes
+    -----
+    A State is a snapshot: ``q`` and ``qd`` are read-only copies, and every cached value stays
+    true for the State's lifetime. Make a new State after each integration step.
+    """
+
+    def __init__(self, robot: Robot, q: ArrayLike, qd: ArrayLike | None = None) -> None:
+        self.robot = robot
+        self.q = robot.check_q(q)
+        self.qd = np.zeros(robot.n) if qd is None else robot.check_qd(qd)
+        self.q.flags.writeable = False
+        self.qd.flags.writeable = False
+        outputs, joint_frames = forward_kinematics(robot, self.q)
+        self._outputs = outputs
+        self.joint_frames = joint_frames
+        self.axes = joint_frames[:, :3, 2]
+        self.origins = joint_frames[:, :3, 3]
+        self._revolute = robot.revolute_mask
+        self._axes_x_origins = cross(self.axes, self.origins)
+        self._cache: dict = {}
+
+    def __repr__(self) -> str:
+        return f"State({self.robot.name}, q={np.round(self.q, 4).tolist()})"
+
+    def memo(self, key: tuple, compute: Callable[[], Any]) -> Any:
+        """``compute()``, cached under ``key`` for the State's lifetime.
+
+        Robot tasks keep here what several of their methods share (closest points, RPY rate
+        maps), so that value, Jacobian and J-dot of one step compute it once.
+        """
+        if key not in self._cache:
+            self._cache[key] = compute()
+        return self._cache[key]
+
+    # ------------------------------------------------------------------ frames and points
+    def _key(self, frame: Frame, point: ArrayLike | None) -> tuple:
+        if isinstance(frame, bool):
+            raise ValueError(f"{self.robot.name}: frame must be a name or an index, got {frame!r}")
+        index = self.robot.frame_index(frame)
+        if point is None:
+            return index, None
+        if type(point) is tuple and len(point) == 3:
+            return index, point
+        point = np.asarray(point, dtype=float).reshape(-1)
+        if point.size != 3 or not np.all(np.isfinite(point)):
+            raise ValueError(
+                f"{self.robot.name}: point must be 3 finite coordinates in the frame, got {point}"
+            )
+        return index, tuple(float(x) for x in point)
+
+    @property
+    def frames(self) -> np.ndarray:
+        """World poses (k+1, 4, 4) of all recorded frames (order of ``robot.frame_names``)."""
+        if "frames" not in self._cache:
+            robot = self.robot
+            self._cache["frames"] = np.array(
+                [robot.base] + [self._outputs[i] for i in robot.frame_elements[1:]])
+        return self._cache["frames"]
+
+    def pose(self, frame: Frame = -1) -> np.ndarray:
+        """World pose (4, 4) of ``frame`` (index or name; default the end effector)."""
+        index = self.robot.frame_index(frame)
+        if index == 0:
+            return self.robot.base
+        return self._outputs[self.robot.frame_elements[index]]
+
+    def position(self, frame: Frame = -1, point: ArrayLike | None = None) -> np.ndarray:
+        r"""World position (3,) of a point fixed in ``frame``: :math:`R_f\,{}^f p + t_f`."""
+        key = self._key(frame, point)
+        cached = self._cache.get(("p",) + key)
+        if cached is None:
+            pose = self.pose(key[0])
+            cached = (pose[:3, 3].copy() if key[1] is None
+                      else pose[:3, :3] @ np.array(key[1]) + pose[:3, 3])
+            self._cache[("p",) + key] = cached
+        return cached
+
+    def _count(self, index: int) -> int:
+        return self.robot.frame_joints[index]
+
+    def jacobian(self, frame: Frame = -1, point: ArrayLike | None = None) -> np.ndarray:
+        r"""Geometric Jacobian (6, n) of a point fixed in ``frame`` (module docstring).
+
+        Rows 0-2: linear velocity of the point, rows 3-5: angular velocity of the frame, world
+        coordinates (thesis (6)); columns of joints after the frame are zero.
+        """
+        key = self._key(frame, point)
+        cached = self._cache.get(("J",) + key)
+        if cached is None:
+            cached = self._point_jacobian(self.position(*key), self._count(key[0]))
+            self._cache[("J",) + key] = cached
+        return cached
+
+    def _point_jacobian(self, p: np.ndarray, count: int) -> np.ndarray:
+        jac = np.zeros((6, self.robot.n))
+        if count:
+            axes = self.axes[:count]
+            revolute = self._revolute[:count, None]
+            turn = axes @ _skew(p) - self._axes_x_origins[:count]
+            jac[:3, :count] = np.where(revolute, turn, axes).T
+            jac[3:, :count] = (axes * revolute).T
+        return jac
+
+    def _motion(self) -> dict:
+        r"""Joint-frame rates: :math:`\omega_j`, :math:`\dot z_j`, the sums of :math:`v_p`."""
+        motion = self._cache.get("motion")
+        if motion is None:
+            qd = self.qd
+            spin = self.axes * (qd * self._revolute)[:, None]
+            slide = self.axes * (qd * ~self._revolute)[:, None]
+            spin_sum = np.cumsum(spin, axis=0)
+            moment_sum = np.cumsum(cross(spin, self.origins), axis=0)
+            slide_sum = np.cumsum(slide, axis=0)
+            omega = spin_sum - spin  # exclusive sums: joints before j
+            axis_rate = cross(omega, self.axes)
+            v_origins = (cross(omega, self.origins) - (moment_sum - cross(spin, self.origins))
+                         + (slide_sum - slide))
+            motion = {"spin_sum": spin_sum, "moment_sum": moment_sum, "slide_sum": slide_sum,
+                      "axis_rate": axis_rate, "v_origins": v_origins,
+                      "axis_rate_x_origins": cross(axis_rate, self.origins),
+                      "axes_x_v_origins": cross(self.axes, v_origins)}
+            self._cache["motion"] = motion
+        return motion
+
+    def _point_velocity(self, p: np.ndarray, count: int) -> np.ndarray:
+        if count == 0:
+            return np.zeros(3)
+        m = self._motion()
+        last = count - 1
+        return (cross(m["spin_sum"][last], p) - m["moment_sum"][last]
+                + m["slide_sum"][last])
+
+    def velocity(self, frame: Frame = -1, point: ArrayLike | None = None) -> np.ndarray:
+        r"""World velocity (3,) :math:`v_p = J_v\dot q` of a point fixed in ``frame``."""
+        key = self._key(frame, point)
+        return self._point_velocity(self.position(*key), self._count(key[0]))
+
+    def jacobian_dot(self, frame: Frame = -1, point: ArrayLike | None = None) -> np.ndarray:
+        r"""Analytic :math:`\dot J(q, \dot q)` (6, n) of :meth:`jacobian` (module docstring)."""
+        key = self._key(frame, point)
+        cached = self._cache.get(("Jd",) + key)
+        if cached is None:
+            count = self._count(key[0])
+            p = self.position(*key)
+            cached = self._point_jacobian_dot(p, self._point_velocity(p, count), count)
+            self._cache[("Jd",) + key] = cached
+        return cached
+
+    def _point_jacobian_dot(self, p: np.ndarray, v_p: np.ndarray, count: int) -> np.ndarray:
+        jac_dot = np.zeros((6, self.robot.n))
+        if count:
+            m = self._motion()
+            axis_rate = m["axis_rate"][:count]
+            revolute = self._revolute[:count, None]
+            turn = (axis_rate @ _skew(p) - m["axis_rate_x_origins"][:count]
+                    + self.axes[:count] @ _skew(v_p) - m["axes_x_v_origins"][:count])
+            jac_dot[:3, :count] = np.where(revolute, turn, axis_rate).T
+            jac_dot[3:, :count] = (axis_rate * revolute).T
+        return jac_dot
+
+    # ------------------------------------------------------------------ centre of gravity
+    def _mass_points(self) -> tuple[np.ndarray, list[int], list[tuple]]:
+        robot = self.robot
+        masses = getattr(robot, "link_masses", None)
+        if masses is None:
+            raise TaskError(f"{robot.name} has no link masses, so it has no centre of gravity",
+                            hint="use a robot with link_masses, link_coms and com_frames "
+                                 "(e.g. Kinton)")
+        cached = robot.__dict__.get("_mass_points")
+        if cached is None:
+            keys = [self._key(frame, com) for frame, com in zip(robot.com_frames, robot.link_coms,
+                                                                 strict=True)]
+            cached = masses / masses.sum(), [self._count(k[0]) for k in keys], keys
+            robot.__dict__["_mass_points"] = cached
+        return cached
+
+    def cog(self) -> np.ndarray:
+        r"""Arm centre of gravity :math:`c = \frac{1}{M}\sum_i m_i p_i` (3,), world."""
+        if "cog" not in self._cache:
+            weights, _, keys = self._mass_points()
+            self._cache["cog"] = weights @ np.array([self.position(*k) for k in keys])
+        return self._cache["cog"]
+
+    def cog_jacobian(self) -> np.ndarray:
+        r""":math:`J_c = \frac{1}{M}\sum_i m_i J_v(p_i)` (3, n), :math:`\dot c = J_c\dot q`."""
+        if "J_cog" not in self._cache:
+            weights, _, keys = self._mass_points()
+            total = np.zeros((3, self.robot.n))
+            for w, key in zip(weights, keys, strict=True):
+                total += w * self.jacobian(*key)[:3]
+            self._cache["J_cog"] = total
+        return self._cache["J_cog"]
+
+    def cog_jacobian_dot(self) -> np.ndarray:
+        r""":math:`\dot J_c = \frac{1}{M}\sum_i m_i \dot J_v(p_i)` (3, n) along :math:`\dot q`."""
+        if "Jd_cog" not in self._cache:
+            weights, _, keys = self._mass_points()
+            total = np.zeros((3, self.robot.n))
+            for w, key in zip(weights, keys, strict=True):
+                total += w * self.jacobian_dot(*key)[:3]
+            self._cache["Jd_cog"] = total
+        return self._cache["Jd_cog"]
+
+    def _offset_parts(self) -> dict:
+        parts = self._cache.get("offset")
+        if parts is None:
+            frame = self.robot.platform_frame
+            pose = self.pose(frame)
+            yaw = float(np.arctan2(pose[1, 0], pose[0, 0]))
+            c, s = np.cos(yaw), np.sin(yaw)
+            rz_t = np.array([[c, s, 0.0], [-s, c, 0.0], [0.0, 0.0, 1.0]])
+            lever = self.cog() - pose[:3, 3]
+            J_platform = self.jacobian(frame)
+            bracket = self.cog_jacobian() - J_platform[:3]
+            bracket -= np.outer(_EZ_CROSS @ lever, J_platform[5])
+            parts = {"rz_t": rz_t, "lever": lever, "bracket": bracket, "frame": frame}
+            self._cache["offset"] = parts
+        return parts
+
+    def cog_offset(self) -> np.ndarray:
+        r"""Horizontal CoG offset :math:`e = S R_z(\psi)^\top (c - p_b)` (2,), (103)."""
+        parts = self._offset_parts()
+        return (parts["rz_t"] @ parts["lever"])[:2]
+
+    def cog_offset_jacobian(self) -> np.ndarray:
+        r""":math:`J_e = S R_z^\top (J_c - J_b - [e_z]_\times (c - p_b) J_\psi)` (2, n)."""
+        parts = self._offset_parts()
+        return (parts["rz_t"] @ parts["bracket"])[:2]
+
+    def cog_offset_jacobian_dot(self) -> np.ndarray:
+        r""":math:`\dot J_e` (2, n) along :math:`\dot q` (module docstring)."""
+        parts = self._offset_parts()
+        frame = parts["frame"]
+        J_platform = self.jacobian(frame)
+        Jd_platform = self.jacobian_dot(frame)
+        qd = self.qd
+        lever_rate = self.cog_jacobian() @ qd - J_platform[:3] @ qd
+        bracket_dot = self.cog_jacobian_dot() - Jd_platform[:3]
+        bracket_dot -= np.outer(_EZ_CROSS @ lever_rate, J_platform[5])
+        bracket_dot -= np.outer(_EZ_CROSS @ parts["lever"], Jd_platform[5])
+        yaw_rate = J_platform[5] @ qd
+        rz_t = parts["rz_t"]
+        return (-yaw_rate * rz_t @ _EZ_CROSS @ parts["bracket"] + rz_t @ bracket_dot)[:2]
