@@ -95,10 +95,36 @@ def _skew(v: np.ndarray) -> np.ndarray:
     return np.array([[0.0, -v[2], v[1]], [v[2], 0.0, -v[0]], [-v[1], v[0], 0.0]])
 
 
+def _chain_arrays(robot: Robot) -> dict:
+    """Per-robot constants of the vectorised kinematics, computed once and kept on the robot."""
+    arrays = robot.__dict__.get("_chain_arrays")
+    if arrays is None:
+        joints = [link for link in robot.chain if link.kind != "fixed"]
+        revolute = np.flatnonzero([link.kind == "revolute" for link in joints])
+        prismatic = np.flatnonzero([link.kind == "prismatic" for link in joints])
+        steps = []  # per chain element: a joint index, or the fixed transform B A
+        joint = 0
+        for link in robot.chain:
+            if link.kind == "fixed":
+                steps.append(link.before @ link.after)
+            else:
+                steps.append(joint)
+                joint += 1
+        arrays = {"before": np.array([link.before for link in joints]),
+                  "after": np.array([link.after for link in joints]),
+                  "offset": np.array([link.offset for link in joints]),
+                  "revolute": revolute, "prismatic": prismatic, "steps": steps,
+                  "identity": np.broadcast_to(np.eye(4), (len(joints), 4, 4))}
+        robot.__dict__["_chain_arrays"] = arrays
+    return arrays
+
+
 def forward_kinematics(robot: Robot, q: np.ndarray) -> tuple[list[np.ndarray], np.ndarray]:
     r"""World poses of every chain element's output and of every joint frame.
 
-    :math:`T_i = T_{i-1} B_i M_i(q) A_i` (:mod:`lexsdp_teach.robots.base`).
+    :math:`T_i = T_{i-1} B_i M_i(q) A_i` (:mod:`lexsdp_teach.robots.base`). The joint
+    elements :math:`B_i M_i A_i` are built for all joints at once; only the product along the
+    chain is a loop.
 
     Parameters
     ----------
@@ -113,20 +139,28 @@ def forward_kinematics(robot: Robot, q: np.ndarray) -> tuple[list[np.ndarray], n
     joint_frames : ndarray, shape (n, 4, 4)
         :math:`T_{i-1} B_i` of every joint (column 2: axis :math:`z_j`, column 3: origin).
     """
+    arrays = _chain_arrays(robot)
+    value = q + arrays["offset"]
+    motion = arrays["identity"].copy()
+    revolute, prismatic = arrays["revolute"], arrays["prismatic"]
+    c, s = np.cos(value[revolute]), np.sin(value[revolute])
+    motion[revolute, 0, 0] = c
+    motion[revolute, 0, 1] = -s
+    motion[revolute, 1, 0] = s
+    motion[revolute, 1, 1] = c
+    motion[prismatic, 2, 3] = value[prismatic]
+    local = arrays["before"] @ motion @ arrays["after"]
     pose = robot.base
     outputs = []
-    joint_frames = []
-    joint = 0
-    for link in robot.chain:
-        joint_frame = pose @ link.before
-        if link.kind == "fixed":
-            pose = joint_frame @ link.after
+    parents = []
+    for step in arrays["steps"]:
+        if type(step) is int:
+            parents.append(pose)
+            pose = pose @ local[step]
         else:
-            joint_frames.append(joint_frame)
-            pose = joint_frame @ link.motion(q[joint]) @ link.after
-            joint += 1
+            pose = pose @ step
         outputs.append(pose)
-    return outputs, np.array(joint_frames)
+    return outputs, np.array(parents) @ arrays["before"]
 
 
 class State:
@@ -166,6 +200,7 @@ class State:
         self._revolute = robot.revolute_mask
         self._axes_x_origins = cross(self.axes, self.origins)
         self._cache: dict = {}
+        self._keys = robot.__dict__.setdefault("_state_keys", {})
 
     def __repr__(self) -> str:
         return f"State({self.robot.name}, q={np.round(self.q, 4).tolist()})"
@@ -182,19 +217,24 @@ class State:
 
     # ------------------------------------------------------------------ frames and points
     def _key(self, frame: Frame, point: ArrayLike | None) -> tuple:
-        if isinstance(frame, bool):
+        if type(frame) is bool:  # (True, None) would hash as (1, None)
             raise ValueError(f"{self.robot.name}: frame must be a name or an index, got {frame!r}")
+        try:  # frames and points the tasks use again and again: normalised once per robot
+            return self._keys[frame, point]
+        except (KeyError, TypeError):
+            pass
         index = self.robot.frame_index(frame)
         if point is None:
-            return index, None
-        if type(point) is tuple and len(point) == 3:
-            return index, point
-        point = np.asarray(point, dtype=float).reshape(-1)
-        if point.size != 3 or not np.all(np.isfinite(point)):
-            raise ValueError(
-                f"{self.robot.name}: point must be 3 finite coordinates in the frame, got {point}"
-            )
-        return index, tuple(float(x) for x in point)
+            key = index, None
+        else:
+            values = np.asarray(point, dtype=float).reshape(-1)
+            if values.size != 3 or not np.all(np.isfinite(values)):
+                raise ValueError(f"{self.robot.name}: point must be 3 finite coordinates in the "
+                                 f"frame, got {values}")
+            key = index, tuple(float(x) for x in values)
+        if point is None or type(point) is tuple:
+            self._keys[frame, point] = key
+        return key
 
     @property
     def frames(self) -> np.ndarray:
@@ -250,47 +290,53 @@ class State:
         return jac
 
     def _motion(self) -> dict:
-        r"""Joint-frame rates: :math:`\omega_j`, :math:`\dot z_j`, the sums of :math:`v_p`."""
+        r"""Joint-frame rates :math:`\omega_j`, :math:`\dot z_j`, :math:`v_{o_j}`, and the
+        angular and linear velocities of every recorded frame."""
         motion = self._cache.get("motion")
         if motion is None:
             qd = self.qd
             spin = self.axes * (qd * self._revolute)[:, None]
             slide = self.axes * (qd * ~self._revolute)[:, None]
+            spin_x_origins = cross(spin, self.origins)
             spin_sum = np.cumsum(spin, axis=0)
-            moment_sum = np.cumsum(cross(spin, self.origins), axis=0)
+            moment_sum = np.cumsum(spin_x_origins, axis=0)
             slide_sum = np.cumsum(slide, axis=0)
             omega = spin_sum - spin  # exclusive sums: joints before j
             axis_rate = cross(omega, self.axes)
-            v_origins = (cross(omega, self.origins) - (moment_sum - cross(spin, self.origins))
+            v_origins = (cross(omega, self.origins) - (moment_sum - spin_x_origins)
                          + (slide_sum - slide))
-            motion = {"spin_sum": spin_sum, "moment_sum": moment_sum, "slide_sum": slide_sum,
-                      "axis_rate": axis_rate, "v_origins": v_origins,
+            # the recorded frames: the sums up to their last joint (zero before any joint)
+            last = np.asarray(self.robot.frame_joints) - 1
+            moved = (last >= 0)[:, None]
+            frame_omega = np.where(moved, spin_sum[last], 0.0)
+            frame_velocity = np.where(moved, cross(frame_omega, self.frames[:, :3, 3])
+                                      - moment_sum[last] + slide_sum[last], 0.0)
+            motion = {"axis_rate": axis_rate, "v_origins": v_origins,
                       "axis_rate_x_origins": cross(axis_rate, self.origins),
-                      "axes_x_v_origins": cross(self.axes, v_origins)}
+                      "axes_x_v_origins": cross(self.axes, v_origins),
+                      "frame_omega": frame_omega, "frame_velocity": frame_velocity}
             self._cache["motion"] = motion
         return motion
 
-    def _point_velocity(self, p: np.ndarray, count: int) -> np.ndarray:
-        if count == 0:
-            return np.zeros(3)
+    def _point_velocity(self, key: tuple) -> np.ndarray:
+        index, point = key
         m = self._motion()
-        last = count - 1
-        return (cross(m["spin_sum"][last], p) - m["moment_sum"][last]
-                + m["slide_sum"][last])
+        if point is None:
+            return m["frame_velocity"][index]
+        lever = self.position(index, point) - self.frames[index, :3, 3]
+        return m["frame_velocity"][index] + cross(m["frame_omega"][index], lever)
 
     def velocity(self, frame: Frame = -1, point: ArrayLike | None = None) -> np.ndarray:
         r"""World velocity (3,) :math:`v_p = J_v\dot q` of a point fixed in ``frame``."""
-        key = self._key(frame, point)
-        return self._point_velocity(self.position(*key), self._count(key[0]))
+        return self._point_velocity(self._key(frame, point))
 
     def jacobian_dot(self, frame: Frame = -1, point: ArrayLike | None = None) -> np.ndarray:
         r"""Analytic :math:`\dot J(q, \dot q)` (6, n) of :meth:`jacobian` (module docstring)."""
         key = self._key(frame, point)
         cached = self._cache.get(("Jd",) + key)
         if cached is None:
-            count = self._count(key[0])
-            p = self.position(*key)
-            cached = self._point_jacobian_dot(p, self._point_velocity(p, count), count)
+            cached = self._point_jacobian_dot(self.position(*key), self._point_velocity(key),
+                                              self._count(key[0]))
             self._cache[("Jd",) + key] = cached
         return cached
 
@@ -307,46 +353,72 @@ class State:
         return jac_dot
 
     # ------------------------------------------------------------------ centre of gravity
-    def _mass_points(self) -> tuple[np.ndarray, list[int], list[tuple]]:
+    def _mass_points(self) -> dict:
         robot = self.robot
-        masses = getattr(robot, "link_masses", None)
-        if masses is None:
-            raise TaskError(f"{robot.name} has no link masses, so it has no centre of gravity",
-                            hint="use a robot with link_masses, link_coms and com_frames "
-                                 "(e.g. Kinton)")
-        cached = robot.__dict__.get("_mass_points")
-        if cached is None:
-            keys = [self._key(frame, com) for frame, com in zip(robot.com_frames, robot.link_coms,
-                                                                 strict=True)]
-            cached = masses / masses.sum(), [self._count(k[0]) for k in keys], keys
-            robot.__dict__["_mass_points"] = cached
-        return cached
+        constants = robot.__dict__.get("_mass_points")
+        if constants is None:
+            masses = getattr(robot, "link_masses", None)
+            if masses is None:
+                raise TaskError(f"{robot.name} has no link masses, so it has no centre of "
+                                "gravity", hint="use a robot with link_masses, link_coms and "
+                                                "com_frames (e.g. Kinton)")
+            frames = np.array([robot.frame_index(f) for f in robot.com_frames])
+            counts = np.array([robot.frame_joints[f] for f in frames])
+            weights = masses / masses.sum()
+            # [j, i]: the weight of CoM i if joint j moves it (joint j before its frame)
+            moved_by = (np.arange(robot.n)[:, None] < counts[None, :]) * weights[None, :]
+            constants = {"frames": frames, "coms": np.asarray(robot.link_coms, dtype=float),
+                         "weights": weights, "moved_by": moved_by,
+                         "column_weight": moved_by.sum(axis=1)[:, None]}
+            robot.__dict__["_mass_points"] = constants
+        points = self._cache.get("com_points")
+        if points is None:
+            frames = self.frames[constants["frames"]]
+            points = np.einsum("mij,mj->mi", frames[:, :3, :3], constants["coms"]) \
+                + frames[:, :3, 3]
+            self._cache["com_points"] = points
+        return {**constants, "points": points}
 
     def cog(self) -> np.ndarray:
         r"""Arm centre of gravity :math:`c = \frac{1}{M}\sum_i m_i p_i` (3,), world."""
         if "cog" not in self._cache:
-            weights, _, keys = self._mass_points()
-            self._cache["cog"] = weights @ np.array([self.position(*k) for k in keys])
+            mass = self._mass_points()
+            self._cache["cog"] = mass["weights"] @ mass["points"]
         return self._cache["cog"]
 
     def cog_jacobian(self) -> np.ndarray:
-        r""":math:`J_c = \frac{1}{M}\sum_i m_i J_v(p_i)` (3, n), :math:`\dot c = J_c\dot q`."""
+        r""":math:`J_c = \frac{1}{M}\sum_i m_i J_v(p_i)` (3, n), :math:`\dot c = J_c\dot q`.
+
+        Column :math:`j`: :math:`z_j \times (S_j - W_j o_j)` (revolute) or :math:`W_j z_j`
+        (prismatic), with :math:`W_j` the mass share moved by joint :math:`j` and :math:`S_j`
+        the mass-weighted sum of the CoMs it moves.
+        """
         if "J_cog" not in self._cache:
-            weights, _, keys = self._mass_points()
-            total = np.zeros((3, self.robot.n))
-            for w, key in zip(weights, keys, strict=True):
-                total += w * self.jacobian(*key)[:3]
-            self._cache["J_cog"] = total
+            mass = self._mass_points()
+            weight = mass["column_weight"]
+            moment = mass["moved_by"] @ mass["points"]
+            turn = cross(self.axes, moment) - weight * self._axes_x_origins
+            self._cache["J_cog"] = np.where(self._revolute[:, None], turn,
+                                            weight * self.axes).T
         return self._cache["J_cog"]
 
     def cog_jacobian_dot(self) -> np.ndarray:
         r""":math:`\dot J_c = \frac{1}{M}\sum_i m_i \dot J_v(p_i)` (3, n) along :math:`\dot q`."""
         if "Jd_cog" not in self._cache:
-            weights, _, keys = self._mass_points()
-            total = np.zeros((3, self.robot.n))
-            for w, key in zip(weights, keys, strict=True):
-                total += w * self.jacobian_dot(*key)[:3]
-            self._cache["Jd_cog"] = total
+            mass = self._mass_points()
+            m = self._motion()
+            frames = mass["frames"]
+            points = mass["points"]
+            velocities = m["frame_velocity"][frames] + cross(
+                m["frame_omega"][frames], points - self.frames[frames, :3, 3])
+            weight = mass["column_weight"]
+            moment = mass["moved_by"] @ points
+            moment_rate = mass["moved_by"] @ velocities
+            axis_rate = m["axis_rate"]
+            turn = (cross(axis_rate, moment) - weight * m["axis_rate_x_origins"]
+                    + cross(self.axes, moment_rate) - weight * m["axes_x_v_origins"])
+            self._cache["Jd_cog"] = np.where(self._revolute[:, None], turn,
+                                             weight * axis_rate).T
         return self._cache["Jd_cog"]
 
     def _offset_parts(self) -> dict:

@@ -152,7 +152,8 @@ class PointObstacleAvoidance(RobotTask):
                  frame: Frame = -1, point: ArrayLike | None = None, name: str = "obstacle",
                  jdot: str = "analytic") -> None:
         self.center, self.d_min = check_obstacle(center, d_min, name)
-        self.frame, self.point = frame, point
+        self.frame = frame
+        self.point = None if point is None else tuple(np.asarray(point, dtype=float).ravel())
         super().__init__(name, poles=poles, jdot=jdot)
 
     def _offset(self, state: State) -> np.ndarray:

@@ -128,7 +128,8 @@ class PoseTracking(RobotTask):
             raise TaskError(f"orientation must be 'rpy' or 'so3', got {orientation!r}", task=name)
         self.orientation = orientation
         self.axes = np.arange(3) if axes is None else np.asarray(axes, dtype=int).reshape(-1)
-        self.frame, self.point = frame, point
+        self.frame = frame
+        self.point = None if point is None else tuple(np.asarray(point, dtype=float).ravel())
         super().__init__(name, poles=poles, columns=columns, weight=weight, jdot=jdot)
         self.set_target(position=position, velocity=velocity, acceleration=acceleration,
                         rotation=rotation, rotation_rate=rotation_rate,
