@@ -53,6 +53,7 @@ from __future__ import annotations
 from numbers import Real
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .errors import TaskError
 
@@ -70,7 +71,7 @@ __all__ = [
 ]
 
 
-def _poles(l1, l2) -> tuple[np.ndarray, np.ndarray]:
+def _poles(l1: ArrayLike, l2: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
     try:
         l1 = np.array(l1, dtype=float)
         l2 = np.array(l2, dtype=float)
@@ -92,7 +93,7 @@ def _poles(l1, l2) -> tuple[np.ndarray, np.ndarray]:
     return l1.copy(), l2.copy()
 
 
-def _dt(dt) -> float:
+def _dt(dt: float) -> float:
     if not isinstance(dt, Real) or not np.isfinite(dt) or dt <= 0:
         raise TaskError(
             f"time step dt = {dt!r} must be a positive finite number (seconds)",
@@ -101,7 +102,7 @@ def _dt(dt) -> float:
     return float(dt)
 
 
-def gains_from_poles(l1, l2):
+def gains_from_poles(l1: ArrayLike, l2: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
     r"""Gains :math:`K_D = \lambda_1 + \lambda_2`, :math:`K_P = \lambda_1\lambda_2`, (55)-(58).
 
     Parameters
@@ -125,7 +126,7 @@ def gains_from_poles(l1, l2):
     return np.diag(l1 + l2), np.diag(l1 * l2)
 
 
-def _diagonal(gain, what: str) -> np.ndarray:
+def _diagonal(gain: ArrayLike, what: str) -> np.ndarray:
     gain = np.array(gain, dtype=float)
     if gain.ndim == 2:
         if gain.shape[0] != gain.shape[1] or np.any(gain != np.diag(np.diag(gain))):
@@ -136,7 +137,7 @@ def _diagonal(gain, what: str) -> np.ndarray:
     return gain
 
 
-def poles_from_gains(K_D, K_P):
+def poles_from_gains(K_D: ArrayLike, K_P: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
     r"""Pole magnitudes :math:`\lambda_{1,2}` of :math:`s^2 + K_D s + K_P`.
 
     Inverse of :func:`gains_from_poles`.
@@ -164,7 +165,7 @@ def poles_from_gains(K_D, K_P):
     return l1, l2
 
 
-def error_state_matrix(l1, l2) -> np.ndarray:
+def error_state_matrix(l1: ArrayLike, l2: ArrayLike) -> np.ndarray:
     r"""State matrix of :math:`[e, \dot e]` under (57), thesis (58).
 
     Returns
@@ -179,7 +180,7 @@ def error_state_matrix(l1, l2) -> np.ndarray:
     return np.block([[np.zeros((size, size)), np.eye(size)], [-k_p, -k_d]])
 
 
-def _gain_matrix(gain, size: int, what: str) -> np.ndarray:
+def _gain_matrix(gain: ArrayLike, size: int, what: str) -> np.ndarray:
     gain = np.array(gain, dtype=float)
     if gain.ndim == 0:
         matrix = gain * np.eye(size)
@@ -197,7 +198,7 @@ def _gain_matrix(gain, size: int, what: str) -> np.ndarray:
     return matrix
 
 
-def check_vector(value, size: int, what: str, task: str | None = None) -> np.ndarray:
+def check_vector(value: ArrayLike, size: int, what: str, task: str | None = None) -> np.ndarray:
     """Return ``value`` as a finite float array of shape ``(size,)``; raise TaskError if not."""
     try:
         array = np.array(value, dtype=float)
@@ -213,7 +214,7 @@ def check_vector(value, size: int, what: str, task: str | None = None) -> np.nda
     return array
 
 
-def _matrix(value, what: str) -> np.ndarray:
+def _matrix(value: ArrayLike, what: str) -> np.ndarray:
     matrix = np.array(value, dtype=float)
     if matrix.ndim == 1:
         matrix = matrix[None, :]
@@ -222,7 +223,8 @@ def _matrix(value, what: str) -> np.ndarray:
     return matrix
 
 
-def velocity_reference(sigma, sigma_d, sigma_d_dot, lam) -> np.ndarray:
+def velocity_reference(sigma: ArrayLike, sigma_d: ArrayLike, sigma_d_dot: ArrayLike,
+                       lam: ArrayLike) -> np.ndarray:
     r"""Velocity-domain CLIK right-hand side (r,), thesis (51)-(53).
 
     :math:`\widetilde\sigma = \dot\sigma^d + \Lambda(\sigma^d - \sigma)`, with ``lam`` a
@@ -236,7 +238,9 @@ def velocity_reference(sigma, sigma_d, sigma_d_dot, lam) -> np.ndarray:
     )
 
 
-def reference_acceleration(J, J_dot, qd, sigma, sigma_d, sigma_d_dot, sigma_d_ddot, K_D, K_P):
+def reference_acceleration(J: ArrayLike, J_dot: ArrayLike, qd: ArrayLike, sigma: ArrayLike,
+                           sigma_d: ArrayLike, sigma_d_dot: ArrayLike, sigma_d_ddot: ArrayLike,
+                           K_D: ArrayLike, K_P: ArrayLike) -> np.ndarray:
     r"""Right-hand side :math:`\widetilde{\ddot\sigma}` (r,) of the task in (61).
 
     The acceleration task is :math:`J\ddot q = \widetilde{\ddot\sigma}` with
@@ -269,7 +273,8 @@ def reference_acceleration(J, J_dot, qd, sigma, sigma_d, sigma_d_dot, sigma_d_dd
     return acceleration - J_dot @ qd + k_d @ error_rate + k_p @ error
 
 
-def integrate(q, qd, qdd, dt):
+def integrate(q: ArrayLike, qd: ArrayLike, qdd: ArrayLike,
+              dt: float) -> tuple[np.ndarray, np.ndarray]:
     r"""One step of the discrete integration (63).
 
     :math:`\dot q_k = \dot q_{k-1} + \ddot q_k\delta t`,
@@ -297,7 +302,7 @@ def integrate(q, qd, qdd, dt):
     return q + qd * dt + qdd * (dt**2 / 2.0), qd + qdd * dt
 
 
-def jacobian_dot_fd(J_k, J_km1, dt) -> np.ndarray:
+def jacobian_dot_fd(J_k: ArrayLike, J_km1: ArrayLike, dt: float) -> np.ndarray:
     r"""Backward difference :math:`\dot J_k \simeq (J_k - J_{k-1})/\delta t`, (65); shape (r, n)."""
     dt = _dt(dt)
     J_k, J_km1 = _matrix(J_k, "J_k"), _matrix(J_km1, "J_km1")
@@ -306,14 +311,14 @@ def jacobian_dot_fd(J_k, J_km1, dt) -> np.ndarray:
     return (J_k - J_km1) / dt
 
 
-def velocity_fd(q_k, q_km1, dt) -> np.ndarray:
+def velocity_fd(q_k: ArrayLike, q_km1: ArrayLike, dt: float) -> np.ndarray:
     r"""Backward difference :math:`\dot q_k \simeq (q_k - q_{k-1})/\delta t`, (66); shape (n,)."""
     dt = _dt(dt)
     q_k = np.atleast_1d(np.array(q_k, dtype=float))
     return (check_vector(q_k, q_k.size, "q_k") - check_vector(q_km1, q_k.size, "q_km1")) / dt
 
 
-def task_acceleration_fd(sigma_dot_k, sigma_dot_km1, dt) -> np.ndarray:
+def task_acceleration_fd(sigma_dot_k: ArrayLike, sigma_dot_km1: ArrayLike, dt: float) -> np.ndarray:
     r"""Backward difference (64), shape (r,).
 
     :math:`\ddot\sigma_k \simeq (\dot\sigma_k - \dot\sigma_{k-1})/\delta t`.
@@ -324,7 +329,8 @@ def task_acceleration_fd(sigma_dot_k, sigma_dot_km1, dt) -> np.ndarray:
             - check_vector(sigma_dot_km1, rate.size, "sigma_dot_km1")) / dt
 
 
-def error_response(e0, ed0, l1, l2, t, *, return_rate: bool = False):
+def error_response(e0: ArrayLike, ed0: ArrayLike, l1: ArrayLike, l2: ArrayLike, t: ArrayLike, *,
+                   return_rate: bool = False) -> np.ndarray | tuple[np.ndarray, np.ndarray]:
     r"""Analytic solution of the error dynamics (54), (57).
 
     :math:`\ddot e + (\lambda_1+\lambda_2)\dot e + \lambda_1\lambda_2 e = 0` from

@@ -26,13 +26,14 @@ points at rest.
 from __future__ import annotations
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .errors import TaskError
 
 __all__ = ["TrapezoidalPath"]
 
 
-def _positive(value, what: str) -> float:
+def _positive(value: ArrayLike, what: str) -> float:
     try:
         value = float(value)
     except (TypeError, ValueError) as exc:
@@ -68,7 +69,7 @@ class TrapezoidalPath:
         :math:`\sum_k T_k`.
     """
 
-    def __init__(self, points, v_max: float, a_max: float) -> None:
+    def __init__(self, points: ArrayLike, v_max: float, a_max: float) -> None:
         try:
             points = np.array(points, dtype=float)
         except (TypeError, ValueError) as exc:
@@ -108,7 +109,8 @@ class TrapezoidalPath:
         return (f"TrapezoidalPath({len(self.points)} points, v_max={self.v_max}, "
                 f"a_max={self.a_max}, duration={self.duration:.4g} s)")
 
-    def _segment_profile(self, k: np.ndarray, tau: np.ndarray):
+    def _segment_profile(self, k: np.ndarray,
+                         tau: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Distance, speed and acceleration along segment(s) ``k`` at local time(s) ``tau``."""
         a, t_a = self.a_max, self.accel_times[k]
         v_peak, total, length = self.peak_speeds[k], self.segment_durations[k], self.lengths[k]
@@ -125,7 +127,7 @@ class TrapezoidalPath:
         ended = tau >= total
         return distance, np.where(ended, 0.0, speed), np.where(ended, 0.0, accel)
 
-    def sample(self, t):
+    def sample(self, t: ArrayLike) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         r"""Reference position, velocity and acceleration at time(s) ``t``.
 
         Parameters
@@ -158,7 +160,7 @@ class TrapezoidalPath:
             return position[0], velocity[0], acceleration[0]
         return position, velocity, acceleration
 
-    def sample_grid(self, dt: float):
+    def sample_grid(self, dt: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         r"""Sample on the grid :math:`t_k = k\,\delta t`, :math:`k = 0 \dots K`.
 
         :math:`K = \lceil T/\delta t \rceil`, so the last sample is at (or just after) the end.

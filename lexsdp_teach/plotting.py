@@ -1,4 +1,4 @@
-r"""Figures that read a :class:`~lexsdp_teach.sim.SimResult`: task errors, priorities, arms.
+r"""Figures that read a :class:`~lexsdp_teach.recording.SimResult`: task errors, priorities, arms.
 
 Every function draws on a given ``ax`` (or makes a new figure) and returns the figure, so a
 notebook can keep or restyle it. Priority switches are marked with black dashed vertical lines,
@@ -7,7 +7,21 @@ as in the thesis's Figures 14-18.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+from typing import TYPE_CHECKING
+
 import numpy as np
+from numpy.typing import ArrayLike
+
+if TYPE_CHECKING:
+    from matplotlib.animation import FuncAnimation
+    from matplotlib.axes import Axes
+    from matplotlib.figure import Figure
+    from matplotlib.lines import Line2D
+
+    from .recording import SimResult
+    from .robots import PlanarArm
+    from .scenarios import Scenario
 
 __all__ = [
     "mark_events",
@@ -20,7 +34,7 @@ __all__ = [
 ]
 
 
-def _axes(ax, **fig_kw):
+def _axes(ax: Axes | None, **fig_kw: object) -> tuple[Figure, Axes]:
     import matplotlib.pyplot as plt
 
     if ax is None:
@@ -29,13 +43,14 @@ def _axes(ax, **fig_kw):
     return ax.figure, ax
 
 
-def mark_events(ax, result, kind: str = "priorities") -> None:
+def mark_events(ax: Axes, result: SimResult, kind: str = "priorities") -> None:
     """Draw a black dashed vertical line at every event of ``kind`` (a priority switch)."""
     for event in result.events_of(kind):
         ax.axvline(event.t, color="k", linestyle="--", linewidth=1)
 
 
-def plot_task_errors(result, names=None, *, key: str = "error", ax=None):
+def plot_task_errors(result: SimResult, names: Sequence[str] | None = None, *, key: str = "error",
+                     ax: Axes | None = None) -> Figure:
     r"""Plot the norm of a recorded quantity of each task over time.
 
     Parameters
@@ -63,7 +78,7 @@ def plot_task_errors(result, names=None, *, key: str = "error", ax=None):
     return fig
 
 
-def plot_priorities(result, *, ax=None):
+def plot_priorities(result: SimResult, *, ax: Axes | None = None) -> Figure:
     """Step plot of each task's priority over time (1 = highest, drawn on top)."""
     fig, ax = _axes(ax, figsize=(7, 3))
     t = result.t_steps
@@ -77,7 +92,8 @@ def plot_priorities(result, *, ax=None):
     return fig
 
 
-def draw_planar_arm(ax, arm, q, *, color="tab:blue", alpha: float = 1.0, label=None):
+def draw_planar_arm(ax: Axes, arm: PlanarArm, q: ArrayLike, *, color: str = "tab:blue",
+                    alpha: float = 1.0, label: str | None = None) -> Line2D:
     """Draw a planar arm's links and joints at ``q``; return the line artist."""
     points = arm.joint_positions(q)
     (line,) = ax.plot(points[:, 0], points[:, 1], "-o", color=color, alpha=alpha,
@@ -85,7 +101,8 @@ def draw_planar_arm(ax, arm, q, *, color="tab:blue", alpha: float = 1.0, label=N
     return line
 
 
-def _obstacle(ax, center, radius, margin_radius, **kw):
+def _obstacle(ax: Axes, center: ArrayLike, radius: float, margin_radius: float,
+              **kw: object) -> None:
     import matplotlib.patches as mpatches
 
     ax.add_patch(mpatches.Circle(center, margin_radius, color="gold", alpha=0.35,
@@ -94,10 +111,11 @@ def _obstacle(ax, center, radius, margin_radius, **kw):
                                  label="obstacle", **kw))
 
 
-def plot_planar_run(result, scenario, *, snapshots: int = 8, ax=None):
+def plot_planar_run(result: SimResult, scenario: Scenario, *, snapshots: int = 8,
+                    ax: Axes | None = None) -> Figure:
     """The 4-link run of Figures 24-25: path, obstacle with its margin, arm snapshots, tip trace.
 
-    ``scenario`` is the :class:`~lexsdp_teach.sim.Scenario` the result came from.
+    ``scenario`` is the :class:`~lexsdp_teach.scenarios.Scenario` the result came from.
     """
     fig, ax = _axes(ax, figsize=(5, 5))
     info, arm = scenario.info, scenario.robot
@@ -116,7 +134,8 @@ def plot_planar_run(result, scenario, *, snapshots: int = 8, ax=None):
     return fig
 
 
-def animate_planar_run(result, scenario, *, every: int = 5, interval: int = 50):
+def animate_planar_run(result: SimResult, scenario: Scenario, *, every: int = 5,
+                       interval: int = 50) -> FuncAnimation:
     """A :class:`matplotlib.animation.FuncAnimation` of the run (call ``.to_jshtml()``)."""
     import matplotlib.pyplot as plt
     from matplotlib.animation import FuncAnimation
@@ -134,7 +153,7 @@ def animate_planar_run(result, scenario, *, every: int = 5, interval: int = 50):
     label = ax.text(0.02, 0.95, "", transform=ax.transAxes)
     frames = range(0, len(result.q), every)
 
-    def update(k):
+    def update(k: int) -> tuple:
         points = arm.joint_positions(result.q[k])
         line.set_data(points[:, 0], points[:, 1])
         label.set_text(f"t = {result.t[k]:.1f} s")
@@ -145,7 +164,7 @@ def animate_planar_run(result, scenario, *, every: int = 5, interval: int = 50):
     return animation
 
 
-def plot_uam_topview(result, scenario, *, ax=None):
+def plot_uam_topview(result: SimResult, scenario: Scenario, *, ax: Axes | None = None) -> Figure:
     """Top view of the UAM mission (as Figure 14): platform path, obstacle, inflation, target.
 
     The yellow disc has radius :math:`d_{min} = r_{uam} + r_{obs}`: the platform centre must

@@ -21,6 +21,7 @@ Conventions (used everywhere in the package):
 from __future__ import annotations
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 __all__ = [
     "rot_x",
@@ -54,13 +55,14 @@ def rot_z(angle: float) -> np.ndarray:
     return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
 
 
-def skew(vector) -> np.ndarray:
+def skew(vector: ArrayLike) -> np.ndarray:
     r"""(3, 3) matrix :math:`[v]_\times` with :math:`[v]_\times w = v \times w`."""
     x, y, z = np.asarray(vector, dtype=float).reshape(3)
     return np.array([[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])
 
 
-def transform(rotation=None, translation=None) -> np.ndarray:
+def transform(rotation: ArrayLike | None = None,
+              translation: ArrayLike | None = None) -> np.ndarray:
     r"""(4, 4) homogeneous transform :math:`\begin{bmatrix} R & t \\ 0 & 1 \end{bmatrix}`."""
     matrix = np.eye(4)
     if rotation is not None:
@@ -70,13 +72,13 @@ def transform(rotation=None, translation=None) -> np.ndarray:
     return matrix
 
 
-def rpy_to_matrix(angles) -> np.ndarray:
+def rpy_to_matrix(angles: ArrayLike) -> np.ndarray:
     r"""(3, 3) :math:`R = R_z(\psi) R_y(\theta) R_x(\phi)` from :math:`(\phi, \theta, \psi)`."""
     roll, pitch, yaw = np.asarray(angles, dtype=float).reshape(3)
     return rot_z(yaw) @ rot_y(pitch) @ rot_x(roll)
 
 
-def rpy(rotation) -> np.ndarray:
+def rpy(rotation: ArrayLike) -> np.ndarray:
     r"""Roll-pitch-yaw angles (3,) of a rotation matrix, inverse of :func:`rpy_to_matrix`.
 
     With :math:`R = R_z(\psi) R_y(\theta) R_x(\phi)`:
@@ -102,7 +104,7 @@ def rpy(rotation) -> np.ndarray:
     return np.array([roll, pitch, yaw])
 
 
-def rpy_rate_matrix(angles) -> np.ndarray:
+def rpy_rate_matrix(angles: ArrayLike) -> np.ndarray:
     r"""(3, 3) map :math:`T(\mathrm{rpy})` with :math:`\omega = T\, \dot{\mathrm{rpy}}` (world).
 
     See the module docstring for the formula; singular where :math:`\cos\theta = 0`.
@@ -113,7 +115,7 @@ def rpy_rate_matrix(angles) -> np.ndarray:
     return np.array([[cy * cp, -sy, 0.0], [sy * cp, cy, 0.0], [-sp, 0.0, 1.0]])
 
 
-def so3_exp(rotation_vector) -> np.ndarray:
+def so3_exp(rotation_vector: ArrayLike) -> np.ndarray:
     r"""Rotation matrix (3, 3) of a rotation vector :math:`\theta u` (3,), Rodrigues' formula.
 
     :math:`\exp([\theta u]_\times) = I + s_\theta [u]_\times + (1 - c_\theta) [u]_\times^2`.
@@ -126,7 +128,7 @@ def so3_exp(rotation_vector) -> np.ndarray:
     return np.eye(3) + np.sin(angle) * axis_skew + (1.0 - np.cos(angle)) * axis_skew @ axis_skew
 
 
-def so3_log(rotation) -> np.ndarray:
+def so3_log(rotation: ArrayLike) -> np.ndarray:
     r"""Rotation vector :math:`\theta u` (3,) with :math:`\exp([\theta u]_\times) = R`.
 
     The angle is :math:`\theta \in [0, \pi]`.

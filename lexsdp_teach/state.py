@@ -290,30 +290,37 @@ class State:
         return jac
 
     def _motion(self) -> dict:
-        r"""Joint-frame rates :math:`\omega_j`, :math:`\dot z_j`, :math:`v_{o_j}`, and the
-        angular and linear velocities of every recorded frame."""
+        r"""Joint-frame rates and the velocities of the recorded frames.
+
+        :math:`\omega_j`, :math:`\dot z_j`, :math:`v_{o_j}` per joint; angular and linear
+        velocity per frame.
+        """
         motion = self._cache.get("motion")
         if motion is None:
             qd = self.qd
-            spin = self.axes * (qd * self._revolute)[:, None]
-            slide = self.axes * (qd * ~self._revolute)[:, None]
-            spin_x_origins = cross(spin, self.origins)
+            axes, origins, n = self.axes, self.origins, self.robot.n
+            spin = axes * (qd * self._revolute)[:, None]
+            slide = axes * (qd * ~self._revolute)[:, None]
             spin_sum = np.cumsum(spin, axis=0)
-            moment_sum = np.cumsum(spin_x_origins, axis=0)
             slide_sum = np.cumsum(slide, axis=0)
             omega = spin_sum - spin  # exclusive sums: joints before j
-            axis_rate = cross(omega, self.axes)
-            v_origins = (cross(omega, self.origins) - (moment_sum - spin_x_origins)
-                         + (slide_sum - slide))
             # the recorded frames: the sums up to their last joint (zero before any joint)
             last = np.asarray(self.robot.frame_joints) - 1
             moved = (last >= 0)[:, None]
             frame_omega = np.where(moved, spin_sum[last], 0.0)
-            frame_velocity = np.where(moved, cross(frame_omega, self.frames[:, :3, 3])
-                                      - moment_sum[last] + slide_sum[last], 0.0)
+            frame_origins = self.frames[:, :3, 3]
+            # the cross products that need only the spins, in one call
+            products = cross(np.concatenate([spin, omega, omega, frame_omega]),
+                             np.concatenate([origins, axes, origins, frame_origins]))
+            spin_x_origins, axis_rate = products[:n], products[n:2 * n]
+            omega_x_origins, frame_turn = products[2 * n:3 * n], products[3 * n:]
+            moment_sum = np.cumsum(spin_x_origins, axis=0)
+            v_origins = omega_x_origins - (moment_sum - spin_x_origins) + (slide_sum - slide)
+            frame_velocity = np.where(moved, frame_turn - moment_sum[last] + slide_sum[last],
+                                      0.0)
+            rates = cross(np.concatenate([axis_rate, axes]), np.concatenate([origins, v_origins]))
             motion = {"axis_rate": axis_rate, "v_origins": v_origins,
-                      "axis_rate_x_origins": cross(axis_rate, self.origins),
-                      "axes_x_v_origins": cross(self.axes, v_origins),
+                      "axis_rate_x_origins": rates[:n], "axes_x_v_origins": rates[n:],
                       "frame_omega": frame_omega, "frame_velocity": frame_velocity}
             self._cache["motion"] = motion
         return motion
@@ -409,13 +416,15 @@ class State:
             m = self._motion()
             frames = mass["frames"]
             points = mass["points"]
-            velocities = m["frame_velocity"][frames] + cross(
-                m["frame_omega"][frames], points - self.frames[frames, :3, 3])
             weight = mass["column_weight"]
             moment = mass["moved_by"] @ points
-            moment_rate = mass["moved_by"] @ velocities
             axis_rate = m["axis_rate"]
-            turn = (cross(axis_rate, moment) - weight * m["axis_rate_x_origins"]
+            count = len(frames)
+            products = cross(np.concatenate([m["frame_omega"][frames], axis_rate]),
+                             np.concatenate([points - self.frames[frames, :3, 3], moment]))
+            velocities = m["frame_velocity"][frames] + products[:count]
+            moment_rate = mass["moved_by"] @ velocities
+            turn = (products[count:] - weight * m["axis_rate_x_origins"]
                     + cross(self.axes, moment_rate) - weight * m["axes_x_v_origins"])
             self._cache["Jd_cog"] = np.where(self._revolute[:, None], turn,
                                              weight * axis_rate).T

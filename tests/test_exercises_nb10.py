@@ -1,11 +1,12 @@
 import numpy as np
 
 from lexsdp_teach import Task
+from lexsdp_teach.datafiles import data_path
 from lexsdp_teach.exercises import nb10_uam_mission as ex
 from lexsdp_teach.exercises.nb10_uam_mission import _reference_dof
-from lexsdp_teach.sim import DATA, load_priority_table
+from lexsdp_teach.priorities import load_priority_table
 
-TABLE = load_priority_table(DATA / "table2_priorities.csv")
+TABLE = load_priority_table(data_path("table2_priorities.csv"))
 
 
 def test_manipulation_table(capsys):

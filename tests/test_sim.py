@@ -6,7 +6,11 @@ import pytest
 from lexsdp_teach import sim
 from lexsdp_teach.datafiles import data_path
 from lexsdp_teach.errors import LexError, StackError, TaskError
-from lexsdp_teach.priorities import NavigationManipulationManager, PriorityManager, load_priority_table
+from lexsdp_teach.priorities import (
+    NavigationManipulationManager,
+    PriorityManager,
+    load_priority_table,
+)
 from lexsdp_teach.robot_tasks import (
     AccelerationMinimization,
     PlanarOrientationTracking,

@@ -6,8 +6,10 @@ from numbers import Integral
 
 import numpy as np
 
+from ..datafiles import data_path
+from ..priorities import load_priority_table
 from ..robots.kinton import Kinton
-from ..sim import DATA, load_priority_table
+from ..state import State
 from ..tasks import Kind, Task
 from ._feedback import Feedback, Verdict, call, compare, priority_table
 
@@ -23,7 +25,7 @@ def check_manipulation_table(answer) -> Verdict:
         Task name -> priority (1 = highest), for the six tasks of Table 2.
     """
     fb = Feedback("manipulation priorities (Table 2)")
-    table = load_priority_table(DATA / "table2_priorities.csv")
+    table = load_priority_table(data_path("table2_priorities.csv"))
     ref, nav = table["manipulation"], table["navigation"]
     answer = priority_table(fb, answer, sorted(ref))
     if answer is None:
@@ -149,18 +151,16 @@ def check_camera_task(builder) -> Verdict:
 
 def _reference_dof() -> int:
     from ..api import solve
-    from ..sim import uam_mission
+    from ..scenarios import uam_mission
 
     scenario = uam_mission()
-    if getattr(scenario.manager, "mode", None) is not None:
-        scenario.manager.mode = "manipulation"
-    table = {**load_priority_table(DATA / "table2_priorities.csv")["manipulation"],
-             "acceleration": 7}
-    stack = []
-    for name, fn in scenario.tasks.items():
-        out = fn(0.0, scenario.q0, scenario.qd0)
-        task = out[0] if isinstance(out, tuple) else out
-        stack.append(Task(name, task.J, task.rhs, task.kind, table[name], task.weight))
+    manager = scenario.manager
+    manager.mode = "manipulation"
+    table = manager.tables["manipulation"]
+    for name, columns in manager.columns().items():
+        scenario.task(name).columns = columns
+    state = State(scenario.robot, scenario.q0, scenario.qd0)
+    stack = [task.build(state, 0.0, priority=table[task.name]) for task in scenario.tasks]
     solution = solve(stack, method="lexqp", bounds=scenario.bounds)
     for level in solution.levels:
         if "ee_pose" in level.task_names:

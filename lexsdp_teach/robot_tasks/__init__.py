@@ -1,5 +1,4 @@
-r"""Robot tasks: objects that turn the robot's :class:`~lexsdp_teach.state.State` into a
-:class:`~lexsdp_teach.tasks.Task`.
+r"""Robot tasks: objects that turn a :class:`~lexsdp_teach.state.State` into a :class:`Task`.
 
 Every task of the course lives in the acceleration domain (thesis 2.5.2): the unknown is
 :math:`\ddot q` and a task is :math:`J\ddot q = b` or :math:`J\ddot q \le b`.

@@ -77,8 +77,9 @@ def wrap_angle(angle: ArrayLike) -> np.ndarray | float:
 
 def gains(poles: Sequence, rows: int = 1, *, name: str | None = None
           ) -> tuple[np.ndarray, np.ndarray]:
-    r"""CLIK gains from two poles per row, (57): :math:`K_D = \lambda_1 + \lambda_2`,
-    :math:`K_P = \lambda_1\lambda_2`.
+    r"""CLIK gains from two poles per row, (57).
+
+    :math:`K_D = \lambda_1 + \lambda_2`, :math:`K_P = \lambda_1\lambda_2`.
 
     Parameters
     ----------
@@ -159,7 +160,9 @@ class RobotTask:
     -----
     Subclasses implement :meth:`value`, :meth:`jacobian`, :meth:`jacobian_dot` and, for
     equalities, :meth:`reference` (and :meth:`error` where :math:`\sigma_d - \sigma` is not the
-    right error). They may add entries to the record with :meth:`describe`.
+    right error). They may add entries to the record with :meth:`describe`. A task whose rows
+    are not a value's second derivative overrides :meth:`right_hand_side` instead, and then
+    needs only :meth:`jacobian`.
     """
 
     kind: ClassVar[str] = "equality"
@@ -228,6 +231,7 @@ class RobotTask:
     def reset(self) -> None:
         """Forget the finite-difference memory and the last record (before a new run)."""
         self._previous_jacobian: np.ndarray | None = None
+        self._finite_difference: tuple = (None, None)
         self._info: dict = {}
 
     def __repr__(self) -> str:
@@ -243,8 +247,9 @@ class RobotTask:
         raise NotImplementedError
 
     def jacobian_dot(self, state: State) -> np.ndarray:
-        r"""Analytic :math:`\dot J(q, \dot q)`, shape (r, n)."""
-        raise NotImplementedError
+        r"""Analytic :math:`\dot J(q, \dot q)`, shape (r, n) (needed unless ``jdot="fd"``)."""
+        raise NotImplementedError(f"{type(self).__name__} gives no analytic J-dot; use "
+                                  "jdot='fd' or override jacobian_dot")
 
     def reference(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         r"""Reference :math:`(\sigma_d, \dot\sigma_d, \ddot\sigma_d)` at time ``t`` (equalities)."""
@@ -269,9 +274,9 @@ class RobotTask:
             self._gain_rows = rows
         return self._k_d, self._k_p
 
-    def _jacobian_dot(self, state: State, J: np.ndarray, dt: float | None) -> np.ndarray:
-        previous = self._previous_jacobian
-        self._previous_jacobian = J
+    def drift_jacobian(self, state: State, J: np.ndarray) -> np.ndarray:
+        r""":math:`\dot J` for the right-hand side: analytic, or (65) from the previous build."""
+        previous, dt = self._finite_difference
         if self._jdot == "fd" and previous is not None:
             if dt is None:
                 raise TaskError("the finite-difference J-dot (65) needs the sampling time",
@@ -283,23 +288,25 @@ class RobotTask:
             return (J - previous) / dt
         return self.jacobian_dot(state)
 
-    def right_hand_side(self, state: State, t: float, J: np.ndarray, J_dot: np.ndarray
-                        ) -> np.ndarray:
+    def right_hand_side(self, state: State, t: float, J: np.ndarray) -> np.ndarray:
         r"""Right-hand side :math:`b`: law (61) for an equality, Gronwall twice otherwise.
 
         Also records ``"value"`` (:math:`\sigma`) and, for an equality, ``"error"``.
+        Subclasses whose rows are not a task value's second derivative (velocity limits,
+        acceleration tasks) override it.
         """
         qd = state.qd
         sigma = self.value(state)
         k_d, k_p = self.gains(sigma.size)
         velocity = J @ qd
+        drift = self.drift_jacobian(state, J) @ qd
         if self.kind == "equality":
             sigma_d, sigma_d_dot, sigma_d_ddot = self.reference(t)
             error = self.error(state, t, sigma, sigma_d)
-            rhs = sigma_d_ddot - J_dot @ qd + k_d * (sigma_d_dot - velocity) + k_p * error
+            rhs = sigma_d_ddot - drift + k_d * (sigma_d_dot - velocity) + k_p * error
             self._info = {"value": sigma, "error": error}
         else:
-            rhs = -(J_dot @ qd) - k_d * velocity - k_p * sigma
+            rhs = -drift - k_d * velocity - k_p * sigma
             self._info = {"value": sigma}
         self._info.update(self.describe(state, sigma))
         return rhs
@@ -338,8 +345,10 @@ class RobotTask:
             ``Task(name, J, rhs, kind, priority, weight)`` with J of shape (r, n).
         """
         J = self.jacobian(state)
-        J_dot = self._jacobian_dot(state, J, dt)
-        rhs = self.right_hand_side(state, t, J, J_dot)
+        self._finite_difference = (self._previous_jacobian, dt)
+        self._previous_jacobian = J
+        self._info = {}
+        rhs = self.right_hand_side(state, t, J)
         mask = self._column_mask(state.robot.n)
         if mask is not None:
             J = J.copy()

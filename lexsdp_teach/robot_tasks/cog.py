@@ -92,5 +92,5 @@ class CogAlignment(RobotTask):
         return np.zeros(rows), np.zeros(rows), np.zeros(rows)
 
     def describe(self, state: State, sigma: np.ndarray) -> dict:
-        """``"offset"``: :math:`\\|e\\|` (m)."""
+        r"""``"offset"``: :math:`\|e\|` (m)."""
         return {"offset": float(np.linalg.norm(state.cog_offset()))}

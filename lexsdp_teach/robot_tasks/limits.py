@@ -34,6 +34,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from ..errors import TaskError
+from ..robots.base import Robot
 from ..state import State
 from .base import RobotTask
 
@@ -128,7 +129,7 @@ class JointPositionLimits(_JointLimits):
         super().__init__(lower, upper, poles=poles, joints=joints, name=name)
 
     @classmethod
-    def of(cls, robot, *, poles: Sequence, joints: ArrayLike | None = None,
+    def of(cls, robot: Robot, *, poles: Sequence, joints: ArrayLike | None = None,
            name: str = "joint_position_limits") -> JointPositionLimits:
         """The task for ``robot.joint_limits``."""
         limits = robot.joint_limits
@@ -165,7 +166,7 @@ class JointVelocityLimits(_JointLimits):
         self.pole = pole
 
     @classmethod
-    def of(cls, robot, *, pole: float | ArrayLike, joints: ArrayLike | None = None,
+    def of(cls, robot: Robot, *, pole: float | ArrayLike, joints: ArrayLike | None = None,
            name: str = "joint_velocity_limits") -> JointVelocityLimits:
         """The task for ``robot.velocity_limits``."""
         vmax = np.asarray(robot.velocity_limits, dtype=float)
@@ -175,8 +176,7 @@ class JointVelocityLimits(_JointLimits):
         r""":math:`[v_{lb} - \dot q;\ \dot q - v_{ub}]` on the bounded sides."""
         return self._sides(state.qd)
 
-    def right_hand_side(self, state: State, t: float, J: np.ndarray, J_dot: np.ndarray
-                        ) -> np.ndarray:
+    def right_hand_side(self, state: State, t: float, J: np.ndarray) -> np.ndarray:
         r"""Gronwall once: :math:`J\ddot q \le -\Lambda_1\sigma` (94)."""
         sigma = self.value(state)
         k_d, _ = self.gains(sigma.size)

@@ -53,6 +53,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from ..errors import TaskError
+from ..robots.base import Robot
 from ..state import State
 from .base import RobotTask
 
@@ -113,7 +114,7 @@ def segment_distances(a: np.ndarray, b: np.ndarray, center: np.ndarray) -> np.nd
     return np.sqrt(np.einsum("ij,ij->i", gap, gap))
 
 
-def link_segments(robot) -> tuple[tuple[Frame, Frame], ...]:
+def link_segments(robot: Robot) -> tuple[tuple[Frame, Frame], ...]:
     """The robot's links as segments between consecutive frame origins, shape (links, 2).
 
     Uses ``robot.link_frames`` if the robot defines it, else every pair of consecutive

@@ -1,5 +1,4 @@
-r"""Pose tracking: end-effector position and orientation (95)-(100), the platform (101)-(102),
-and the planar arm's orientation.
+r"""Pose tracking: end effector (95)-(100), platform (101)-(102), planar orientation.
 
 :math:`\sigma_p = [p;\ \theta]` (95): position :math:`p(q)` and orientation, each optional.
 
@@ -34,6 +33,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from ..errors import TaskError
+from ..robots.base import Robot
 from ..rotations import rpy, rpy_rate_matrix, rpy_to_matrix, so3_log
 from ..state import State
 from .base import RobotTask, check_vector_of, wrap_angle
@@ -199,8 +199,10 @@ class PoseTracking(RobotTask):
         return np.vstack(blocks)
 
     def jacobian_dot(self, state: State) -> np.ndarray:
-        r""":math:`[\dot J_v;\ -T^{-1}\dot T T^{-1}J_\omega + T^{-1}\dot J_\omega]` or
-        :math:`[\dot J_v;\ \dot J_\omega]`."""
+        r"""Rows :math:`\dot J_v`, then :math:`\dot J_\omega` (SO(3)) or the RPY rows' derivative.
+
+        :math:`\dot J_\theta = -T^{-1}\dot T T^{-1}J_\omega + T^{-1}\dot J_\omega`.
+        """
         parts = self._parts(state)
         Jd_6 = state.jacobian_dot(self.frame, self.point)
         blocks = []
@@ -217,8 +219,11 @@ class PoseTracking(RobotTask):
         return np.vstack(blocks)
 
     def reference(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        r""":math:`(\sigma_d, \dot\sigma_d, \ddot\sigma_d)`; the orientation part of
-        :math:`\sigma_d` is filled by :meth:`error`, which needs the current orientation."""
+        r"""Reference :math:`(\sigma_d, \dot\sigma_d, \ddot\sigma_d)` at time ``t``.
+
+        The orientation part of :math:`\sigma_d` is left to :meth:`error`, which needs the
+        current orientation (NaN here).
+        """
         sigma_d, rate, acc = [], [], []
         if self.has_position:
             if self.path is not None:
@@ -236,8 +241,10 @@ class PoseTracking(RobotTask):
 
     def error(self, state: State, t: float, sigma: np.ndarray, sigma_d: np.ndarray
               ) -> np.ndarray:
-        r"""Position :math:`p_d - p`; orientation :math:`\mathrm{wrap}(\theta_d - \theta)` or
-        :math:`\log(R_d R^\top)^\vee`."""
+        r"""Position :math:`p_d - p`, then the orientation error.
+
+        :math:`\mathrm{wrap}(\theta_d - \theta)` (RPY) or :math:`\log(R_d R^\top)^\vee` (SO(3)).
+        """
         errors = []
         k = 0
         if self.has_position:
@@ -337,7 +344,7 @@ class PlatformPoseTracking(RobotTask):
                 "orientation_error": abs(float(error[3]))}
 
 
-def platform_target_from_ee(robot, ee_position: ArrayLike, q_arm: ArrayLike, *,
+def platform_target_from_ee(robot: Robot, ee_position: ArrayLike, q_arm: ArrayLike, *,
                             yaw: float = 0.0, platform_frame: Frame = "platform",
                             frame: Frame = -1, point: ArrayLike | None = None) -> np.ndarray:
     r"""Platform target :math:`\sigma_p^d = (x, y, z, \psi)` for an end-effector target, (102).
@@ -428,7 +435,7 @@ class PlanarOrientationTracking(RobotTask):
         return (-np.cos(phi) * (J_phi @ state.qd) * J_phi - np.sin(phi) * Jd_phi)[None, :]
 
     def reference(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """:math:`\\phi_d` and its rates, or their images under :math:`\\cos`."""
+        r""":math:`\phi_d` and its rates, or their images under :math:`\cos`."""
         a, rate, acc = self.angle, self.angle_rate, self.angle_acceleration
         if self.form == "angle":
             return np.array([a]), np.array([rate]), np.array([acc])

@@ -30,8 +30,9 @@ __all__ = ["AccelerationMinimization"]
 
 
 class AccelerationMinimization(RobotTask):
-    r"""Minimum-norm accelerations :math:`\ddot q = -K_v\dot q` (105)-(106); :math:`K_v = 0`
-    by default (the thesis's :math:`\ddot q = 0`).
+    r"""Minimum-norm accelerations :math:`\ddot q = -K_v\dot q`, (105)-(106).
+
+    :math:`K_v = 0` by default: the thesis's :math:`\ddot q = 0`.
 
     Parameters
     ----------
@@ -78,8 +79,7 @@ class AccelerationMinimization(RobotTask):
         r""":math:`\dot J = 0`."""
         return np.zeros_like(self.jacobian(state))
 
-    def right_hand_side(self, state: State, t: float, J: np.ndarray, J_dot: np.ndarray
-                        ) -> np.ndarray:
+    def right_hand_side(self, state: State, t: float, J: np.ndarray) -> np.ndarray:
         r""":math:`-K_v\dot q` on the covered joints (0 for the thesis's form)."""
         velocity = self.value(state)
         self._info = {"value": velocity}

@@ -58,7 +58,7 @@ __all__ = ["ChainLink", "Robot", "JOINT_KINDS", "data_file"]
 JOINT_KINDS = ("revolute", "prismatic", "fixed")
 
 
-def _as_transform(matrix, what: str) -> np.ndarray:
+def _as_transform(matrix: ArrayLike | None, what: str) -> np.ndarray:
     if matrix is None:
         return np.eye(4)
     matrix = np.array(matrix, dtype=float)
@@ -154,10 +154,10 @@ class Robot:
         chain: Sequence[ChainLink],
         *,
         base_name: str = "base",
-        base=None,
-        joint_limits=None,
-        velocity_limits=None,
-        acceleration_limits=None,
+        base: ArrayLike | None = None,
+        joint_limits: ArrayLike | None = None,
+        velocity_limits: ArrayLike | None = None,
+        acceleration_limits: ArrayLike | None = None,
     ) -> None:
         self.name = str(name)
         self.chain = tuple(chain)
@@ -201,7 +201,7 @@ class Robot:
         return f"{type(self).__name__}(name={self.name!r}, n={self.n}, frames={self.frame_names})"
 
     # ------------------------------------------------------------------ validation
-    def _limits(self, limits) -> np.ndarray:
+    def _limits(self, limits: ArrayLike | None) -> np.ndarray:
         if limits is None:
             return np.tile([-np.inf, np.inf], (self.n, 1))
         limits = np.array(limits, dtype=float)
@@ -218,7 +218,7 @@ class Robot:
             )
         return limits
 
-    def _bounds(self, bounds, what: str) -> np.ndarray:
+    def _bounds(self, bounds: ArrayLike | None, what: str) -> np.ndarray:
         if bounds is None:
             return np.full(self.n, np.inf)
         bounds = np.broadcast_to(np.array(bounds, dtype=float), (self.n,)).copy()
@@ -226,7 +226,7 @@ class Robot:
             raise ValueError(f"{self.name}: {what} must be positive (inf for none), got {bounds}")
         return bounds
 
-    def _check_vector(self, values, what: str) -> np.ndarray:
+    def _check_vector(self, values: ArrayLike, what: str) -> np.ndarray:
         try:
             array = np.array(values, dtype=float)
         except (TypeError, ValueError) as exc:
@@ -248,7 +248,7 @@ class Robot:
             )
         return array
 
-    def check_q(self, q) -> np.ndarray:
+    def check_q(self, q: ArrayLike) -> np.ndarray:
         r"""Validate a joint vector :math:`q \in \mathbb{R}^n`.
 
         Returns
@@ -263,7 +263,7 @@ class Robot:
         """
         return self._check_vector(q, "q")
 
-    def check_qd(self, qd) -> np.ndarray:
+    def check_qd(self, qd: ArrayLike) -> np.ndarray:
         r"""Validate a joint velocity :math:`\dot q \in \mathbb{R}^n` (as :meth:`check_q`)."""
         return self._check_vector(qd, "q_dot")
 

@@ -27,8 +27,10 @@ from __future__ import annotations
 import csv
 import re
 from collections.abc import Sequence
+from os import PathLike
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..rotations import rot_x, rot_z, transform
 from .base import ChainLink, Robot
@@ -71,7 +73,7 @@ def dh_transform(theta: float, d: float, alpha: float, a: float,
     return twist @ _trans(x=a) @ turn @ _trans(z=d)
 
 
-def _check_rows(rows) -> np.ndarray:
+def _check_rows(rows: ArrayLike) -> np.ndarray:
     rows = np.array(rows, dtype=float)
     if rows.ndim != 2 or rows.shape[1] != 4 or rows.shape[0] == 0:
         raise ValueError(
@@ -83,7 +85,7 @@ def _check_rows(rows) -> np.ndarray:
     return rows
 
 
-def dh_links(rows, convention: str = "standard",
+def dh_links(rows: ArrayLike, convention: str = "standard",
              frame_names: Sequence[str] | None = None) -> list[ChainLink]:
     r"""Chain elements of the revolute DH rows (see the module docstring).
 
@@ -135,9 +137,11 @@ class DHChain(Robot):
     Frames are ``("base", "link1", ..., "link<n>"[, "ee"])``.
     """
 
-    def __init__(self, rows, convention: str = "standard", *, name: str = "dh_arm",
-                 base=None, tool=None, frame_names=None, joint_limits=None,
-                 velocity_limits=None, acceleration_limits=None) -> None:
+    def __init__(self, rows: ArrayLike, convention: str = "standard", *, name: str = "dh_arm",
+                 base: ArrayLike | None = None, tool: ArrayLike | None = None,
+                 frame_names: Sequence[str] | None = None, joint_limits: ArrayLike | None = None,
+                 velocity_limits: ArrayLike | None = None,
+                 acceleration_limits: ArrayLike | None = None) -> None:
         self.rows = _check_rows(rows)
         self.convention = _check_convention(convention)
         chain = dh_links(self.rows, self.convention, frame_names)
@@ -185,7 +189,7 @@ def parse_dh_entry(text: str, joint_symbol: str | None = None) -> float:
     return value
 
 
-def read_dh_csv(path) -> np.ndarray:
+def read_dh_csv(path: str | PathLike) -> np.ndarray:
     r"""Rows :math:`(\theta_{\text{offset}}, d, \alpha, a)` (n, 4) of a DH table stored as CSV.
 
     The CSV has columns ``joint, theta_rad, d_m, alpha_rad, a_m`` with the entries as printed

@@ -66,6 +66,7 @@ where :math:`M` is the bracket, :math:`J_b = [I_3\ 0]` and
 from __future__ import annotations
 
 import json
+from os import PathLike
 from pathlib import Path
 
 import numpy as np
@@ -85,7 +86,7 @@ ARM_JOINTS = slice(4, 10)
 YAW_INDEX = 3
 
 
-def load_kinton_data(path=None) -> dict:
+def load_kinton_data(path: str | PathLike | None = None) -> dict:
     """The assumed Kinton values of ``data/kinton.json`` as a dict."""
     path = data_file("kinton.json") if path is None else path
     with open(path, encoding="utf-8") as handle:
@@ -129,10 +130,11 @@ class Kinton(Robot):
     Use :meth:`from_data` to build it from ``data/kinton.json``.
     """
 
-    def __init__(self, dh_rows, mount, tool, link_masses, link_coms, *,
-                 convention: str = "modified", platform_mass: float = 1.5,
-                 joint_limits=None, velocity_limits=None, acceleration_limits=None,
-                 name: str = "kinton") -> None:
+    def __init__(self, dh_rows: ArrayLike, mount: ArrayLike, tool: ArrayLike,
+                 link_masses: ArrayLike, link_coms: ArrayLike, *, convention: str = "modified",
+                 platform_mass: float = 1.5, joint_limits: ArrayLike | None = None,
+                 velocity_limits: ArrayLike | None = None,
+                 acceleration_limits: ArrayLike | None = None, name: str = "kinton") -> None:
         chain = _platform_chain()
         chain.append(ChainLink("fixed", after=mount, frame_name="arm_base"))
         chain.extend(dh_links(dh_rows, convention))
@@ -163,7 +165,7 @@ class Kinton(Robot):
         self.link_frames = ("platform", "arm_base") + self.com_frames + ("ee",)
 
     @classmethod
-    def from_data(cls, path=None) -> Kinton:
+    def from_data(cls, path: str | PathLike | None = None) -> Kinton:
         """Build the robot from ``data/kinton.json`` (and the Table 1 CSV it names)."""
         data = load_kinton_data(path)
         folder = data_file("kinton.json").parent if path is None else Path(path).parent
@@ -194,11 +196,11 @@ class Kinton(Robot):
         )
 
     # ---------------------------------------------------------------- platform
-    def platform_position(self, q) -> np.ndarray:
+    def platform_position(self, q: ArrayLike) -> np.ndarray:
         r"""Platform centre :math:`p_b = (x, y, z)` (3,) in world coordinates."""
         return self.check_q(q)[:3].copy()
 
-    def platform_yaw(self, q) -> float:
+    def platform_yaw(self, q: ArrayLike) -> float:
         r"""Platform heading :math:`\psi` (rad)."""
         return float(self.check_q(q)[YAW_INDEX])
 
@@ -208,7 +210,7 @@ class Kinton(Robot):
         jac[:, :3] = np.eye(3)
         return jac
 
-    def arm_q(self, q) -> np.ndarray:
+    def arm_q(self, q: ArrayLike) -> np.ndarray:
         r"""The arm joints :math:`q_1 \dots q_6` (6,) of the full vector."""
         return self.check_q(q)[ARM_JOINTS].copy()
 

@@ -24,8 +24,10 @@ from __future__ import annotations
 
 import json
 from collections.abc import Sequence
+from os import PathLike
 
 import numpy as np
+from numpy.typing import ArrayLike
 from scipy.optimize import least_squares, minimize
 
 from ..errors import TaskError
@@ -43,7 +45,7 @@ __all__ = [
 PLANAR_ROWS = [0, 1, 5]
 
 
-def _two_link_q(q) -> np.ndarray:
+def _two_link_q(q: ArrayLike) -> np.ndarray:
     q = np.array(q, dtype=float).reshape(-1)
     if q.size != 2 or not np.all(np.isfinite(q)):
         raise TaskError(
@@ -53,7 +55,7 @@ def _two_link_q(q) -> np.ndarray:
     return q
 
 
-def two_link_fk(q, l1: float, l2: float) -> np.ndarray:
+def two_link_fk(q: ArrayLike, l1: float, l2: float) -> np.ndarray:
     r"""Homogeneous transform :math:`{}^0_2T` (3, 3) of the 2-link arm, thesis (3)-(5).
 
     Parameters
@@ -82,7 +84,7 @@ def two_link_fk(q, l1: float, l2: float) -> np.ndarray:
     )
 
 
-def two_link_jacobian(q, l1: float, l2: float) -> np.ndarray:
+def two_link_jacobian(q: ArrayLike, l1: float, l2: float) -> np.ndarray:
     r"""Jacobian :math:`J(q)` (3, 2) of the 2-link arm, thesis (8)-(10).
 
     Rows :math:`[v_x, v_y, \omega]`: the position rows are the partial derivatives of (5),
@@ -100,7 +102,7 @@ def two_link_jacobian(q, l1: float, l2: float) -> np.ndarray:
     )
 
 
-def load_planar4_scenario(path=None) -> dict:
+def load_planar4_scenario(path: str | PathLike | None = None) -> dict:
     """The Appendix B scenario of ``data/planar4.json`` as a dict (degrees as stored there)."""
     path = data_file("planar4.json") if path is None else path
     with open(path, encoding="utf-8") as handle:
@@ -124,7 +126,8 @@ class PlanarArm(DHChain):
     """
 
     def __init__(self, lengths: Sequence[float], *, name: str = "planar_arm",
-                 joint_limits=None, velocity_limits=None, acceleration_limits=None) -> None:
+                 joint_limits: ArrayLike | None = None, velocity_limits: ArrayLike | None = None,
+                 acceleration_limits: ArrayLike | None = None) -> None:
         lengths = np.array(lengths, dtype=float).reshape(-1)
         if lengths.size == 0 or not np.all(np.isfinite(lengths)) or np.any(lengths <= 0):
             raise ValueError(
@@ -138,7 +141,7 @@ class PlanarArm(DHChain):
                          acceleration_limits=acceleration_limits)
 
     @classmethod
-    def from_scenario(cls, path=None) -> PlanarArm:
+    def from_scenario(cls, path: str | PathLike | None = None) -> PlanarArm:
         """The Appendix B 4-link arm (a = 0.5, 0.433, 0.35, 0.22 m) from ``data/planar4.json``.
 
         Joint limits are converted to radians; ``null`` entries become ``±inf``.
@@ -150,18 +153,20 @@ class PlanarArm(DHChain):
         )
         return cls(robot["link_lengths"], name="planar4", joint_limits=limits)
 
-    def planar_jacobian(self, q, frame=-1, point=None) -> np.ndarray:
+    def planar_jacobian(self, q: ArrayLike, frame: int | str = -1,
+                        point: ArrayLike | None = None) -> np.ndarray:
         r"""Planar Jacobian (3, n), rows :math:`[v_x, v_y, \omega_z]` of :meth:`jacobian`.
 
         For the 2-link arm this is (10).
         """
         return self.jacobian(q, frame, point)[PLANAR_ROWS]
 
-    def planar_jacobian_dot(self, q, qd, frame=-1, point=None) -> np.ndarray:
+    def planar_jacobian_dot(self, q: ArrayLike, qd: ArrayLike, frame: int | str = -1,
+                            point: ArrayLike | None = None) -> np.ndarray:
         r"""Time derivative (3, n) of :meth:`planar_jacobian` along :math:`\dot q`."""
         return self.jacobian_dot(q, qd, frame, point)[PLANAR_ROWS]
 
-    def joint_positions(self, q) -> np.ndarray:
+    def joint_positions(self, q: ArrayLike) -> np.ndarray:
         r"""(n+1, 2) xy positions of the base, of joints 2..n and of the tip, for drawing.
 
         Row :math:`i` is the origin of frame :math:`i`; row :math:`i` for :math:`1 \le i < n`
@@ -169,18 +174,19 @@ class PlanarArm(DHChain):
         """
         return self.frames(q)[:, :2, 3]
 
-    def end_effector_angle(self, q) -> float:
+    def end_effector_angle(self, q: ArrayLike) -> float:
         r"""Absolute end-effector angle :math:`\varphi = \sum_i q_i` (rad)."""
         return float(np.sum(self.check_q(q)))
 
 
-def _wrap(angle):
+def _wrap(angle: ArrayLike) -> np.ndarray:
     return np.arctan2(np.sin(angle), np.cos(angle))
 
 
-def inverse_kinematics_planar(arm: PlanarArm, position, angle: float, q_guess=None, *,
-                              priority: str = "position", tol: float = 1e-9,
-                              return_info: bool = False):
+def inverse_kinematics_planar(arm: PlanarArm, position: ArrayLike, angle: float,
+                              q_guess: ArrayLike | None = None, *, priority: str = "position",
+                              tol: float = 1e-9,
+                              return_info: bool = False) -> np.ndarray | tuple[np.ndarray, dict]:
     r"""Joint angles that put the tip of ``arm`` at ``position`` with absolute angle ``angle``.
 
     Stage 1 solves :math:`\min_q \|p(q) - p_d\|^2 + \operatorname{wrap}(\textstyle\sum_i q_i -
@@ -233,13 +239,13 @@ def inverse_kinematics_planar(arm: PlanarArm, position, angle: float, q_guess=No
     q0 = np.clip(q0, np.where(np.isfinite(lower), lower + margin, -np.inf),
                  np.where(np.isfinite(upper), upper - margin, np.inf))
 
-    def position_error(q):
+    def position_error(q: ArrayLike) -> np.ndarray:
         return arm.frames(q)[-1, :2, 3] - target
 
-    def pose_residual(q):
+    def pose_residual(q: ArrayLike) -> np.ndarray:
         return np.append(position_error(q), _wrap(np.sum(q) - angle))
 
-    def pose_jacobian(q):
+    def pose_jacobian(q: ArrayLike) -> np.ndarray:
         return np.vstack([arm.planar_jacobian(q)[:2], np.ones(arm.n)])
 
     stage1 = least_squares(pose_residual, q0, jac=pose_jacobian, bounds=(lower, upper),

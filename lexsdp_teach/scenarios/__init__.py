@@ -1,4 +1,4 @@
-r"""The course's scenarios: everything :func:`~lexsdp_teach.sim.simulate` needs, read from ``data/``.
+r"""The course's scenarios: what :func:`~lexsdp_teach.sim.simulate` needs, read from ``data/``.
 
 * :mod:`.planar4`: the 4-link planar arm of Appendix B (Figures 24-25, Table 3);
 * :mod:`.uam`: the Kinton mission of thesis 4.2.2-4.3 (Table 2).

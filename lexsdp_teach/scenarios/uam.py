@@ -1,4 +1,4 @@
-r"""The Kinton mission of thesis 4.2.2-4.3, from ``data/kinton.json`` and ``data/uam_mission.json``."""
+r"""The Kinton mission of thesis 4.2.2-4.3, from ``data/kinton.json`` and ``uam_mission.json``."""
 
 from __future__ import annotations
 
