@@ -10,6 +10,12 @@ Runs, each ``--repeat`` times (the fastest repetition is kept):
   and with the default Clarabel backend;
 * the two 4-link simulations of Appendix B (``planar4_scenario(1)``, ``(2)``, 360 steps).
 
+The two UAM runs do not follow quite the same path: on the mission's damped last level
+(:math:`\ddot q = -K_v\dot q`) the DAQP backend returns points whose last-level cost is above
+the one Clarabel certifies (0.0446 against 0.0437 at t = 2 s), the arm keeps drifting and the
+run ends 19 steps later (555 against 536). With the thesis's :math:`\ddot q = 0` both agree to
+about 1e-7.
+
 For each: the total wall time, the time inside :func:`lexsdp_teach.solve` and the solver time
 the solutions report, and the share of each layer of a step as :func:`lexsdp_teach.sim.simulate`
 records it (``SimResult.timings``): ``tasks`` (the manager and building every robot task from
@@ -54,12 +60,18 @@ RUNS = {
 
 
 def reference_workload() -> float:
-    """Seconds for 10 000 products of two 4x4 matrices (the machine's speed right now)."""
+    """Seconds for 10 000 products of two 4x4 matrices (the machine's speed right now).
+
+    The fastest of five tries, so that one interruption does not count.
+    """
     a, b = np.eye(4), np.full((4, 4), 0.5)
-    start = time.perf_counter()
-    for _ in range(10_000):
-        a @ b
-    return time.perf_counter() - start
+    best = np.inf
+    for _ in range(5):
+        start = time.perf_counter()
+        for _ in range(10_000):
+            a @ b
+        best = min(best, time.perf_counter() - start)
+    return best
 
 
 def measure(make, options: dict, repeat: int) -> dict:

@@ -253,7 +253,7 @@ class Recorder:
                 a, b = origins[self._ends[0], :dims], origins[self._ends[1], :dims]
                 self.distances[obstacle.name].append(
                     segment_distances(a, b, center) - obstacle.radius)
-        frame = getattr(self.robot, "platform_frame", None)
+        frame = self.robot.platform_frame
         if frame is not None:
             self.speeds.append(float(np.linalg.norm(state.velocity(frame))))
 

@@ -68,6 +68,11 @@ def _check_tasks(tasks: Sequence[RobotTask]) -> tuple[RobotTask, ...]:
 
 def _initial_conditions(tasks: Sequence[RobotTask], state: State, t: float,
                         history: History, recorder: Recorder) -> None:
+    r"""Record each inequality's Gronwall start g(0) and an event for every task where g(0) > 0.
+
+    :math:`g(0) = \dot\sigma(0) + \lambda_1\sigma(0)` for the second-order rule, :math:`\sigma(0)`
+    for the first-order one (velocity limits); see :meth:`RobotTask.initial_condition`.
+    """
     for task in tasks:
         if task.kind != "inequality" or task.poles is None:
             continue
@@ -78,9 +83,9 @@ def _initial_conditions(tasks: Sequence[RobotTask], state: State, t: float,
         if rows.size:
             history.events.append(Event(
                 t, 0, "initial_condition",
-                f"{task.name}: Gronwall start sigma_dot(0) + lambda_1 sigma(0) > 0 on rows "
-                f"{rows.tolist()} (max {g.max():.3g}); the rule does not keep sigma <= 0 there "
-                "at first", {"task": task.name, "rows": rows, "g": g[rows]}))
+                f"{task.name}: the Gronwall rule's start condition fails on rows "
+                f"{rows.tolist()} (g(0) up to {g.max():.3g} > 0); it does not keep sigma <= 0 "
+                "there at first", {"task": task.name, "rows": rows, "g": g[rows]}))
 
 
 class _Progress:

@@ -234,6 +234,11 @@ def test_scenario_builders_check_their_input():
                                    "orientation": 2, "acceleration": 4}
     with pytest.raises(KeyError, match="no task"):
         scenario.task("ghost")
+    angle = PlanarOrientationTracking(0.5, poles=(1, 1))
+    scenario.replace_task(angle)
+    assert scenario.task("orientation") is angle and len(scenario.tasks) == 5
+    with pytest.raises(KeyError, match="no task"):
+        scenario.replace_task(AccelerationMinimization(name="ghost"))
 
 
 def test_solver_errors_carry_the_partial_run():

@@ -62,6 +62,11 @@ class Scenario:
                 return task
         raise KeyError(f"no task {name!r}; tasks are {[t.name for t in self.tasks]}")
 
+    def replace_task(self, task: RobotTask) -> None:
+        """Put ``task`` in place of the scenario's task of the same name (same priority)."""
+        self.tasks = [task if old.name == task.name else old for old in self.tasks]
+        self.task(task.name)  # raises if no task had that name
+
     @property
     def priorities(self) -> dict | None:
         """The fixed priority table, if the scenario has one (else ``None``)."""

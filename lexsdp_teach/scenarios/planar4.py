@@ -2,6 +2,7 @@ r"""The 4-link planar arm of Appendix B (Figures 24-25), from ``data/planar4.jso
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Mapping
 from typing import Any
 
@@ -28,6 +29,16 @@ from . import Scenario, read_json
 __all__ = ["planar4_scenario", "run_planar4"]
 
 GUARDS = ("point", "links")
+
+
+@functools.lru_cache(maxsize=8)
+def _start_joints(lengths: tuple, limits: tuple, position: tuple, angle: float) -> np.ndarray:
+    # The out-of-reach start pose makes the inverse kinematics iterate about 0.5 s: once per
+    # data set is enough.
+    arm = PlanarArm(lengths, joint_limits=np.array(limits))
+    q0 = inverse_kinematics_planar(arm, position, angle, q_guess=[0.3, 0.5, 0.5, 0.5])
+    q0.flags.writeable = False
+    return q0
 
 
 def planar4_scenario(simulation: int = 1, *, orientation: str = "cos",
@@ -92,8 +103,8 @@ def planar4_scenario(simulation: int = 1, *, orientation: str = "cos",
     path_data = data["path"]
     path = TrapezoidalPath(path_data["points"], path_data["v_max"], path_data["a_max"])
     start = data["start"]
-    q0 = inverse_kinematics_planar(arm, start["position"], np.deg2rad(start["angle_deg"]),
-                                   q_guess=[0.3, 0.5, 0.5, 0.5])
+    q0 = _start_joints(tuple(arm.lengths), tuple(map(tuple, arm.joint_limits)),
+                       tuple(start["position"]), float(np.deg2rad(start["angle_deg"]))).copy()
     gains = data["gains"]
     obstacle_poles = (gains["obstacle"]["lambda_1"], gains["obstacle"]["lambda_2"])
     d_min = obstacle["radius"] + obstacle["safety_margin"]
