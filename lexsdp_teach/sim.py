@@ -243,21 +243,22 @@ def simulate(
             infos = {task.name: task.info() for task in tasks}
             history.info = infos
             stack = [built[name] for name in names if table[name] is not None]
-            solved = time.perf_counter()
+            t_built = time.perf_counter()
+            # the one call to the solver (a kept-stack solver object would replace it here)
             solution = solve(stack, method=method, backend=backend, bounds=bounds,
                              **solve_options)
-            integrated = time.perf_counter()
+            t_solved = time.perf_counter()
             used_backend = solution.backend
             qdd = np.asarray(solution.x, dtype=float)
             slacks = {}
             for level in solution.levels:
                 slacks.update(level.slacks)
             state = State(robot, *integrate(state.q, state.qd, qdd, dt))
-            moved = time.perf_counter()
+            t_moved = time.perf_counter()
             recorder.step(t + dt, state, qdd, table, built, infos, slacks, solution.solve_time,
-                          {"tasks": solved - start, "solve": integrated - solved,
-                           "kinematics": moved - integrated})
-            recorder.timings["record"].append(time.perf_counter() - moved)
+                          {"tasks": t_built - start, "solve": t_solved - t_built,
+                           "kinematics": t_moved - t_solved})
+            recorder.timings["record"].append(time.perf_counter() - t_moved)
             bar.update(k + 1)
             history.t.append(t)
             if stop is not None:

@@ -5,6 +5,8 @@ The finite-difference checks run over every task class (on the model of mink's
 :math:`\dot J` along random motions.
 """
 
+import zlib
+
 import numpy as np
 import pytest
 
@@ -45,6 +47,12 @@ def kinton_state(rng):
     return State(KINTON, q, rng.uniform(-0.5, 0.5, 10))
 
 
+def kinton_hover_state(rng):
+    """Platform near the origin at 1 m, so that an obstacle under it is near the arm."""
+    q = np.concatenate([rng.uniform(-0.02, 0.02, 2), [1.0], rng.uniform(-1.5, 1.5, 7)])
+    return State(KINTON, q, rng.uniform(-0.5, 0.5, 10))
+
+
 TARGET_R = rpy_to_matrix([2.9, 0.2, 1.4])
 CASES = {
     "point_obstacle_planar": (planar_state, lambda: PointObstacleAvoidance(
@@ -53,8 +61,8 @@ CASES = {
         [0.5, 0.2, 0.7], 0.3, poles=(2, 2), frame="link4", point=[0.01, 0.02, 0.03])),
     "link_obstacle_planar": (planar_state, lambda: LinkObstacleAvoidance(
         [0.6, 0.5], 0.2, poles=(10, 10))),
-    "link_obstacle_kinton": (kinton_state, lambda: LinkObstacleAvoidance(
-        [0.3, -0.2, 0.8], 0.2, poles=(2, 2))),
+    "link_obstacle_kinton": (kinton_hover_state, lambda: LinkObstacleAvoidance(
+        [0.03, 0.02, 0.86], 0.2, poles=(2, 2))),
     "joint_position_limits": (kinton_state, lambda: JointPositionLimits.of(
         KINTON, poles=(3, 3))),
     "pose_rpy": (kinton_state, lambda: PoseTracking(
@@ -92,16 +100,22 @@ def check_jacobian_finite_diff(task, state, h=1e-6, atol=1e-5):
 @pytest.mark.parametrize("case", sorted(CASES))
 def test_every_task_jacobian_and_jacobian_dot_match_finite_differences(case):
     make_state, make_task = CASES[case]
-    rng = np.random.default_rng(abs(hash(case)) % 2**32)
-    for _ in range(4):
+    rng = np.random.default_rng(zlib.crc32(case.encode()))  # the same states every run
+    checked, interior = 0, 0
+    while checked < 4:
         state = make_state(rng)
         task = make_task()
         if isinstance(task, LinkObstacleAvoidance):
-            # the closest point may not jump between a clipped end and the inside
-            geometry = task._geometry(state)
-            if any(0.0 < abs(g[5] - 0.5) < 1e-3 or g[4] == 0 for g in geometry):
+            # away from the kinks: the closest point switching between an end and the inside
+            raw = [((task.center - a) @ u) / uu for _, _, a, u, uu, *_ in task._geometry(state)
+                   if uu > 0]
+            if any(min(abs(r), abs(r - 1.0)) < 1e-3 for r in raw):
                 continue
+            interior += sum(0.0 < r < 1.0 for r in raw)
         check_jacobian_finite_diff(task, state)
+        checked += 1
+    if case.startswith("link"):
+        assert interior > 0  # the s_dot terms of J-dot were exercised
 
 
 def test_the_covered_classes_are_every_task_class():
