@@ -39,6 +39,11 @@ analytically from :math:`\dot z_j = \omega_j \times z_j`:
 
 where :math:`\omega_j` is the angular velocity of joint frame :math:`j` (caused by the joints
 before it), :math:`v_{o_j}` the velocity of its origin and :math:`v_p` that of the point.
+
+Both are computed in one place, :class:`lexsdp_teach.state.State`, which runs the forward
+kinematics once per state and caches what is asked; the methods of :class:`Robot` below are
+its one-off form (one State per call), for scripts and notebooks. A control loop makes one
+State per step.
 """
 
 from __future__ import annotations
