@@ -28,7 +28,7 @@ SCRIPT = textwrap.dedent(
     from pathlib import Path
 
     import lexsdp_teach
-    from lexsdp_teach import sim
+    from lexsdp_teach import scenarios
     from lexsdp_teach.datafiles import DATA_DIR
     from lexsdp_teach.robots import Kinton
 
@@ -37,8 +37,8 @@ SCRIPT = textwrap.dedent(
     assert DATA_DIR.resolve().is_relative_to(prefix), DATA_DIR
 
     robot = Kinton.from_data()
-    planar = sim.planar4_scenario(1).run(progress=False)
-    mission = sim.uam_mission()
+    planar = scenarios.planar4_scenario(1).run(progress=False)
+    mission = scenarios.uam_mission()
     steps = mission.run(duration=5 * mission.dt, progress=False)
     print("OK", robot.n, planar.q.shape[0], steps.q.shape[0], DATA_DIR)
     """
