@@ -17,9 +17,9 @@ from pathlib import Path
 
 PACKAGE = Path(__file__).resolve().parents[1] / "lexsdp_teach"
 
-# Target: 90 %. The tree measured 417/769 = 54.2 % on the day this check was added; the
-# threshold is that share rounded down, and is raised as hints are added until it is 0.90.
-THRESHOLD = 0.54
+# Public functions and methods of the package carry type hints on at least 90 % of their
+# parameters and returns.
+THRESHOLD = 0.90
 
 PUBLIC_DUNDERS = ("__init__", "__call__")
 
