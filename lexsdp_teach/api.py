@@ -9,15 +9,15 @@ from collections.abc import Iterable
 
 import numpy as np
 
-from .backends import default_backend, get_backend
-from .errors import InfeasibleError, MethodError, SolverError
+from .backends import available_backends, default_backend, get_backend
+from .errors import InfeasibleError, MethodError, SolverError, StackError
 from .lmi import build_level_sdp
-from .methods.cascade import LOCK_TOL, level_results, run_cascade
+from .methods.cascade import LOCK_TOL, LevelSolver, run_cascade
 from .methods.lexqp import build_level_qp
 from .methods.ls import solve_ls
 from .methods.wqp import build_wqp
 from .problems import LevelProblem
-from .solution import Solution
+from .solution import Solution, level_results
 from .tasks import Task, check_bounds, group_levels
 
 __all__ = ["METHODS", "solve", "solve_qp", "solve_sdp"]
@@ -25,76 +25,148 @@ __all__ = ["METHODS", "solve", "solve_qp", "solve_sdp"]
 METHODS = ("ls", "wqp", "lexqp", "lexsdp")
 
 
-def _check_result(res, *, what: str, backend: str, level=None, problem=None, data=None,
-                  accept_inaccurate: bool = False):
-    if res.status == "infeasible":
-        raise InfeasibleError(
-            f"{what} is infeasible (solver status {res.raw_status})",
-            level=level,
-            hint="the hard constraints (bounds, hard inequality tasks, rows kept from the levels "
-            "above) admit no common point: relax the bounds or move an inequality task to a "
-            "lower priority",
-            problem=problem if problem is not None else data,
-        )
-    usable = res.usable if accept_inaccurate else res.ok and np.all(np.isfinite(res.y))
-    if not usable:
-        raise SolverError(
-            f"backend {backend!r} did not solve {what} (status {res.raw_status})",
-            status=res.raw_status,
-            level=level,
-            hint="try another backend, or loosen the tolerances with solver_options=",
-            problem=problem if problem is not None else data,
-        )
+def _check_positive(name: str, value, *, zero_ok: bool = False) -> None:
+    ok = isinstance(value, (int, float, np.floating, np.integer)) and not isinstance(value, bool)
+    ok = ok and np.isfinite(value) and (value >= 0 if zero_ok else value > 0)
+    if not ok:
+        raise MethodError(f"{name} must be a {'non-negative' if zero_ok else 'positive'} finite "
+                          f"number, got {value!r}")
+
+
+def _level_solver(backend: str, method: str, solver_options: dict | None,
+                  single_cone: bool | None) -> LevelSolver:
+    """One backend as a level solver of the cascade: build the level's QP or SDP, solve it."""
+    module = get_backend(backend, method)
+    module.check_options(solver_options)
+    build, run = (build_level_qp, module.solve_qp) if method == "lexqp" else \
+        (build_level_sdp, module.solve_sdp)
+    extra = {"solver_options": solver_options}
+    if single_cone is not None:
+        extra["single_cone"] = single_cone
+
+    def solver(problem: LevelProblem):
+        res = run(build(problem), **extra)
+        y = None if res.y is None else res.y[: problem.k]
+        return y, res.status, res.raw_status
+
+    return solver
+
+
+def _fallbacks(method: str, backend: str) -> list[tuple[str, str]]:
+    """(method, backend) retried, with default options, when a level's point is not certified.
+
+    The same level problem, handed to another solver or in the other form (an SDP level is
+    also a QP): what a production solver does before giving up.
+    """
+    order = [("lexqp", "clarabel"), ("lexqp", "cvxpy")]
+    if method == "lexsdp":
+        order = [("lexsdp", "clarabel"), *order]
+    return [(m, b) for m, b in order if (m, b) != (method, backend)
+            and available_backends().get(b, False)]
 
 
 def _cascade(levels, n, bounds, method, backend, *, slack_weight=1.0, tol=LOCK_TOL,
-             eliminate=True, polish=True, keep_problems=False, solver_options=None,
-             single_cone=None, shortcut=False) -> Solution:
-    if not (np.isfinite(slack_weight) and slack_weight > 0):
-        raise MethodError(f"slack_weight must be positive, got {slack_weight}")
-    if not (np.isfinite(tol) and tol >= 0):
-        raise MethodError(f"tol must be >= 0, got {tol}")
-    module = get_backend(backend, method)
-    if hasattr(module, "solve_hierarchy"):  # a solver that takes the whole stack at once
-        return module.solve_hierarchy(levels, n, bounds, method=method, slack_weight=slack_weight,
-                                      tol=tol, solver_options=solver_options)
-    if method == "lexqp":
-        build, run = build_level_qp, module.solve_qp
+             eliminate=None, polish=True, keep_problems=False, solver_options=None,
+             single_cone=None, shortcut=True) -> Solution:
+    _check_positive("slack_weight", slack_weight)
+    _check_positive("tol", tol, zero_ok=True)
+    if solver_options is not None and not isinstance(solver_options, dict):
+        raise MethodError(f"solver_options must be a dict, got {type(solver_options).__name__}")
+    if single_cone is not None and (backend != "clarabel" or method != "lexsdp"):
+        raise MethodError("single_cone= applies to method='lexsdp' with backend='clarabel'")
+    if eliminate is None:
+        eliminate = choose_eliminate(levels, n)
+    if backend == "daqp":  # one call for the whole stack; its point is certified level by level
+        hierarchy = get_backend("daqp", method).solve_hierarchy(
+            levels, n, bounds, slack_weight=slack_weight, solver_options=solver_options)
+        solvers = [("daqp (hierarchy)", _at_point(hierarchy.x))] if hierarchy.ok else []
     else:
-        build, run = build_level_sdp, module.solve_sdp
-    extra = {"solver_options": solver_options}
-    if single_cone is not None:
-        if backend != "clarabel" or method != "lexsdp":
-            raise MethodError("single_cone= applies to method='lexsdp' with backend='clarabel'")
-        extra["single_cone"] = single_cone
+        solvers = [(f"{backend} ({method})",
+                    _level_solver(backend, method, solver_options, single_cone))]
+    solvers += [(f"{b} ({m})", _level_solver(b, m, None, None))
+                for m, b in _fallbacks(method, backend)]
+    sol = run_cascade(levels, n, bounds, solvers, method=method, backend=backend,
+                      eliminate=eliminate, slack_weight=slack_weight, tol=tol, polish=polish,
+                      keep_problems=keep_problems, shortcut=shortcut)
+    sol.info["eliminate"] = eliminate
+    if backend == "daqp":
+        sol.info.update(hierarchy.info, exitflag=hierarchy.flag, daqp_status=hierarchy.raw_status)
+    first = solvers[0][0] if solvers else ""
+    retried = [lv.priority for lv in sol.levels
+               if lv.attempts and lv.status not in ("analytic", "determined")
+               and not lv.attempts[-1].startswith(first)]
+    sol.info["fallback_levels"] = retried
+    return sol
 
-    def solve_level(problem: LevelProblem):
-        data = build(problem)
-        res = run(data, **extra)
-        _check_result(res, what=f"the level problem ({', '.join(problem.task_names)})",
-                      backend=backend, level=problem.priority, problem=problem,
-                      accept_inaccurate=True)
-        return res.y[: problem.k], res.status
 
-    return run_cascade(levels, n, bounds, solve_level, method=method, backend=backend,
-                       eliminate=eliminate, slack_weight=slack_weight, tol=tol, polish=polish,
-                       keep_problems=keep_problems, shortcut=shortcut)
+def _at_point(x: np.ndarray) -> LevelSolver:
+    """A level solver that answers with a given point (a one-call hierarchical solver's)."""
+    def solver(problem: LevelProblem):
+        return problem.N.T @ (x - problem.x0), "solved", "hierarchy point"
+    return solver
+
+
+def choose_eliminate(levels: list, n: int) -> bool:
+    r"""Return the default of ``eliminate``: null-space elimination unless the stack is large.
+
+    Eliminating the locked rows makes every level problem smaller but dense (:math:`E N`);
+    keeping them as constraints keeps the task rows' sparsity (joint-limit rows are
+    :math:`\pm e_j`), which Clarabel's sparse factorisation exploits. Measured on the benchmark
+    stacks (``benchmarks/bench_step.py``): elimination is faster up to about 30 unknowns,
+    constraints are 3-5x faster at 100. Rule: ``eliminate=False`` when :math:`n \ge 50` and at
+    least half of the stack's entries are zero, else ``True``.
+    """
+    if n < 50:
+        return True
+    total = sum(lv.E.size + lv.C.size for lv in levels)
+    zeros = sum(int(np.count_nonzero(lv.E == 0) + np.count_nonzero(lv.C == 0)) for lv in levels)
+    return not (total and zeros >= 0.5 * total)
 
 
 def _wqp(levels, n, bounds, method, backend, *, weight_ratio=100.0, solver_options=None):
-    if not (np.isfinite(weight_ratio) and weight_ratio > 0):
-        raise MethodError(f"weight_ratio must be positive, got {weight_ratio}")
+    _check_positive("weight_ratio", weight_ratio)
     module = get_backend(backend, method)
+    module.check_options(solver_options)
     t0 = time.perf_counter()
     qp, weights = build_wqp(levels, n, bounds, weight_ratio=weight_ratio)
     res = module.solve_qp(qp, solver_options=solver_options)
-    _check_result(res, what="the weighted QP", backend=backend, data=qp)
+    if not (res.ok and np.all(np.isfinite(res.y))):
+        _explain_wqp_failure(levels, n, bounds, res, backend, qp)
     x = res.y[:n]
     results = level_results(levels, x, 1.0)
     for r in results:
         r.status = res.status
     return Solution(x=x, levels=results, method="wqp", backend=backend,
                     solve_time=time.perf_counter() - t0, info={"weights": weights, "qp": qp})
+
+
+def _explain_wqp_failure(levels, n, bounds, res, backend, qp) -> None:
+    """Raise InfeasibleError if the hard rows are shown empty, SolverError otherwise.
+
+    The proof: one level with every inequality task, solved (and certified) by the cascade;
+    its optimal cost is the least squared violation of the hard rows, zero exactly when they
+    have a common point.
+    """
+    hard = [t for lv in levels for t in lv.tasks if not t.is_equality]
+    if hard:
+        phase1 = solve([t.with_priority(1) for t in hard], method="lexqp", bounds=bounds)
+        cost = phase1.costs[0]
+        scale = sum(float(np.sum(np.abs(t.rhs[np.isfinite(t.rhs)]))) for t in hard) + 1.0
+        if cost > 1e-9 * scale**2:
+            violated = [f"{t.name} rows {np.flatnonzero(phase1.residual(t.name) > 1e-9).tolist()}"
+                        for t in hard if np.any(phase1.residual(t.name) > 1e-9)]
+            raise InfeasibleError(
+                "the weighted QP is infeasible: its hard inequality tasks (and the bounds) admit "
+                f"no common point; the least total violation is {cost:.3g}, on "
+                + "; ".join(violated),
+                hint="the weighted QP makes every inequality task hard: use method='lexqp', "
+                "which gives them priorities, or relax them",
+                problem=qp)
+    raise SolverError(
+        f"backend {backend!r} did not solve the weighted QP (status {res.raw_status})",
+        status=res.raw_status,
+        hint="try another backend, or loosen the tolerances with solver_options=",
+        problem=qp)
 
 
 def _ls(levels, n, bounds, method, backend, **options):
@@ -111,6 +183,22 @@ _DISPATCH = {"ls": _ls, "wqp": _wqp, "lexqp": _cascade, "lexsdp": _cascade}
 def _options_of(func) -> list[str]:
     params = list(inspect.signature(func).parameters.values())
     return [p.name for p in params if p.kind is p.KEYWORD_ONLY]
+
+
+def _task_list(tasks) -> list[Task]:
+    if tasks is None:
+        raise StackError("solve() got None instead of a list of tasks",
+                         hint="pass a list, e.g. solve([Task.equality(...), ...])")
+    if isinstance(tasks, Task):
+        raise StackError(f"solve() takes a list of tasks, got one Task ({tasks.name!r})",
+                         task=tasks.name, hint="wrap it in a list: solve([task])")
+    try:
+        if isinstance(tasks, (str, bytes)):
+            raise TypeError
+        return list(tasks)
+    except TypeError as exc:
+        raise StackError(f"solve() takes a list of tasks, got a {type(tasks).__name__}",
+                         hint="pass a list, e.g. solve([Task.equality(...), ...])") from exc
 
 
 def solve(tasks: Iterable[Task], method: str = "lexqp", backend: str | None = None,
@@ -139,11 +227,20 @@ def solve(tasks: Iterable[Task], method: str = "lexqp", backend: str | None = No
         ``wqp``: ``weight_ratio`` (default 100), ``solver_options``.
         ``lexqp``/``lexsdp``: ``slack_weight`` :math:`\rho` (default 1), ``tol`` (violation
         above which a row is locked, default 1e-7), ``eliminate`` (null-space reduction of
-        locked equalities, default True), ``polish`` (default True), ``keep_problems``
+        locked equalities; default ``None``: chosen by :func:`choose_eliminate`, True below
+        50 unknowns or for dense stacks), ``polish`` (default True), ``keep_problems``
         (store each :class:`~lexsdp_teach.problems.LevelProblem`), ``solver_options`` (dict
-        passed to the solver), ``shortcut`` (skip the solver on levels whose unconstrained
-        least-squares optimum is feasible, default False), and for ``lexsdp`` with Clarabel
+        passed to the solver; unknown keys raise :class:`~lexsdp_teach.MethodError`),
+        ``shortcut`` (try each level's unconstrained least-squares optimum first and skip the
+        solver when it is certified, default True), and for ``lexsdp`` with Clarabel
         ``single_cone`` (the whole :math:`F` in one PSD cone).
+
+    Every level's point is certified (feasibility and KKT conditions, see
+    :mod:`lexsdp_teach.certify`) before it is accepted; a level whose point fails is solved
+    again by another solver (``LevelResult.attempts`` says which), and
+    :class:`~lexsdp_teach.SolverError` names the level when none succeeds.
+    :class:`~lexsdp_teach.InfeasibleError` means the hard constraints themselves are empty
+    (the box, or the weighted QP's hard inequalities).
 
     Returns
     -------
@@ -152,7 +249,7 @@ def solve(tasks: Iterable[Task], method: str = "lexqp", backend: str | None = No
     """
     if method not in METHODS:
         raise MethodError(f"unknown method {method!r}", hint=f"choose one of {list(METHODS)}")
-    tasks = list(tasks)
+    tasks = _task_list(tasks)
     levels = group_levels(tasks)
     n = tasks[0].n
     bounds = check_bounds(bounds, n)

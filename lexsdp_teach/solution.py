@@ -7,12 +7,15 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["LevelResult", "Solution"]
+__all__ = ["LevelResult", "Solution", "level_results"]
 
 
-@dataclass
 class LevelResult:
     r"""What happened at one priority level.
+
+    The residuals, slacks and cost are computed from the final :math:`x` the first time one of
+    them is read (a control loop that reads only ``x`` does not pay for them); every field can
+    be assigned.
 
     Attributes
     ----------
@@ -36,11 +39,28 @@ class LevelResult:
     locked_rows
         For each inequality task, the indices of the rows locked as equalities
         :math:`c_k x = c_k x^*` for lower levels (violated at this level, line 15).
+    constant_rows
+        For each task, the indices of the rows whose value the levels above already fixed
+        (reduced to their free directions they are round-off, below
+        :data:`lexsdp_teach.linalg.RANK_RTOL` of their norm): they are no rows of the level
+        problem, their residual is a constant. A row repeated at a lower priority is one.
+    inactive_rows
+        For each inequality task, the rows that could not be active: right-hand side ``+inf``,
+        or so far from the current point that they were left out of the level problem (checked
+        afterwards; see :mod:`lexsdp_teach.methods.cascade`).
     status
-        ``"solved"`` or ``"almost_solved"`` (the solver's word), ``"certified"`` (the solver
-        stopped early but its point polished to a certified optimum), ``"analytic"`` (least
-        squares, or a level skipped by ``shortcut=True``), ``"determined"`` (no freedom was
-        left, nothing to solve).
+        ``"solved"``: the level's point passed the certificate
+        (:func:`lexsdp_teach.certify.certify_level`: feasible, and the KKT conditions hold);
+        ``"certified"``: the solver stopped early but its point polished to a certified optimum;
+        ``"analytic"``: no solver was needed (least squares, or the level's unconstrained
+        optimum is feasible, certified the same way); ``"determined"``: no freedom was left;
+        ``"uncertified"``: ``polish=False`` and the solver's point did not pass the certificate
+        (accepted as asked, to study raw solver output).
+    certificate
+        The :class:`~lexsdp_teach.certify.Certificate` of the accepted point (feasibility,
+        KKT residual, active rows), or None.
+    attempts
+        What was tried at this level, in order, e.g. ``["clarabel: Solved, certified"]``.
     solve_time
         Wall time spent on this level, seconds.
     dof_before, dof_after
@@ -50,27 +70,87 @@ class LevelResult:
         ``build_level_sdp``), kept when ``solve(..., keep_problems=True)``.
     """
 
-    priority: int
-    task_names: tuple[str, ...]
-    cost: float = 0.0
-    residuals: dict[str, np.ndarray] = field(default_factory=dict)
-    slacks: dict[str, np.ndarray] = field(default_factory=dict)
-    kept_rows: dict[str, np.ndarray] = field(default_factory=dict)
-    locked_rows: dict[str, np.ndarray] = field(default_factory=dict)
-    status: str = ""
-    solve_time: float = 0.0
-    dof_before: int | None = None
-    dof_after: int | None = None
-    problem: Any = None
+    _LAZY = ("cost", "residuals", "slacks")
+
+    def __init__(self, priority: int, task_names: tuple[str, ...], *, tasks: tuple = (),
+                 x: np.ndarray | None = None, slack_weight: float = 1.0,
+                 status: str = "", solve_time: float = 0.0, dof_before: int | None = None,
+                 dof_after: int | None = None, problem: Any = None,
+                 kept_rows: dict | None = None, locked_rows: dict | None = None,
+                 constant_rows: dict | None = None, inactive_rows: dict | None = None,
+                 certificate: Any = None, attempts: list[str] | None = None) -> None:
+        self.priority = priority
+        self.task_names = tuple(task_names)
+        self.status = status
+        self.solve_time = solve_time
+        self.dof_before = dof_before
+        self.dof_after = dof_after
+        self.problem = problem
+        self.kept_rows = {} if kept_rows is None else kept_rows
+        self.locked_rows = {} if locked_rows is None else locked_rows
+        self.constant_rows = {} if constant_rows is None else constant_rows
+        self.inactive_rows = {} if inactive_rows is None else inactive_rows
+        self.certificate = certificate
+        self.attempts = [] if attempts is None else attempts
+        self._source = (tasks, x, slack_weight)
+        self._values: dict[str, Any] | None = None
+
+    def _evaluate(self) -> dict[str, Any]:
+        if self._values is None:
+            tasks, x, rho = self._source
+            residuals, slacks, cost = {}, {}, 0.0
+            if x is not None:
+                for t in tasks:
+                    r = t.J @ x - t.rhs
+                    if t.is_equality:
+                        residuals[t.name] = r
+                        cost += float(r @ r)
+                    else:
+                        w = np.maximum(r, 0.0)
+                        slacks[t.name] = w
+                        cost += rho * float(w @ w)
+            self._values = {"cost": cost, "residuals": residuals, "slacks": slacks}
+        return self._values
+
+    cost = property(lambda self: self._evaluate()["cost"],
+                    lambda self, v: self._evaluate().__setitem__("cost", v))
+    residuals = property(lambda self: self._evaluate()["residuals"],
+                         lambda self, v: self._evaluate().__setitem__("residuals", v))
+    slacks = property(lambda self: self._evaluate()["slacks"],
+                      lambda self, v: self._evaluate().__setitem__("slacks", v))
 
     def summary(self) -> str:
         """Return a one-line human-readable summary."""
         locked = sum(len(v) for v in self.locked_rows.values())
-        return (
-            f"priority {self.priority}: {', '.join(self.task_names)} | cost {self.cost:.3g}"
-            f" | rows locked {locked} | dof {self.dof_before}->{self.dof_after}"
-            f" | {self.status}"
-        )
+        constant = sum(len(v) for v in self.constant_rows.values())
+        text = (f"priority {self.priority}: {', '.join(self.task_names)} | cost {self.cost:.3g}"
+                f" | rows locked {locked} | dof {self.dof_before}->{self.dof_after}"
+                f" | {self.status}")
+        return text + (f" | constant rows {constant}" if constant else "")
+
+    def __repr__(self) -> str:
+        return (f"LevelResult(priority={self.priority}, task_names={self.task_names}, "
+                f"status={self.status!r}, dof {self.dof_before}->{self.dof_after})")
+
+
+def level_results(levels: list, x: np.ndarray, slack_weight: float) -> list[LevelResult]:
+    r"""Return one :class:`LevelResult` per level, residuals and slacks evaluated lazily at ``x``.
+
+    Parameters
+    ----------
+    levels
+        :class:`~lexsdp_teach.tasks.Level` objects, highest priority first.
+    x
+        The solution, shape ``(n,)``.
+    slack_weight
+        :math:`\rho` of the level cost.
+
+    Returns
+    -------
+    list of LevelResult
+    """
+    return [LevelResult(lv.priority, lv.names, tasks=lv.tasks, x=x, slack_weight=slack_weight)
+            for lv in levels]
 
 
 @dataclass

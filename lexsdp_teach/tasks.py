@@ -36,9 +36,24 @@ class Kind(str, Enum):
     INEQUALITY = "inequality"
 
 
+def _real_array(name: str, what: str, value) -> np.ndarray:
+    """``value`` as a float array; complex or non-numeric input raises TaskError."""
+    try:
+        raw = np.asarray(value)
+    except (TypeError, ValueError) as exc:
+        raise TaskError(f"{what} is not numeric ({exc})", task=name) from exc
+    if np.iscomplexobj(raw):
+        raise TaskError(f"{what} is complex (dtype {raw.dtype}); tasks are real",
+                        task=name, hint="pass the real part, e.g. np.real(...), if that is meant")
+    try:
+        return np.array(raw, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise TaskError(f"{what} is not numeric ({exc})", task=name) from exc
+
+
 def _as_matrix(name: str, J) -> np.ndarray:
     try:
-        J = np.array(J, dtype=float)
+        J = _real_array(name, "J", J)
     except (TypeError, ValueError) as exc:
         raise TaskError(f"J is not numeric ({exc})", task=name) from exc
     if J.ndim == 1:
@@ -62,11 +77,8 @@ def _as_matrix(name: str, J) -> np.ndarray:
     return J
 
 
-def _as_rhs(name: str, rhs, rows: int) -> np.ndarray:
-    try:
-        rhs = np.array(rhs, dtype=float).reshape(-1)
-    except (TypeError, ValueError) as exc:
-        raise TaskError(f"rhs is not numeric ({exc})", task=name) from exc
+def _as_rhs(name: str, rhs, rows: int, inequality: bool) -> np.ndarray:
+    rhs = _real_array(name, "rhs", rhs).reshape(-1)
     if rhs.size == 1 and rows > 1:
         raise TaskError(
             f"rhs has 1 entry but J has {rows} rows",
@@ -79,11 +91,17 @@ def _as_rhs(name: str, rhs, rows: int) -> np.ndarray:
             task=name,
             hint="give one right-hand side value per row of J",
         )
-    if not np.all(np.isfinite(rhs)):
+    if inequality and np.any(rhs == -np.inf):
         raise TaskError(
-            f"rhs contains NaN or inf (first at entry {int(np.argmax(~np.isfinite(rhs)))})",
+            f"rhs entry {int(np.argmax(rhs == -np.inf))} is -inf: J x <= -inf can never hold",
+            task=name, hint="+inf means 'no bound' (the row is dropped); -inf has no meaning")
+    bad = np.isnan(rhs) | (np.isinf(rhs) if not inequality else False)
+    if np.any(bad):
+        raise TaskError(
+            f"rhs contains NaN or inf (first at entry {int(np.argmax(bad))})",
             task=name,
-            hint="check the task reference and gains that built the right-hand side",
+            hint="check the task reference and gains that built the right-hand side"
+            + ("" if inequality else "; only an inequality row may have rhs +inf (no bound)"),
         )
     return rhs
 
@@ -149,7 +167,7 @@ class Task:
                 raise TaskError(f"weight must be positive and finite, got {weight}", task=name)
             weight = float(weight)
         J = _as_matrix(name, self.J)
-        rhs = _as_rhs(name, self.rhs, J.shape[0])
+        rhs = _as_rhs(name, self.rhs, J.shape[0], kind is Kind.INEQUALITY)
         J.setflags(write=False)
         rhs.setflags(write=False)
         object.__setattr__(self, "J", J)
@@ -314,6 +332,9 @@ def check_bounds(bounds, n: int) -> tuple[np.ndarray, np.ndarray] | None:
     """
     if bounds is None:
         return None
+    if isinstance(bounds, (str, bytes, dict)) or not hasattr(bounds, "__len__"):
+        raise StackError(f"bounds must be a pair (lower, upper), got {bounds!r}",
+                         hint="e.g. bounds=(-a_max, a_max)")
     try:
         lower, upper = bounds
     except (TypeError, ValueError) as exc:
@@ -322,7 +343,14 @@ def check_bounds(bounds, n: int) -> tuple[np.ndarray, np.ndarray] | None:
         ) from exc
     out = []
     for label, v in (("lower", lower), ("upper", upper)):
-        v = np.array(v, dtype=float).reshape(-1)
+        try:
+            raw = np.asarray(v)
+            if np.iscomplexobj(raw):
+                raise StackError(f"the {label} bound is complex", hint="bounds are real")
+            v = np.array(raw, dtype=float).reshape(-1)
+        except (TypeError, ValueError) as exc:
+            raise StackError(f"the {label} bound is not numeric: {v!r}",
+                             hint="give a number or an array of n numbers") from exc
         if v.size == 1:
             v = np.full(n, v[0])
         if v.size != n:

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from fractions import Fraction
+
 import numpy as np
 
 from lexsdp_teach import Task
@@ -61,3 +63,168 @@ def random_stack(rng: np.random.Generator, n: int, levels: int, *, inequalities:
         tasks.append(Task.equality("regularisation", np.eye(n), np.zeros(n),
                                    priority=levels + 1))
     return tasks
+
+
+# ---------------------------------------------------------------------------- references
+def exact_equality_costs(tasks: list[Task]) -> list[Fraction]:
+    r"""Level costs of the strict hierarchy of an equality stack, in exact rational arithmetic.
+
+    Independent of the package: level by level, :math:`\min \|E x - g\|^2` over the affine
+    set :math:`x = x_0 + N z` the levels above left (normal equations are exact here), then
+    :math:`N \leftarrow N\,\mathrm{null}(E N)`. Entries must be exact in floating point
+    (small integers).
+    """
+    n = tasks[0].n
+    x0 = [Fraction(0)] * n
+    N = [[Fraction(int(i == j)) for j in range(n)] for i in range(n)]
+    costs = []
+    for p in sorted({t.priority for t in tasks}):
+        E = [[Fraction(v) for v in row] for t in tasks if t.priority == p for row in t.J]
+        g = [Fraction(v) for t in tasks if t.priority == p for v in t.rhs]
+        k = len(N[0]) if N else 0
+        r = [gi - sum(e * x for e, x in zip(row, x0, strict=True))
+             for row, gi in zip(E, g, strict=True)]
+        if k:
+            EN = _matmul(E, N)
+            ENt = _transpose(EN)
+            z = _solve_consistent(_matmul(ENt, EN),
+                                  [sum(a * b for a, b in zip(col, r, strict=True)) for col in ENt])
+            x0 = [x + sum(N[i][j] * z[j] for j in range(k)) for i, x in enumerate(x0)]
+            B = _null_basis(EN, k)
+            N = _matmul(N, B) if B else []
+        res = [sum(e * x for e, x in zip(row, x0, strict=True)) - gi for row, gi in zip(E, g,
+                                                                                         strict=True)]
+        costs.append(sum(v * v for v in res))
+    return costs
+
+
+def _transpose(M):
+    return [list(col) for col in zip(*M, strict=True)] if M else []
+
+
+def _matmul(A, B):
+    Bt = _transpose(B)
+    return [[sum(a * b for a, b in zip(row, col, strict=True)) for col in Bt] for row in A]
+
+
+def _rref(M, cols: int):
+    M = [row[:] for row in M]
+    pivots, r = [], 0
+    for c in range(cols):
+        pivot = next((i for i in range(r, len(M)) if M[i][c] != 0), None)
+        if pivot is None:
+            continue
+        M[r], M[pivot] = M[pivot], M[r]
+        M[r] = [v / M[r][c] for v in M[r]]
+        for i in range(len(M)):
+            if i != r and M[i][c] != 0:
+                M[i] = [a - M[i][c] * b for a, b in zip(M[i], M[r], strict=True)]
+        pivots.append(c)
+        r += 1
+    return M, pivots
+
+
+def _null_basis(M, k: int):
+    """Columns spanning the null space of M (exact), as a k x (k - rank) matrix."""
+    R, pivots = _rref(M, k) if M else ([], [])
+    free = [c for c in range(k) if c not in pivots]
+    basis = []
+    for f in free:
+        v = [Fraction(0)] * k
+        v[f] = Fraction(1)
+        for row, pc in zip(R, pivots, strict=False):
+            v[pc] = -row[f]
+        basis.append(v)
+    return _transpose(basis) if basis else []
+
+
+def _solve_consistent(A, b):
+    """One solution of the consistent system A z = b (exact)."""
+    k = len(A[0]) if A else 0
+    R, pivots = _rref([row + [bi] for row, bi in zip(A, b, strict=True)], k)
+    z = [Fraction(0)] * k
+    for row, pc in zip(R, pivots, strict=False):
+        z[pc] = row[k]
+    return z
+
+
+class ReferenceFailed(RuntimeError):
+    """The reference itself could not solve a level (the example is then skipped)."""
+
+
+def cvxpy_cascade_costs(tasks: list[Task], bounds=None, slack_weight: float = 1.0,
+                        tol: float = 1e-7) -> list[float]:
+    r"""Level costs of the strict hierarchy by a plain cvxpy cascade, independent of the package.
+
+    Each level: :math:`\min \|E x - g\|^2 + \rho\|w\|^2` s.t. :math:`C x - w \le d`, the box,
+    the kept inequality rows of the levels above, and :math:`Q^\top x = Q^\top x^*_{above}` with
+    :math:`Q` an orthonormal basis of the *row space* of every row locked above (found by an SVD
+    with a relative cutoff), so that a row repeated below adds no constraint. Rows with rhs
+    ``+inf`` are dropped, and so are rows and bounds farther than 1e8 from the origin (they
+    are never active on these small stacks, and left in they spoil Clarabel's accuracy: this
+    reference is plain, not robust).
+    """
+    import cvxpy as cp
+
+    n = tasks[0].n
+    locked = np.zeros((0, n))
+    kept_C, kept_d = np.zeros((0, n)), np.zeros(0)
+    costs, x_prev = [], np.zeros(n)
+    for p in sorted({t.priority for t in tasks}):
+        level = [t for t in tasks if t.priority == p]
+        E = np.vstack([t.J for t in level if t.is_equality] or [np.zeros((0, n))])
+        g = np.concatenate([t.rhs for t in level if t.is_equality] or [np.zeros(0)])
+        C = np.vstack([t.J for t in level if not t.is_equality] or [np.zeros((0, n))])
+        d = np.concatenate([t.rhs for t in level if not t.is_equality] or [np.zeros(0)])
+        with np.errstate(divide="ignore", invalid="ignore"):
+            live = np.isfinite(d) & ~(d / np.linalg.norm(C, axis=1) > 1e8)
+        x = cp.Variable(n)
+        cons, cost = [], 0.0
+        if live.any():
+            w = cp.Variable(int(live.sum()))
+            cons.append(C[live] @ x - w <= d[live])
+            cost = slack_weight * cp.sum_squares(w)
+        if kept_C.shape[0]:
+            cons.append(kept_C @ x <= kept_d)
+        if bounds is not None:
+            lo, up = (np.broadcast_to(v, (n,)).astype(float) for v in bounds)
+            lo_live, up_live = np.abs(lo) < 1e8, np.abs(up) < 1e8
+            cons += [x[lo_live] >= lo[lo_live], x[up_live] <= up[up_live]]
+        Q = _row_space(locked)
+        if Q.shape[1]:
+            cons.append(Q.T @ x == Q.T @ x_prev)
+        if E.shape[0]:
+            cost = cost + cp.sum_squares(E @ x - g)
+        problem = cp.Problem(cp.Minimize(cost), cons)
+        for tolerance in (1e-12, 1e-9):
+            try:
+                problem.solve(solver=cp.CLARABEL, tol_gap_abs=tolerance, tol_gap_rel=tolerance,
+                              tol_feas=tolerance)
+            except cp.error.SolverError:
+                continue
+            if problem.status == cp.OPTIMAL:
+                break
+        if problem.status != cp.OPTIMAL or x.value is None:
+            raise ReferenceFailed(f"the reference cascade failed at priority {p}")
+        xs = np.asarray(x.value, dtype=float)
+        res_in = C @ xs - d
+        viol = live & (res_in > tol * np.maximum(1.0, np.linalg.norm(C, axis=1)))
+        keep = live & ~viol
+        locked = np.vstack([locked, E, C[viol]])
+        kept_C = np.vstack([kept_C, C[keep]])
+        kept_d = np.concatenate([kept_d, np.maximum(d[keep], C[keep] @ xs)])
+        x_prev = xs
+        r_e = E @ xs - g
+        costs.append(float(r_e @ r_e + slack_weight * np.sum(np.maximum(res_in[live], 0) ** 2)))
+    return costs
+
+
+def _row_space(M: np.ndarray) -> np.ndarray:
+    if M.shape[0] == 0:
+        return np.zeros((M.shape[1], 0))
+    norms = np.linalg.norm(M, axis=1)
+    S = M[norms > 0] / norms[norms > 0, None]
+    if S.shape[0] == 0:
+        return np.zeros((M.shape[1], 0))
+    _, s, Vt = np.linalg.svd(S, full_matrices=False)
+    return Vt[s > 1e-9].T

@@ -89,25 +89,43 @@ def test_wqp_with_conflicting_hard_inequalities_is_infeasible(backend):
 
 
 def test_solver_failure_names_the_level_and_status(monkeypatch):
-    from lexsdp_teach.backends import clarabel_
+    from lexsdp_teach.backends import clarabel_, cvxpy_
 
     def broken(qp, **kw):
         return BackendResult(y=None, status="failed", raw_status="MaxIterations")
 
     monkeypatch.setattr(clarabel_, "solve_qp", broken)
+    monkeypatch.setattr(cvxpy_, "solve_qp", broken)  # the fallback fails too
     with pytest.raises(SolverError, match="MaxIterations") as err:
-        solve(STACK, method="lexqp", backend="clarabel")
-    assert err.value.level == 1 and err.value.status == "MaxIterations"
+        solve(STACK, method="lexqp", backend="clarabel", shortcut=False)
+    assert err.value.level == 1 and "MaxIterations" in err.value.status
+    assert "limit" in str(err.value)  # the level's task
     assert err.value.problem is not None and "another backend" in str(err.value)
 
 
 def test_solver_returning_nan_is_an_error(monkeypatch):
+    from lexsdp_teach.backends import clarabel_, cvxpy_
+
+    def nan(qp, **kw):
+        return BackendResult(y=np.full(qp.n_y, np.nan), status="solved", raw_status="Solved")
+
+    monkeypatch.setattr(clarabel_, "solve_qp", nan)
+    monkeypatch.setattr(cvxpy_, "solve_qp", nan)
+    with pytest.raises(SolverError):
+        solve(STACK, method="lexqp", shortcut=False)
+
+
+def test_a_failing_backend_is_replaced_and_the_result_says_so(monkeypatch):
     from lexsdp_teach.backends import clarabel_
 
+    good = solve(STACK, method="lexqp", shortcut=False)
     monkeypatch.setattr(clarabel_, "solve_qp", lambda qp, **kw: BackendResult(
-        y=np.full(qp.n_y, np.nan), status="solved", raw_status="Solved"))
-    with pytest.raises(SolverError):
-        solve(STACK, method="lexqp")
+        y=None, status="infeasible", raw_status="PrimalInfeasible"))
+    sol = solve(STACK, method="lexqp", shortcut=False)
+    np.testing.assert_allclose(sol.x, good.x, atol=1e-8)
+    assert sol.info["fallback_levels"] == [1, 2, 3]
+    assert sol.level(1).attempts[0].startswith("clarabel (lexqp): PrimalInfeasible")
+    assert "cvxpy" in sol.level(1).attempts[-1]
 
 
 def test_missing_backend_package_names_the_extra(monkeypatch):
@@ -142,3 +160,40 @@ def test_solve_qp_and_sdp_directly():
     assert qp.objective(qp_res.y) == pytest.approx(sdp_res.y[-1], abs=1e-6)
     with pytest.raises(MethodError):
         solve_qp(build_level_qp(problem), backend="sdpa")
+
+
+@pytest.mark.parametrize("tasks", [None, STACK[0], 3, "task"])
+def test_solve_wants_a_list_of_tasks(tasks):
+    with pytest.raises(StackError, match="list"):
+        solve(tasks)
+
+
+@pytest.mark.parametrize("option", [{"sv_cutoff": np.nan}, {"sv_cutoff": -1.0},
+                                    {"damping": np.nan}, {"damping": "x"}])
+def test_bad_ls_options(option):
+    with pytest.raises(MethodError):
+        solve(STACK[1:], method="ls", **option)
+
+
+@pytest.mark.parametrize("option", [{"tol": np.nan}, {"slack_weight": -1.0},
+                                    {"solver_options": "fast"}])
+def test_bad_cascade_options(option):
+    with pytest.raises(MethodError):
+        solve(STACK, method="lexqp", **option)
+
+
+@pytest.mark.parametrize("method, backend", [("lexqp", "clarabel"), ("lexqp", "cvxpy"),
+                                             ("lexsdp", "clarabel"), ("lexsdp", "cvxpy"),
+                                             ("lexsdp", "sdpa"), ("lexqp", "daqp"),
+                                             ("wqp", "clarabel"), ("wqp", "cvxpy")])
+def test_unknown_solver_options_are_named_on_every_backend(method, backend):
+    if not available_backends()[backend]:
+        pytest.skip(f"{backend} not installed")
+    with pytest.raises(MethodError, match="bogus_setting"):
+        solve(STACK, method=method, backend=backend, solver_options={"bogus_setting": 1})
+
+
+def test_tiny_weights_warn():
+    tasks = [Task.equality(f"t{p}", [1.0, float(p)], [1.0], priority=p) for p in range(1, 8)]
+    with pytest.warns(UserWarning, match="below"):
+        solve(tasks, method="wqp", weight_ratio=100.0)

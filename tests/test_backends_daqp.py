@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 from reference_problems import random_stack, uam_like_stack
 
-from lexsdp_teach import InfeasibleError, MethodError, SolverError, Task, solve
+from lexsdp_teach import MethodError, Task, solve
 from lexsdp_teach.backends import BACKENDS, available_backends, daqp_
 from lexsdp_teach.tasks import check_bounds, group_levels
 
@@ -35,9 +35,6 @@ def test_registered():
     assert BACKENDS["daqp"][3] == frozenset({"lexqp"})
     with pytest.raises(MethodError, match="does not implement"):
         solve(uam_like_stack(np.random.default_rng(0)), method="lexsdp", backend="daqp")
-    with pytest.raises(MethodError, match="lexqp"):
-        daqp_.solve_hierarchy(group_levels([Task.equality("a", [1.0], [1.0])]), 1, None,
-                              method="lexsdp")
 
 
 @pytest.mark.parametrize("seed", range(12))
@@ -98,13 +95,12 @@ def test_records_match_the_cascade():
         tasks = uam_like_stack(np.random.default_rng(seed))
         sol, ref = _agree(tasks, bounds=(-1.5, 1.5))
         for a, b in zip(sol.levels, ref.levels, strict=True):
-            assert (a.dof_before, a.dof_after, a.status) == (b.dof_before, b.dof_after,
-                                                             b.status)
+            assert (a.dof_before, a.dof_after) == (b.dof_before, b.dof_after)
+            assert a.certificate is None or a.certificate.ok
             assert set(a.residuals) == set(b.residuals)
             for name in b.kept_rows:
                 np.testing.assert_array_equal(a.kept_rows[name], b.kept_rows[name])
                 np.testing.assert_array_equal(a.locked_rows[name], b.locked_rows[name])
-        assert isinstance(sol.levels[0], daqp_.HierarchyLevelResult)
         assert "rows locked" in sol.summary()
 
 
@@ -114,7 +110,7 @@ def test_lazy_records_can_be_assigned():
     lv.status = "checked"
     lv.dof_after = 3
     assert (lv.status, lv.dof_after) == ("checked", 3)
-    assert sol.levels[1].status in ("solved", "determined")
+    assert sol.levels[1].status in ("solved", "analytic", "determined")
 
 
 def test_a_row_of_zeros_is_reported_not_solved():
@@ -143,41 +139,56 @@ def test_a_kept_workspace_gives_the_new_answer():
 
 
 class _FakeModel:
-    def __init__(self, flags):
-        self.flags = list(flags)
+    """A DAQP model whose exit flags come from a shared list (a model is set up per call)."""
+
+    flags: list = []
+
+    def __init__(self):
         self.settings = {}
 
     def setup(self, *args, **kwargs):
         return 1, 0.0
 
-    def update(self, **kwargs):
-        return 0
-
     def soft_weights(self, **kwargs):
         pass
 
     def solve(self):
-        flag = self.flags.pop(0)
-        return np.zeros(3), 0.0, flag, {"iterations": 1, "solve_time": 0.0}
+        flag = _FakeModel.flags.pop(0) if _FakeModel.flags else 1
+        return np.full(3, 0.123), 0.0, flag, {"iterations": 1, "solve_time": 0.0}
 
 
-@pytest.mark.parametrize("flag, error, status", [(-4, SolverError, "ITERLIMIT"),
-                                                 (3, SolverError, "LEVEL_FAILED"),
-                                                 (-1, InfeasibleError, None)])
-def test_failures_are_mapped(monkeypatch, flag, error, status):
+@pytest.mark.parametrize("flag, status", [(-4, "ITERLIMIT"), (3, "LEVEL_FAILED"),
+                                          (-1, "INFEASIBLE")])
+def test_a_failed_hierarchy_falls_back_to_the_cascade_and_says_so(monkeypatch, flag, status):
+    """A soft-weighted hierarchy that fails (or claims infeasibility: inequality tasks are soft,
+    so it cannot be) is no answer: every level is solved by the cascade instead."""
     daqp_.clear_cache()
-    monkeypatch.setattr(daqp_.daqp, "Model", lambda: _FakeModel([flag] * 3))
+    monkeypatch.setattr(_FakeModel, "flags", [flag] * 3)
+    monkeypatch.setattr(daqp_.daqp, "Model", _FakeModel)
     tasks = uam_like_stack(np.random.default_rng(0), n=3)
-    with pytest.raises(error) as info:
-        solve(tasks, method="lexqp", backend="daqp")
-    if status:
-        assert info.value.status == status
-    assert daqp_.cache_info()["size"] == 0  # a failed workspace is not kept
+    sol = solve(tasks, method="lexqp", backend="daqp")
+    ref = solve(tasks, method="lexqp", backend="clarabel")
+    np.testing.assert_allclose(sol.x, ref.x, atol=1e-9)
+    assert sol.info["daqp_status"] == status
+    assert all(not lv.attempts or "daqp" not in lv.attempts[0] for lv in sol.levels)
+
+
+def test_a_wrong_hierarchy_point_is_not_accepted(monkeypatch):
+    """DAQP claims success with a wrong point: the certificate rejects it level by level."""
+    monkeypatch.setattr(_FakeModel, "flags", [1])
+    monkeypatch.setattr(daqp_.daqp, "Model", _FakeModel)
+    tasks = uam_like_stack(np.random.default_rng(0), n=3)
+    sol = solve(tasks, method="lexqp", backend="daqp", shortcut=False)
+    ref = solve(tasks, method="lexqp", backend="clarabel")
+    np.testing.assert_allclose(sol.x, ref.x, atol=1e-8)
+    assert sol.info["fallback_levels"]
+    assert any("not certified" in a for lv in sol.levels for a in lv.attempts)
 
 
 def test_a_failed_solve_is_retried_with_a_larger_weight(monkeypatch):
     daqp_.clear_cache()
-    monkeypatch.setattr(daqp_.daqp, "Model", lambda: _FakeModel([3, 2]))
+    monkeypatch.setattr(_FakeModel, "flags", [3, 2])
+    monkeypatch.setattr(daqp_.daqp, "Model", _FakeModel)
     sol = solve(uam_like_stack(np.random.default_rng(0), n=3), method="lexqp", backend="daqp")
     assert sol.info["rho"] == daqp_.FALLBACK_RHO[0]
     daqp_.clear_cache()
@@ -194,7 +205,7 @@ def test_solver_options():
 def test_backend_call_on_grouped_levels():
     tasks = uam_like_stack(np.random.default_rng(2))
     levels = group_levels(tasks)
-    sol = daqp_.solve_hierarchy(levels, 10, check_bounds((-2.0, 2.0), 10))
+    res = daqp_.solve_hierarchy(levels, 10, check_bounds((-2.0, 2.0), 10))
     ref = solve(tasks, method="lexqp", backend="clarabel", bounds=(-2.0, 2.0))
-    np.testing.assert_allclose(sol.x, ref.x, atol=TOL)
-    assert sol.backend == "daqp" and sol.method == "lexqp"
+    np.testing.assert_allclose(res.x, ref.x, atol=TOL)
+    assert res.ok and res.raw_status in ("OPTIMAL", "SOFT_OPTIMAL")

@@ -14,4 +14,4 @@ def test_sdpa_agrees_and_is_quiet(capfd):
     np.testing.assert_allclose(sol.x, ref.x, atol=1e-6)
     out, err = capfd.readouterr()
     assert out == "" and err == ""
-    assert {lv.status for lv in sol.levels} <= {"solved", "almost_solved", "determined"}
+    assert {lv.status for lv in sol.levels} <= {"solved", "certified", "analytic", "determined"}

@@ -97,7 +97,7 @@ def test_an_early_stopped_solver_is_accepted_only_when_certified(monkeypatch):
         return BackendResult(y=res.y, status="inaccurate", raw_status="MaxIterations")
 
     monkeypatch.setattr(clarabel_, "solve_qp", stopped)
-    sol = solve(tasks, method="lexqp", bounds=(-2.0, 2.0))
+    sol = solve(tasks, method="lexqp", bounds=(-2.0, 2.0), shortcut=False)
     np.testing.assert_allclose(sol.x, good.x, atol=1e-8)
     assert {lv.status for lv in sol.levels} <= {"certified", "determined"}
 
@@ -105,11 +105,14 @@ def test_an_early_stopped_solver_is_accepted_only_when_certified(monkeypatch):
         return BackendResult(y=np.full(qp.n_y, 0.123), status="inaccurate",
                              raw_status="MaxIterations")
 
+    from lexsdp_teach.backends import cvxpy_
+
     monkeypatch.setattr(clarabel_, "solve_qp", garbage)
+    monkeypatch.setattr(cvxpy_, "solve_qp", garbage)
     # (polishing may still certify a level from a poor start: a KKT point is optimal wherever
     # it came from; sooner or later a level cannot be certified)
-    with pytest.raises(SolverError, match="could not be certified") as err:
-        solve(tasks, method="lexqp", bounds=(-2.0, 2.0))
+    with pytest.raises(SolverError, match="could be certified") as err:
+        solve(tasks, method="lexqp", bounds=(-2.0, 2.0), shortcut=False)
     assert err.value.level in {lv.priority for lv in good.levels}
     assert err.value.problem is not None
 
@@ -131,7 +134,7 @@ def test_shortcut_skips_levels_whose_free_optimum_is_feasible():
              Task.equality("reach", [[1.0, 1.0]], [1.0], priority=2),
              Task.inequality("wall", [1.0, 0.0], [0.2], priority=3),
              Task.equality("rest", np.eye(2), np.zeros(2), priority=4)]
-    sol = solve(tasks, method="lexqp", shortcut=True)
+    sol = solve(tasks, method="lexqp")
     # the wall is violated where level 2 left x, and it binds the last level: both solved
     assert [lv.status for lv in sol.levels] == ["analytic", "analytic", "solved", "solved"]
     np.testing.assert_allclose(sol.x, [0.2, 0.8], atol=1e-8)

@@ -18,7 +18,8 @@ def test_solution_records():
     assert sol.residual("limit") == pytest.approx([0.0], abs=1e-8)
     assert sol.level(1).kept_rows["limit"].tolist() == [0]
     assert sol.level(1).locked_rows["limit"].tolist() == []
-    assert sol.level(1).status == "solved" and sol.level(3).dof_after == 0
+    assert sol.level(1).status in ("solved", "analytic") and sol.level(3).dof_after == 0
+    assert sol.level(1).certificate.ok and sol.level(1).attempts
     assert sol.solve_time > 0 and all(lv.solve_time >= 0 for lv in sol.levels)
     text = sol.summary()
     assert "priority 2: track" in text

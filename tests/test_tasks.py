@@ -104,3 +104,26 @@ def test_bounds_checks():
     with pytest.raises(StackError, match="pair"):
         check_bounds(1.0, 2)
     assert check_bounds(None, 3) is None
+
+
+def test_complex_input_is_rejected_by_name():
+    with pytest.raises(TaskError, match="'c'.*J is complex"):
+        Task.equality("c", np.array([[1.0 + 1j, 0.0]]), [0.0])
+    with pytest.raises(TaskError, match="rhs is complex"):
+        Task.equality("c", [[1.0, 0.0]], np.array([1j]))
+
+
+def test_infinite_rhs():
+    free = Task.inequality("no bound", [[1.0, 0.0], [0.0, 1.0]], [np.inf, 1.0])
+    assert free.rhs[0] == np.inf
+    with pytest.raises(TaskError, match="-inf"):
+        Task.inequality("never", [[1.0, 0.0]], [-np.inf])
+    with pytest.raises(TaskError, match="only an inequality"):
+        Task.equality("eq", [[1.0, 0.0]], [np.inf])
+
+
+@pytest.mark.parametrize("bounds", [5.0, "wide", (1.0, 2.0, 3.0), {"lower": 1}, (None, 1.0),
+                                    (np.array([1j, 0.0]), 1.0)])
+def test_bounds_of_the_wrong_type(bounds):
+    with pytest.raises(StackError):
+        check_bounds(bounds, 2)

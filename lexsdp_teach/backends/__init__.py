@@ -12,8 +12,11 @@ daqp       lexqp                    DAQP's hierarchical least-squares solver: th
 =========  =======================  ==========================================================
 
 Each module offers ``solve_qp(qp, **options)`` and/or ``solve_sdp(sdp, **options)`` returning a
-:class:`BackendResult`; a module that solves the whole stack at once (``daqp``) offers
-``solve_hierarchy(levels, n, bounds, ...)`` returning a :class:`~lexsdp_teach.Solution`.
+:class:`BackendResult`, and ``check_options(solver_options)``, which raises
+:class:`~lexsdp_teach.MethodError` on a setting the solver does not have; a module that solves
+the whole stack at once (``daqp``) offers ``solve_hierarchy(levels, n, bounds, ...)``
+returning a :class:`HierarchyResult`. Backends know nothing of the methods: the cascade
+(:mod:`lexsdp_teach.methods.cascade`) certifies what they return.
 """
 
 from __future__ import annotations
@@ -28,8 +31,8 @@ import numpy as np
 
 from ..errors import BackendNotAvailableError, MethodError
 
-__all__ = ["BackendResult", "BACKENDS", "StructureCache", "available_backends", "get_backend",
-           "default_backend"]
+__all__ = ["BackendResult", "HierarchyResult", "BACKENDS", "StructureCache",
+           "available_backends", "get_backend", "default_backend"]
 
 
 @dataclass
@@ -51,6 +54,17 @@ class BackendResult:
         """True when ``y`` is worth checking: success, or stopped early with a finite point."""
         return (self.status in ("solved", "almost_solved", "inaccurate") and self.y is not None
                 and bool(np.all(np.isfinite(self.y))))
+
+
+@dataclass
+class HierarchyResult:
+    """What a one-call hierarchical backend returns: its point, whether it claims success."""
+
+    x: np.ndarray
+    ok: bool
+    flag: int
+    raw_status: str
+    info: dict[str, Any] = field(default_factory=dict)
 
 
 class StructureCache:

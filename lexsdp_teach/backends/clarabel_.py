@@ -39,10 +39,11 @@ import clarabel
 import numpy as np
 import scipy.sparse as sp
 
+from ..errors import MethodError
 from ..problems import QPData, SDPData
 from . import BackendResult, StructureCache
 
-__all__ = ["solve_qp", "solve_sdp", "settings", "clear_cache", "cache_info"]
+__all__ = ["solve_qp", "solve_sdp", "settings", "check_options", "clear_cache", "cache_info"]
 
 _STATUS = {
     "Solved": "solved",
@@ -74,14 +75,28 @@ clear_cache = _cache.clear
 cache_info = _cache.info
 
 
+def check_options(options: dict | None) -> None:
+    """Raise :class:`~lexsdp_teach.MethodError` if ``options`` names a setting Clarabel lacks."""
+    if not options:
+        return
+    known = clarabel.DefaultSettings()
+    unknown = sorted(k for k in options if not hasattr(known, k))
+    if unknown:
+        raise MethodError(f"Clarabel has no setting {', '.join(map(repr, unknown))}",
+                          hint="see clarabel.DefaultSettings() for its settings, e.g. "
+                          "'max_iter', 'tol_gap_abs', 'tol_feas'")
+
+
 def settings(defaults: dict, options: dict | None) -> clarabel.DefaultSettings:
     """Return Clarabel settings: quiet, ``defaults``, then the caller's ``options``."""
+    check_options(options)
     s = clarabel.DefaultSettings()
     s.verbose = False
     for key, value in {**defaults, **(options or {})}.items():
-        if not hasattr(s, key):
-            raise ValueError(f"Clarabel has no setting {key!r}")
-        setattr(s, key, value)
+        try:
+            setattr(s, key, value)
+        except (TypeError, ValueError) as exc:
+            raise MethodError(f"Clarabel's setting {key!r} cannot be {value!r} ({exc})") from exc
     return s
 
 

@@ -22,10 +22,12 @@ import cvxpy as cp
 import numpy as np
 import scipy.sparse as sp
 
+from ..errors import MethodError
 from ..problems import QPData, SDPData
 from . import BackendResult, StructureCache
 
-__all__ = ["solve_qp", "solve_sdp", "qp_model", "sdp_model", "clear_cache", "cache_info"]
+__all__ = ["solve_qp", "solve_sdp", "qp_model", "sdp_model", "check_options", "clear_cache",
+           "cache_info"]
 
 _STATUS = {
     cp.OPTIMAL: "solved",
@@ -44,6 +46,23 @@ clear_cache = _cache.clear
 cache_info = _cache.info
 
 
+_CVXPY_KEYS = frozenset({"verbose", "warm_start"})
+
+
+def check_options(options: dict | None) -> None:
+    """Raise :class:`~lexsdp_teach.MethodError` on an option neither cvxpy nor Clarabel has."""
+    if not options:
+        return
+    import clarabel
+
+    known = clarabel.DefaultSettings()
+    unknown = sorted(k for k in options if k not in _CVXPY_KEYS and not hasattr(known, k))
+    if unknown:
+        raise MethodError(f"cvxpy's Clarabel has no setting {', '.join(map(repr, unknown))}",
+                          hint="pass Clarabel settings such as 'max_iter' or 'tol_gap_abs', "
+                          "or 'verbose'")
+
+
 def qp_model(qp: QPData) -> tuple[cp.Problem, cp.Variable]:
     """Return the cvxpy problem of ``qp`` and its variable."""
     y = cp.Variable(qp.n_y, name="y")
@@ -52,7 +71,11 @@ def qp_model(qp: QPData) -> tuple[cp.Problem, cp.Variable]:
         cons.append(qp.C @ y <= qp.d)
     if qp.g.size:
         cons.append(qp.E @ y == qp.g)
-    return cp.Problem(cp.Minimize(cp.sum_squares(qp.L @ y - qp.m)), cons), y
+    if np.any(qp.L):
+        objective = cp.sum_squares(qp.L @ y - qp.m)
+    else:  # a constant cost (rows the levels above fixed): only the constraints matter
+        objective = float(qp.m @ qp.m) + 0.0 * cp.sum(y)
+    return cp.Problem(cp.Minimize(objective), cons), y
 
 
 def _epigraph(gamma, r, p: int):
@@ -179,7 +202,7 @@ def _solve(problem: cp.Problem, var: cp.Variable, options: dict | None,
 
 def solve_qp(qp: QPData, *, solver_options: dict | None = None) -> BackendResult:
     """Solve ``qp`` through cvxpy, with a parametrised model kept for its structure."""
-    if qp.L.shape[0] == 0:  # no cost rows: a parameter cannot have zero rows
+    if not np.any(qp.L):  # no cost rows (or only zero ones): a parameter cannot be empty
         return _solve(*qp_model(qp), solver_options)
     blocks = {"L": qp.L, **({"C": qp.C} if qp.d.size else {}),
               **({"E": qp.E} if qp.g.size else {})}
@@ -190,7 +213,7 @@ def solve_qp(qp: QPData, *, solver_options: dict | None = None) -> BackendResult
 
 def solve_sdp(sdp: SDPData, *, solver_options: dict | None = None) -> BackendResult:
     """Solve ``sdp`` through cvxpy, with a parametrised model kept for its structure."""
-    if sdp.R.shape[0] == 0:
+    if not np.any(sdp.R):
         return _solve(*sdp_model(sdp), solver_options, SDP_OPTIONS)
     blocks = {"R": sdp.R, **({"G": sdp.G} if sdp.h.size else {}),
               **({"E": sdp.E} if sdp.g.size else {})}

@@ -31,9 +31,11 @@ Three details make the answer agree with the level-by-level cascade:
   w_k^*` allows no smaller slack without raising the level's optimal cost, so it is the same
   set as :math:`c_k^\top x = c_k^\top x^*`.
 
-The solver workspace is built once per *structure* (number of unknowns, rows per level,
-whether there is a box) and reused with :meth:`daqp.Model.update` at every later call with
-the same structure, e.g. every control step of a simulation.
+The arrays that depend only on the *structure* (number of unknowns, rows per level, whether
+there is a box) are built once and kept; the model is set up afresh at every call, so that the
+answer does not depend on what was solved before (a warm active set changes the point where a
+level leaves it free). The point DAQP returns is certified level by level by the cascade
+(:func:`lexsdp_teach.solve`), which solves a level again with Clarabel where it fails.
 """
 
 from __future__ import annotations
@@ -43,33 +45,30 @@ import time
 import daqp
 import numpy as np
 
-from ..errors import InfeasibleError, LexError, MethodError, SolverError
-from ..methods.cascade import LOCK_TOL, level_results, run_cascade
-from ..solution import LevelResult, Solution
+from ..errors import MethodError
 from ..tasks import Level
-from . import StructureCache
+from . import HierarchyResult, StructureCache
 
-__all__ = ["solve_hierarchy", "RHO", "FALLBACK_RHO", "SETTINGS", "HierarchyLevelResult",
+__all__ = ["solve_hierarchy", "check_options", "RHO", "FALLBACK_RHO", "SETTINGS",
            "clear_cache", "cache_info"]
 
 RHO = 1e-7
 r"""Base reciprocal soft weight :math:`\rho_0`: a residual's penalty is
 :math:`s^2 / (2\rho_0)` against the tie-breaking :math:`\tfrac12\|x\|^2`. Smaller values
 shrink the tie-breaking bias (of order :math:`\rho_0\|x\|`) but make DAQP's inner problems
-worse conditioned; 1e-7 with :data:`SETTINGS` agrees with the cascade to about 1e-7 on the
-benchmark stacks."""
+worse conditioned; the cascade's certificate and polish remove the bias level by level."""
 
 FALLBACK_RHO = (1e-6, 1e-5)
 """Weights tried in turn when DAQP fails with :data:`RHO` (rarely: an inner problem too badly
-conditioned); each costs another solve, and a larger weight a larger bias."""
+conditioned); each costs another solve."""
 
 SETTINGS = {"primal_tol": 1e-10}
 """DAQP settings used unless ``solver_options`` overrides them. DAQP's default primal
 tolerance (1e-6) lets a level's rows drift by that much, which is visible in the answer."""
 
 _EQUALITY = 5  # DAQP sense flags: 5 = equality (active and immutable), 0 = inequality
-_INF = 1e30  # DAQP's infinity
-_STATUS = {1: "solved", 2: "solved"}  # 2 = optimal with some soft constraint violated
+_INF = 1e30  # DAQP's infinity: larger bounds, and +-inf, are clipped to it
+_OK = (1, 2)  # 2 = optimal with some soft constraint violated
 _EXIT_NAMES = {
     1: "OPTIMAL",
     2: "SOFT_OPTIMAL",
@@ -89,7 +88,12 @@ cache_info = _cache.info
 
 
 class _Workspace:
-    """A DAQP model and the arrays that depend only on the structure of the stack."""
+    """The arrays of a stack structure, and a DAQP model set up afresh at every call.
+
+    A model *updated* in place warm-starts from the previous active set, and where a level
+    leaves the answer free that changes the point it returns: set up afresh, the same stack
+    gives the same point, cold or warm.
+    """
 
     def __init__(self, n: int, ms: int, eq_mask: np.ndarray, break_points: np.ndarray,
                  options: tuple) -> None:
@@ -98,29 +102,26 @@ class _Workspace:
         self.sense[ms:][eq_mask] = _EQUALITY
         self.eq_mask = eq_mask
         self.break_points = break_points
-        self.model = daqp.Model()
         self.options = dict(options)
-        self.ready = False
+        self.H, self.f = np.eye(n), np.zeros(n)
 
     def run(self, A, bu, bl, rho) -> tuple[np.ndarray, int, dict]:
-        if not self.ready:
-            flag, _ = self.model.setup(np.eye(self.n), np.zeros(self.n), A, bu, bl,
-                                       self.sense.copy(), break_points=self.break_points)
-            if flag < 0:
-                return np.full(self.n, np.nan), int(flag), {}
-            self.model.settings = self.options
-            self.ready = True
-        else:
-            self.model.update(A=A, bupper=bu, blower=bl, sense=self.sense.copy())
-        self.model.soft_weights(rho_l=rho, rho_u=rho)
-        x, _, flag, info = self.model.solve()
+        model = daqp.Model()
+        flag, _ = model.setup(self.H, self.f, A, bu, bl, self.sense.copy(),
+                              break_points=self.break_points)
+        if flag < 0:
+            return np.full(self.n, np.nan), int(flag), {}
+        model.settings = self.options
+        model.soft_weights(rho_l=rho, rho_u=rho)
+        x, _, flag, info = model.solve()
         return x, int(flag), info
 
 
 _KNOWN_SETTINGS: frozenset | None = None
 
 
-def _check_options(options: dict | None) -> tuple:
+def check_options(options: dict | None) -> tuple:
+    """Return DAQP's settings with ``options`` applied; unknown keys raise MethodError."""
     global _KNOWN_SETTINGS
     if options:
         if _KNOWN_SETTINGS is None:
@@ -154,92 +155,13 @@ def _eq_mask(eq: tuple) -> np.ndarray:
     return np.concatenate([np.r_[np.ones(re, bool), np.zeros(ri, bool)] for re, ri in eq])
 
 
-class _Replay:
-    r"""Computes, when first asked, the cascade's ``dof_before``, ``dof_after`` and ``status``.
+def solve_hierarchy(levels: list[Level], n: int, bounds, *, slack_weight: float = 1.0,
+                    solver_options: dict | None = None) -> HierarchyResult:
+    r"""Solve the whole stack with DAQP's hierarchical solver; return its point.
 
-    The records depend on which hard rows *bind* at each level (the cascade locks rows with a
-    positive multiplier), which a one-call solver does not report. They are found by running
-    the cascade itself with DAQP's point as every level's answer: it is optimal at every level,
-    so each level's KKT check certifies it and yields the multipliers. This costs about one
-    cascade without solver calls, and only when a record is read.
-    """
-
-    def __init__(self, levels, x, n, bounds, slack_weight, tol):
-        self.args = (levels, x, n, bounds, slack_weight, tol)
-        self.records: list[tuple[int | None, int | None, str]] | None = None
-
-    def get(self, index: int) -> tuple[int | None, int | None, str]:
-        if self.records is None:
-            levels, x, n, bounds, slack_weight, tol = self.args
-
-            def at_x(problem):
-                return problem.N.T @ (x - problem.x0), "solved"
-
-            try:
-                sol = run_cascade(levels, n, bounds, at_x, method="lexqp", backend="daqp",
-                                  slack_weight=slack_weight, tol=tol)
-                self.records = [(lv.dof_before, lv.dof_after, lv.status) for lv in sol.levels]
-            except LexError:  # round-off pushed the point out of a hard row: no count
-                self.records = [(None, None, "solved")] * len(levels)
-        return self.records[index]
-
-
-class HierarchyLevelResult(LevelResult):
-    r"""A :class:`~lexsdp_teach.LevelResult` from a one-call hierarchical solver.
-
-    ``dof_before``, ``dof_after`` and ``status`` (``"solved"``, or ``"determined"`` when the
-    levels above left no freedom) are computed the first time one is read, with the cascade's
-    own bookkeeping at the final :math:`x` (see :class:`_Replay`), because counting them level
-    by level costs more than the whole solve. Assigning any of them stores the value given.
-    ``solve_time`` is 0: the time of the single call is :attr:`Solution.solve_time`.
-    """
-
-    def _lazy(self, name: str):
-        stored = self.__dict__.get("_stored", {})
-        if name in stored:
-            return stored[name]
-        replay = self.__dict__.get("_replay")
-        if replay is None:
-            return "" if name == "status" else None
-        before, after, status = replay.get(self.__dict__["_index"])
-        return {"dof_before": before, "dof_after": after, "status": status}[name]
-
-    def _store(self, name: str, value) -> None:
-        self.__dict__.setdefault("_stored", {})[name] = value
-
-    dof_before = property(lambda self: self._lazy("dof_before"),
-                          lambda self, v: self._store("dof_before", v))
-    dof_after = property(lambda self: self._lazy("dof_after"),
-                         lambda self, v: self._store("dof_after", v))
-    status = property(lambda self: self._lazy("status"),
-                      lambda self, v: self._store("status", v))
-
-
-def _results(levels, x, n, bounds, slack_weight, tol) -> list[LevelResult]:
-    replay = _Replay(levels, x, n, bounds, slack_weight, tol)
-    results = level_results(levels, x, slack_weight)
-    for i, res in enumerate(results):
-        # The records level_results made become lazy ones: same fields, three computed on
-        # first read (their plain values, set by the constructor, are dropped).
-        for name in ("dof_before", "dof_after", "status"):
-            res.__dict__.pop(name, None)
-        res.__class__ = HierarchyLevelResult
-        res.__dict__["_replay"], res.__dict__["_index"] = replay, i
-        for name, w in res.slacks.items():
-            locked = w > tol
-            if locked.any():
-                res.kept_rows[name] = np.flatnonzero(~locked)
-                res.locked_rows[name] = np.flatnonzero(locked)
-            else:
-                res.kept_rows[name] = np.arange(w.size)
-                res.locked_rows[name] = np.zeros(0, dtype=np.intp)
-    return results
-
-
-def solve_hierarchy(levels: list[Level], n: int, bounds, *, method: str = "lexqp",
-                    slack_weight: float = 1.0, tol: float = LOCK_TOL,
-                    solver_options: dict | None = None) -> Solution:
-    r"""Solve the whole stack with DAQP's hierarchical solver; the lexicographic QP's answer.
+    The point is not yet trusted: :func:`lexsdp_teach.solve` certifies it level by level
+    (and solves a level again with another backend where it fails, e.g. where DAQP's soft
+    weighting gave up a higher level for a lower one on nearly parallel rows).
 
     Parameters
     ----------
@@ -249,59 +171,48 @@ def solve_hierarchy(levels: list[Level], n: int, bounds, *, method: str = "lexqp
         Number of unknowns.
     bounds
         Validated box ``(lower, upper)``, shapes ``(n,)``, or ``None``; it is the first
-        (always feasible) level, so it holds at every level below.
-    method
-        Only ``"lexqp"``.
+        level (always feasible), so it holds at every level below.
     slack_weight
-        :math:`\rho > 0` of the level cost :math:`\|E x - g\|^2 + \rho\|w\|^2`; enters as the
-        inequality rows' soft weights :math:`\rho_0 / (\rho\,\|c_k\|^2)`.
-    tol
-        A row violated by more than ``tol`` at the answer is reported as locked (Algorithm 1,
-        line 15), otherwise as kept.
+        :math:`\rho > 0`; enters as the inequality rows' soft weights
+        :math:`\rho_0 / (\rho\,\|c_k\|^2)`.
     solver_options
         DAQP settings (``primal_tol``, ``iter_limit``, ...), see ``daqp.Model().settings``;
         they override :data:`SETTINGS`.
 
     Returns
     -------
-    Solution
-        ``x`` of shape ``(n,)`` and one :class:`HierarchyLevelResult` per level, with the
-        residuals, slacks, costs and kept/locked rows the cascade reports.
+    HierarchyResult
+        ``x`` of shape ``(n,)`` (NaN when DAQP failed), ``ok``, the exit flag and its name.
     """
-    if method != "lexqp":
-        raise MethodError(f"backend 'daqp' solves method 'lexqp', not {method!r}",
-                          hint="use backend='clarabel' for the SDP")
-    if not (np.isfinite(slack_weight) and slack_weight > 0):
-        raise MethodError(f"slack_weight must be positive, got {slack_weight}")
     t_start = time.perf_counter()
-    options = _check_options(solver_options)
+    options = check_options(solver_options)
     A, b, eq, counts = _assemble(levels, n)
     norms = np.sqrt(np.einsum("ij,ij->i", A, A))
-    zero = norms == 0.0
-    has_zero = bool(zero.any())
+    drop = (norms == 0.0) | (b == np.inf)  # no row, or a row that always holds
+    has_drop = bool(drop.any())
     ms = n if bounds is not None else 0
-    key = (n, ms, eq, float(slack_weight), options, zero.tobytes() if has_zero else None)
+    key = (n, ms, eq, float(slack_weight), options, drop.tobytes() if has_drop else None)
     ws = _cache.get(key)
     if ws is None:
         mask = _eq_mask(eq)
         cuts = np.cumsum([0] + counts)  # where each level's rows start in A
-        if has_zero:
-            mask = mask[~zero]
-            cuts = np.concatenate([[0], np.cumsum(~zero)])[cuts]
+        if has_drop:
+            mask = mask[~drop]
+            cuts = np.concatenate([[0], np.cumsum(~drop)])[cuts]
         cuts = np.unique(cuts)  # a level left without rows has no break point
         bp = np.concatenate([[0], cuts + ms]) if ms else cuts  # the box is level 0
         ws = _Workspace(n, ms, mask, bp.astype(np.intc), options)
         _cache.put(key, ws)
-    if has_zero:
-        keep = ~zero
+    if has_drop:
+        keep = ~drop
         A, b, norms = A[keep], b[keep], norms[keep]
     An = A / norms[:, None]
-    bn = b / norms
+    bn = np.clip(b / norms, -_INF, _INF)
     scale = 1.0 / (norms * norms)  # rho_i / rho_0
     scale[~ws.eq_mask] /= slack_weight
     bl = np.where(ws.eq_mask, bn, -_INF)
     if ms:
-        lower, upper = bounds
+        lower, upper = (np.clip(v, -_INF, _INF) for v in bounds)
         bu = np.concatenate([upper, bn])
         bl = np.concatenate([lower, bl])
         scale = np.concatenate([np.ones(ms), scale])
@@ -312,21 +223,11 @@ def solve_hierarchy(levels: list[Level], n: int, bounds, *, method: str = "lexqp
     else:
         for rho0 in (RHO, *FALLBACK_RHO):
             x, flag, info = ws.run(An, bu, bl, rho0 * scale)
-            if flag in _STATUS and np.all(np.isfinite(x)):
+            if flag in _OK and np.all(np.isfinite(x)):
                 break
-    if flag not in _STATUS or not np.all(np.isfinite(x)):
-        _cache.drop(key)  # do not warm-start from a failed workspace
-        raw = _EXIT_NAMES.get(flag, str(flag))
-        if flag == -1:
-            raise InfeasibleError(f"DAQP found the hierarchy infeasible (exit flag {flag}, "
-                                  f"{raw})", hint="check the bounds", problem=(A, b, bounds))
-        raise SolverError(f"backend 'daqp' did not solve the hierarchy (exit flag {flag}, "
-                          f"{raw})", status=raw,
-                          hint="try backend='clarabel', or raise iter_limit with "
-                          "solver_options=", problem=(A, b, bounds))
     x = np.array(x, dtype=float)
-    results = _results(levels, x, n, bounds, slack_weight, tol)
-    return Solution(x=x, levels=results, method="lexqp", backend="daqp",
-                    solve_time=time.perf_counter() - t_start,
-                    info={"exitflag": flag, "iterations": info.get("iterations"),
-                          "daqp_solve_time": info.get("solve_time"), "rho": rho0})
+    ok = flag in _OK and bool(np.all(np.isfinite(x)))
+    return HierarchyResult(
+        x=x, ok=ok, flag=flag, raw_status=_EXIT_NAMES.get(flag, str(flag)),
+        info={"iterations": info.get("iterations"), "daqp_solve_time": info.get("solve_time"),
+              "rho": rho0, "solve_time": time.perf_counter() - t_start})

@@ -19,10 +19,11 @@ import numpy as np
 import scipy.sparse as sp
 import sdpap
 
+from ..errors import MethodError
 from ..problems import SDPData
 from . import BackendResult
 
-__all__ = ["solve_sdp"]
+__all__ = ["solve_sdp", "check_options", "PRESETS", "DEFAULTS"]
 
 
 def _epigraph_full(sdp: SDPData):
@@ -60,25 +61,73 @@ def _quiet():
             os.close(fd)
 
 
+PRESETS = (
+    {},
+    {"lambdaStar": 1.0e4, "betaBar": 0.3, "gammaStar": 0.8, "maxIteration": 300},
+    {"lambdaStar": 1.0e6, "omegaStar": 2.0, "betaStar": 0.1, "betaBar": 0.3,
+     "gammaStar": 0.7, "maxIteration": 1000, "epsilonStar": 1.0e-8, "epsilonDash": 1.0e-8},
+)
+r"""SDPA's parameter sets tried in turn: the package's defaults, then SDPA's "stable but slow"
+set (manual, section on parameters: larger initial point :math:`\lambda^*`, shorter steps
+:math:`\gamma^*`), then a more cautious one. Each is tried only if the one before failed."""
+
+DEFAULTS = {"print": "no", "epsilonStar": 1e-9, "epsilonDash": 1e-9,
+            "lowerBound": -1.0e20, "upperBound": 1.0e20}
+r"""Always passed (unless ``solver_options`` overrides them). SDPA's own objective bounds,
+:math:`\pm 10^5`, make it report infeasibility (``pdINF``) for any level whose cost exceeds
+:math:`10^5`; the level cost :math:`\gamma` is never negative and may be large."""
+
+_KNOWN = frozenset({
+    "maxIteration", "epsilonStar", "lambdaStar", "omegaStar", "lowerBound", "upperBound",
+    "betaStar", "betaBar", "gammaStar", "epsilonDash", "isSymmetric", "isDimacs", "xPrint",
+    "yPrint", "sPrint", "infPrint", "print", "resultFile", "sdpaResult", "numThreads",
+    "convMethod", "domainMethod", "rangeMethod", "frvMethod", "rho", "zeroPoint"})
+
+# SDPA's phase values: only pdOPT is a solution. The others, infeasibility claims included,
+# are failures for the cascade, which certifies or retries (a level with slacks is never
+# infeasible; SDPA says pdINF or dFEAS on well-posed levels when its iterates diverge).
+_STATUS = {"pdOPT": "solved", "pFEAS": "inaccurate", "pdFEAS": "inaccurate"}
+
+
+def check_options(options: dict | None) -> None:
+    """Raise :class:`~lexsdp_teach.MethodError` on an option SDPA does not have."""
+    unknown = sorted(set(options or {}) - _KNOWN)
+    if unknown:
+        raise MethodError(f"SDPA has no option {', '.join(map(repr, unknown))}",
+                          hint=f"its options are {sorted(_KNOWN)}")
+
+
+def _solve_once(A, b, c, K, J, option) -> tuple[np.ndarray | None, str, dict]:
+    try:
+        with _quiet():
+            x, _, info, _, _ = sdpap.solve(A, b, c, K, J, dict(option))
+    except Exception as exc:  # sdpa-python raises bare exceptions on malformed input
+        return None, f"{type(exc).__name__}: {exc}", {}
+    raw = str(info.get("phasevalue", "unknown"))
+    y = np.asarray(x.todense()).ravel() if hasattr(x, "todense") else np.asarray(x).ravel()
+    return y, raw, dict(info)
+
+
 def solve_sdp(sdp: SDPData, *, solver_options: dict | None = None) -> BackendResult:
-    """Solve ``sdp`` with SDPA."""
+    """Solve ``sdp`` with SDPA, trying its parameter :data:`PRESETS` in turn."""
+    check_options(solver_options)
     A_eq = sp.csr_matrix(sdp.E)
     A_lp = -sp.csr_matrix(sdp.G)
     A_sd, b_sd = _epigraph_full(sdp)
     A = sp.vstack([A_eq, A_lp, A_sd], format="csc")
-    b = np.concatenate([sdp.g, -sdp.h, b_sd])
+    b = sp.csc_matrix(np.concatenate([sdp.g, -sdp.h, b_sd])).T
+    c = sp.csc_matrix(sdp.c).T
     K = sdpap.SymCone(f=sdp.n_var)
     J = sdpap.SymCone(f=int(sdp.g.size), l=int(sdp.h.size), s=(sdp.R.shape[0] + 1,))
-    option = {"print": "no", "epsilonStar": 1e-9, "epsilonDash": 1e-9,
-              **(solver_options or {})}
-    try:
-        with _quiet():
-            x, _, info, _, _ = sdpap.solve(A, sp.csc_matrix(b).T, sp.csc_matrix(sdp.c).T, K, J,
-                                           option)
-    except Exception as exc:  # sdpa-python raises bare exceptions on malformed input
-        return BackendResult(y=None, status="failed", raw_status=f"{type(exc).__name__}: {exc}")
-    raw = str(info.get("phasevalue", "unknown"))
-    status = {"pdOPT": "solved", "pINF_dFEAS": "infeasible", "pdINF": "infeasible",
-              "pFEAS": "almost_solved", "pdFEAS": "almost_solved"}.get(raw, "failed")
-    y = np.asarray(x.todense()).ravel() if hasattr(x, "todense") else np.asarray(x).ravel()
-    return BackendResult(y=y, status=status, raw_status=raw, info=dict(info))
+    tried = []
+    for preset in PRESETS:
+        y, raw, info = _solve_once(A, b, c, K, J, {**DEFAULTS, **preset, **(solver_options or {})})
+        tried.append(raw)
+        status = _STATUS.get(raw, "failed")
+        if y is not None and not np.all(np.isfinite(y)):
+            status = "failed"
+        if status == "solved":
+            break
+    info["presets_tried"] = tried
+    return BackendResult(y=y if status != "failed" else None, status=status,
+                         raw_status=" -> ".join(tried), info=info)

@@ -14,46 +14,82 @@ Levels are solved in priority order. After a level with optimum :math:`x^*`:
 
 Row by row, as the thesis insists. The locked equalities are either *eliminated*
 (``eliminate=True``, the default): the levels below work in :math:`x = x^* + N z` with
-:math:`N` an orthonormal basis of the null space of all locked rows, so the locks hold exactly
-and every later problem is smaller; or passed to the solver as equality constraints
-(``eliminate=False``), which is Algorithm 1 to the letter.
+:math:`N` an orthonormal basis of the directions the locked rows leave free, so the locks hold
+exactly and every later problem is smaller; or passed to the solver as equality constraints
+(``eliminate=False``), Algorithm 1 to the letter (rows that repeat the row space locked above
+are left out: they would be redundant equality constraints).
 
-Interior-point solvers stop at a tolerance; the epigraph SDP recovers :math:`x` only to about
-the square root of it. ``polish=True`` (the default) therefore re-solves each level's KKT
-system on the active set the solver found, and keeps the polished point only if it satisfies
-the KKT conditions, which certify it optimal (a wrong guess of the active set is rejected, and
-the solver's point is kept). The certificate does two more jobs: a solver that stopped early
-(iteration limit, slow progress) is accepted when its point polishes to a certified optimum,
-and hard rows with a positive multiplier, active at every optimum of the level, are locked as
-equalities, so the levels below keep an interior for interior-point solvers.
+**Rank decisions** are made in :mod:`lexsdp_teach.linalg`, relative to each row's norm
+(:data:`~lexsdp_teach.linalg.RANK_RTOL`): a level row whose reduced form :math:`e N` is
+round-off is *constant* — the levels above fixed its value — and is no row of the level problem
+(``LevelResult.constant_rows``); the free directions are an SVD complement of the locked rows.
+
+**Rows that cannot matter.** An inequality row with right-hand side ``+inf`` holds everywhere
+and is dropped. A row (the level's own or a hard one, including the box) whose distance from the
+current point is more than :data:`FAR_RATIO` times the stack's scale (``1 + |x|`` plus the
+largest :math:`|g|/\|e\|` of the equality rows) is left out of the level problem — huge finite
+right-hand sides such as 1e12 or 1e30 written for "no bound" would otherwise wreck the solver's
+scaling — and checked at the level's answer: if it is violated, the level is solved again with
+it. So these rows never change an answer.
+
+**Certificate.** Every level's point is checked by
+:func:`lexsdp_teach.certify.certify_level` (feasibility and KKT conditions, tolerances relative
+to the data) before it is accepted. ``polish=True`` (the default) first re-solves the level's
+KKT system on the active set the solver found (:func:`polish_level`): interior-point solvers
+stop at a tolerance, and the epigraph SDP recovers :math:`x` only to about the square root of
+it; the polished point is exact to round-off. When no candidate passes, the next level solver
+is tried (a retry with another backend, see :func:`lexsdp_teach.solve`), and when none does, a
+:class:`~lexsdp_teach.SolverError` names the level and its tasks. Every attempt is recorded in
+``LevelResult.attempts``. Hard rows with a positive multiplier, active at every optimum of the
+level, are locked as equalities, so the levels below keep an interior for interior-point
+solvers.
+
+**Shortcut.** ``shortcut=True`` (the default) first tries the level's unconstrained optimum,
+the minimum-norm least-squares point (which is also what a level whose reduced rows all vanish
+gets: :math:`z = 0`); when the certificate accepts it, no solver is called (status
+``"analytic"``). It is exact, not an approximation: a certified point is optimal.
 
 Tolerances: the Clarabel backend asks for 1e-10 gaps and residuals; with polishing, the
-lexicographic QP and SDP agree to about 1e-9 on the test stacks, where without it the SDP's
-:math:`x` is off by about 1e-5 to 1e-7 (the square root of the solver's tolerance).
+lexicographic QP and SDP agree to about 1e-12 on the test stacks.
 """
 
 from __future__ import annotations
 
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from typing import NamedTuple
 
 import numpy as np
 import scipy.linalg
 
-from ..errors import InfeasibleError, SolverError
-from ..linalg import SV_CUTOFF, null_space, pinv
+from ..certify import STAT_RTOL, Certificate, certify_level
+from ..errors import SolverError
+from ..linalg import complement, constrained_lstsq, lstsq_min_norm, reduce_rows, row_norms
 from ..problems import LevelProblem
 from ..solution import LevelResult, Solution
 from ..tasks import Level
 
-__all__ = ["run_cascade", "bound_rows", "polish_level", "level_results"]
+__all__ = ["run_cascade", "bound_rows", "polish_level", "analytic_level", "LOCK_TOL",
+           "FAR_RATIO", "LevelSolver"]
 
 LOCK_TOL = 1e-7
-"""Default: an inequality row violated by more than this is locked as an equality."""
+r"""Default: an inequality row violated by more than this (times :math:`\max(1, \|c_k\|)`) is
+locked as an equality."""
+
+FAR_RATIO = 1e6
+"""A row farther than this many times the stack's scale from the current point is left out of
+the level problem and checked at its answer."""
+
+POLISH_TOLERANCES = (1e-8, 1e-6, 1e-4)
+"""Relative active-set thresholds tried in turn by :func:`polish_level`."""
+
+LevelSolver = Callable[[LevelProblem], tuple]
+"""``solver(problem) -> (z, status, raw_status)``: one level's point in the reduced unknowns;
+``status`` is a :class:`~lexsdp_teach.backends.BackendResult` status."""
 
 
-def bound_rows(bounds, n: int) -> tuple[np.ndarray, np.ndarray, list[str]]:
+def bound_rows(bounds: tuple[np.ndarray, np.ndarray] | None,
+               n: int) -> tuple[np.ndarray, np.ndarray, list[str]]:
     r"""Return the box :math:`l \le x \le u` as rows :math:`[I; -I] x \le [u; -l]`.
 
     Only finite entries give rows; each row comes with a label. Shapes ``(s, n)``, ``(s,)``.
@@ -67,194 +103,180 @@ def bound_rows(bounds, n: int) -> tuple[np.ndarray, np.ndarray, list[str]]:
     return (np.vstack([eye[up], -eye[lo]]), np.concatenate([upper[up], -lower[lo]]), labels)
 
 
-POLISH_TOLERANCES = (1e-8, 1e-7, 1e-6, 1e-5, 1e-4, 1e-3)
-"""Active-set thresholds tried in turn by :func:`polish_level`."""
+def _row_scale(M: np.ndarray, rhs: np.ndarray, z: np.ndarray) -> np.ndarray:
+    return row_norms(M) * (1.0 + np.linalg.norm(z)) + np.abs(rhs)
 
 
-def _active_guess(problem: LevelProblem, z: np.ndarray, active_tol: float):
-    """The (violated, boundary, hard-active) row masks that ``active_tol`` reads off ``z``."""
-    res_cur = problem.C @ z - problem.d
-    return (res_cur > active_tol, np.abs(res_cur) <= active_tol,
-            problem.C_hard @ z - problem.d_hard > -active_tol)
+def _kkt_point(problem: LevelProblem, z: np.ndarray, active_tol: float,
+               sweeps: int = 4) -> tuple[np.ndarray, Certificate] | None:
+    r"""Solve the level's KKT system on the active set read off ``z``; certify the result.
 
-
-def _kkt_point(problem: LevelProblem, z: np.ndarray, guess, sweeps: int = 4):
-    r"""Solve the level's KKT system on the active set ``guess`` (see :func:`_active_guess`).
-
-    Rows whose multiplier has the wrong sign leave the active set and the system is solved
-    again (a few sweeps of a primal active-set method). Returns ``(z_new, ok, binding)``:
-    ``ok`` says the KKT conditions hold; ``binding`` marks the hard rows whose multiplier is
-    clearly positive.
+    Rows of :math:`Cz \le d` more than ``active_tol`` (relative) violated enter the cost, rows
+    within it are held on their boundary, hard rows within it are held active; the
+    equality-constrained least squares is solved by
+    :func:`~lexsdp_teach.linalg.constrained_lstsq` (no normal equations). Rows whose multiplier
+    has the wrong sign leave the active set and the system is solved again (a few sweeps of a
+    primal active-set method). Returns the first certified point, or None.
     """
     rho = np.sqrt(problem.slack_weight)
-    violated, boundary, hard_active = (mask.copy() for mask in guess)
-    k = problem.k
-    eps = 1e-7 * (1.0 + np.linalg.norm(problem.A.T @ problem.b))
+    res = problem.C @ z - problem.d
+    scale = _row_scale(problem.C, problem.d, z)
+    violated, boundary = res > active_tol * scale, np.abs(res) <= active_tol * scale
+    res_h = problem.C_hard @ z - problem.d_hard
+    hard = res_h > -active_tol * _row_scale(problem.C_hard, problem.d_hard, z)
     for _ in range(sweeps):
         A_bar = np.vstack([problem.A, rho * problem.C[violated]])
         b_bar = np.concatenate([problem.b, rho * problem.d[violated]])
-        G = np.vstack([problem.C[boundary], problem.C_hard[hard_active], problem.E_lock])
-        h = np.concatenate([problem.d[boundary], problem.d_hard[hard_active], problem.g_lock])
-        kkt = np.zeros((k + G.shape[0], k + G.shape[0]))
-        kkt[:k, :k] = 2.0 * A_bar.T @ A_bar
-        kkt[:k, k:] = G.T
-        kkt[k:, :k] = G
-        # Solve for the step from z, so that directions the level leaves free stay where the
-        # solver put them (the minimum-norm step, not the minimum-norm point).
-        grad = 2.0 * A_bar.T @ (A_bar @ z - b_bar)
-        try:
-            sol = scipy.linalg.lstsq(kkt, np.concatenate([-grad, h - G @ z]),
-                                     lapack_driver="gelsd")[0]
-        except (np.linalg.LinAlgError, ValueError):
-            return z, False, None
-        lam = sol[k:]
-        nb, nh = int(boundary.sum()), int(hard_active.sum())
-        lam_b, lam_h = lam[:nb], lam[nb : nb + nh]
-        idx_b, idx_h = np.flatnonzero(boundary), np.flatnonzero(hard_active)
-        if np.all(np.abs(lam_b) <= eps) and np.all(lam_h >= -eps):
-            z_new = z + sol[:k]
-            consistent = np.linalg.norm(kkt @ sol - np.concatenate([-grad, h - G @ z])) <= eps
-            binding = np.zeros(problem.C_hard.shape[0], dtype=bool)
-            binding[idx_h[lam_h > 1e3 * eps]] = True
-            ok = consistent and _certified(problem, z_new, violated, boundary)
-            return z_new, bool(ok), binding
-        # A boundary row pushing outwards (lambda < 0) wants to be violated; pulling
-        # inwards (lambda > 0), to be inactive. A hard row with lambda < 0 is inactive.
-        violated[idx_b[lam_b < -eps]] = True
-        boundary[idx_b[np.abs(lam_b) > eps]] = False
-        hard_active[idx_h[lam_h < -eps]] = False
-    return z, False, None
-
-
-def _certified(problem: LevelProblem, z: np.ndarray, violated, boundary, tol=1e-9) -> bool:
-    """True if ``z`` is feasible and each current row is on the side its class assumed."""
-    if problem.C_hard.shape[0] and np.max(problem.C_hard @ z - problem.d_hard) > tol:
-        return False
-    if problem.E_lock.shape[0] and np.max(np.abs(problem.E_lock @ z - problem.g_lock)) > 1e2 * tol:
-        return False
-    res = problem.C @ z - problem.d
-    inactive = ~violated & ~boundary
-    return bool(np.all(res[violated] >= -tol) and np.all(res[inactive] <= tol))
+        G = np.vstack([problem.C[boundary], problem.C_hard[hard], problem.E_lock])
+        h = np.concatenate([problem.d[boundary], problem.d_hard[hard], problem.g_lock])
+        z_new, consistent = constrained_lstsq(A_bar, b_bar, G, h, z)
+        if not consistent:
+            return None
+        cert = certify_level(problem, z_new)
+        if cert.ok:
+            return z_new, cert
+        # multipliers of the held rows: a boundary row pushing outwards wants to be violated,
+        # pulling inwards to be free; a hard row pulling inwards is inactive
+        grad = 2.0 * A_bar.T @ (A_bar @ z_new - b_bar)
+        norms = row_norms(G)
+        norms[norms == 0] = 1.0
+        lam = np.linalg.lstsq((G / norms[:, None]).T, -grad, rcond=None)[0] if G.size else []
+        nb, nh = int(boundary.sum()), int(hard.sum())
+        eps = STAT_RTOL * (1.0 + np.linalg.norm(grad))
+        lam_b, lam_h = np.asarray(lam[:nb]), np.asarray(lam[nb : nb + nh])
+        idx_b, idx_h = np.flatnonzero(boundary), np.flatnonzero(hard)
+        changed = False
+        if np.any(lam_b < -eps):
+            violated[idx_b[lam_b < -eps]] = True
+            changed = True
+        if np.any(np.abs(lam_b) > eps):
+            boundary[idx_b[np.abs(lam_b) > eps]] = False
+            changed = True
+        if np.any(lam_h < -eps):
+            hard[idx_h[lam_h < -eps]] = False
+            changed = True
+        if not changed:
+            return None
+    return None
 
 
 class Polished(NamedTuple):
-    """What :func:`polish_level` found."""
+    """What :func:`polish_level` found: the point and its certificate."""
 
     z: np.ndarray
-    certified: bool
-    binding: np.ndarray | None  # hard rows with a positive multiplier (active at every optimum)
+    certificate: Certificate
 
 
 def polish_level(problem: LevelProblem, z: np.ndarray) -> Polished:
-    r"""Return a more accurate optimum of ``problem`` near the solver's answer ``z``.
+    r"""Return a certified optimum of ``problem`` near the solver's answer ``z``, if one is found.
 
-    For each threshold :math:`a` of :data:`POLISH_TOLERANCES`, rows of :math:`C z \le d + w`
-    with :math:`c_k^\top z - d_k > a` are taken as violated (their slack
-    :math:`c_k^\top z - d_k` enters the cost), rows with :math:`|c_k^\top z - d_k| \le a` as
-    on their boundary, and hard rows with :math:`c^\top z - d > -a` as active; the
-    equality-constrained least squares
-
-    .. math:: \min_z \|\bar A z - \bar b\|^2 \;\text{s.t.}\; G z = h
-
-    is solved through its KKT system. The first candidate that satisfies the KKT conditions —
-    the system solved exactly, multipliers of the right signs (active hard rows
-    :math:`\lambda \ge 0`, boundary rows :math:`\lambda = 0`), every hard row satisfied to
-    1e-9, every current row on the side its class assumed — is returned: for a convex problem
-    these conditions certify the optimum. Otherwise ``z`` is returned unchanged, uncertified.
-
-    A hard row whose multiplier is positive is active at *every* optimum of the level (for a
-    convex QP one multiplier vector serves all optimal points, and complementarity holds for
-    each), so the cascade may lock it as an equality: ``binding`` marks those rows.
+    For each relative threshold of :data:`POLISH_TOLERANCES` the active set is read off ``z``
+    and the KKT system solved on it (:func:`_kkt_point`); the first candidate that passes
+    :func:`~lexsdp_teach.certify.certify_level` is returned. If none does, ``z`` itself is
+    certified and returned with its (possibly failing) certificate.
     """
     if problem.k == 0:
-        return Polished(z, True, np.zeros(problem.C_hard.shape[0], dtype=bool))
-    tried = set()
+        return Polished(z, certify_level(problem, z))
     for active_tol in POLISH_TOLERANCES:
-        guess = _active_guess(problem, z, active_tol)
-        key = b"".join(np.packbits(mask).tobytes() for mask in guess)
-        if key in tried:  # the same active set again: its answer is known
-            continue
-        tried.add(key)
-        z_new, ok, binding = _kkt_point(problem, z, guess)
-        if ok:
-            return Polished(z_new, True, binding)
-    return Polished(z, False, None)
+        found = _kkt_point(problem, z, active_tol)
+        if found is not None:
+            return Polished(*found)
+    return Polished(z, certify_level(problem, z))
 
 
-def analytic_level(problem: LevelProblem, tol: float = 1e-9) -> np.ndarray | None:
+def analytic_level(problem: LevelProblem) -> Polished | None:
     r"""Return the level's optimum without a solver when it is the unconstrained one, else None.
 
     The unconstrained minimiser of the level cost (thesis (44), (47)) with all slacks zero is
-    the least-squares step :math:`z = A^+ b` (:math:`z = 0` for a level of inequalities only:
-    stay where the levels above left :math:`x`). If it satisfies the level's inequality rows
-    (so every slack is zero, the smallest possible) and every hard row, no constrained point can
-    do better: it is optimal, and its multipliers are all zero. Otherwise return None.
+    the minimum-norm least-squares step :math:`z = A^+ b` (:math:`z = 0` for a level of
+    inequalities only, or one whose reduced rows all vanish: stay where the levels above left
+    :math:`x`). It is accepted only if it passes the certificate.
     """
-    z = pinv(problem.A, SV_CUTOFF) @ problem.b if problem.A.shape[0] else np.zeros(problem.k)
-    if problem.C.shape[0] and np.max(problem.C @ z - problem.d) > tol:
+    z, _ = lstsq_min_norm(problem.A, problem.b)
+    if problem.C.shape[0] and np.any(problem.C @ z - problem.d > 0):
         return None
-    if problem.C_hard.shape[0] and np.max(problem.C_hard @ z - problem.d_hard) > tol:
-        return None
-    if problem.E_lock.shape[0] and np.max(np.abs(problem.E_lock @ z - problem.g_lock)) > tol:
-        return None
-    return z
+    cert = certify_level(problem, z)
+    return Polished(z, cert) if cert.ok else None
 
 
-def level_results(levels: list[Level], x: np.ndarray, slack_weight: float) -> list[LevelResult]:
-    """Return one :class:`LevelResult` per level, residuals and slacks evaluated at ``x``."""
-    out = []
+def _normalise(out) -> tuple:
+    z, status = out[0], out[1]
+    raw = out[2] if len(out) > 2 else status
+    return z, status, raw
+
+
+def _solve_level(problem: LevelProblem, solvers: Sequence[tuple[str, LevelSolver]],
+                 polish: bool, shortcut: bool) -> tuple[np.ndarray, str, Certificate, list[str]]:
+    attempts: list[str] = []
+    if shortcut:
+        found = analytic_level(problem)
+        if found is not None:
+            return found.z, "analytic", found.certificate, ["unconstrained optimum, certified"]
+    for name, solver in solvers:
+        try:
+            z, status, raw = _normalise(solver(problem))
+        except SolverError as exc:
+            attempts.append(f"{name}: {str(exc).split(' -> ')[0]}")
+            continue
+        if z is None or status in ("infeasible", "failed") or not np.all(np.isfinite(z)):
+            attempts.append(f"{name}: {raw}, no usable point")
+            continue
+        z = np.asarray(z, dtype=float)
+        if not polish:
+            cert = certify_level(problem, z)
+            attempts.append(f"{name}: {raw}, {'certified' if cert.ok else 'not certified'}")
+            return z, "solved" if cert.ok else "uncertified", cert, attempts
+        found = polish_level(problem, z)
+        if found.certificate.ok:
+            attempts.append(f"{name}: {raw}, certified")
+            return found.z, ("certified" if status == "inaccurate" else "solved"), \
+                found.certificate, attempts
+        attempts.append(f"{name}: {raw}, not certified ({found.certificate.reason})")
+    raise SolverError(
+        f"no solver's point could be certified optimal ({'; '.join(attempts)})",
+        status=attempts[-1] if attempts else None, level=problem.priority, problem=problem,
+        hint=f"tasks {', '.join(problem.task_names)}: check the scales of their rows, try "
+        "another backend, or pass looser solver_options=",
+    )
+
+
+def _far(slack: np.ndarray, norms: np.ndarray, scale: float) -> np.ndarray:
+    """Rows whose distance from the current point exceeds :data:`FAR_RATIO` times ``scale``."""
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return (norms > 0) & (slack > FAR_RATIO * scale * norms)
+
+
+def _stack_scale(levels: list[Level]) -> float:
+    r"""1 plus the largest distance :math:`|g|/\\|e\\|` of an equality row from the origin."""
+    scale = 1.0
     for lv in levels:
-        res = LevelResult(priority=lv.priority, task_names=lv.names)
-        cost = 0.0
-        for t in lv.tasks:
-            r = t.residual(x)
-            if t.is_equality:
-                res.residuals[t.name] = r
-                cost += float(r @ r)
-            else:
-                w = np.maximum(r, 0.0)
-                res.slacks[t.name] = w
-                cost += slack_weight * float(w @ w)
-        res.cost = cost
-        out.append(res)
-    return out
+        if lv.E.shape[0]:
+            norms = row_norms(lv.E)
+            live = norms > 0
+            if live.any():
+                scale = max(scale, 1.0 + float(np.max(np.abs(lv.g[live]) / norms[live])))
+    return scale
 
 
-def _live_hard_rows(C_hard_x, d_hard, N, x0, labels, priority) -> np.ndarray:
-    r"""Indices of the hard rows that still depend on the free unknowns :math:`z`.
-
-    A row with :math:`c^\top N = 0` is a constant, :math:`c^\top x_0 \le d`, which the levels
-    above satisfied; it is left out of the level problem (an interior-point solver would choke
-    on a constraint :math:`0 \le 0`).
-    """
-    if C_hard_x.shape[0] == 0:
+def _independent(S: np.ndarray, r: int) -> np.ndarray:
+    """Indices of ``r`` linearly independent rows of ``S`` (QR with column pivoting)."""
+    if r == 0:
         return np.zeros(0, dtype=int)
-    scale = np.linalg.norm(C_hard_x, axis=1)
-    reduced = np.linalg.norm(C_hard_x @ N, axis=1)
-    constant = reduced <= 1e-10 * np.maximum(scale, 1.0)
-    excess = C_hard_x[constant] @ x0 - d_hard[constant]
-    if excess.size and np.max(excess) > 1e-6:
-        i = np.flatnonzero(constant)[int(np.argmax(excess))]
-        raise InfeasibleError(
-            f"{labels[i]} is violated by {np.max(excess):.3g} and no freedom is left to fix it",
-            level=priority,
-            hint="the hard constraints (bounds and rows kept from the levels above) conflict",
-        )
-    return np.flatnonzero(~constant)
+    _, piv = scipy.linalg.qr(S.T, mode="r", pivoting=True)
+    return np.sort(piv[:r])
 
 
-def _normalise_rows(L: np.ndarray, LN: np.ndarray) -> np.ndarray:
-    """Scale each reduced row by the norm of its full row, so the rank cutoff is scale-free."""
-    norms = np.linalg.norm(L, axis=1)
-    norms[norms == 0] = 1.0
-    return LN / norms[:, None]
+def _as_solvers(solve_level, backend) -> list[tuple[str, LevelSolver]]:
+    if callable(solve_level):
+        return [(backend or "solver", solve_level)]
+    return list(solve_level)
 
 
 def run_cascade(
     levels: list[Level],
     n: int,
-    bounds,
-    solve_level: Callable[[LevelProblem], tuple[np.ndarray, str]],
+    bounds: tuple[np.ndarray, np.ndarray] | None,
+    solve_level: LevelSolver | Sequence[tuple[str, LevelSolver]],
     *,
     method: str,
     backend: str | None,
@@ -263,9 +285,9 @@ def run_cascade(
     tol: float = LOCK_TOL,
     polish: bool = True,
     keep_problems: bool = False,
-    shortcut: bool = False,
+    shortcut: bool = True,
 ) -> Solution:
-    r"""Run Algorithm 1 over ``levels`` with ``solve_level`` solving one level problem.
+    r"""Run Algorithm 1 over ``levels``, certifying every level's point.
 
     Parameters
     ----------
@@ -276,129 +298,174 @@ def run_cascade(
     bounds
         Validated hard box ``(lower, upper)`` or ``None``.
     solve_level
-        ``solve_level(problem) -> (z, status)``: one level's optimum in reduced unknowns.
+        A :data:`LevelSolver`, or a sequence of ``(name, solver)`` tried in turn until one's
+        point is certified.
+    method, backend
+        Recorded in the :class:`~lexsdp_teach.Solution`.
     eliminate
         Eliminate locked equalities by null-space reduction (default) or pass them to the
         solver as constraints (Algorithm 1 literally).
     slack_weight
         :math:`\rho` in the level cost :math:`\|E x - g\|^2 + \rho\|w\|^2`.
     tol
-        A row violated by more than ``tol`` is locked as an equality.
+        A row violated by more than ``tol`` (times :math:`\max(1, \|c_k\|)`) is locked as an
+        equality.
     polish
-        Refine each level's solution on its active set (see :func:`polish_level`).
+        Refine each level's solution on its active set (see :func:`polish_level`); with
+        ``False`` the solver's point is kept as it is, certified or not (status
+        ``"uncertified"`` when not).
     keep_problems
         Store each level's :class:`LevelProblem` in its result.
     shortcut
-        Skip the solver on levels whose unconstrained least-squares optimum already satisfies
-        every row (see :func:`analytic_level`); their status is ``"analytic"``. The answer is
-        the same optimum; off by default, so that every level goes to the solver as in
-        Algorithm 1.
+        Try each level's unconstrained optimum first (see :func:`analytic_level`).
+
+    Returns
+    -------
+    Solution
     """
+    solvers = _as_solvers(solve_level, backend)
     t_start = time.perf_counter()
     C_hard_x, d_hard, hard_labels = bound_rows(bounds, n)
+    base_scale = _stack_scale(levels)
     x0 = np.zeros(n)
     x_current = x0
-    N = np.eye(n)
+    eye = np.eye(n)
+    N = eye
     E_lock_x, g_lock = np.zeros((0, n)), np.zeros(0)
-    records = []
+    results = []
     for lv in levels:
         t0 = time.perf_counter()
-        rec = {"kept": {}, "locked": {}, "status": "determined", "problem": None,
-               "dof_before": N.shape[1]}
+        e_norms, c_norms = row_norms(lv.E), row_norms(lv.C)
+        record = LevelResult(lv.priority, lv.names, tasks=lv.tasks, slack_weight=slack_weight,
+                             dof_before=N.shape[1])
+        finite_d = np.isfinite(lv.d)
+        omitted = np.zeros(lv.C.shape[0], dtype=bool)
+        binding_rows = np.zeros(0, dtype=int)
+        # reduced to the free directions N: what is still a row (rank decisions in linalg)
+        A_free, e_const = reduce_rows(lv.E, N, e_norms)
+        C_free, c_const = reduce_rows(lv.C, N, c_norms)
+        hard_norms = row_norms(C_hard_x)
+        CH_free, h_const = reduce_rows(C_hard_x, N, hard_norms)
+        if eliminate:  # the level problem in z, x = x0 + N z
+            P, A, C_p, CH_p = N, A_free, C_free, CH_free
+        else:  # in x itself, with the locks as constraints
+            P, A, C_p, CH_p = eye, lv.E, lv.C, C_hard_x
         if N.shape[1] > 0:
-            live = _live_hard_rows(C_hard_x, d_hard, N, x0, hard_labels, lv.priority)
-            problem = LevelProblem(
-                priority=lv.priority,
-                task_names=lv.names,
-                A=lv.E @ N,
-                b=lv.g - lv.E @ x0,
-                C=lv.C @ N,
-                d=lv.d - lv.C @ x0,
-                C_hard=C_hard_x[live] @ N,
-                d_hard=d_hard[live] - C_hard_x[live] @ x0,
-                E_lock=E_lock_x @ N,
-                g_lock=g_lock - E_lock_x @ x0,
-                x0=x0,
-                N=N,
-                slack_weight=slack_weight,
-                hard_labels=[hard_labels[i] for i in live],
-            )
-            z = analytic_level(problem) if shortcut else None
-            status = "analytic"
-            if z is None:
-                z, status = solve_level(problem)
-            binding = None
-            if status != "analytic" and (polish or status == "inaccurate"):
-                polished = polish_level(problem, z)
-                if status == "inaccurate" and not polished.certified:
-                    raise SolverError(
-                        "the solver stopped early and its point could not be certified optimal",
-                        status=status, level=lv.priority, problem=problem,
-                        hint="try another backend, or pass looser solver_options=",
-                    )
-                z = polished.z
-                if status == "inaccurate":
-                    status = "certified"  # stopped early, but its point polished to an optimum
-                if polished.certified and eliminate:
-                    binding = live[polished.binding]
-            x_star = problem.x_of(z)
-            rec["status"] = status
+            scale = base_scale + float(np.linalg.norm(x_current))
+            hard_slack = d_hard - C_hard_x @ x_current
+            _check_constant_hard(hard_slack[h_const], hard_norms[h_const], x_current,
+                                 [hard_labels[i] for i in np.flatnonzero(h_const)], lv)
+            with np.errstate(invalid="ignore"):
+                own_slack = lv.d - lv.C @ x_current
+            far_own = _far(own_slack, c_norms, scale) | ~finite_d
+            far_hard = _far(hard_slack, hard_norms, scale)
+            for _ in range(3):
+                use_c = ~c_const & ~far_own
+                live = ~h_const & ~far_hard
+                problem = LevelProblem(
+                    priority=lv.priority, task_names=lv.names,
+                    A=A, b=lv.g - lv.E @ x0,
+                    C=C_p[use_c], d=lv.d[use_c] - lv.C[use_c] @ x0,
+                    C_hard=CH_p[live], d_hard=d_hard[live] - C_hard_x[live] @ x0,
+                    E_lock=E_lock_x @ P, g_lock=g_lock - E_lock_x @ x0,
+                    x0=x0, N=P, slack_weight=slack_weight,
+                    hard_labels=[hard_labels[i] for i in np.flatnonzero(live)])
+                z, status, cert, attempts = _solve_level(problem, solvers, polish, shortcut)
+                x_star = problem.x_of(z)
+                with np.errstate(invalid="ignore"):
+                    wake_own = far_own & finite_d & (lv.C @ x_star - lv.d >= 0)
+                wake_hard = far_hard & (C_hard_x @ x_star - d_hard >= 0)
+                if not (wake_own.any() or wake_hard.any()):
+                    break
+                far_own &= ~wake_own  # a far row the answer reached: solve again with it
+                far_hard &= ~wake_hard
+                attempts.append("a row left out as far away was reached: solved again")
+            omitted = far_own
+            record.status, record.certificate, record.attempts = status, cert, attempts
             if keep_problems:
-                rec["problem"] = problem
+                record.problem = problem
+            if eliminate and cert is not None and cert.ok and cert.binding.size:
+                binding_rows = np.flatnonzero(live)[cert.binding]
         else:
             x_star = x_current
-            binding = None
+            record.status = "determined"
         # Bookkeeping of Algorithm 1, lines 11-15, row by row.
-        res_in = lv.C @ x_star - lv.d
-        violated = res_in > tol
-        lock_rows = np.vstack([lv.E, lv.C[violated]])
-        if binding is not None and binding.size:
-            # Hard rows with a positive multiplier hold with equality at every optimum: lock
-            # them too, so the levels below keep an interior (interior-point solvers need one).
-            lock_rows = np.vstack([lock_rows, C_hard_x[binding]])
-            alive = np.ones(C_hard_x.shape[0], dtype=bool)
-            alive[binding] = False
-            C_hard_x, d_hard = C_hard_x[alive], d_hard[alive]
-            hard_labels = [lab for lab, a in zip(hard_labels, alive, strict=True) if a]
+        with np.errstate(invalid="ignore"):
+            violated = finite_d & (lv.C @ x_star - lv.d > tol * np.maximum(1.0, c_norms))
+        keep = finite_d & ~violated
         for i, t in enumerate(lv.tasks):
             if t.is_equality:
+                own = np.flatnonzero(lv.eq_owner == i)
+                record.constant_rows[t.name] = own[e_const[own]] - own[0]
                 continue
             own = np.flatnonzero(lv.in_owner == i)
             first = own[0]
-            rec["kept"][t.name] = own[~violated[own]] - first
-            rec["locked"][t.name] = own[violated[own]] - first
-        keep = ~violated
+            record.kept_rows[t.name] = own[~violated[own]] - first  # rhs +inf rows hold too
+            record.locked_rows[t.name] = own[violated[own]] - first
+            record.constant_rows[t.name] = own[c_const[own]] - first
+            record.inactive_rows[t.name] = own[omitted[own]] - first
+        lock_full = np.vstack([lv.E, lv.C[violated], C_hard_x[binding_rows]])
+        lock_red = np.vstack([A_free, C_free[violated], CH_free[binding_rows]])
+        lock_norms = np.concatenate([e_norms, c_norms[violated],
+                                     row_norms(C_hard_x[binding_rows])])
+        if binding_rows.size:
+            alive = np.ones(C_hard_x.shape[0], dtype=bool)
+            alive[binding_rows] = False
+            C_hard_x, d_hard = C_hard_x[alive], d_hard[alive]
+            hard_labels = [lab for lab, a in zip(hard_labels, alive, strict=True) if a]
         if np.any(keep):
             C_hard_x = np.vstack([C_hard_x, lv.C[keep]])
             d_hard = np.concatenate([d_hard, np.maximum(lv.d[keep], lv.C[keep] @ x_star)])
             for i in np.flatnonzero(keep):
                 name = lv.tasks[lv.in_owner[i]].name
                 hard_labels.append(f"row {i} of inequality level {lv.priority} ({name})")
-        if lock_rows.shape[0] and N.shape[1] > 0:
-            if eliminate:
-                LN = _normalise_rows(lock_rows, lock_rows @ N)
-                N = N @ null_space(LN, SV_CUTOFF)
-            else:
-                E_lock_x = np.vstack([E_lock_x, lock_rows])
-                g_lock = np.concatenate([g_lock, lock_rows @ x_star])
+        if lock_full.shape[0] and N.shape[1] > 0:
+            B, r = complement(lock_red, lock_norms)
+            if not eliminate and r:
+                live_rows = np.flatnonzero(lock_norms > 0)
+                S = lock_red[live_rows] / lock_norms[live_rows, None]
+                pick = live_rows[_independent(S, r)]
+                E_lock_x = np.vstack([E_lock_x, lock_full[pick]])
+                g_lock = np.concatenate([g_lock, lock_full[pick] @ x_star])
+            N = N @ B
         if eliminate:
             x0 = x_star
         x_current = x_star
-        rec["dof_after"] = N.shape[1] if eliminate else None
-        rec["time"] = time.perf_counter() - t0
-        records.append(rec)
+        record.dof_after = N.shape[1]
+        record.solve_time = time.perf_counter() - t0
+        results.append(record)
     x = x_current
-    results = level_results(levels, x, slack_weight)
-    for res, rec in zip(results, records, strict=True):
-        res.kept_rows, res.locked_rows = rec["kept"], rec["locked"]
-        res.status, res.solve_time, res.problem = rec["status"], rec["time"], rec["problem"]
-        res.dof_before, res.dof_after = rec["dof_before"], rec["dof_after"]
-    if bounds is not None:
-        over = max(np.max(x - bounds[1]), np.max(bounds[0] - x))
-        if over > 1e-6:
-            raise InfeasibleError(
-                f"the solution violates the hard bounds by {over:.3g}",
-                hint="the solver returned an inaccurate point; tighten its tolerances",
-            )
+    for record in results:
+        record._source = (record._source[0], x, slack_weight)
+    _check_final(x, bounds)
     return Solution(x=x, levels=results, method=method, backend=backend,
                     solve_time=time.perf_counter() - t_start)
+
+
+def _check_constant_hard(slack: np.ndarray, norms: np.ndarray, x: np.ndarray, labels: list[str],
+                         lv: Level) -> None:
+    """Hard rows the levels above fixed must hold where they left ``x`` (up to round-off)."""
+    if slack.size == 0:
+        return
+    excess = -slack / (norms * (1.0 + np.linalg.norm(x)) + 1.0)
+    if np.max(excess) > 1e-8:
+        i = int(np.argmax(excess))
+        raise SolverError(
+            f"{labels[i]} is violated by {-slack[i]:.3g} where the levels above left x, and no "
+            "freedom is left to fix it", level=lv.priority,
+            hint=f"tasks {', '.join(lv.names)}: a level above was solved inaccurately; try "
+            "another backend")
+
+
+def _check_final(x: np.ndarray, bounds) -> None:
+    if bounds is None:
+        return
+    lower, upper = bounds
+    scale = 1e-8 * (1.0 + np.abs(x))
+    over = np.maximum(x - upper, lower - x)
+    if np.any(over > scale):
+        i = int(np.argmax(over - scale))
+        raise SolverError(
+            f"the solution violates the hard bound on x[{i}] by {over[i]:.3g}",
+            hint="a level was solved inaccurately; try another backend")
+

@@ -20,6 +20,8 @@ levels: the weighted QP cannot replace a strict hierarchy with many levels.
 
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
 
 from ..problems import QPData
@@ -37,6 +39,22 @@ def task_weights(levels: list[Level], weight_ratio: float) -> dict[str, float]:
             if t.is_equality:
                 out[t.name] = t.weight if t.weight is not None else weight_ratio ** (-rank)
     return out
+
+
+TINY_WEIGHT = 1e-10
+"""A weight this many times smaller than the largest is below what the solver resolves."""
+
+
+def _warn_tiny(levels: list[Level], weights: dict[str, float]) -> None:
+    if not weights:
+        return
+    top = max(weights.values())
+    tiny = [name for name, w in weights.items() if w < TINY_WEIGHT * top]
+    if tiny:
+        warnings.warn(
+            f"weighted QP: the weights of {', '.join(map(repr, tiny))} are below "
+            f"{TINY_WEIGHT:g} of the largest: the solver's tolerance hides these tasks (use a "
+            "smaller weight_ratio, fewer levels, or method='lexqp')", UserWarning, stacklevel=4)
 
 
 def build_wqp(levels: list[Level], n: int, bounds=None, *,
@@ -61,8 +79,10 @@ def build_wqp(levels: list[Level], n: int, bounds=None, *,
                 L_rows.append(scale * t.J)
                 m_rows.append(scale * t.rhs)
             else:
-                C_rows.append(t.J)
-                d_rows.append(t.rhs)
+                live = np.isfinite(t.rhs)  # rhs +inf: no bound
+                C_rows.append(t.J[live])
+                d_rows.append(t.rhs[live])
+    _warn_tiny(levels, weights)
     Cb, db, _ = bound_rows(bounds, n)
     C_rows.append(Cb)
     d_rows.append(db)

@@ -1,0 +1,156 @@
+r"""The certificate every level's answer must pass before it is called solved.
+
+A level of the cascade (thesis (44), (47), (112)) minimises, over the reduced unknowns
+:math:`z`,
+
+.. math:: f(z) = \|A z - b\|^2 + \rho\,\|\max(C z - d, 0)\|^2
+          \quad\text{s.t.}\quad C_h z \le d_h,\;\; E_l z = g_l .
+
+With the slacks at their optimum :math:`w = \max(Cz - d, 0)`, :math:`f` is convex and
+continuously differentiable, with gradient
+:math:`\nabla f = 2A^\top(Az - b) + 2\rho\,C^\top w`. For a convex problem the KKT conditions
+
+.. math:: \nabla f(z) + C_{h,\mathcal A}^\top \mu + E_l^\top \nu = 0,\qquad \mu \ge 0,
+
+on the hard rows :math:`\mathcal A` active at :math:`z`, together with feasibility, are
+sufficient: they *prove* :math:`z` optimal, whatever produced it. :func:`certify_level` checks
+exactly that, with tolerances relative to the data: feasibility of every hard row and lock
+(:data:`FEAS_RTOL` of :math:`\|c\|(1 + \|z\|) + |d|`), and the stationarity residual
+(:data:`STAT_RTOL` of the size of the gradient's terms). The multipliers come from a
+non-negative least-squares fit on the rows scaled to unit norm (a QR/SVD-based solve, never
+normal equations).
+
+A hard row whose multiplier is clearly positive is active at *every* optimum of the level
+(the multiplier set of a convex QP is shared by all its optimal points), so the cascade may lock
+it as an equality: :attr:`Certificate.binding`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+import scipy.optimize
+
+from .linalg import row_norms
+from .problems import LevelProblem
+
+__all__ = ["Certificate", "certify_level", "FEAS_RTOL", "STAT_RTOL", "ACTIVE_RTOL"]
+
+FEAS_RTOL = 1e-9
+r"""A hard row :math:`c^\top z \le d` holds if :math:`c^\top z - d \le` ``FEAS_RTOL``
+:math:`(\|c\|(1 + \|z\|) + |d|)`; a lock likewise, on :math:`|e^\top z - g|` (ten times)."""
+STAT_RTOL = 1e-7
+r"""The KKT residual must be below ``STAT_RTOL`` times the size of the gradient's terms,
+:math:`2\|A\|_F(\|Az\| + \|b\|) + 2\rho\|C\|_F(\|Cz\| + \|d\|)`. A point off the optimum by
+:math:`\delta` has a residual of about :math:`\|A^\top A\|\,\delta`; polished points reach 1e-14,
+interior-point points 1e-9 to 1e-11 (QP) and 1e-5 (SDP, the square root of its tolerance)."""
+ACTIVE_RTOL = 1e-7
+"""A hard row whose slack is below this fraction of its scale counts as active."""
+
+
+@dataclass(frozen=True)
+class Certificate:
+    r"""The outcome of :func:`certify_level`.
+
+    Attributes
+    ----------
+    ok
+        True when the point is feasible and satisfies the KKT conditions to tolerance.
+    feasibility
+        Largest violation of a hard row or lock, relative to its scale (:data:`FEAS_RTOL`).
+    stationarity
+        KKT residual relative to the gradient's scale (:data:`STAT_RTOL`).
+    active
+        Number of hard rows active at the point.
+    reason
+        Why the point failed, empty when ``ok``.
+    binding
+        Hard rows with a clearly positive multiplier, boolean ``(s,)``.
+    """
+
+    ok: bool
+    feasibility: float
+    stationarity: float
+    active: int = 0
+    reason: str = ""
+    binding: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=bool), repr=False)
+
+    def describe(self) -> str:
+        """Return a one-line account of what was checked."""
+        verdict = "certified" if self.ok else f"not certified ({self.reason})"
+        return (f"{verdict}: feasibility {self.feasibility:.1e} (<= {FEAS_RTOL:g}), "
+                f"KKT residual {self.stationarity:.1e} (<= {STAT_RTOL:g}), "
+                f"{self.active} active hard rows")
+
+
+def _nonneg_fit(M: np.ndarray, rhs: np.ndarray, n_sign: int) -> np.ndarray:
+    r"""Least squares :math:`M y \approx rhs` with :math:`y_i \ge 0` for the first ``n_sign``."""
+    if M.shape[1] == 0:
+        return np.zeros(0)
+    y = np.linalg.lstsq(M, rhs, rcond=None)[0]
+    if n_sign == 0 or np.all(y[:n_sign] >= 0):
+        return y
+    free = M[:, n_sign:]
+    split = np.hstack([M[:, :n_sign], free, -free])
+    try:
+        v = scipy.optimize.nnls(split, rhs, maxiter=50 * split.shape[1])[0]
+    except RuntimeError:  # nnls did not converge: fall back to the signed fit
+        return y
+    return np.concatenate([v[:n_sign], v[n_sign : n_sign + free.shape[1]]
+                           - v[n_sign + free.shape[1] :]])
+
+
+def certify_level(problem: LevelProblem, z: np.ndarray) -> Certificate:
+    r"""Check that ``z`` is an optimum of the level ``problem``; see the module docstring.
+
+    Parameters
+    ----------
+    problem
+        The level, reduced unknowns :math:`z \in \mathbb{R}^k`.
+    z
+        The candidate, shape ``(k,)``.
+
+    Returns
+    -------
+    Certificate
+    """
+    if not np.all(np.isfinite(z)):
+        return Certificate(False, np.inf, np.inf, reason="the point is not finite")
+    zn = float(np.linalg.norm(z))
+    feas = 0.0
+    Ch, dh = problem.C_hard, problem.d_hard
+    s = Ch.shape[0]
+    active = np.zeros(s, dtype=bool)
+    if s:
+        scale_h = row_norms(Ch) * (1.0 + zn) + np.abs(dh) + np.finfo(float).tiny
+        rel = (Ch @ z - dh) / scale_h
+        feas = max(feas, float(np.max(rel)))
+        active = rel >= -ACTIVE_RTOL
+    El, gl = problem.E_lock, problem.g_lock
+    if El.shape[0]:
+        scale_l = row_norms(El) * (1.0 + zn) + np.abs(gl) + np.finfo(float).tiny
+        feas = max(feas, float(np.max(np.abs(El @ z - gl) / scale_l)) / 10.0)
+    if feas > FEAS_RTOL:
+        return Certificate(False, feas, np.nan, int(active.sum()),
+                           reason="a hard row or lock is violated")
+    rho = problem.slack_weight
+    Az, Cz = problem.A @ z, problem.C @ z
+    w = np.maximum(Cz - problem.d, 0.0)
+    grad = 2.0 * (problem.A.T @ (Az - problem.b)) + 2.0 * rho * (problem.C.T @ w)
+    gscale = (2.0 * np.linalg.norm(problem.A) * (np.linalg.norm(Az) + np.linalg.norm(problem.b))
+              + 2.0 * rho * np.linalg.norm(problem.C)
+              * (np.linalg.norm(Cz) + np.linalg.norm(problem.d[w > 0])))
+    G = np.vstack([Ch[active], El])
+    norms = row_norms(G)
+    norms[norms == 0] = 1.0
+    n_act = int(active.sum())
+    mult = _nonneg_fit((G / norms[:, None]).T, -grad, n_act)
+    resid = grad + (G / norms[:, None]).T @ mult if G.shape[0] else grad
+    stat = float(np.linalg.norm(resid)) / gscale if gscale > 0 else float(np.linalg.norm(resid))
+    binding = np.zeros(s, dtype=bool)
+    if n_act:
+        binding[np.flatnonzero(active)[mult[:n_act] > 1e3 * STAT_RTOL * gscale]] = True
+    ok = stat <= STAT_RTOL
+    return Certificate(bool(ok), feas, stat, n_act,
+                       reason="" if ok else "the KKT conditions do not hold", binding=binding)

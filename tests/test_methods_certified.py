@@ -1,0 +1,193 @@
+"""Certified strict priority: every method and backend against independent references on the
+degenerate stacks real robots produce (repeated rows, zero and low-rank rows, contradictions,
+huge or infinite right-hand sides, nearly parallel rows, mixed scales), or the package's error;
+never a wrong "solved"."""
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, assume, given, settings
+from reference_problems import (
+    ReferenceFailed,
+    cvxpy_cascade_costs,
+    exact_equality_costs,
+    uam_like_stack,
+)
+from strategies import degenerate_stacks, equality_stacks
+
+from lexsdp_teach import LexError, SolverError, Task, available_backends, solve
+from lexsdp_teach.backends import clarabel_, cvxpy_, daqp_
+
+CONFIGS = [("lexqp", "clarabel"), ("lexqp", "cvxpy"), ("lexsdp", "clarabel"),
+           ("lexqp", "daqp")]
+SLOW = [("lexsdp", "sdpa"), ("lexsdp", "cvxpy")]
+BOUNDED = settings(max_examples=20, deadline=None,
+                   suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
+
+
+def assert_lexicographic(costs, reference, rtol=1e-6):
+    """Level costs equal, higher levels first (relative ``rtol``).
+
+    A level the package solves clearly better than the reference (by three orders of
+    magnitude: the reference's interior-point solve missed a row of 1e-6 next to one of 1e6)
+    ends the comparison: below it the two answer different questions.
+    """
+    for k, (c, r) in enumerate(zip(costs, reference, strict=True)):
+        assert c <= r + rtol * (1.0 + abs(r)), f"level {k + 1}: cost {c} > reference {r}"
+        if c < r - rtol * (1.0 + abs(r)) or (r > 1e-14 and c < 1e-3 * r):
+            return
+        assert abs(c - r) <= rtol * (1.0 + abs(r)), f"level {k + 1}: cost {c} != reference {r}"
+
+
+def reference_costs(tasks, bounds):
+    try:
+        return cvxpy_cascade_costs(tasks, bounds)
+    except ReferenceFailed:
+        assume(False)
+
+
+def test_repeated_row_minimal_case():
+    """The same row at two priorities: the second can only keep the first's value."""
+    for make in (Task.equality, Task.inequality):
+        tasks = [Task.equality("high", [[1, 1]], [1], priority=1),
+                 make("low", [[1, 1]], [-1], priority=2)]
+        for method, backend in CONFIGS + [("lexsdp", "sdpa")]:
+            for shortcut in (True, False):
+                sol = solve(tasks, method=method, backend=backend, shortcut=shortcut)
+                # any x with x1 + x2 = 1 is optimal; nothing may blow up
+                assert abs(sol.x.sum() - 1.0) < 1e-9 and np.max(np.abs(sol.x)) < 10
+                np.testing.assert_allclose(sol.costs, [0.0, 4.0], atol=1e-9)
+                assert sol.level(2).constant_rows["low"].tolist() == [0]
+    ls = solve([Task.equality("high", [[1, 1]], [1], priority=1),
+                Task.equality("low", [[1, 1]], [-1], priority=2)], method="ls")
+    np.testing.assert_allclose(ls.x, [0.5, 0.5], atol=1e-12)
+    assert ls.level(2).dof_after == 1
+
+
+@BOUNDED
+@given(tasks=equality_stacks())
+def test_equality_stacks_match_exact_rational_arithmetic(tasks):
+    exact = [float(c) for c in exact_equality_costs(tasks)]
+    for method, backend in [("ls", None)] + CONFIGS:
+        sol = solve(tasks, method=method, backend=backend)
+        assert_lexicographic(sol.costs, exact)
+        assert all(lv.dof_after is None or lv.dof_after >= 0 for lv in sol.levels)
+
+
+@BOUNDED
+@given(case=degenerate_stacks())
+def test_degenerate_stacks_match_the_cvxpy_cascade_or_raise(case):
+    tasks, bounds = case
+    reference = reference_costs(tasks, bounds)
+    for method, backend in CONFIGS:
+        try:
+            sol = solve(tasks, method=method, backend=backend, bounds=bounds)
+        except SolverError:
+            continue  # an honest failure, never a wrong answer
+        assert_lexicographic(sol.costs, reference)
+        assert all(lv.status in ("solved", "certified", "analytic", "determined")
+                   for lv in sol.levels)
+        assert all(lv.certificate is None or lv.certificate.ok for lv in sol.levels)
+
+
+@settings(max_examples=6, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(case=degenerate_stacks(max_n=4, max_levels=3))
+def test_slow_backends_on_degenerate_stacks(case):
+    tasks, bounds = case
+    reference = reference_costs(tasks, bounds)
+    for method, backend in SLOW:
+        if not available_backends()[backend]:
+            continue
+        try:
+            sol = solve(tasks, method=method, backend=backend, bounds=bounds)
+        except SolverError:
+            continue
+        assert_lexicographic(sol.costs, reference)
+
+
+def test_huge_and_infinite_rhs_do_not_distort_lower_levels():
+    base = [Task.equality("reach", [[1.0, 1.0, 0.0]], [1.0], priority=2),
+            Task.equality("rest", np.eye(3), [0.0, 3.0, 1.0], priority=3)]
+    ref = solve(base, method="lexqp")
+    for big in (1e9, 1e12, 1e20, np.inf):
+        tasks = [Task.inequality("never active", [[1.0, -2.0, 0.5]], [big], priority=1)] + base
+        for method, backend in CONFIGS:
+            sol = solve(tasks, method=method, backend=backend, bounds=(-1e30, 1e30))
+            np.testing.assert_allclose(sol.x, ref.x, atol=1e-9)
+            assert sol.level(1).kept_rows["never active"].tolist() == [0]
+    sol = solve([Task.inequality("inf", [[1.0, 0.0, 0.0]], [np.inf], priority=1)] + base)
+    assert sol.level(1).inactive_rows["inf"].tolist() == [0]
+
+
+def test_no_false_infeasibility_with_soft_levels_only():
+    """Contradicting inequality tasks are soft: never InfeasibleError, at any priority."""
+    tasks = [Task.inequality("x <= -1", [1.0, 0.0], [-1.0], priority=1),
+             Task.inequality("x >= 1", [-1.0, 0.0], [-1.0], priority=1),
+             Task.inequality("x >= 2", [-1.0, 0.0], [-2.0], priority=2),
+             Task.equality("rest", np.eye(2), np.zeros(2), priority=3)]
+    for method, backend in CONFIGS + [("lexsdp", "sdpa")]:
+        sol = solve(tasks, method=method, backend=backend, bounds=(-5.0, 5.0))
+        np.testing.assert_allclose(sol.x, [0.0, 0.0], atol=1e-8)
+        np.testing.assert_allclose(sol.costs, [2.0, 4.0, 0.0], atol=1e-8)
+
+
+def test_near_parallel_rows_in_ls_keep_a_valid_hierarchy():
+    rng = np.random.default_rng(0)
+    row = rng.normal(size=6)
+    tasks = [Task.equality("a", np.vstack([row, row + 1e-6 * rng.normal(size=6)]),
+                           [1.0, 1.0 + 1e-6], priority=1),
+             Task.equality("b", rng.normal(size=(3, 6)), rng.normal(size=3), priority=2),
+             Task.equality("c", rng.normal(size=(1, 6)), [2.0], priority=3)]
+    ls = solve(tasks, method="ls")
+    qp = solve(tasks, method="lexqp")
+    np.testing.assert_allclose(ls.x, qp.x, rtol=1e-6, atol=1e-6)
+    assert [lv.dof_after for lv in ls.levels] == [4, 1, 0]
+    assert_lexicographic(ls.costs, qp.costs)
+
+
+def test_mixed_scales_in_one_task():
+    rng = np.random.default_rng(1)
+    J = np.vstack([1e6 * rng.normal(size=4), 1e-6 * rng.normal(size=4)])
+    tasks = [Task.equality("mixed", J, [1e6, 1e-6], priority=1),
+             Task.inequality("wall", rng.normal(size=(2, 4)), [0.1, 0.1], priority=2),
+             Task.equality("rest", np.eye(4), np.zeros(4), priority=3)]
+    ref = cvxpy_cascade_costs(tasks, (-5.0, 5.0))
+    for method, backend in CONFIGS:
+        sol = solve(tasks, method=method, backend=backend, bounds=(-5.0, 5.0))
+        assert_lexicographic(sol.costs, ref)
+        assert abs(J[1] @ sol.x - 1e-6) < 1e-12  # the small row is met, not lost
+
+
+@pytest.mark.parametrize("method, backend", CONFIGS)
+def test_same_answer_cold_or_warm(method, backend):
+    rng = np.random.default_rng(5)
+    tasks = uam_like_stack(rng, regularise=False)  # x not unique at the end
+    others = [uam_like_stack(rng, regularise=False) for _ in range(3)]
+    for module in (clarabel_, cvxpy_, daqp_):
+        module.clear_cache()
+    cold = solve(tasks, method=method, backend=backend, bounds=(-2.0, 2.0))
+    for other in others:
+        solve(other, method=method, backend=backend, bounds=(-2.0, 2.0))
+    warm = solve(tasks, method=method, backend=backend, bounds=(-2.0, 2.0))
+    np.testing.assert_allclose(warm.x, cold.x, atol=1e-9)
+    assert [lv.status for lv in warm.levels] == [lv.status for lv in cold.levels]
+
+
+def test_certificate_is_shown_on_the_result():
+    sol = solve(uam_like_stack(np.random.default_rng(2)), method="lexsdp", bounds=(-2.0, 2.0),
+                shortcut=False)
+    for lv in sol.levels:
+        if lv.status == "determined":
+            continue
+        assert lv.certificate.ok and lv.certificate.stationarity <= 1e-7
+        assert "certified" in lv.certificate.describe() and lv.attempts
+
+
+def test_an_uncertified_point_is_reported_with_polish_off():
+    tasks = uam_like_stack(np.random.default_rng(2))
+    sol = solve(tasks, method="lexsdp", polish=False, shortcut=False,
+                solver_options={"tol_gap_abs": 1e-3, "tol_gap_rel": 1e-3, "tol_feas": 1e-3})
+    assert "uncertified" in {lv.status for lv in sol.levels}
+
+
+def test_errors_are_the_packages_own():
+    assert issubclass(SolverError, LexError)
