@@ -26,7 +26,14 @@ shown, not checked.
 Linear algebra runs single-threaded (``OPENBLAS_NUM_THREADS=1`` etc., unless already set): a
 controller runs one step at a time, and threads only add noise at these sizes.
 
-Writes the table to the terminal and everything to ``benchmarks/results/bench_step.json``.
+Second reference: DAQP's call alone on arrays prepared outside the timed region (``DAQP solver
+call only``); each row also reports ``ratio_to_raw_daqp``, its time over that call's. The
+configurations ``... kept Stack`` keep one :class:`lexsdp_teach.Stack` between calls, as a
+control loop does.
+
+Writes the table to the terminal and everything to ``benchmarks/results/bench_step.json``
+(``targets`` holds, per stack, the goals of the kept-stack issue measured in the run, and
+``meta.commit`` the commit it was run at).
 """
 
 from __future__ import annotations
@@ -126,6 +133,17 @@ def _solve(method, backend, **options):
     return run
 
 
+def _kept(method, backend, **options):
+    """The stack kept between steps (:class:`lexsdp_teach.Stack`), given the tasks each step."""
+    kept = {}
+
+    def run(tasks, bounds):
+        if "stack" not in kept:
+            kept["stack"] = lt.Stack(method=method, backend=backend, bounds=bounds, **options)
+        return kept["stack"].solve(tasks).x
+    return run
+
+
 def _ls(tasks, bounds):
     return lt.solve([t for t in tasks if t.is_equality], method="ls").x
 
@@ -147,6 +165,11 @@ CONFIGS = [
     ("wqp cvxpy", _solve("wqp", "cvxpy"), "wqp", "cvxpy", {}, False),
     ("lexqp daqp", _solve("lexqp", "daqp"), "lexqp", "daqp", {}, True),
     ("lexqp daqp (backend call only)", None, "lexqp", "daqp", {"hook": True}, True),
+    ("lexqp daqp kept Stack", _kept("lexqp", "daqp"), "lexqp", "daqp", {"kept": True}, True),
+    ("lexqp clarabel kept Stack", _kept("lexqp", "clarabel"), "lexqp", "clarabel",
+     {"kept": True}, True),
+    ("lexsdp clarabel kept Stack", _kept("lexsdp", "clarabel"), "lexsdp", "clarabel",
+     {"kept": True}, True),
     ("lexqp clarabel", _solve("lexqp", "clarabel"), "lexqp", "clarabel", {}, True),
     ("lexqp clarabel polish=False", _solve("lexqp", "clarabel", polish=False), "lexqp",
      "clarabel", {"polish": False}, True),
@@ -259,7 +282,7 @@ def bench_stack(name, tasks, bounds, *, budget, skip, log) -> list[dict]:
     for label, fn, method, backend, options, checked in CONFIGS:
         row = {"stack": name, "n": n, "label": label, "method": method, "backend": backend,
                "options": {k: v for k, v in options.items()
-                           if k not in ("hook", "solver_only")},
+                           if k not in ("hook", "solver_only", "kept")},
                "checked": checked}
         if backend is not None and not available.get(backend, False):
             row["skipped"] = f"backend {backend!r} not installed"
@@ -307,7 +330,46 @@ def bench_stack(name, tasks, bounds, *, budget, skip, log) -> list[dict]:
                     "reps": len(t_ref_all), "peak_kib": peak_kib(ref),
                     "agrees": bool(rows[0]["max_abs_diff"] <= TOLERANCE)})
     rows[0]["ref_median_ms"] = rows[0]["median_ms"]
+    raw = next((r for r in rows if r["label"] == RAW_LABEL and "ratio" in r), None)
+    for r in rows:  # the second reference: DAQP's call alone, on arrays prepared beforehand
+        if raw is not None and "ratio" in r:
+            r["ratio_to_raw_daqp"] = r["ratio"] / raw["ratio"]
     return rows
+
+
+RAW_LABEL = "DAQP solver call only"
+
+
+def targets(rows: list[dict]) -> dict:
+    """The per-step goals of the kept-stack issue, measured in this run, per stack."""
+    out = {}
+    for stack in dict.fromkeys(r["stack"] for r in rows):
+        by = {r["label"]: r for r in rows if r["stack"] == stack and "median_ms" in r}
+
+        def get(label, key="median_ms", by=by):
+            return by[label].get(key) if label in by else None
+
+        qp, sdp = get("lexqp clarabel kept Stack"), get("lexsdp clarabel kept Stack")
+        out[stack] = {
+            "daqp_kept_over_raw_daqp": get("lexqp daqp kept Stack", "ratio_to_raw_daqp"),
+            "daqp_kept_over_daqp_reference": get("lexqp daqp kept Stack", "ratio"),
+            "lexqp_clarabel_kept_ms": qp,
+            "lexsdp_clarabel_kept_ms": sdp,
+            "lexsdp_over_lexqp_clarabel": sdp / qp if qp and sdp else None,
+            "default_lexsdp_ms": get("lexsdp clarabel"),
+            "all_agree": all(r.get("agrees") is not False for r in by.values()),
+        }
+    return out
+
+
+def _commit() -> str | None:
+    import subprocess
+
+    try:
+        return subprocess.run(["git", "rev-parse", "HEAD"], cwd=HERE, capture_output=True,
+                              text=True, check=True).stdout.strip()
+    except (OSError, subprocess.CalledProcessError):
+        return None
 
 
 def format_table(rows: list[dict]) -> str:
@@ -361,6 +423,13 @@ def main(argv=None) -> int:
         split[name] = {m: breakdown(tasks, bounds, m, budget=args.budget)
                        for m in ("lexqp", "lexsdp")}
     print(format_table(rows))
+    print("\nKept-stack goals (ratios in this run):")
+    nan = float("nan")
+    for name, t in targets(rows).items():
+        print(f"  {name:34s} daqp kept / raw daqp {t['daqp_kept_over_raw_daqp'] or nan:6.2f}"
+              f"  lexqp clarabel {t['lexqp_clarabel_kept_ms'] or nan:7.2f} ms"
+              f"  lexsdp/lexqp {t['lexsdp_over_lexqp_clarabel'] or nan:5.2f}"
+              f"  default lexsdp {t['default_lexsdp_ms'] or nan:8.2f} ms")
     print("\nWhere a Clarabel step goes (ms): total = cascade bookkeeping + polish + backend")
     for name, methods in split.items():
         for m, d in methods.items():
@@ -379,7 +448,11 @@ def main(argv=None) -> int:
             "wall_seconds": round(time.perf_counter() - wall, 1),
             "reference": daqp_reference.__doc__.strip().split("\n")[0],
             "accuracy_reference": "lexqp, backend clarabel, default options",
+            "commit": _commit(),
+            "second_reference": RAW_LABEL + ": DAQP's call alone on arrays prepared outside "
+            "the timed region; every row's ratio_to_raw_daqp is its time over that call's",
         },
+        "targets": targets(rows),
         "stacks": described,
         "results": rows,
         "breakdown": split,

@@ -4,13 +4,14 @@ The public interface:
 
 * :class:`Task` — a row block :math:`J x = b` or :math:`J x \le b` with a priority;
 * :func:`solve` — one stack through ``method="ls" | "wqp" | "lexqp" | "lexsdp"``;
+* :class:`Stack` — a stack kept between control steps (structure once, numbers each step);
 * :class:`Solution`, :class:`LevelResult` — what came out, level by level;
 * ``build_level_qp``, ``build_level_sdp``, ``build_wqp`` — the matrices a method hands to its
   solver, to print and inspect; ``solve_qp``, ``solve_sdp`` to solve them directly;
 * the exceptions in :mod:`lexsdp_teach.errors`.
 """
 
-from .api import METHODS, solve, solve_qp, solve_sdp
+from .api import METHODS, Stack, solve, solve_qp, solve_sdp
 from .backends import available_backends
 from .errors import (
     BackendNotAvailableError,
@@ -41,6 +42,7 @@ __all__ = [
     "SDPData",
     "Solution",
     "SolverError",
+    "Stack",
     "StackError",
     "Task",
     "TaskError",

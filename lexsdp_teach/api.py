@@ -5,12 +5,13 @@ from __future__ import annotations
 import functools
 import inspect
 import time
+from collections import OrderedDict
 from collections.abc import Iterable
 
 import numpy as np
 
 from .backends import available_backends, default_backend, get_backend
-from .errors import InfeasibleError, MethodError, SolverError, StackError
+from .errors import InfeasibleError, MethodError, SolverError, StackError, TaskError
 from .lmi import build_level_sdp
 from .methods.cascade import LOCK_TOL, LevelSolver, run_cascade
 from .methods.lexqp import build_level_qp
@@ -18,9 +19,9 @@ from .methods.ls import solve_ls
 from .methods.wqp import build_wqp
 from .problems import LevelProblem
 from .solution import Solution, level_results
-from .tasks import Task, check_bounds, group_levels
+from .tasks import Level, Task, check_bounds, group_levels
 
-__all__ = ["METHODS", "solve", "solve_qp", "solve_sdp"]
+__all__ = ["METHODS", "Stack", "choose_eliminate", "solve", "solve_qp", "solve_sdp"]
 
 METHODS = ("ls", "wqp", "lexqp", "lexsdp")
 
@@ -62,12 +63,29 @@ def _fallbacks(method: str, backend: str) -> list[tuple[str, str]]:
     if method == "lexsdp":
         order = [("lexsdp", "clarabel"), *order]
     return [(m, b) for m, b in order if (m, b) != (method, backend)
-            and available_backends().get(b, False)]
+            and _installed().get(b, False)]
+
+
+@functools.cache
+def _installed() -> dict[str, bool]:
+    return available_backends()
+
+
+def _lazy_solver(backend: str, method: str) -> LevelSolver:
+    """A fallback level solver, imported and built only if a level needs it."""
+    built: list[LevelSolver] = []
+
+    def solver(problem: LevelProblem):
+        if not built:
+            built.append(_level_solver(backend, method, None, None))
+        return built[0](problem)
+
+    return solver
 
 
 def _cascade(levels, n, bounds, method, backend, *, slack_weight=1.0, tol=LOCK_TOL,
              eliminate=None, polish=True, keep_problems=False, solver_options=None,
-             single_cone=None, shortcut=True) -> Solution:
+             single_cone=None, shortcut=None) -> Solution:
     _check_positive("slack_weight", slack_weight)
     _check_positive("tol", tol, zero_ok=True)
     if solver_options is not None and not isinstance(solver_options, dict):
@@ -83,8 +101,9 @@ def _cascade(levels, n, bounds, method, backend, *, slack_weight=1.0, tol=LOCK_T
     else:
         solvers = [(f"{backend} ({method})",
                     _level_solver(backend, method, solver_options, single_cone))]
-    solvers += [(f"{b} ({m})", _level_solver(b, m, None, None))
-                for m, b in _fallbacks(method, backend)]
+    solvers += [(f"{b} ({m})", _lazy_solver(b, m)) for m, b in _fallbacks(method, backend)]
+    if shortcut is None:  # DAQP's point is already there: trying another first only costs
+        shortcut = backend != "daqp"
     sol = run_cascade(levels, n, bounds, solvers, method=method, backend=backend,
                       eliminate=eliminate, slack_weight=slack_weight, tol=tol, polish=polish,
                       keep_problems=keep_problems, shortcut=shortcut)
@@ -232,7 +251,8 @@ def solve(tasks: Iterable[Task], method: str = "lexqp", backend: str | None = No
         (store each :class:`~lexsdp_teach.problems.LevelProblem`), ``solver_options`` (dict
         passed to the solver; unknown keys raise :class:`~lexsdp_teach.MethodError`),
         ``shortcut`` (try each level's unconstrained least-squares optimum first and skip the
-        solver when it is certified, default True), and for ``lexsdp`` with Clarabel
+        solver when it is certified; default True, except with ``backend="daqp"``, whose
+        point for every level is already there), and for ``lexsdp`` with Clarabel
         ``single_cone`` (the whole :math:`F` in one PSD cone).
 
     Every level's point is certified (feasibility and KKT conditions, see
@@ -247,23 +267,158 @@ def solve(tasks: Iterable[Task], method: str = "lexqp", backend: str | None = No
     Solution
         ``x`` of shape ``(n,)`` and one :class:`~lexsdp_teach.LevelResult` per level.
     """
-    if method not in METHODS:
-        raise MethodError(f"unknown method {method!r}", hint=f"choose one of {list(METHODS)}")
     tasks = _task_list(tasks)
-    levels = group_levels(tasks)
-    n = tasks[0].n
-    bounds = check_bounds(bounds, n)
-    handler = _DISPATCH[method]
-    if method != "ls" and backend is None:
-        backend = default_backend(method)
-    allowed = _options_of(solve_ls if method == "ls" else handler)
-    unknown = sorted(set(options) - set(allowed))
-    if unknown:
-        raise MethodError(
-            f"method {method!r} takes no option {', '.join(map(repr, unknown))}",
-            hint=f"its options are {allowed}",
-        )
-    return handler(levels, n, bounds, method, backend, **options)
+    return Stack(tasks, method=method, backend=backend, bounds=bounds, **options).solve()
+
+
+_KEEP = object()
+
+
+class Stack:
+    r"""A task stack kept between control steps: its structure once, new numbers every step.
+
+    A controller solves the same stack structure — task names, kinds (equality/inequality),
+    row counts, priorities, column count — thousands of times with new :math:`J` and right-hand
+    sides. A ``Stack`` validates the method, backend and options once, groups the tasks into
+    levels once per structure (and remembers the last few structures, e.g. the two priority
+    tables of a mission), and then only stacks the new numbers; the backends keep their solvers
+    and workspaces per problem structure. :func:`solve` is ``Stack(tasks, ...).solve()``.
+
+    Two ways to give the numbers of a step:
+
+    * ``stack.solve(tasks)``: new :class:`Task` objects (what a task library builds each step);
+      if their structure is the kept one, nothing is grouped or validated again;
+    * ``stack.update(name, J=..., rhs=...)`` then ``stack.solve()``: new arrays for named tasks,
+      checked only for shape and finiteness.
+
+    Parameters
+    ----------
+    tasks
+        The stack, or None to give it at the first :meth:`solve`.
+    method, backend, bounds, **options
+        As for :func:`solve`; ``bounds`` may be changed per step with ``solve(bounds=...)``.
+
+    Examples
+    --------
+    A control loop::
+
+        stack = Stack(method="lexqp", backend="daqp", bounds=(-a_max, a_max))
+        for k in range(steps):
+            qdd = stack.solve(tasks_at(q, qd)).x
+    """
+
+    def __init__(self, tasks: Iterable[Task] | None = None, method: str = "lexqp",
+                 backend: str | None = None, bounds=None, **options) -> None:
+        if method not in METHODS:
+            raise MethodError(f"unknown method {method!r}",
+                              hint=f"choose one of {list(METHODS)}")
+        handler = _DISPATCH[method]
+        if method != "ls" and backend is None:
+            backend = default_backend(method)
+        allowed = _options_of(solve_ls if method == "ls" else handler)
+        unknown = sorted(set(options) - set(allowed))
+        if unknown:
+            raise MethodError(
+                f"method {method!r} takes no option {', '.join(map(repr, unknown))}",
+                hint=f"its options are {allowed}",
+            )
+        self.method, self.backend, self.options = method, backend, dict(options)
+        self._handler = handler
+        self._bounds_given = bounds
+        self._bounds = None
+        self._n: int | None = None
+        self._tasks: list[Task] = []
+        self._key: tuple | None = None
+        self._plans: OrderedDict = OrderedDict()
+        self._ready: list[Level] | None = None  # levels just grouped for these tasks
+        if tasks is not None:
+            self._take(_task_list(tasks))
+
+    @staticmethod
+    def _structure(tasks: list[Task]) -> tuple:
+        return tuple((t.name, t.kind, t.J.shape, t.priority) for t in tasks)
+
+    def _take(self, tasks: list[Task]) -> None:
+        key = self._structure(tasks) if tasks and all(isinstance(t, Task) for t in tasks) \
+            else None
+        self._ready = None
+        if key is None or key not in self._plans:
+            plan = _Plan(tasks)  # group_levels validates the structure
+            key = self._structure(tasks)
+            self._plans[key] = plan
+            self._ready = plan.first
+            if len(self._plans) > 8:
+                self._plans.popitem(last=False)
+        self._plans.move_to_end(key)
+        n = tasks[0].n
+        if n != self._n:
+            self._n = n
+            self._bounds = check_bounds(self._bounds_given, n)
+        self._tasks, self._key = list(tasks), key
+
+    @property
+    def names(self) -> tuple[str, ...]:
+        """The names of the kept tasks, in the order given."""
+        return tuple(t.name for t in self._tasks)
+
+    def update(self, name: str, J=None, rhs=None) -> None:
+        """Give task ``name`` new numbers (same shapes); checked for shape, reality, finiteness."""
+        index = {t.name: i for i, t in enumerate(self._tasks)}
+        if name not in index:
+            raise StackError(f"the kept stack has no task {name!r}", task=name,
+                             hint=f"its tasks are {list(index)}")
+        old = self._tasks[index[name]]
+        new_J = old.J if J is None else np.asarray(J)
+        new_rhs = old.rhs if rhs is None else np.asarray(rhs)
+        if new_J.shape != old.J.shape or new_rhs.reshape(-1).shape != old.rhs.shape:
+            raise TaskError(f"update changes the shapes ({old.J.shape} -> {new_J.shape}, "
+                            f"{old.rhs.shape} -> {new_rhs.shape})", task=name,
+                            level=old.priority,
+                            hint="a kept stack keeps its structure: pass the new tasks to "
+                            "solve(tasks) instead")
+        self._tasks[index[name]] = Task(name, new_J, new_rhs, old.kind, old.priority, old.weight)
+        self._ready = None
+
+    def solve(self, tasks: Iterable[Task] | None = None, bounds=_KEEP) -> Solution:
+        """Solve the kept stack (with new ``tasks`` of any structure, if given)."""
+        if tasks is not None:
+            self._take(_task_list(tasks))
+        if not self._tasks:
+            raise StackError("the kept stack has no tasks yet",
+                             hint="pass them: stack.solve([Task.equality(...), ...])")
+        if bounds is not _KEEP:
+            self._bounds_given = bounds
+            self._bounds = check_bounds(bounds, self._n)
+        levels = self._ready or self._plans[self._key].levels(self._tasks)
+        self._ready = None
+        return self._handler(levels, self._n, self._bounds, self.method, self.backend,
+                             **self.options)
+
+
+class _Plan:
+    """How the tasks of one structure stack into levels: computed once per structure."""
+
+    def __init__(self, tasks: list[Task]) -> None:
+        self.levels_of = []
+        self.first: list[Level] = group_levels(tasks)  # for the tasks that made the plan
+        for lv in self.first:
+            members = [i for i, t in enumerate(tasks) if t.priority == lv.priority]
+            eq = [i for i in members if tasks[i].is_equality]
+            ineq = [i for i in members if not tasks[i].is_equality]
+            self.levels_of.append((lv.priority, members, eq, ineq, lv.eq_owner, lv.in_owner))
+        self.n = tasks[0].n
+
+    def levels(self, tasks: list[Task]) -> list[Level]:
+        out = []
+        n = self.n
+        for priority, members, eq, ineq, eq_owner, in_owner in self.levels_of:
+            E = np.concatenate([tasks[i].J for i in eq]) if eq else np.zeros((0, n))
+            g = np.concatenate([tasks[i].rhs for i in eq]) if eq else np.zeros(0)
+            C = np.concatenate([tasks[i].J for i in ineq]) if ineq else np.zeros((0, n))
+            d = np.concatenate([tasks[i].rhs for i in ineq]) if ineq else np.zeros(0)
+            out.append(Level(priority, tuple(tasks[i] for i in members), E, g, C, d, eq_owner,
+                             in_owner))
+        return out
 
 
 def solve_qp(qp, backend: str = "clarabel", **options):

@@ -14,8 +14,11 @@ continuously differentiable, with gradient
 
 on the hard rows :math:`\mathcal A` active at :math:`z`, together with feasibility, are
 sufficient: they *prove* :math:`z` optimal, whatever produced it. :func:`certify_level` checks
-exactly that, with tolerances relative to the data: feasibility of every hard row and lock
-(:data:`FEAS_RTOL` of :math:`\|c\|(1 + \|z\|) + |d|`), and the stationarity residual
+exactly that, with tolerances relative to the data: the *face decrement* — how much the best
+step keeping the active rows active would lower the cost, at most :data:`COST_RTOL` of it (a
+test in units of the cost, which nearly parallel rows cannot fool: there a small gradient may
+hide a large suboptimality) — feasibility of every hard row and lock
+(:data:`FEAS_RTOL` of :math:`\|c\|(1 + \|z\| + \|x_0\|) + |d|`), and the stationarity residual
 (:data:`STAT_RTOL` of the size of the gradient's terms). The multipliers come from a
 non-negative least-squares fit on the rows scaled to unit norm (a QR/SVD-based solve, never
 normal equations).
@@ -32,19 +35,25 @@ from dataclasses import dataclass, field
 import numpy as np
 import scipy.optimize
 
-from .linalg import row_norms
+from .linalg import RANK_RTOL, lstsq_min_norm, row_norms
 from .problems import LevelProblem
 
-__all__ = ["Certificate", "certify_level", "FEAS_RTOL", "STAT_RTOL", "ACTIVE_RTOL"]
+__all__ = ["Certificate", "certify_level", "FEAS_RTOL", "STAT_RTOL", "COST_RTOL",
+           "ACTIVE_RTOL"]
 
 FEAS_RTOL = 1e-9
 r"""A hard row :math:`c^\top z \le d` holds if :math:`c^\top z - d \le` ``FEAS_RTOL``
-:math:`(\|c\|(1 + \|z\|) + |d|)`; a lock likewise, on :math:`|e^\top z - g|` (ten times)."""
+:math:`(\|c\|(1 + \|z\| + \|x_0\|) + |d|)`; a lock likewise, on :math:`|e^\top z - g|`
+(ten times)."""
 STAT_RTOL = 1e-7
 r"""The KKT residual must be below ``STAT_RTOL`` times the size of the gradient's terms,
-:math:`2\|A\|_F(\|Az\| + \|b\|) + 2\rho\|C\|_F(\|Cz\| + \|d\|)`. A point off the optimum by
-:math:`\delta` has a residual of about :math:`\|A^\top A\|\,\delta`; polished points reach 1e-14,
+:math:`2\|A\|_F(\|A\|_F s + \|b\|) + 2\rho\|C\|_F(\|C\|_F s + \|d\|)`,
+:math:`s = \|z\| + \|x_0\|`. A point off the optimum by :math:`\delta` has a residual of
+about :math:`\|A^\top A\|\,\delta`; polished points reach 1e-14,
 interior-point points 1e-9 to 1e-11 (QP) and 1e-5 (SDP, the square root of its tolerance)."""
+COST_RTOL = 1e-9
+r"""The best step along the active rows may lower the level's cost by at most this fraction of
+it (plus round-off): the test that catches wrong points on ill-conditioned levels."""
 ACTIVE_RTOL = 1e-7
 """A hard row whose slack is below this fraction of its scale counts as active."""
 
@@ -101,6 +110,42 @@ def _nonneg_fit(M: np.ndarray, rhs: np.ndarray, n_sign: int) -> np.ndarray:
                            - v[n_sign + free.shape[1] :]])
 
 
+def _face_decrement(problem: LevelProblem, z: np.ndarray, Az: np.ndarray, Cz: np.ndarray,
+                    w: np.ndarray, G_hard: np.ndarray, G_lock: np.ndarray) -> float:
+    r"""How much the best step that keeps the active rows active lowers the level's cost.
+
+    The cost near :math:`z` (violated rows' slacks in it, the others at zero) is the least
+    squares :math:`\|\bar A z - \bar b\|^2`; over steps :math:`Z u` in the null space of the
+    active rows its decrease is :math:`\|r\|^2 - \min_u \|r + \bar A Z u\|^2`, computed by SVDs
+    with the relative rank of :mod:`lexsdp_teach.linalg`. It is zero at an optimum; unlike the
+    gradient, it is measured in units of the cost, so rows nearly parallel to one another (a
+    small gradient, a large suboptimality) cannot hide a wrong point.
+    """
+    rho = np.sqrt(problem.slack_weight)
+    v = w > 0
+    A_bar = np.vstack([problem.A, rho * problem.C[v]])
+    r = np.concatenate([Az - problem.b, rho * (Cz[v] - problem.d[v])])
+    if A_bar.shape[0] == 0:
+        return 0.0
+    G = np.vstack([G_hard, G_lock])
+    if G.shape[0]:
+        norms = row_norms(G)
+        live = norms > 0
+        if live.any():
+            _, sv, Vt = np.linalg.svd(G[live] / norms[live, None], full_matrices=True)
+            Z = Vt[int(np.sum(sv > RANK_RTOL)):].T
+        else:
+            Z = np.eye(z.size)
+    else:
+        Z = np.eye(z.size)
+    if Z.shape[1] == 0:
+        return 0.0
+    AZ = A_bar @ Z
+    u, _ = lstsq_min_norm(AZ, -r, row_norms(A_bar))
+    step = AZ @ u
+    return float(-(2.0 * (r @ step) + step @ step))
+
+
 def certify_level(problem: LevelProblem, z: np.ndarray) -> Certificate:
     r"""Check that ``z`` is an optimum of the level ``problem``; see the module docstring.
 
@@ -117,7 +162,9 @@ def certify_level(problem: LevelProblem, z: np.ndarray) -> Certificate:
     """
     if not np.all(np.isfinite(z)):
         return Certificate(False, np.inf, np.inf, reason="the point is not finite")
-    zn = float(np.linalg.norm(z))
+    # sizes of the point in the full unknowns, so that scales do not vanish where the level
+    # is met exactly at z = 0 (its reduced rhs is then round-off)
+    zn = float(np.linalg.norm(z)) + float(np.linalg.norm(problem.x0))
     feas = 0.0
     Ch, dh = problem.C_hard, problem.d_hard
     s = Ch.shape[0]
@@ -138,13 +185,30 @@ def certify_level(problem: LevelProblem, z: np.ndarray) -> Certificate:
     Az, Cz = problem.A @ z, problem.C @ z
     w = np.maximum(Cz - problem.d, 0.0)
     grad = 2.0 * (problem.A.T @ (Az - problem.b)) + 2.0 * rho * (problem.C.T @ w)
-    gscale = (2.0 * np.linalg.norm(problem.A) * (np.linalg.norm(Az) + np.linalg.norm(problem.b))
-              + 2.0 * rho * np.linalg.norm(problem.C)
-              * (np.linalg.norm(Cz) + np.linalg.norm(problem.d[w > 0])))
+    nA, nC = np.linalg.norm(problem.A), np.linalg.norm(problem.C)
+    gscale = (2.0 * nA * (nA * zn + np.linalg.norm(problem.b))
+              + 2.0 * rho * nC * (nC * zn + np.linalg.norm(problem.d)))
+    n_act = int(active.sum())
+    decrement = _face_decrement(problem, z, Az, Cz, w, Ch[active], El)
+    cost = float((Az - problem.b) @ (Az - problem.b)) + rho * float(w @ w)
+    floor = (1e-10 * (np.linalg.norm(problem.b) + nA * zn
+                      + np.sqrt(rho) * (np.linalg.norm(problem.d) + nC * zn))) ** 2
+    if decrement > COST_RTOL * cost + floor:
+        return Certificate(False, feas, np.nan, n_act, reason=(
+            f"a step along the active rows lowers the cost by {decrement:.3g} (of {cost:.3g})"),
+            binding=np.zeros(s, dtype=bool))
+    gnorm = float(np.sqrt(grad @ grad))
+    if gnorm <= 1e-3 * STAT_RTOL * gscale or (n_act == 0 and El.shape[0] == 0):
+        # No multiplier needed, or none available: then the decrement above, taken over every
+        # direction, has already certified stationarity (in units of the cost).
+        stat = gnorm / gscale if gscale > 0 else gnorm
+        ok = stat <= STAT_RTOL or n_act + El.shape[0] == 0
+        return Certificate(bool(ok), feas, stat, n_act,
+                           reason="" if ok else "the KKT conditions do not hold",
+                           binding=np.zeros(s, dtype=bool))
     G = np.vstack([Ch[active], El])
     norms = row_norms(G)
     norms[norms == 0] = 1.0
-    n_act = int(active.sum())
     mult = _nonneg_fit((G / norms[:, None]).T, -grad, n_act)
     resid = grad + (G / norms[:, None]).T @ mult if G.shape[0] else grad
     stat = float(np.linalg.norm(resid)) / gscale if gscale > 0 else float(np.linalg.norm(resid))

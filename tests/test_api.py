@@ -197,3 +197,31 @@ def test_tiny_weights_warn():
     tasks = [Task.equality(f"t{p}", [1.0, float(p)], [1.0], priority=p) for p in range(1, 8)]
     with pytest.warns(UserWarning, match="below"):
         solve(tasks, method="wqp", weight_ratio=100.0)
+
+
+def test_a_kept_stack_gives_what_solve_gives_step_after_step():
+    from lexsdp_teach import Stack
+
+    rng = np.random.default_rng(4)
+    stack = Stack(method="lexqp", bounds=(-2.0, 2.0))
+    for _ in range(3):
+        tasks = [Task.inequality("limit", rng.normal(size=(2, 3)), rng.normal(size=2),
+                                 priority=1),
+                 Task.equality("track", rng.normal(size=(2, 3)), rng.normal(size=2), priority=2),
+                 Task.equality("rest", np.eye(3), np.zeros(3), priority=3)]
+        kept = stack.solve(tasks)
+        once = solve(tasks, method="lexqp", bounds=(-2.0, 2.0))
+        np.testing.assert_allclose(kept.x, once.x, atol=1e-12)
+        np.testing.assert_allclose(kept.costs, once.costs, atol=1e-12)
+    stack.update("track", rhs=[1.0, -1.0])
+    tasks[1] = Task.equality("track", tasks[1].J, [1.0, -1.0], priority=2)
+    np.testing.assert_allclose(stack.solve().x, solve(tasks, bounds=(-2.0, 2.0)).x, atol=1e-12)
+    swapped = [t.with_priority(4 - t.priority) for t in tasks]  # another structure
+    np.testing.assert_allclose(stack.solve(swapped).x, solve(swapped, bounds=(-2.0, 2.0)).x,
+                               atol=1e-12)
+    with pytest.raises(TaskError, match="shapes"):
+        stack.update("track", rhs=[1.0])
+    with pytest.raises(StackError, match="no task"):
+        stack.update("nope", rhs=[1.0])
+    with pytest.raises(StackError, match="no tasks yet"):
+        Stack().solve()

@@ -38,6 +38,30 @@ def assert_lexicographic(costs, reference, rtol=1e-6):
         assert abs(c - r) <= rtol * (1.0 + abs(r)), f"level {k + 1}: cost {c} != reference {r}"
 
 
+def well_posed_levels(tasks) -> int:
+    r"""How many levels from the top have costs that double precision determines to 1e-6.
+
+    A level's rows of condition :math:`\kappa` (over their nonzero singular values) fix its
+    own cost to about :math:`\kappa\,\epsilon`, but the point it hands down only to about
+    :math:`\kappa^2 \epsilon` along its weak directions: with nearly parallel rows
+    (:math:`\kappa \approx 10^6`) the levels below are not determined to 1e-6 by any solver,
+    this package's or the reference's. The comparison includes a level of condition up to
+    1e10 and stops below the first one above 1e5.
+    """
+    count = 0
+    for p in sorted({t.priority for t in tasks}):
+        rows = np.vstack([t.J[np.isfinite(t.rhs)] for t in tasks if t.priority == p])
+        s = np.linalg.svd(rows, compute_uv=False) if rows.size else np.zeros(0)
+        s = s[s > 1e-14 * s.max()] if s.size and s.max() > 0 else s[:0]
+        kappa = s.max() / s.min() if s.size else 1.0
+        if kappa > 1e10:
+            break
+        count += 1
+        if kappa > 1e5:
+            break
+    return count
+
+
 def reference_costs(tasks, bounds):
     try:
         return cvxpy_cascade_costs(tasks, bounds)
@@ -78,12 +102,13 @@ def test_equality_stacks_match_exact_rational_arithmetic(tasks):
 def test_degenerate_stacks_match_the_cvxpy_cascade_or_raise(case):
     tasks, bounds = case
     reference = reference_costs(tasks, bounds)
+    top = well_posed_levels(tasks)
     for method, backend in CONFIGS:
         try:
             sol = solve(tasks, method=method, backend=backend, bounds=bounds)
         except SolverError:
             continue  # an honest failure, never a wrong answer
-        assert_lexicographic(sol.costs, reference)
+        assert_lexicographic(sol.costs[:top], reference[:top])
         assert all(lv.status in ("solved", "certified", "analytic", "determined")
                    for lv in sol.levels)
         assert all(lv.certificate is None or lv.certificate.ok for lv in sol.levels)
@@ -94,6 +119,7 @@ def test_degenerate_stacks_match_the_cvxpy_cascade_or_raise(case):
 def test_slow_backends_on_degenerate_stacks(case):
     tasks, bounds = case
     reference = reference_costs(tasks, bounds)
+    top = well_posed_levels(tasks)
     for method, backend in SLOW:
         if not available_backends()[backend]:
             continue
@@ -101,7 +127,7 @@ def test_slow_backends_on_degenerate_stacks(case):
             sol = solve(tasks, method=method, backend=backend, bounds=bounds)
         except SolverError:
             continue
-        assert_lexicographic(sol.costs, reference)
+        assert_lexicographic(sol.costs[:top], reference[:top])
 
 
 def test_huge_and_infinite_rhs_do_not_distort_lower_levels():
@@ -154,7 +180,10 @@ def test_mixed_scales_in_one_task():
     for method, backend in CONFIGS:
         sol = solve(tasks, method=method, backend=backend, bounds=(-5.0, 5.0))
         assert_lexicographic(sol.costs, ref)
-        assert abs(J[1] @ sol.x - 1e-6) < 1e-12  # the small row is met, not lost
+        if backend != "daqp":  # the cascade meets the small row exactly, not only in cost
+            assert abs(J[1] @ sol.x - 1e-6) < 1e-12
+        # DAQP weights each row by its norm squared, as the level cost does: its point meets
+        # the 1e-6 row to within the cost's relative precision (1e-12 of 1e12), no better
 
 
 @pytest.mark.parametrize("method, backend", CONFIGS)

@@ -16,8 +16,8 @@ Row by row, as the thesis insists. The locked equalities are either *eliminated*
 (``eliminate=True``, the default): the levels below work in :math:`x = x^* + N z` with
 :math:`N` an orthonormal basis of the directions the locked rows leave free, so the locks hold
 exactly and every later problem is smaller; or passed to the solver as equality constraints
-(``eliminate=False``), Algorithm 1 to the letter (rows that repeat the row space locked above
-are left out: they would be redundant equality constraints).
+(``eliminate=False``), Algorithm 1 to the letter (a row repeated below is locked again at the
+same value: a redundant but consistent equality, which the interior-point solvers accept).
 
 **Rank decisions** are made in :mod:`lexsdp_teach.linalg`, relative to each row's norm
 (:data:`~lexsdp_teach.linalg.RANK_RTOL`): a level row whose reduced form :math:`e N` is
@@ -34,10 +34,11 @@ it. So these rows never change an answer.
 
 **Certificate.** Every level's point is checked by
 :func:`lexsdp_teach.certify.certify_level` (feasibility and KKT conditions, tolerances relative
-to the data) before it is accepted. ``polish=True`` (the default) first re-solves the level's
-KKT system on the active set the solver found (:func:`polish_level`): interior-point solvers
-stop at a tolerance, and the epigraph SDP recovers :math:`x` only to about the square root of
-it; the polished point is exact to round-off. When no candidate passes, the next level solver
+to the data) before it is accepted. ``polish=True`` (the default) re-solves the level's KKT
+system on the active set the solver found (:func:`polish_level`) when the solver's own point is
+not already accurate to :data:`ACCEPT_RAW`: interior-point solvers stop at a tolerance, and the
+epigraph SDP recovers :math:`x` only to about the square root of it; the polished point is
+exact to round-off. When no candidate passes, the next level solver
 is tried (a retry with another backend, see :func:`lexsdp_teach.solve`), and when none does, a
 :class:`~lexsdp_teach.SolverError` names the level and its tasks. Every attempt is recorded in
 ``LevelResult.attempts``. Hard rows with a positive multiplier, active at every optimum of the
@@ -60,7 +61,6 @@ from collections.abc import Callable, Sequence
 from typing import NamedTuple
 
 import numpy as np
-import scipy.linalg
 
 from ..certify import STAT_RTOL, Certificate, certify_level
 from ..errors import SolverError
@@ -83,6 +83,11 @@ the level problem and checked at its answer."""
 POLISH_TOLERANCES = (1e-8, 1e-6, 1e-4)
 """Relative active-set thresholds tried in turn by :func:`polish_level`."""
 
+ACCEPT_RAW = 1e-9
+r"""A solver's point whose KKT residual is already below this (relative) is accepted without
+polishing: QP solvers at tolerance 1e-10 and DAQP's exact active-set points reach 1e-11 to
+1e-15; interior-point SDP points (about 1e-5) are polished."""
+
 LevelSolver = Callable[[LevelProblem], tuple]
 """``solver(problem) -> (z, status, raw_status)``: one level's point in the reduced unknowns;
 ``status`` is a :class:`~lexsdp_teach.backends.BackendResult` status."""
@@ -103,8 +108,12 @@ def bound_rows(bounds: tuple[np.ndarray, np.ndarray] | None,
     return (np.vstack([eye[up], -eye[lo]]), np.concatenate([upper[up], -lower[lo]]), labels)
 
 
-def _row_scale(M: np.ndarray, rhs: np.ndarray, z: np.ndarray) -> np.ndarray:
-    return row_norms(M) * (1.0 + np.linalg.norm(z)) + np.abs(rhs)
+def _row_scale(M: np.ndarray, rhs: np.ndarray, x0: np.ndarray) -> np.ndarray:
+    """Each row's scale: its norm times the size of the point above, plus its rhs.
+
+    Not the candidate's own size, which a drifting solver makes huge.
+    """
+    return row_norms(M) * (1.0 + np.linalg.norm(x0)) + np.abs(rhs)
 
 
 def _kkt_point(problem: LevelProblem, z: np.ndarray, active_tol: float,
@@ -120,21 +129,26 @@ def _kkt_point(problem: LevelProblem, z: np.ndarray, active_tol: float,
     """
     rho = np.sqrt(problem.slack_weight)
     res = problem.C @ z - problem.d
-    scale = _row_scale(problem.C, problem.d, z)
+    scale = _row_scale(problem.C, problem.d, problem.x0)
     violated, boundary = res > active_tol * scale, np.abs(res) <= active_tol * scale
     res_h = problem.C_hard @ z - problem.d_hard
-    hard = res_h > -active_tol * _row_scale(problem.C_hard, problem.d_hard, z)
+    hard = res_h > -active_tol * _row_scale(problem.C_hard, problem.d_hard, problem.x0)
     for _ in range(sweeps):
         A_bar = np.vstack([problem.A, rho * problem.C[violated]])
         b_bar = np.concatenate([problem.b, rho * problem.d[violated]])
         G = np.vstack([problem.C[boundary], problem.C_hard[hard], problem.E_lock])
         h = np.concatenate([problem.d[boundary], problem.d_hard[hard], problem.g_lock])
-        z_new, consistent = constrained_lstsq(A_bar, b_bar, G, h, z)
-        if not consistent:
-            return None
-        cert = certify_level(problem, z_new)
-        if cert.ok:
-            return z_new, cert
+        # First the point of the face nearest to where the levels above left x (z = 0):
+        # canonical, whatever the solver did along directions the level leaves free (an SDP
+        # solver may wander 1e10 along them, and lower levels then lose precision); then the
+        # one nearest to the solver's point, in case the first leaves the face's other rows.
+        for start in (np.zeros_like(z), z):
+            z_new, consistent = constrained_lstsq(A_bar, b_bar, G, h, start)
+            if not consistent:
+                return None
+            cert = certify_level(problem, z_new)
+            if cert.ok:
+                return z_new, cert
         # multipliers of the held rows: a boundary row pushing outwards wants to be violated,
         # pulling inwards to be free; a hard row pulling inwards is inactive
         grad = 2.0 * A_bar.T @ (A_bar @ z_new - b_bar)
@@ -199,6 +213,23 @@ def analytic_level(problem: LevelProblem) -> Polished | None:
     return Polished(z, cert) if cert.ok else None
 
 
+def _wandered(problem: LevelProblem, z: np.ndarray) -> bool:
+    r"""True if ``z`` is a million times beyond the level's own distances.
+
+    The distances are :math:`|b_i|/\|a_i\|` of every row and :math:`\|x_0\|`: a point beyond
+    them comes from a solver that drifted along directions the level leaves free. Such a point
+    is optimal but ruins the precision of the levels below.
+    """
+    scale = 1.0 + float(np.linalg.norm(problem.x0))
+    for M, v in ((problem.A, problem.b), (problem.C, problem.d), (problem.C_hard, problem.d_hard)):
+        if M.shape[0]:
+            norms = row_norms(M)
+            live = norms > 0
+            if live.any():
+                scale = max(scale, float(np.max(np.abs(v[live]) / norms[live])))
+    return float(np.linalg.norm(z)) > 1e6 * scale
+
+
 def _normalise(out) -> tuple:
     z, status = out[0], out[1]
     raw = out[2] if len(out) > 2 else status
@@ -226,8 +257,13 @@ def _solve_level(problem: LevelProblem, solvers: Sequence[tuple[str, LevelSolver
             cert = certify_level(problem, z)
             attempts.append(f"{name}: {raw}, {'certified' if cert.ok else 'not certified'}")
             return z, "solved" if cert.ok else "uncertified", cert, attempts
+        raw_cert = certify_level(problem, z)
+        if (raw_cert.ok and raw_cert.stationarity <= ACCEPT_RAW and status == "solved"
+                and not _wandered(problem, z)):
+            attempts.append(f"{name}: {raw}, certified")
+            return z, ("certified" if status == "inaccurate" else "solved"), raw_cert, attempts
         found = polish_level(problem, z)
-        if found.certificate.ok:
+        if found.certificate.ok and not _wandered(problem, found.z):
             attempts.append(f"{name}: {raw}, certified")
             return found.z, ("certified" if status == "inaccurate" else "solved"), \
                 found.certificate, attempts
@@ -256,14 +292,6 @@ def _stack_scale(levels: list[Level]) -> float:
             if live.any():
                 scale = max(scale, 1.0 + float(np.max(np.abs(lv.g[live]) / norms[live])))
     return scale
-
-
-def _independent(S: np.ndarray, r: int) -> np.ndarray:
-    """Indices of ``r`` linearly independent rows of ``S`` (QR with column pivoting)."""
-    if r == 0:
-        return np.zeros(0, dtype=int)
-    _, piv = scipy.linalg.qr(S.T, mode="r", pivoting=True)
-    return np.sort(piv[:r])
 
 
 def _as_solvers(solve_level, backend) -> list[tuple[str, LevelSolver]]:
@@ -420,13 +448,10 @@ def run_cascade(
                 name = lv.tasks[lv.in_owner[i]].name
                 hard_labels.append(f"row {i} of inequality level {lv.priority} ({name})")
         if lock_full.shape[0] and N.shape[1] > 0:
-            B, r = complement(lock_red, lock_norms)
-            if not eliminate and r:
-                live_rows = np.flatnonzero(lock_norms > 0)
-                S = lock_red[live_rows] / lock_norms[live_rows, None]
-                pick = live_rows[_independent(S, r)]
-                E_lock_x = np.vstack([E_lock_x, lock_full[pick]])
-                g_lock = np.concatenate([g_lock, lock_full[pick] @ x_star])
+            B, _ = complement(lock_red, lock_norms)
+            if not eliminate:  # Algorithm 1 to the letter: every row, at the value it reached
+                E_lock_x = np.vstack([E_lock_x, lock_full])
+                g_lock = np.concatenate([g_lock, lock_full @ x_star])
             N = N @ B
         if eliminate:
             x0 = x_star
