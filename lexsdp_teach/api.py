@@ -102,8 +102,9 @@ def _cascade(levels, n, bounds, method, backend, *, slack_weight=1.0, tol=LOCK_T
         solvers = [(f"{backend} ({method})",
                     _level_solver(backend, method, solver_options, single_cone))]
     solvers += [(f"{b} ({m})", _lazy_solver(b, m)) for m, b in _fallbacks(method, backend)]
-    if shortcut is None:  # DAQP's point is already there: trying another first only costs
-        shortcut = backend != "daqp"
+    if shortcut is None:  # DAQP's point is already there: trying another first only costs;
+        # polish=False asks for the solver's own point
+        shortcut = polish and backend != "daqp"
     sol = run_cascade(levels, n, bounds, solvers, method=method, backend=backend,
                       eliminate=eliminate, slack_weight=slack_weight, tol=tol, polish=polish,
                       keep_problems=keep_problems, shortcut=shortcut)
@@ -252,7 +253,8 @@ def solve(tasks: Iterable[Task], method: str = "lexqp", backend: str | None = No
         passed to the solver; unknown keys raise :class:`~lexsdp_teach.MethodError`),
         ``shortcut`` (try each level's unconstrained least-squares optimum first and skip the
         solver when it is certified; default True, except with ``backend="daqp"``, whose
-        point for every level is already there), and for ``lexsdp`` with Clarabel
+        point for every level is already there, and with ``polish=False``, which asks for the
+        solver's own points), and for ``lexsdp`` with Clarabel
         ``single_cone`` (the whole :math:`F` in one PSD cone).
 
     Every level's point is certified (feasibility and KKT conditions, see

@@ -35,7 +35,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import scipy.optimize
 
-from .linalg import RANK_RTOL, lstsq_min_norm, row_norms
+from .linalg import RANK_RTOL, row_norms
 from .problems import LevelProblem
 
 __all__ = ["Certificate", "certify_level", "FEAS_RTOL", "STAT_RTOL", "COST_RTOL",
@@ -141,9 +141,18 @@ def _face_decrement(problem: LevelProblem, z: np.ndarray, Az: np.ndarray, Cz: np
     if Z.shape[1] == 0:
         return 0.0
     AZ = A_bar @ Z
-    u, _ = lstsq_min_norm(AZ, -r, row_norms(A_bar))
-    step = AZ @ u
-    return float(-(2.0 * (r @ step) + step @ step))
+    norms = row_norms(A_bar)
+    live = norms > 0
+    if not live.any():
+        return 0.0
+    # the decrease is the part of r in the range of A Z: |U_k^T r|^2 over its rank k
+    rank = int(np.sum(np.linalg.svd(AZ[live] / norms[live, None], compute_uv=False)
+                      > RANK_RTOL))
+    if rank == 0:
+        return 0.0
+    U = np.linalg.svd(AZ, full_matrices=False)[0][:, :rank]
+    proj = U.T @ r
+    return float(proj @ proj)
 
 
 def certify_level(problem: LevelProblem, z: np.ndarray) -> Certificate:

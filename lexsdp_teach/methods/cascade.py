@@ -35,11 +35,11 @@ it. So these rows never change an answer.
 **Certificate.** Every level's point is checked by
 :func:`lexsdp_teach.certify.certify_level` (feasibility and KKT conditions, tolerances relative
 to the data) before it is accepted. ``polish=True`` (the default) re-solves the level's KKT
-system on the active set the solver found (:func:`polish_level`) when the solver's own point is
-not already accurate to :data:`ACCEPT_RAW`: interior-point solvers stop at a tolerance, and the
-epigraph SDP recovers :math:`x` only to about the square root of it; the polished point is
-exact to round-off. When no candidate passes, the next level solver
-is tried (a retry with another backend, see :func:`lexsdp_teach.solve`), and when none does, a
+system on the active set the solver found (:func:`polish_level`) unless the solver's own point
+is already exact to round-off (:data:`ACCEPT_RAW`): interior-point solvers stop at a
+tolerance, and the epigraph SDP recovers :math:`x` only to about the square root of it; the
+polished point is exact to round-off. When no candidate passes, the next level solver is tried
+(a retry with another backend, see :func:`lexsdp_teach.solve`), and when none does, a
 :class:`~lexsdp_teach.SolverError` names the level and its tasks. Every attempt is recorded in
 ``LevelResult.attempts``. Hard rows with a positive multiplier, active at every optimum of the
 level, are locked as equalities, so the levels below keep an interior for interior-point
@@ -83,10 +83,10 @@ the level problem and checked at its answer."""
 POLISH_TOLERANCES = (1e-8, 1e-6, 1e-4)
 """Relative active-set thresholds tried in turn by :func:`polish_level`."""
 
-ACCEPT_RAW = 1e-9
-r"""A solver's point whose KKT residual is already below this (relative) is accepted without
-polishing: QP solvers at tolerance 1e-10 and DAQP's exact active-set points reach 1e-11 to
-1e-15; interior-point SDP points (about 1e-5) are polished."""
+ACCEPT_RAW = 1e-13
+r"""A solver's point whose KKT residual is already at round-off (relative) is accepted without
+polishing: DAQP's active-set points reach 1e-15; interior-point points (1e-9 to 1e-11 for the
+QP, about 1e-5 for the SDP) are polished, so that every accepted point is exact to round-off."""
 
 LevelSolver = Callable[[LevelProblem], tuple]
 """``solver(problem) -> (z, status, raw_status)``: one level's point in the reduced unknowns;
