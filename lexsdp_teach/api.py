@@ -93,7 +93,7 @@ def _cascade(levels, n, bounds, method, backend, *, slack_weight=1.0, tol=LOCK_T
     if single_cone is not None and (backend != "clarabel" or method != "lexsdp"):
         raise MethodError("single_cone= applies to method='lexsdp' with backend='clarabel'")
     if eliminate is None:
-        eliminate = choose_eliminate(levels, n)
+        eliminate = choose_eliminate(levels, n, backend)
     if backend == "daqp":  # one call for the whole stack; its point is certified level by level
         hierarchy = get_backend("daqp", method).solve_hierarchy(
             levels, n, bounds, slack_weight=slack_weight, solver_options=solver_options)
@@ -126,17 +126,32 @@ def _at_point(x: np.ndarray) -> LevelSolver:
     return solver
 
 
-def choose_eliminate(levels: list, n: int) -> bool:
+def choose_eliminate(levels: list[Level], n: int, backend: str | None = "clarabel") -> bool:
     r"""Return the default of ``eliminate``: null-space elimination unless the stack is large.
 
     Eliminating the locked rows makes every level problem smaller but dense (:math:`E N`);
     keeping them as constraints keeps the task rows' sparsity (joint-limit rows are
     :math:`\pm e_j`), which Clarabel's sparse factorisation exploits. Measured on the benchmark
     stacks (``benchmarks/bench_step.py``): elimination is faster up to about 30 unknowns,
-    constraints are 3-5x faster at 100. Rule: ``eliminate=False`` when :math:`n \ge 50` and at
-    least half of the stack's entries are zero, else ``True``.
+    constraints are 3-5x faster at 100. Rule: ``eliminate=False`` when the backend is Clarabel,
+    :math:`n \ge 50` and at least half of the stack's entries are zero; else ``True`` (SDPA
+    stops with ``noINFO`` on level problems with many equality constraints, and the other
+    backends gain nothing).
+
+    Parameters
+    ----------
+    levels
+        The grouped stack.
+    n
+        Number of unknowns.
+    backend
+        The backend that will solve the levels.
+
+    Returns
+    -------
+    bool
     """
-    if n < 50:
+    if backend != "clarabel" or n < 50:
         return True
     total = sum(lv.E.size + lv.C.size for lv in levels)
     zeros = sum(int(np.count_nonzero(lv.E == 0) + np.count_nonzero(lv.C == 0)) for lv in levels)
