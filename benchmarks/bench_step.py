@@ -135,12 +135,12 @@ def _solve(method, backend, **options):
 
 def _kept(method, backend, **options):
     """The stack kept between steps (:class:`lexsdp_teach.Stack`), given the tasks each step."""
-    kept = {}
+    kept = {}  # one Stack per benchmark stack (its bounds are part of it)
 
     def run(tasks, bounds):
-        if "stack" not in kept:
-            kept["stack"] = lt.Stack(method=method, backend=backend, bounds=bounds, **options)
-        return kept["stack"].solve(tasks).x
+        if id(tasks) not in kept:
+            kept[id(tasks)] = lt.Stack(method=method, backend=backend, bounds=bounds, **options)
+        return kept[id(tasks)].solve(tasks).x
     return run
 
 

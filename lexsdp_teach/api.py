@@ -122,7 +122,7 @@ def _cascade(levels, n, bounds, method, backend, *, slack_weight=1.0, tol=LOCK_T
 def _at_point(x: np.ndarray) -> LevelSolver:
     """A level solver that answers with a given point (a one-call hierarchical solver's)."""
     def solver(problem: LevelProblem):
-        return problem.N.T @ (x - problem.x0), "solved", "hierarchy point"
+        return problem.N.T @ (x - problem.x0), "exact", "hierarchy point"
     return solver
 
 

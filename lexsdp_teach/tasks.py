@@ -119,7 +119,9 @@ class Task:
     J
         Task Jacobian, shape ``(r, n)``; a 1-D array is one row.
     rhs
-        Right-hand side :math:`b`, shape ``(r,)``.
+        Right-hand side :math:`b`, shape ``(r,)``, finite; an inequality row may have
+        ``+inf`` ("no bound": the row always holds and is dropped). ``-inf`` is refused: no
+        point satisfies :math:`J x \le -\infty`.
     kind
         :attr:`Kind.EQUALITY` or :attr:`Kind.INEQUALITY`.
     priority

@@ -84,13 +84,15 @@ POLISH_TOLERANCES = (1e-8, 1e-6, 1e-4)
 """Relative active-set thresholds tried in turn by :func:`polish_level`."""
 
 ACCEPT_RAW = 1e-13
-r"""A solver's point whose KKT residual is already at round-off (relative) is accepted without
-polishing: DAQP's active-set points reach 1e-15; interior-point points (1e-9 to 1e-11 for the
-QP, about 1e-5 for the SDP) are polished, so that every accepted point is exact to round-off."""
+r"""A point a level solver calls ``"exact"`` (an active-set solver's, DAQP's) is accepted
+without polishing when its KKT residual is at round-off (DAQP's reach 1e-15); interior-point
+points (1e-9 to 1e-11 for the QP, about 1e-5 for the SDP) are always polished, so that every
+accepted point is exact to round-off."""
 
 LevelSolver = Callable[[LevelProblem], tuple]
 """``solver(problem) -> (z, status, raw_status)``: one level's point in the reduced unknowns;
-``status`` is a :class:`~lexsdp_teach.backends.BackendResult` status."""
+``status`` is a :class:`~lexsdp_teach.backends.BackendResult` status, or ``"exact"`` for an
+active-set solver's point (tried as it is before polishing)."""
 
 
 def bound_rows(bounds: tuple[np.ndarray, np.ndarray] | None,
@@ -257,11 +259,12 @@ def _solve_level(problem: LevelProblem, solvers: Sequence[tuple[str, LevelSolver
             cert = certify_level(problem, z)
             attempts.append(f"{name}: {raw}, {'certified' if cert.ok else 'not certified'}")
             return z, "solved" if cert.ok else "uncertified", cert, attempts
-        raw_cert = certify_level(problem, z)
-        if (raw_cert.ok and raw_cert.stationarity <= ACCEPT_RAW and status == "solved"
-                and not _wandered(problem, z)):
-            attempts.append(f"{name}: {raw}, certified")
-            return z, ("certified" if status == "inaccurate" else "solved"), raw_cert, attempts
+        if status == "exact":  # an active-set solver's point (DAQP): exact unless wrong
+            raw_cert = certify_level(problem, z)
+            if (raw_cert.ok and raw_cert.stationarity <= ACCEPT_RAW
+                    and not _wandered(problem, z)):
+                attempts.append(f"{name}: {raw}, certified")
+                return z, "solved", raw_cert, attempts
         found = polish_level(problem, z)
         if found.certificate.ok and not _wandered(problem, found.z):
             attempts.append(f"{name}: {raw}, certified")
