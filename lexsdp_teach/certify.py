@@ -122,12 +122,18 @@ def _face_decrement(problem: LevelProblem, z: np.ndarray, Az: np.ndarray, Cz: np
     small gradient, a large suboptimality) cannot hide a wrong point.
     """
     rho = np.sqrt(problem.slack_weight)
-    v = w > 0
+    res = Cz - problem.d
+    # own rows on their boundary stay there along the face (crossing it would add a slack
+    # the quadratic model does not see); clearly violated ones are in the cost
+    scale = row_norms(problem.C) * (1.0 + np.linalg.norm(z) + np.linalg.norm(problem.x0)) \
+        + np.abs(problem.d)
+    boundary = np.abs(res) <= ACTIVE_RTOL * scale
+    v = (w > 0) & ~boundary
     A_bar = np.vstack([problem.A, rho * problem.C[v]])
-    r = np.concatenate([Az - problem.b, rho * (Cz[v] - problem.d[v])])
+    r = np.concatenate([Az - problem.b, rho * res[v]])
     if A_bar.shape[0] == 0:
         return 0.0
-    G = np.vstack([G_hard, G_lock])
+    G = np.vstack([G_hard, G_lock, problem.C[boundary]])
     if G.shape[0]:
         norms = row_norms(G)
         live = norms > 0

@@ -144,10 +144,14 @@ def _kkt_point(problem: LevelProblem, z: np.ndarray, active_tol: float,
         # canonical, whatever the solver did along directions the level leaves free (an SDP
         # solver may wander 1e10 along them, and lower levels then lose precision); then the
         # one nearest to the solver's point, in case the first leaves the face's other rows.
+        free = ~violated & ~boundary
         for start in (np.zeros_like(z), z):
             z_new, consistent = constrained_lstsq(A_bar, b_bar, G, h, start)
             if not consistent:
                 return None
+            # cheap test first: rows assumed inactive must not be violated at the candidate
+            if np.any(problem.C[free] @ z_new - problem.d[free] > active_tol * scale[free]):
+                continue
             cert = certify_level(problem, z_new)
             if cert.ok:
                 return z_new, cert
@@ -223,13 +227,16 @@ def _wandered(problem: LevelProblem, z: np.ndarray) -> bool:
     is optimal but ruins the precision of the levels below.
     """
     scale = 1.0 + float(np.linalg.norm(problem.x0))
+    size = float(np.linalg.norm(z))
+    if size <= 1e6 * scale:  # the common case, without looking at the rows
+        return False
     for M, v in ((problem.A, problem.b), (problem.C, problem.d), (problem.C_hard, problem.d_hard)):
         if M.shape[0]:
             norms = row_norms(M)
             live = norms > 0
             if live.any():
                 scale = max(scale, float(np.max(np.abs(v[live]) / norms[live])))
-    return float(np.linalg.norm(z)) > 1e6 * scale
+    return size > 1e6 * scale
 
 
 def _normalise(out) -> tuple:
@@ -281,8 +288,7 @@ def _solve_level(problem: LevelProblem, solvers: Sequence[tuple[str, LevelSolver
 
 def _far(slack: np.ndarray, norms: np.ndarray, scale: float) -> np.ndarray:
     """Rows whose distance from the current point exceeds :data:`FAR_RATIO` times ``scale``."""
-    with np.errstate(divide="ignore", invalid="ignore"):
-        return (norms > 0) & (slack > FAR_RATIO * scale * norms)
+    return (norms > 0) & (slack > FAR_RATIO * scale * norms)
 
 
 def _stack_scale(levels: list[Level]) -> float:
@@ -386,8 +392,7 @@ def run_cascade(
             hard_slack = d_hard - C_hard_x @ x_current
             _check_constant_hard(hard_slack[h_const], hard_norms[h_const], x_current,
                                  [hard_labels[i] for i in np.flatnonzero(h_const)], lv)
-            with np.errstate(invalid="ignore"):
-                own_slack = lv.d - lv.C @ x_current
+            own_slack = lv.d - lv.C @ x_current  # +inf where rhs is +inf
             far_own = _far(own_slack, c_norms, scale) | ~finite_d
             far_hard = _far(hard_slack, hard_norms, scale)
             for _ in range(3):
@@ -403,8 +408,7 @@ def run_cascade(
                     hard_labels=[hard_labels[i] for i in np.flatnonzero(live)])
                 z, status, cert, attempts = _solve_level(problem, solvers, polish, shortcut)
                 x_star = problem.x_of(z)
-                with np.errstate(invalid="ignore"):
-                    wake_own = far_own & finite_d & (lv.C @ x_star - lv.d >= 0)
+                wake_own = far_own & finite_d & (lv.C @ x_star - lv.d >= 0)
                 wake_hard = far_hard & (C_hard_x @ x_star - d_hard >= 0)
                 if not (wake_own.any() or wake_hard.any()):
                     break
@@ -421,8 +425,7 @@ def run_cascade(
             x_star = x_current
             record.status = "determined"
         # Bookkeeping of Algorithm 1, lines 11-15, row by row.
-        with np.errstate(invalid="ignore"):
-            violated = finite_d & (lv.C @ x_star - lv.d > tol * np.maximum(1.0, c_norms))
+        violated = finite_d & (lv.C @ x_star - lv.d > tol * np.maximum(1.0, c_norms))
         keep = finite_d & ~violated
         for i, t in enumerate(lv.tasks):
             if t.is_equality:
