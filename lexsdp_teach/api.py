@@ -7,17 +7,19 @@ import inspect
 import time
 from collections import OrderedDict
 from collections.abc import Iterable
+from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
-from .backends import available_backends, default_backend, get_backend
+from .backends import BackendResult, available_backends, default_backend, get_backend
 from .errors import InfeasibleError, MethodError, SolverError, StackError, TaskError
 from .lmi import build_level_sdp
 from .methods.cascade import LOCK_TOL, LevelSolver, run_cascade
 from .methods.lexqp import build_level_qp
 from .methods.ls import solve_ls
 from .methods.wqp import build_wqp
-from .problems import LevelProblem
+from .problems import LevelProblem, QPData, SDPData
 from .solution import Solution, level_results
 from .tasks import Level, Task, check_bounds, group_levels
 
@@ -237,7 +239,7 @@ def _task_list(tasks) -> list[Task]:
 
 
 def solve(tasks: Iterable[Task], method: str = "lexqp", backend: str | None = None,
-          bounds=None, **options) -> Solution:
+          bounds: tuple[ArrayLike, ArrayLike] | None = None, **options: Any) -> Solution:
     r"""Solve a prioritized task stack with one of the four methods of the course.
 
     Parameters
@@ -325,7 +327,8 @@ class Stack:
     """
 
     def __init__(self, tasks: Iterable[Task] | None = None, method: str = "lexqp",
-                 backend: str | None = None, bounds=None, **options) -> None:
+                 backend: str | None = None, bounds: tuple[ArrayLike, ArrayLike] | None = None,
+                 **options: Any) -> None:
         if method not in METHODS:
             raise MethodError(f"unknown method {method!r}",
                               hint=f"choose one of {list(METHODS)}")
@@ -378,7 +381,7 @@ class Stack:
         """The names of the kept tasks, in the order given."""
         return tuple(t.name for t in self._tasks)
 
-    def update(self, name: str, J=None, rhs=None) -> None:
+    def update(self, name: str, J: ArrayLike | None = None, rhs: ArrayLike | None = None) -> None:
         """Give task ``name`` new numbers (same shapes); checked for shape, reality, finiteness."""
         index = {t.name: i for i, t in enumerate(self._tasks)}
         if name not in index:
@@ -396,7 +399,8 @@ class Stack:
         self._tasks[index[name]] = Task(name, new_J, new_rhs, old.kind, old.priority, old.weight)
         self._ready = None
 
-    def solve(self, tasks: Iterable[Task] | None = None, bounds=_KEEP) -> Solution:
+    def solve(self, tasks: Iterable[Task] | None = None,
+              bounds: tuple[ArrayLike, ArrayLike] | None | object = _KEEP) -> Solution:
         """Solve the kept stack (with new ``tasks`` of any structure, if given)."""
         if tasks is not None:
             self._take(_task_list(tasks))
@@ -438,7 +442,7 @@ class _Plan:
         return out
 
 
-def solve_qp(qp, backend: str = "clarabel", **options):
+def solve_qp(qp: QPData, backend: str = "clarabel", **options: Any) -> BackendResult:
     r"""Solve one QP given as :class:`~lexsdp_teach.QPData` (thesis (34)) with a backend.
 
     For printing and experimenting with exactly what a method hands to its solver, e.g.
@@ -449,7 +453,7 @@ def solve_qp(qp, backend: str = "clarabel", **options):
     return get_backend(backend, "lexqp").solve_qp(qp, **options)
 
 
-def solve_sdp(sdp, backend: str = "clarabel", **options):
+def solve_sdp(sdp: SDPData, backend: str = "clarabel", **options: Any) -> BackendResult:
     r"""Solve one SDP given as :class:`~lexsdp_teach.SDPData` (thesis (67)) with a backend.
 
     The SDP counterpart of :func:`solve_qp`, e.g. ``solve_sdp(build_level_sdp(problem),

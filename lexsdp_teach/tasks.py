@@ -23,6 +23,7 @@ from enum import Enum
 from numbers import Integral, Real
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .errors import StackError, TaskError
 
@@ -179,12 +180,14 @@ class Task:
         object.__setattr__(self, "weight", weight)
 
     @classmethod
-    def equality(cls, name: str, J, rhs, *, priority: int = 1, weight: float | None = None):
+    def equality(cls, name: str, J: ArrayLike, rhs: ArrayLike, *, priority: int = 1,
+                 weight: float | None = None) -> Task:
         r"""Build the equality task :math:`J x = b`, solved as :math:`\min \|J x - b\|^2`."""
         return cls(name, J, rhs, Kind.EQUALITY, priority, weight)
 
     @classmethod
-    def inequality(cls, name: str, J, rhs, *, priority: int = 1, weight: float | None = None):
+    def inequality(cls, name: str, J: ArrayLike, rhs: ArrayLike, *, priority: int = 1,
+                   weight: float | None = None) -> Task:
         r"""Build the inequality task :math:`J x \le b` (row by row)."""
         return cls(name, J, rhs, Kind.INEQUALITY, priority, weight)
 
@@ -326,7 +329,8 @@ def group_levels(tasks: Iterable[Task]) -> list[Level]:
     return levels
 
 
-def check_bounds(bounds, n: int) -> tuple[np.ndarray, np.ndarray] | None:
+def check_bounds(bounds: tuple[ArrayLike, ArrayLike] | None,
+                 n: int) -> tuple[np.ndarray, np.ndarray] | None:
     r"""Validate a hard box :math:`l \le x \le u` and return it as two arrays of shape ``(n,)``.
 
     ``bounds`` is ``None`` or ``(lower, upper)``; each a scalar or an array of length ``n``;

@@ -155,7 +155,8 @@ def _eq_mask(eq: tuple) -> np.ndarray:
     return np.concatenate([np.r_[np.ones(re, bool), np.zeros(ri, bool)] for re, ri in eq])
 
 
-def solve_hierarchy(levels: list[Level], n: int, bounds, *, slack_weight: float = 1.0,
+def solve_hierarchy(levels: list[Level], n: int, bounds: tuple[np.ndarray, np.ndarray] | None,
+                    *, slack_weight: float = 1.0,
                     solver_options: dict | None = None) -> HierarchyResult:
     r"""Solve the whole stack with DAQP's hierarchical solver; return its point.
 
