@@ -140,12 +140,13 @@ def _kkt_point(problem: LevelProblem, z: np.ndarray, active_tol: float,
         b_bar = np.concatenate([problem.b, rho * problem.d[violated]])
         G = np.vstack([problem.C[boundary], problem.C_hard[hard], problem.E_lock])
         h = np.concatenate([problem.d[boundary], problem.d_hard[hard], problem.g_lock])
-        # First the point of the face nearest to where the levels above left x (z = 0):
-        # canonical, whatever the solver did along directions the level leaves free (an SDP
-        # solver may wander 1e10 along them, and lower levels then lose precision); then the
-        # one nearest to the solver's point, in case the first leaves the face's other rows.
+        # First the point of the face nearest to the solver's point; if the solver drifted
+        # along directions the level leaves free (an SDP solver may wander 1e10 along them,
+        # and lower levels then lose precision), the one nearest to where the levels above
+        # left x (z = 0) instead.
         free = ~violated & ~boundary
-        for start in (np.zeros_like(z), z):
+        starts = (np.zeros_like(z),) if _wandered(problem, z) else (z, np.zeros_like(z))
+        for start in starts:
             z_new, consistent = constrained_lstsq(A_bar, b_bar, G, h, start)
             if not consistent:
                 return None
