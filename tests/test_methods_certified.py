@@ -48,12 +48,17 @@ def well_posed_levels(tasks) -> int:
     this package's or the reference's. The comparison includes a level of condition up to
     1e10 and stops below the first one above 1e5.
     """
-    count = 0
-    for p in sorted({t.priority for t in tasks}):
-        rows = np.vstack([t.J[np.isfinite(t.rhs)] for t in tasks if t.priority == p])
+    def condition(rows):
         s = np.linalg.svd(rows, compute_uv=False) if rows.size else np.zeros(0)
         s = s[s > 1e-14 * s.max()] if s.size and s.max() > 0 else s[:0]
-        kappa = s.max() / s.min() if s.size else 1.0
+        return s.max() / s.min() if s.size else 1.0
+
+    count = 0
+    for p in sorted({t.priority for t in tasks}):
+        level = [t.J[np.isfinite(t.rhs)] for t in tasks if t.priority == p]
+        # the level's rows, and each task's alone (nearly parallel rows inside one task stay
+        # ill-conditioned when another task's row fills the weak direction)
+        kappa = max([condition(np.vstack(level))] + [condition(rows) for rows in level])
         if kappa > 1e10:
             break
         count += 1

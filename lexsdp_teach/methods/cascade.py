@@ -56,6 +56,7 @@ lexicographic QP and SDP agree to about 1e-12 on the test stacks.
 
 from __future__ import annotations
 
+import functools
 import time
 from collections.abc import Callable, Sequence
 from typing import NamedTuple
@@ -104,10 +105,19 @@ def bound_rows(bounds: tuple[np.ndarray, np.ndarray] | None,
     if bounds is None:
         return np.zeros((0, n)), np.zeros(0), []
     lower, upper = bounds
-    eye = np.eye(n)
+    eye, up_labels, lo_labels = _box_parts(n)
     up, lo = np.flatnonzero(np.isfinite(upper)), np.flatnonzero(np.isfinite(lower))
-    labels = [f"upper bound on x[{i}]" for i in up] + [f"lower bound on x[{i}]" for i in lo]
+    labels = [up_labels[i] for i in up] + [lo_labels[i] for i in lo]
     return (np.vstack([eye[up], -eye[lo]]), np.concatenate([upper[up], -lower[lo]]), labels)
+
+
+@functools.lru_cache(maxsize=8)
+def _box_parts(n: int) -> tuple[np.ndarray, list[str], list[str]]:
+    """The identity and the bound labels of ``n`` unknowns, made once per size (read only)."""
+    eye = np.eye(n)
+    eye.setflags(write=False)
+    return (eye, [f"upper bound on x[{i}]" for i in range(n)],
+            [f"lower bound on x[{i}]" for i in range(n)])
 
 
 def _row_scale(M: np.ndarray, rhs: np.ndarray, x0: np.ndarray) -> np.ndarray:
