@@ -54,8 +54,6 @@ interior-point points 1e-9 to 1e-11 (QP) and 1e-5 (SDP, the square root of its t
 COST_RTOL = 1e-9
 r"""The best step along the active rows may lower the level's cost by at most this fraction of
 it (plus round-off): the test that catches wrong points on ill-conditioned levels."""
-DECREMENT_RCOND = 1e-13
-"""Singular values of the face's cost rows below this fraction of the largest are round-off."""
 ACTIVE_RTOL = 1e-7
 """A hard row whose slack is below this fraction of its scale counts as active."""
 
@@ -149,13 +147,18 @@ def _face_decrement(problem: LevelProblem, z: np.ndarray, Az: np.ndarray, Cz: np
     if Z.shape[1] == 0:
         return 0.0
     AZ = A_bar @ Z
-    # the decrease is the part of r in the range of A Z: |U_k^T r|^2 over its rank k; only
-    # round-off directions (below 1e-13 of the largest singular value, a thousand times above
-    # round-off) are left out, so rows of 1e6 and 1e-6 both count
-    U, sv, _ = np.linalg.svd(AZ, full_matrices=False)
-    if sv.size == 0 or sv[0] == 0.0:
+    norms = row_norms(A_bar)
+    live = norms > 0
+    if not live.any():
         return 0.0
-    proj = U[:, sv > DECREMENT_RCOND * sv[0]].T @ r
+    # the decrease is the part of r in the range of A Z: |U_k^T r|^2 over its rank k, decided
+    # on the rows scaled to unit norm as every rank decision (the polish's included)
+    rank = int(np.sum(np.linalg.svd(AZ[live] / norms[live, None], compute_uv=False)
+                      > RANK_RTOL))
+    if rank == 0:
+        return 0.0
+    U = np.linalg.svd(AZ, full_matrices=False)[0][:, :rank]
+    proj = U.T @ r
     return float(proj @ proj)
 
 
