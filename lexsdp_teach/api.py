@@ -5,96 +5,205 @@ from __future__ import annotations
 import functools
 import inspect
 import time
+from collections import OrderedDict
 from collections.abc import Iterable
+from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
-from .backends import default_backend, get_backend
-from .errors import InfeasibleError, MethodError, SolverError
+from .backends import BackendResult, available_backends, default_backend, get_backend
+from .errors import InfeasibleError, MethodError, SolverError, StackError, TaskError
 from .lmi import build_level_sdp
-from .methods.cascade import LOCK_TOL, level_results, run_cascade
+from .methods.cascade import LOCK_TOL, LevelSolver, run_cascade
 from .methods.lexqp import build_level_qp
 from .methods.ls import solve_ls
 from .methods.wqp import build_wqp
-from .problems import LevelProblem
-from .solution import Solution
-from .tasks import Task, check_bounds, group_levels
+from .problems import LevelProblem, QPData, SDPData
+from .solution import Solution, level_results
+from .tasks import Level, Task, check_bounds, group_levels
 
-__all__ = ["METHODS", "solve", "solve_qp", "solve_sdp"]
+__all__ = ["METHODS", "Stack", "choose_eliminate", "solve", "solve_qp", "solve_sdp"]
 
 METHODS = ("ls", "wqp", "lexqp", "lexsdp")
 
 
-def _check_result(res, *, what: str, backend: str, level=None, problem=None, data=None,
-                  accept_inaccurate: bool = False):
-    if res.status == "infeasible":
-        raise InfeasibleError(
-            f"{what} is infeasible (solver status {res.raw_status})",
-            level=level,
-            hint="the hard constraints (bounds, hard inequality tasks, rows kept from the levels "
-            "above) admit no common point: relax the bounds or move an inequality task to a "
-            "lower priority",
-            problem=problem if problem is not None else data,
-        )
-    usable = res.usable if accept_inaccurate else res.ok and np.all(np.isfinite(res.y))
-    if not usable:
-        raise SolverError(
-            f"backend {backend!r} did not solve {what} (status {res.raw_status})",
-            status=res.raw_status,
-            level=level,
-            hint="try another backend, or loosen the tolerances with solver_options=",
-            problem=problem if problem is not None else data,
-        )
+def _check_positive(name: str, value, *, zero_ok: bool = False) -> None:
+    ok = isinstance(value, (int, float, np.floating, np.integer)) and not isinstance(value, bool)
+    ok = ok and np.isfinite(value) and (value >= 0 if zero_ok else value > 0)
+    if not ok:
+        raise MethodError(f"{name} must be a {'non-negative' if zero_ok else 'positive'} finite "
+                          f"number, got {value!r}")
+
+
+def _level_solver(backend: str, method: str, solver_options: dict | None,
+                  single_cone: bool | None) -> LevelSolver:
+    """One backend as a level solver of the cascade: build the level's QP or SDP, solve it."""
+    module = get_backend(backend, method)
+    module.check_options(solver_options)
+    build, run = (build_level_qp, module.solve_qp) if method == "lexqp" else \
+        (build_level_sdp, module.solve_sdp)
+    extra = {"solver_options": solver_options}
+    if single_cone is not None:
+        extra["single_cone"] = single_cone
+
+    def solver(problem: LevelProblem):
+        res = run(build(problem), **extra)
+        y = None if res.y is None else res.y[: problem.k]
+        return y, res.status, res.raw_status
+
+    return solver
+
+
+def _fallbacks(method: str, backend: str) -> list[tuple[str, str]]:
+    """(method, backend) retried, with default options, when a level's point is not certified.
+
+    The same level problem, handed to another solver or in the other form (an SDP level is
+    also a QP): what a production solver does before giving up.
+    """
+    order = [("lexqp", "clarabel"), ("lexqp", "cvxpy")]
+    if method == "lexsdp":
+        order = [("lexsdp", "clarabel"), *order]
+    return [(m, b) for m, b in order if (m, b) != (method, backend)
+            and _installed().get(b, False)]
+
+
+@functools.cache
+def _installed() -> dict[str, bool]:
+    return available_backends()
+
+
+def _lazy_solver(backend: str, method: str) -> LevelSolver:
+    """A fallback level solver, imported and built only if a level needs it."""
+    built: list[LevelSolver] = []
+
+    def solver(problem: LevelProblem):
+        if not built:
+            built.append(_level_solver(backend, method, None, None))
+        return built[0](problem)
+
+    return solver
 
 
 def _cascade(levels, n, bounds, method, backend, *, slack_weight=1.0, tol=LOCK_TOL,
-             eliminate=True, polish=True, keep_problems=False, solver_options=None,
-             single_cone=None, shortcut=False) -> Solution:
-    if not (np.isfinite(slack_weight) and slack_weight > 0):
-        raise MethodError(f"slack_weight must be positive, got {slack_weight}")
-    if not (np.isfinite(tol) and tol >= 0):
-        raise MethodError(f"tol must be >= 0, got {tol}")
-    module = get_backend(backend, method)
-    if hasattr(module, "solve_hierarchy"):  # a solver that takes the whole stack at once
-        return module.solve_hierarchy(levels, n, bounds, method=method, slack_weight=slack_weight,
-                                      tol=tol, solver_options=solver_options)
-    if method == "lexqp":
-        build, run = build_level_qp, module.solve_qp
+             eliminate=None, polish=True, keep_problems=False, solver_options=None,
+             single_cone=None, shortcut=None) -> Solution:
+    _check_positive("slack_weight", slack_weight)
+    _check_positive("tol", tol, zero_ok=True)
+    if solver_options is not None and not isinstance(solver_options, dict):
+        raise MethodError(f"solver_options must be a dict, got {type(solver_options).__name__}")
+    if single_cone is not None and (backend != "clarabel" or method != "lexsdp"):
+        raise MethodError("single_cone= applies to method='lexsdp' with backend='clarabel'")
+    if eliminate is None:
+        eliminate = choose_eliminate(levels, n, backend)
+    if backend == "daqp":  # one call for the whole stack; its point is certified level by level
+        hierarchy = get_backend("daqp", method).solve_hierarchy(
+            levels, n, bounds, slack_weight=slack_weight, solver_options=solver_options)
+        solvers = [("daqp (hierarchy)", _at_point(hierarchy.x))] if hierarchy.ok else []
     else:
-        build, run = build_level_sdp, module.solve_sdp
-    extra = {"solver_options": solver_options}
-    if single_cone is not None:
-        if backend != "clarabel" or method != "lexsdp":
-            raise MethodError("single_cone= applies to method='lexsdp' with backend='clarabel'")
-        extra["single_cone"] = single_cone
+        solvers = [(f"{backend} ({method})",
+                    _level_solver(backend, method, solver_options, single_cone))]
+    solvers += [(f"{b} ({m})", _lazy_solver(b, m)) for m, b in _fallbacks(method, backend)]
+    if shortcut is None:  # DAQP's point is already there: trying another first only costs;
+        # polish=False asks for the solver's own point
+        shortcut = polish and backend != "daqp"
+    sol = run_cascade(levels, n, bounds, solvers, method=method, backend=backend,
+                      eliminate=eliminate, slack_weight=slack_weight, tol=tol, polish=polish,
+                      keep_problems=keep_problems, shortcut=shortcut)
+    sol.info["eliminate"] = eliminate
+    if backend == "daqp":
+        sol.info.update(hierarchy.info, exitflag=hierarchy.flag, daqp_status=hierarchy.raw_status)
+    first = solvers[0][0] if solvers else ""
+    retried = [lv.priority for lv in sol.levels
+               if lv.attempts and lv.status not in ("analytic", "determined")
+               and not lv.attempts[-1].startswith(first)]
+    sol.info["fallback_levels"] = retried
+    return sol
 
-    def solve_level(problem: LevelProblem):
-        data = build(problem)
-        res = run(data, **extra)
-        _check_result(res, what=f"the level problem ({', '.join(problem.task_names)})",
-                      backend=backend, level=problem.priority, problem=problem,
-                      accept_inaccurate=True)
-        return res.y[: problem.k], res.status
 
-    return run_cascade(levels, n, bounds, solve_level, method=method, backend=backend,
-                       eliminate=eliminate, slack_weight=slack_weight, tol=tol, polish=polish,
-                       keep_problems=keep_problems, shortcut=shortcut)
+def _at_point(x: np.ndarray) -> LevelSolver:
+    """A level solver that answers with a given point (a one-call hierarchical solver's)."""
+    def solver(problem: LevelProblem):
+        return problem.N.T @ (x - problem.x0), "exact", "hierarchy point"
+    return solver
+
+
+def choose_eliminate(levels: list[Level], n: int, backend: str | None = "clarabel") -> bool:
+    r"""Return the default of ``eliminate``: null-space elimination unless the stack is large.
+
+    Eliminating the locked rows makes every level problem smaller but dense (:math:`E N`);
+    keeping them as constraints keeps the task rows' sparsity (joint-limit rows are
+    :math:`\pm e_j`), which Clarabel's sparse factorisation exploits. Measured on the benchmark
+    stacks (``benchmarks/bench_step.py``): elimination is faster up to about 30 unknowns,
+    constraints are 3-5x faster at 100. Rule: ``eliminate=False`` when the backend is Clarabel,
+    :math:`n \ge 50` and at least half of the stack's entries are zero; else ``True`` (SDPA
+    stops with ``noINFO`` on level problems with many equality constraints, and the other
+    backends gain nothing).
+
+    Parameters
+    ----------
+    levels
+        The grouped stack.
+    n
+        Number of unknowns.
+    backend
+        The backend that will solve the levels.
+
+    Returns
+    -------
+    bool
+    """
+    if backend != "clarabel" or n < 50:
+        return True
+    total = sum(lv.E.size + lv.C.size for lv in levels)
+    zeros = sum(int(np.count_nonzero(lv.E == 0) + np.count_nonzero(lv.C == 0)) for lv in levels)
+    return not (total and zeros >= 0.5 * total)
 
 
 def _wqp(levels, n, bounds, method, backend, *, weight_ratio=100.0, solver_options=None):
-    if not (np.isfinite(weight_ratio) and weight_ratio > 0):
-        raise MethodError(f"weight_ratio must be positive, got {weight_ratio}")
+    _check_positive("weight_ratio", weight_ratio)
     module = get_backend(backend, method)
+    module.check_options(solver_options)
     t0 = time.perf_counter()
     qp, weights = build_wqp(levels, n, bounds, weight_ratio=weight_ratio)
     res = module.solve_qp(qp, solver_options=solver_options)
-    _check_result(res, what="the weighted QP", backend=backend, data=qp)
+    if not (res.ok and np.all(np.isfinite(res.y))):
+        _explain_wqp_failure(levels, n, bounds, res, backend, qp)
     x = res.y[:n]
     results = level_results(levels, x, 1.0)
     for r in results:
         r.status = res.status
     return Solution(x=x, levels=results, method="wqp", backend=backend,
                     solve_time=time.perf_counter() - t0, info={"weights": weights, "qp": qp})
+
+
+def _explain_wqp_failure(levels, n, bounds, res, backend, qp) -> None:
+    """Raise InfeasibleError if the hard rows are shown empty, SolverError otherwise.
+
+    The proof: one level with every inequality task, solved (and certified) by the cascade;
+    its optimal cost is the least squared violation of the hard rows, zero exactly when they
+    have a common point.
+    """
+    hard = [t for lv in levels for t in lv.tasks if not t.is_equality]
+    if hard:
+        phase1 = solve([t.with_priority(1) for t in hard], method="lexqp", bounds=bounds)
+        cost = phase1.costs[0]
+        scale = sum(float(np.sum(np.abs(t.rhs[np.isfinite(t.rhs)]))) for t in hard) + 1.0
+        if cost > 1e-9 * scale**2:
+            violated = [f"{t.name} rows {np.flatnonzero(phase1.residual(t.name) > 1e-9).tolist()}"
+                        for t in hard if np.any(phase1.residual(t.name) > 1e-9)]
+            raise InfeasibleError(
+                "the weighted QP is infeasible: its hard inequality tasks (and the bounds) admit "
+                f"no common point; the least total violation is {cost:.3g}, on "
+                + "; ".join(violated),
+                hint="the weighted QP makes every inequality task hard: use method='lexqp', "
+                "which gives them priorities, or relax them",
+                problem=qp)
+    raise SolverError(
+        f"backend {backend!r} did not solve the weighted QP (status {res.raw_status})",
+        status=res.raw_status,
+        hint="try another backend, or loosen the tolerances with solver_options=",
+        problem=qp)
 
 
 def _ls(levels, n, bounds, method, backend, **options):
@@ -113,8 +222,24 @@ def _options_of(func) -> list[str]:
     return [p.name for p in params if p.kind is p.KEYWORD_ONLY]
 
 
+def _task_list(tasks) -> list[Task]:
+    if tasks is None:
+        raise StackError("solve() got None instead of a list of tasks",
+                         hint="pass a list, e.g. solve([Task.equality(...), ...])")
+    if isinstance(tasks, Task):
+        raise StackError(f"solve() takes a list of tasks, got one Task ({tasks.name!r})",
+                         task=tasks.name, hint="wrap it in a list: solve([task])")
+    try:
+        if isinstance(tasks, (str, bytes)):
+            raise TypeError
+        return list(tasks)
+    except TypeError as exc:
+        raise StackError(f"solve() takes a list of tasks, got a {type(tasks).__name__}",
+                         hint="pass a list, e.g. solve([Task.equality(...), ...])") from exc
+
+
 def solve(tasks: Iterable[Task], method: str = "lexqp", backend: str | None = None,
-          bounds=None, **options) -> Solution:
+          bounds: tuple[ArrayLike, ArrayLike] | None = None, **options: Any) -> Solution:
     r"""Solve a prioritized task stack with one of the four methods of the course.
 
     Parameters
@@ -139,37 +264,185 @@ def solve(tasks: Iterable[Task], method: str = "lexqp", backend: str | None = No
         ``wqp``: ``weight_ratio`` (default 100), ``solver_options``.
         ``lexqp``/``lexsdp``: ``slack_weight`` :math:`\rho` (default 1), ``tol`` (violation
         above which a row is locked, default 1e-7), ``eliminate`` (null-space reduction of
-        locked equalities, default True), ``polish`` (default True), ``keep_problems``
+        locked equalities; default ``None``: chosen by :func:`choose_eliminate`, True below
+        50 unknowns or for dense stacks), ``polish`` (default True), ``keep_problems``
         (store each :class:`~lexsdp_teach.problems.LevelProblem`), ``solver_options`` (dict
-        passed to the solver), ``shortcut`` (skip the solver on levels whose unconstrained
-        least-squares optimum is feasible, default False), and for ``lexsdp`` with Clarabel
+        passed to the solver; unknown keys raise :class:`~lexsdp_teach.MethodError`),
+        ``shortcut`` (try each level's unconstrained least-squares optimum first and skip the
+        solver when it is certified; default True, except with ``backend="daqp"``, whose
+        point for every level is already there, and with ``polish=False``, which asks for the
+        solver's own points), and for ``lexsdp`` with Clarabel
         ``single_cone`` (the whole :math:`F` in one PSD cone).
+
+    Every level's point is certified (feasibility and KKT conditions, see
+    :mod:`lexsdp_teach.certify`) before it is accepted; a level whose point fails is solved
+    again by another solver (``LevelResult.attempts`` says which), and
+    :class:`~lexsdp_teach.SolverError` names the level when none succeeds.
+    :class:`~lexsdp_teach.InfeasibleError` means the hard constraints themselves are empty
+    (the box, or the weighted QP's hard inequalities).
 
     Returns
     -------
     Solution
         ``x`` of shape ``(n,)`` and one :class:`~lexsdp_teach.LevelResult` per level.
     """
-    if method not in METHODS:
-        raise MethodError(f"unknown method {method!r}", hint=f"choose one of {list(METHODS)}")
-    tasks = list(tasks)
-    levels = group_levels(tasks)
-    n = tasks[0].n
-    bounds = check_bounds(bounds, n)
-    handler = _DISPATCH[method]
-    if method != "ls" and backend is None:
-        backend = default_backend(method)
-    allowed = _options_of(solve_ls if method == "ls" else handler)
-    unknown = sorted(set(options) - set(allowed))
-    if unknown:
-        raise MethodError(
-            f"method {method!r} takes no option {', '.join(map(repr, unknown))}",
-            hint=f"its options are {allowed}",
-        )
-    return handler(levels, n, bounds, method, backend, **options)
+    tasks = _task_list(tasks)
+    return Stack(tasks, method=method, backend=backend, bounds=bounds, **options).solve()
 
 
-def solve_qp(qp, backend: str = "clarabel", **options):
+_KEEP = object()
+
+
+class Stack:
+    r"""A task stack kept between control steps: its structure once, new numbers every step.
+
+    A controller solves the same stack structure — task names, kinds (equality/inequality),
+    row counts, priorities, column count — thousands of times with new :math:`J` and right-hand
+    sides. A ``Stack`` validates the method, backend and options once, groups the tasks into
+    levels once per structure (and remembers the last few structures, e.g. the two priority
+    tables of a mission), and then only stacks the new numbers; the backends keep their solvers
+    and workspaces per problem structure. :func:`solve` is ``Stack(tasks, ...).solve()``.
+
+    Two ways to give the numbers of a step:
+
+    * ``stack.solve(tasks)``: new :class:`Task` objects (what a task library builds each step);
+      if their structure is the kept one, nothing is grouped or validated again;
+    * ``stack.update(name, J=..., rhs=...)`` then ``stack.solve()``: new arrays for named tasks,
+      checked only for shape and finiteness.
+
+    Parameters
+    ----------
+    tasks
+        The stack, or None to give it at the first :meth:`solve`.
+    method, backend, bounds, **options
+        As for :func:`solve`; ``bounds`` may be changed per step with ``solve(bounds=...)``.
+
+    Examples
+    --------
+    A control loop::
+
+        stack = Stack(method="lexqp", backend="daqp", bounds=(-a_max, a_max))
+        for k in range(steps):
+            qdd = stack.solve(tasks_at(q, qd)).x
+    """
+
+    def __init__(self, tasks: Iterable[Task] | None = None, method: str = "lexqp",
+                 backend: str | None = None, bounds: tuple[ArrayLike, ArrayLike] | None = None,
+                 **options: Any) -> None:
+        if method not in METHODS:
+            raise MethodError(f"unknown method {method!r}",
+                              hint=f"choose one of {list(METHODS)}")
+        handler = _DISPATCH[method]
+        if method != "ls" and backend is None:
+            backend = default_backend(method)
+        allowed = _options_of(solve_ls if method == "ls" else handler)
+        unknown = sorted(set(options) - set(allowed))
+        if unknown:
+            raise MethodError(
+                f"method {method!r} takes no option {', '.join(map(repr, unknown))}",
+                hint=f"its options are {allowed}",
+            )
+        self.method, self.backend, self.options = method, backend, dict(options)
+        self._handler = handler
+        self._bounds_given = bounds
+        self._bounds = None
+        self._n: int | None = None
+        self._tasks: list[Task] = []
+        self._key: tuple | None = None
+        self._plans: OrderedDict = OrderedDict()
+        self._ready: list[Level] | None = None  # levels just grouped for these tasks
+        if tasks is not None:
+            self._take(_task_list(tasks))
+
+    @staticmethod
+    def _structure(tasks: list[Task]) -> tuple:
+        return tuple((t.name, t.kind, t.J.shape, t.priority) for t in tasks)
+
+    def _take(self, tasks: list[Task]) -> None:
+        key = self._structure(tasks) if tasks and all(isinstance(t, Task) for t in tasks) \
+            else None
+        self._ready = None
+        if key is None or key not in self._plans:
+            plan = _Plan(tasks)  # group_levels validates the structure
+            key = self._structure(tasks)
+            self._plans[key] = plan
+            self._ready = plan.first
+            if len(self._plans) > 8:
+                self._plans.popitem(last=False)
+        self._plans.move_to_end(key)
+        n = tasks[0].n
+        if n != self._n:
+            self._n = n
+            self._bounds = check_bounds(self._bounds_given, n)
+        self._tasks, self._key = list(tasks), key
+
+    @property
+    def names(self) -> tuple[str, ...]:
+        """The names of the kept tasks, in the order given."""
+        return tuple(t.name for t in self._tasks)
+
+    def update(self, name: str, J: ArrayLike | None = None, rhs: ArrayLike | None = None) -> None:
+        """Give task ``name`` new numbers (same shapes); checked for shape, reality, finiteness."""
+        index = {t.name: i for i, t in enumerate(self._tasks)}
+        if name not in index:
+            raise StackError(f"the kept stack has no task {name!r}", task=name,
+                             hint=f"its tasks are {list(index)}")
+        old = self._tasks[index[name]]
+        new_J = old.J if J is None else np.asarray(J)
+        new_rhs = old.rhs if rhs is None else np.asarray(rhs)
+        if new_J.shape != old.J.shape or new_rhs.reshape(-1).shape != old.rhs.shape:
+            raise TaskError(f"update changes the shapes ({old.J.shape} -> {new_J.shape}, "
+                            f"{old.rhs.shape} -> {new_rhs.shape})", task=name,
+                            level=old.priority,
+                            hint="a kept stack keeps its structure: pass the new tasks to "
+                            "solve(tasks) instead")
+        self._tasks[index[name]] = Task(name, new_J, new_rhs, old.kind, old.priority, old.weight)
+        self._ready = None
+
+    def solve(self, tasks: Iterable[Task] | None = None,
+              bounds: tuple[ArrayLike, ArrayLike] | None | object = _KEEP) -> Solution:
+        """Solve the kept stack (with new ``tasks`` of any structure, if given)."""
+        if tasks is not None:
+            self._take(_task_list(tasks))
+        if not self._tasks:
+            raise StackError("the kept stack has no tasks yet",
+                             hint="pass them: stack.solve([Task.equality(...), ...])")
+        if bounds is not _KEEP:
+            self._bounds_given = bounds
+            self._bounds = check_bounds(bounds, self._n)
+        levels = self._ready or self._plans[self._key].levels(self._tasks)
+        self._ready = None
+        return self._handler(levels, self._n, self._bounds, self.method, self.backend,
+                             **self.options)
+
+
+class _Plan:
+    """How the tasks of one structure stack into levels: computed once per structure."""
+
+    def __init__(self, tasks: list[Task]) -> None:
+        self.levels_of = []
+        self.first: list[Level] = group_levels(tasks)  # for the tasks that made the plan
+        for lv in self.first:
+            members = [i for i, t in enumerate(tasks) if t.priority == lv.priority]
+            eq = [i for i in members if tasks[i].is_equality]
+            ineq = [i for i in members if not tasks[i].is_equality]
+            self.levels_of.append((lv.priority, members, eq, ineq, lv.eq_owner, lv.in_owner))
+        self.n = tasks[0].n
+
+    def levels(self, tasks: list[Task]) -> list[Level]:
+        out = []
+        n = self.n
+        for priority, members, eq, ineq, eq_owner, in_owner in self.levels_of:
+            E = np.concatenate([tasks[i].J for i in eq]) if eq else np.zeros((0, n))
+            g = np.concatenate([tasks[i].rhs for i in eq]) if eq else np.zeros(0)
+            C = np.concatenate([tasks[i].J for i in ineq]) if ineq else np.zeros((0, n))
+            d = np.concatenate([tasks[i].rhs for i in ineq]) if ineq else np.zeros(0)
+            out.append(Level(priority, tuple(tasks[i] for i in members), E, g, C, d, eq_owner,
+                             in_owner))
+        return out
+
+
+def solve_qp(qp: QPData, backend: str = "clarabel", **options: Any) -> BackendResult:
     r"""Solve one QP given as :class:`~lexsdp_teach.QPData` (thesis (34)) with a backend.
 
     For printing and experimenting with exactly what a method hands to its solver, e.g.
@@ -180,7 +453,7 @@ def solve_qp(qp, backend: str = "clarabel", **options):
     return get_backend(backend, "lexqp").solve_qp(qp, **options)
 
 
-def solve_sdp(sdp, backend: str = "clarabel", **options):
+def solve_sdp(sdp: SDPData, backend: str = "clarabel", **options: Any) -> BackendResult:
     r"""Solve one SDP given as :class:`~lexsdp_teach.SDPData` (thesis (67)) with a backend.
 
     The SDP counterpart of :func:`solve_qp`, e.g. ``solve_sdp(build_level_sdp(problem),

@@ -1,0 +1,236 @@
+r"""The certificate every level's answer must pass before it is called solved.
+
+A level of the cascade (thesis (44), (47), (112)) minimises, over the reduced unknowns
+:math:`z`,
+
+.. math:: f(z) = \|A z - b\|^2 + \rho\,\|\max(C z - d, 0)\|^2
+          \quad\text{s.t.}\quad C_h z \le d_h,\;\; E_l z = g_l .
+
+With the slacks at their optimum :math:`w = \max(Cz - d, 0)`, :math:`f` is convex and
+continuously differentiable, with gradient
+:math:`\nabla f = 2A^\top(Az - b) + 2\rho\,C^\top w`. For a convex problem the KKT conditions
+
+.. math:: \nabla f(z) + C_{h,\mathcal A}^\top \mu + E_l^\top \nu = 0,\qquad \mu \ge 0,
+
+on the hard rows :math:`\mathcal A` active at :math:`z`, together with feasibility, are
+sufficient: they *prove* :math:`z` optimal, whatever produced it. :func:`certify_level` checks
+exactly that, with tolerances relative to the data: the *face decrement* — how much the best
+step keeping the active rows active would lower the cost, at most :data:`COST_RTOL` of it (a
+test in units of the cost, which nearly parallel rows cannot fool: there a small gradient may
+hide a large suboptimality) — feasibility of every hard row and lock
+(:data:`FEAS_RTOL` of :math:`\|c\|(1 + \|z\| + \|x_0\|) + |d|`), and the stationarity residual
+(:data:`STAT_RTOL` of the size of the gradient's terms). The multipliers come from a
+non-negative least-squares fit on the rows scaled to unit norm (a QR/SVD-based solve, never
+normal equations).
+
+A hard row whose multiplier is clearly positive is active at *every* optimum of the level
+(the multiplier set of a convex QP is shared by all its optimal points), so the cascade may lock
+it as an equality: :attr:`Certificate.binding`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+import scipy.optimize
+
+from .linalg import RANK_RTOL, row_norms
+from .problems import LevelProblem
+
+__all__ = ["Certificate", "certify_level", "FEAS_RTOL", "STAT_RTOL", "COST_RTOL",
+           "ACTIVE_RTOL"]
+
+FEAS_RTOL = 1e-9
+r"""A hard row :math:`c^\top z \le d` holds if :math:`c^\top z - d \le` ``FEAS_RTOL``
+:math:`(\|c\|(1 + \|z\| + \|x_0\|) + |d|)`; a lock likewise, on :math:`|e^\top z - g|`
+(ten times)."""
+STAT_RTOL = 1e-7
+r"""The KKT residual must be below ``STAT_RTOL`` times the size of the gradient's terms,
+:math:`2\|A\|_F(\|A\|_F s + \|b\|) + 2\rho\|C\|_F(\|C\|_F s + \|d\|)`,
+:math:`s = \|z\| + \|x_0\|`. A point off the optimum by :math:`\delta` has a residual of
+about :math:`\|A^\top A\|\,\delta`; polished points reach 1e-14,
+interior-point points 1e-9 to 1e-11 (QP) and 1e-5 (SDP, the square root of its tolerance)."""
+COST_RTOL = 1e-9
+r"""The best step along the active rows may lower the level's cost by at most this fraction of
+it (plus round-off): the test that catches wrong points on ill-conditioned levels."""
+ACTIVE_RTOL = 1e-7
+"""A hard row whose slack is below this fraction of its scale counts as active."""
+
+
+@dataclass(frozen=True)
+class Certificate:
+    r"""The outcome of :func:`certify_level`.
+
+    Attributes
+    ----------
+    ok
+        True when the point is feasible and satisfies the KKT conditions to tolerance.
+    feasibility
+        Largest violation of a hard row or lock, relative to its scale (:data:`FEAS_RTOL`).
+    stationarity
+        KKT residual relative to the gradient's scale (:data:`STAT_RTOL`).
+    active
+        Number of hard rows active at the point.
+    reason
+        Why the point failed, empty when ``ok``.
+    binding
+        Hard rows with a clearly positive multiplier, boolean ``(s,)``.
+    """
+
+    ok: bool
+    feasibility: float
+    stationarity: float
+    active: int = 0
+    reason: str = ""
+    binding: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=bool), repr=False)
+
+    def describe(self) -> str:
+        """Return a one-line account of what was checked."""
+        verdict = "certified" if self.ok else f"not certified ({self.reason})"
+        return (f"{verdict}: feasibility {self.feasibility:.1e} (<= {FEAS_RTOL:g}), "
+                f"KKT residual {self.stationarity:.1e} (<= {STAT_RTOL:g}), "
+                f"{self.active} active hard rows")
+
+
+def _nonneg_fit(M: np.ndarray, rhs: np.ndarray, n_sign: int) -> np.ndarray:
+    r"""Least squares :math:`M y \approx rhs` with :math:`y_i \ge 0` for the first ``n_sign``."""
+    if M.shape[1] == 0:
+        return np.zeros(0)
+    y = np.linalg.lstsq(M, rhs, rcond=None)[0]
+    if n_sign == 0 or np.all(y[:n_sign] >= 0):
+        return y
+    free = M[:, n_sign:]
+    split = np.hstack([M[:, :n_sign], free, -free])
+    try:
+        v = scipy.optimize.nnls(split, rhs, maxiter=50 * split.shape[1])[0]
+    except RuntimeError:  # nnls did not converge: fall back to the signed fit
+        return y
+    return np.concatenate([v[:n_sign], v[n_sign : n_sign + free.shape[1]]
+                           - v[n_sign + free.shape[1] :]])
+
+
+def _face_decrement(problem: LevelProblem, z: np.ndarray, Az: np.ndarray, Cz: np.ndarray,
+                    w: np.ndarray, G_hard: np.ndarray, G_lock: np.ndarray) -> float:
+    r"""How much the best step that keeps the active rows active lowers the level's cost.
+
+    The cost near :math:`z` (violated rows' slacks in it, the others at zero) is the least
+    squares :math:`\|\bar A z - \bar b\|^2`; over steps :math:`Z u` in the null space of the
+    active rows its decrease is :math:`\|r\|^2 - \min_u \|r + \bar A Z u\|^2`, computed by SVDs
+    with the relative rank of :mod:`lexsdp_teach.linalg`. It is zero at an optimum; unlike the
+    gradient, it is measured in units of the cost, so rows nearly parallel to one another (a
+    small gradient, a large suboptimality) cannot hide a wrong point.
+    """
+    rho = np.sqrt(problem.slack_weight)
+    res = Cz - problem.d
+    # own rows on their boundary stay there along the face (crossing it would add a slack
+    # the quadratic model does not see); clearly violated ones are in the cost
+    scale = row_norms(problem.C) * (1.0 + np.linalg.norm(z) + np.linalg.norm(problem.x0)) \
+        + np.abs(problem.d)
+    boundary = np.abs(res) <= ACTIVE_RTOL * scale
+    v = (w > 0) & ~boundary
+    A_bar = np.vstack([problem.A, rho * problem.C[v]])
+    r = np.concatenate([Az - problem.b, rho * res[v]])
+    if A_bar.shape[0] == 0:
+        return 0.0
+    G = np.vstack([G_hard, G_lock, problem.C[boundary]])
+    if G.shape[0]:
+        norms = row_norms(G)
+        live = norms > 0
+        if live.any():
+            _, sv, Vt = np.linalg.svd(G[live] / norms[live, None], full_matrices=True)
+            Z = Vt[int(np.sum(sv > RANK_RTOL)):].T
+        else:
+            Z = np.eye(z.size)
+    else:
+        Z = np.eye(z.size)
+    if Z.shape[1] == 0:
+        return 0.0
+    AZ = A_bar @ Z
+    norms = row_norms(A_bar)
+    live = norms > 0
+    if not live.any():
+        return 0.0
+    # the decrease is the part of r in the range of A Z: |U_k^T r|^2 over its rank k, decided
+    # on the rows scaled to unit norm as every rank decision (the polish's included)
+    rank = int(np.sum(np.linalg.svd(AZ[live] / norms[live, None], compute_uv=False)
+                      > RANK_RTOL))
+    if rank == 0:
+        return 0.0
+    U = np.linalg.svd(AZ, full_matrices=False)[0][:, :rank]
+    proj = U.T @ r
+    return float(proj @ proj)
+
+
+def certify_level(problem: LevelProblem, z: np.ndarray) -> Certificate:
+    r"""Check that ``z`` is an optimum of the level ``problem``; see the module docstring.
+
+    Parameters
+    ----------
+    problem
+        The level, reduced unknowns :math:`z \in \mathbb{R}^k`.
+    z
+        The candidate, shape ``(k,)``.
+
+    Returns
+    -------
+    Certificate
+    """
+    if not np.all(np.isfinite(z)):
+        return Certificate(False, np.inf, np.inf, reason="the point is not finite")
+    # sizes of the point in the full unknowns, so that scales do not vanish where the level
+    # is met exactly at z = 0 (its reduced rhs is then round-off)
+    zn = float(np.linalg.norm(z)) + float(np.linalg.norm(problem.x0))
+    feas = 0.0
+    Ch, dh = problem.C_hard, problem.d_hard
+    s = Ch.shape[0]
+    active = np.zeros(s, dtype=bool)
+    if s:
+        scale_h = row_norms(Ch) * (1.0 + zn) + np.abs(dh) + np.finfo(float).tiny
+        rel = (Ch @ z - dh) / scale_h
+        feas = max(feas, float(np.max(rel)))
+        active = rel >= -ACTIVE_RTOL
+    El, gl = problem.E_lock, problem.g_lock
+    if El.shape[0]:
+        scale_l = row_norms(El) * (1.0 + zn) + np.abs(gl) + np.finfo(float).tiny
+        feas = max(feas, float(np.max(np.abs(El @ z - gl) / scale_l)) / 10.0)
+    if feas > FEAS_RTOL:
+        return Certificate(False, feas, np.nan, int(active.sum()),
+                           reason="a hard row or lock is violated")
+    rho = problem.slack_weight
+    Az, Cz = problem.A @ z, problem.C @ z
+    w = np.maximum(Cz - problem.d, 0.0)
+    grad = 2.0 * (problem.A.T @ (Az - problem.b)) + 2.0 * rho * (problem.C.T @ w)
+    nA, nC = np.linalg.norm(problem.A), np.linalg.norm(problem.C)
+    gscale = (2.0 * nA * (nA * zn + np.linalg.norm(problem.b))
+              + 2.0 * rho * nC * (nC * zn + np.linalg.norm(problem.d)))
+    n_act = int(active.sum())
+    decrement = _face_decrement(problem, z, Az, Cz, w, Ch[active], El)
+    cost = float((Az - problem.b) @ (Az - problem.b)) + rho * float(w @ w)
+    floor = (1e-10 * (np.linalg.norm(problem.b) + nA * zn
+                      + np.sqrt(rho) * (np.linalg.norm(problem.d) + nC * zn))) ** 2
+    if decrement > COST_RTOL * cost + floor:
+        return Certificate(False, feas, np.nan, n_act, reason=(
+            f"a step along the active rows lowers the cost by {decrement:.3g} (of {cost:.3g})"),
+            binding=np.zeros(s, dtype=bool))
+    gnorm = float(np.sqrt(grad @ grad))
+    if gnorm <= 1e-3 * STAT_RTOL * gscale or (n_act == 0 and El.shape[0] == 0):
+        # No multiplier needed, or none available: then the decrement above, taken over every
+        # direction, has already certified stationarity (in units of the cost).
+        stat = gnorm / gscale if gscale > 0 else gnorm
+        ok = stat <= STAT_RTOL or n_act + El.shape[0] == 0
+        return Certificate(bool(ok), feas, stat, n_act,
+                           reason="" if ok else "the KKT conditions do not hold",
+                           binding=np.zeros(s, dtype=bool))
+    G = np.vstack([Ch[active], El])
+    norms = row_norms(G)
+    norms[norms == 0] = 1.0
+    mult = _nonneg_fit((G / norms[:, None]).T, -grad, n_act)
+    resid = grad + (G / norms[:, None]).T @ mult if G.shape[0] else grad
+    stat = float(np.linalg.norm(resid)) / gscale if gscale > 0 else float(np.linalg.norm(resid))
+    binding = np.zeros(s, dtype=bool)
+    if n_act:
+        binding[np.flatnonzero(active)[mult[:n_act] > 1e3 * STAT_RTOL * gscale]] = True
+    ok = stat <= STAT_RTOL
+    return Certificate(bool(ok), feas, stat, n_act,
+                       reason="" if ok else "the KKT conditions do not hold", binding=binding)
