@@ -17,7 +17,7 @@ level  task                   kind         rows
 
 plus a hard box :math:`|\ddot q| \le \bar a`. In the real stack (:func:`uam_stacks`) the
 matrices come from the Kinton model at a state of the mission of
-:func:`lexsdp_teach.sim.uam_mission`; in the synthetic ones (:func:`synthetic_stack`) they are
+:func:`lexsdp_teach.scenarios.uam_mission`; in the synthetic ones (:func:`synthetic_stack`) they are
 random, with the same row counts, for any ``n``.
 """
 
@@ -63,18 +63,22 @@ def synthetic_stack(n: int = 10, seed: int = 0, a_max: float = 5.0):
 def uam_stack_at(scenario, t: float, q, qd, table: dict, mode: str) -> list[Task]:
     """Return the stack the mission solves at state ``(t, q, qd)`` with a priority ``table``.
 
-    Built as :func:`lexsdp_teach.sim.simulate` builds it: every task function of the scenario
-    at the state, each task given its priority from the table (``None``/NaN: left out). The
-    manager's ``mode`` is set first (the end-effector task's columns depend on it).
+    Built as :func:`lexsdp_teach.sim.simulate` builds it: the manager's ``mode`` is set first
+    (the end-effector task's columns depend on it), then every robot task of the scenario is
+    built on one :class:`~lexsdp_teach.state.State` with its priority from the table
+    (``None``/NaN: left out).
     """
+    from lexsdp_teach.state import State
+
     scenario.manager.mode = mode
+    for name, columns in scenario.manager.columns().items():
+        scenario.task(name).columns = columns
+    state = State(scenario.robot, q, qd)
     stack = []
-    for name, fn in scenario.tasks.items():
-        out = fn(t, q, qd)
-        task = out[0] if isinstance(out, tuple) else out
-        priority = table[name]
+    for task in scenario.tasks:
+        priority = table[task.name]
         if priority is not None and np.isfinite(priority):
-            stack.append(task.with_priority(int(priority)))
+            stack.append(task.build(state, t, priority=int(priority), dt=scenario.dt))
     return stack
 
 
@@ -85,15 +89,15 @@ def uam_stacks(times=(1.0, 10.0), backend: str = "daqp") -> dict:
     time, the mode (navigation or manipulation) and the state. The mission runs with
     ``backend`` (any gives the same states to about 1e-7) only as long as needed.
     """
-    from lexsdp_teach.sim import uam_mission
+    from lexsdp_teach.scenarios import uam_mission
 
-    scenario = uam_mission()
+    scenario = uam_mission(damping=0.0)
     duration = max(times) + 2 * scenario.dt
     run = scenario.run(method="lexqp", backend=backend, progress=False, duration=duration)
     out = {}
     for t_want in times:
         k = int(np.argmin(np.abs(run.t[:-1] - t_want)))
-        table = {name: run.priorities[name][k] for name in scenario.tasks}
+        table = {task.name: run.priorities[task.name][k] for task in scenario.tasks}
         mode = "manipulation" if table["ee_pose"] < table["platform_pose"] else "navigation"
         tasks = uam_stack_at(scenario, run.t[k], run.q[k], run.qd[k], table, mode)
         out[f"uam@{run.t[k]:g}s"] = (tasks, scenario.bounds,
