@@ -196,3 +196,43 @@ def test_no_reference_number_in_any_feedback(monkeypatch, capsys):
     for v in np.concatenate([J.ravel() for J in seen]):
         if abs(v - round(v)) > 1e-3 and f"{abs(v):.3f}" not in inputs:
             assert not shown(f"{v:.3f}", out) and not shown(f"{v:.4f}", out)
+
+
+def test_the_checkers_own_references_are_refused(capsys):
+    """The module's private reference functions compute every answer: handing one of them in
+    (or calling it) is refused like the package's implementation."""
+    assert not ex.check_rail_arm_jacobian(ex._jacobian)
+    assert "_jacobian" in capsys.readouterr().out
+    assert not ex.check_free_dof(ex._free_dof)
+    assert "_free_dof" in capsys.readouterr().out
+    assert not ex.check_rail_stack(ex._reference_stack)
+    assert "_reference_stack" in capsys.readouterr().out
+    assert not ex.check_rail_stack(lambda q, L, v, s: [
+        Task.equality("tip", ex._jacobian(q, *L)[:2], v, priority=1), *right_stack(q, L, v, s)[1:]])
+    assert "_jacobian" in capsys.readouterr().out
+
+
+def projected_free_dof(jacobians, tol=None):
+    """Count level by level on the projected Jacobians J_k P_(k-1)."""
+    n = jacobians[0].shape[1]
+    P, free, counts = np.eye(n), n, []
+    for J in jacobians:
+        A = J @ P
+        r = np.linalg.matrix_rank(A, tol=tol)
+        free -= r
+        counts.append(free)
+        V = np.linalg.svd(A)[2][:r].T
+        P = P - V @ V.T
+    return counts
+
+
+def test_free_dof_by_projection(capsys):
+    """The projector way is right with an absolute tolerance; with matrix_rank's relative
+    default, a level that only repeats directions counts its round-off as rank, and the
+    message says so."""
+    for _ in range(5):
+        assert ex.check_free_dof(lambda js: projected_free_dof(js, tol=1e-9))
+    assert "Correct" in capsys.readouterr().out
+    assert not ex.check_free_dof(projected_free_dof)
+    out = capsys.readouterr().out
+    assert "relative to that projected matrix" in out and "absolute tolerance" in out

@@ -197,3 +197,31 @@ def test_no_reference_number_in_any_feedback(monkeypatch, capsys):
         for v in list(J.ravel()) + [np.sqrt(np.linalg.det(Jv @ Jv.T))]:
             if abs(v - round(v)) > 1e-3 and f"{abs(v):.3f}" not in inputs:
                 assert not shown(f"{v:.3f}", out) and not shown(f"{v:.4f}", out)
+
+
+def test_the_checkers_own_reference_is_refused(capsys):
+    """The module's private Jacobian computes every answer: it is refused like the package's."""
+    assert not ex.check_jacobian3(ex._jacobian3)
+    assert "_jacobian3" in capsys.readouterr().out
+
+    def manipulability_from_reference(q, lengths):
+        Jv = ex._jacobian3(q, lengths)[:2]
+        return np.sqrt(np.linalg.det(Jv @ Jv.T))
+
+    assert not ex.check_manipulability(manipulability_from_reference)
+    assert "_jacobian3" in capsys.readouterr().out
+    assert not ex.check_is_singular(
+        lambda q, L: np.linalg.svd(ex._jacobian3(q, L)[:2], compute_uv=False)[-1] < 1e-9)
+    assert "_jacobian3" in capsys.readouterr().out
+
+
+def test_is_singular_on_the_manipulability_names_its_round_off(capsys):
+    """sqrt(det(J_v J_v^T)) carries a round-off of about 1e-8, so a 1e-9 test on it calls
+    lined-up arms regular; the hint says why."""
+    def by_manipulability(q, lengths):
+        Jv = jacobian3(q, lengths)[:2]
+        return bool(np.sqrt(abs(np.linalg.det(Jv @ Jv.T))) < 1e-12)
+
+    assert not ex.check_is_singular(by_manipulability)
+    out = capsys.readouterr().out
+    assert "regular" in out and "sqrt(det(J_v J_v^T))" in out

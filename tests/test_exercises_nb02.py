@@ -192,3 +192,56 @@ def test_no_reference_number_in_any_feedback(monkeypatch, capsys):
     for v in np.concatenate(seen):
         if abs(v - round(v)) > 1e-3 and f"{abs(v):.3f}" not in inputs:
             assert not shown(f"{v:.3f}", out) and not shown(f"{v:.4f}", out)
+
+
+def test_the_checkers_own_reference_is_refused(capsys):
+    assert not ex.check_n_level(ex._reference_n_level)
+    assert "_reference_n_level" in capsys.readouterr().out
+    assert not ex.check_damped_hierarchy(lambda p, lam: ex._reference_n_level(p, lam))
+    assert "_reference_n_level" in capsys.readouterr().out
+
+
+def test_n_level_right_on_every_draw(capsys):
+    """The stacks are drawn anew at each call (one of them repeats a row of level 1 at level 3):
+    the hierarchy passes every time, in the thesis's form P_i = P_(i-1) P'_i as well."""
+    def thesis_form(pairs):
+        n = pairs[0][0].shape[1]
+        x, P = np.zeros(n), np.eye(n)
+        for J, s in pairs:
+            A = J @ P
+            x = x + P @ svd_pinv(A) @ (s - J @ x)
+            P = P @ (np.eye(n) - svd_pinv(A) @ A)
+        return x
+
+    for _ in range(10):
+        assert ex.check_n_level(hierarchy)
+        assert ex.check_n_level(thesis_form)
+    assert "Not yet" not in capsys.readouterr().out
+
+
+def test_n_level_names_the_missing_correction_and_the_relative_cutoff(capsys):
+    def uncorrected(pairs):
+        n = pairs[0][0].shape[1]
+        x, P = np.zeros(n), np.eye(n)
+        for J, s in pairs:
+            A = J @ P
+            x = x + svd_pinv(A) @ s
+            P = P - svd_pinv(A) @ A
+        return x
+
+    assert not ex.check_n_level(uncorrected)
+    assert "sigma_i - J_i q_(i-1)" in capsys.readouterr().out
+
+    def relative_cutoff(pairs):
+        n = pairs[0][0].shape[1]
+        x, P = np.zeros(n), np.eye(n)
+        for J, s in pairs:
+            A = J @ P
+            x = x + np.linalg.pinv(A) @ (s - J @ x)
+            P = P - np.linalg.pinv(A) @ A
+        return x
+
+    for _ in range(3):
+        assert not ex.check_n_level(relative_cutoff)
+        out = capsys.readouterr().out
+        assert "round-off" in out and "absolute cutoff" in out

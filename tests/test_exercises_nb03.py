@@ -142,3 +142,32 @@ def test_slack_prediction_matches_the_solver():
     sol = solve(line_stack(line, halfplanes), method="lexqp")
     slacks = np.concatenate([sol.levels[1].slacks[f"h{k}"] for k in range(3)])
     assert np.allclose(slacks, [0.5, 0.5, 0.0], atol=1e-6)              # choice (b)
+
+
+def test_line_stack_refuses_the_checkers_own_reference(capsys):
+    assert not ex.check_line_stack(ex._reference_line_stack)
+    assert "_reference_line_stack" in capsys.readouterr().out
+
+
+def test_line_stack_all_half_planes_in_one_task_is_right(capsys):
+    def one_task(line, halfplanes):
+        line_task, *rows = line_stack(line, halfplanes)
+        return [line_task, Task.inequality("half-planes", np.vstack([t.J for t in rows]),
+                                           np.concatenate([t.rhs for t in rows]), priority=2)]
+
+    for _ in range(3):
+        assert ex.check_line_stack(one_task)
+    assert "Not yet" not in capsys.readouterr().out
+
+
+def test_line_stack_names_a_scaled_row(capsys):
+    """A normalised row allows the same half-plane but weighs its slack differently."""
+    def normalised(line, halfplanes):
+        line_task, *rows = line_stack(line, halfplanes)
+        return [line_task] + [Task.inequality(t.name, t.J / np.linalg.norm(t.J),
+                                              t.rhs / np.linalg.norm(t.J), priority=2)
+                              for t in rows]
+
+    assert not ex.check_line_stack(normalised)
+    out = capsys.readouterr().out
+    assert "scaled" in out and "its slack is scaled too" in out

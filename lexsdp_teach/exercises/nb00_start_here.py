@@ -31,7 +31,7 @@ from ..api import solve
 from ..methods.ls import solve_ls
 from ..robots.base import Robot
 from ..tasks import Kind, Task
-from ._feedback import Feedback, Verdict, as_array, call, call_own, compare, task_list
+from ._feedback import Feedback, Verdict, as_array, call_own, compare, task_list
 
 __all__ = ["check_free_dof", "check_rail_arm_jacobian", "check_rail_stack", "rail_arm_tip"]
 
@@ -90,7 +90,8 @@ def check_rail_arm_jacobian(func: Callable) -> Verdict:
     cases = [((0.0, 0.0, 0.0), 0.5, 0.4)]
     cases += [(tuple(rng.uniform(-2, 2, 3)), *rng.uniform(0.2, 1.5, 2)) for _ in range(4)]
     for q, l1, l2 in cases:
-        out = call_own(fb, func, np.array(q), float(l1), float(l2), forbidden=[Robot.jacobian],
+        out = call_own(fb, func, np.array(q), float(l1), float(l2),
+                       forbidden=[Robot.jacobian, _jacobian],
                        returns="a numpy array of shape (3, 3)")
         if not fb.ok:
             return fb.done()
@@ -187,7 +188,8 @@ def check_free_dof(func: Callable) -> Verdict:
              ("more rows than joints", _stack(3, [2, 1, 2], [False] * 3, rng))]
     for label, jacobians in cases:
         ref = _free_dof(jacobians)
-        out = call_own(fb, func, [J.copy() for J in jacobians], forbidden=_PACKAGE_SOLVERS,
+        out = call_own(fb, func, [J.copy() for J in jacobians],
+                       forbidden=[*_PACKAGE_SOLVERS, _free_dof],
                        returns="a list with one integer per level")
         if not fb.ok:
             return fb.done()
@@ -206,9 +208,13 @@ def check_free_dof(func: Callable) -> Verdict:
         by_ranks = n - np.cumsum([np.linalg.matrix_rank(J) for J in jacobians])
 
         if _matches(arr, by_ranks):
-            fb.fail(f"on a stack with {label}, you subtract the ranks of the levels one by one",
-                    "a level's rows may repeat directions of the levels above: take the rank "
-                    "of the stacked Jacobians [J_1; ...; J_k]")
+            fb.fail(f"on a stack with {label}, a repeated direction still uses up freedom "
+                    "in your counts: either you subtract the ranks of the "
+                    "levels one by one, or you project each level (J_k P) and measure its rank "
+                    "with a tolerance relative to that projected matrix, whose entries are all "
+                    "round-off there",
+                    "take the rank of the stacked Jacobians [J_1; ...; J_k], or measure the "
+                    "projected rank with an absolute tolerance such as 1e-9")
         elif _matches(arr, by_rows):
             fb.fail(f"on a stack with {label}, you subtract the number of rows",
                     "a row that repeats a direction already fixed takes no freedom: count "
@@ -338,8 +344,9 @@ def check_rail_stack(func: Callable) -> Verdict:
         q[2] = rng.choice([-1, 1]) * rng.uniform(0.4, 2.5)      # away from the singularity
         lengths = rng.uniform(0.3, 1.0, 2)
         v_des, rail_speed = rng.uniform(-0.3, 0.3, 2), float(rng.uniform(-0.3, 0.3))
-        out = call(fb, func, q.copy(), lengths.copy(), v_des.copy(), rail_speed,
-                   returns="a list of three Task objects")
+        out = call_own(fb, func, q.copy(), lengths.copy(), v_des.copy(), rail_speed,
+                       forbidden=[_reference_stack, _jacobian],
+                       returns="a list of three Task objects")
         if not fb.ok:
             return fb.done()
         tasks = task_list(fb, out, 3)

@@ -103,7 +103,8 @@ def check_jacobian3(func: Callable) -> Verdict:
     """
     fb = Feedback("nb01, exercise 2: the 3-link Jacobian")
     for q, lengths in _random_cases(np.random.default_rng(), 5):
-        out = call_own(fb, func, q.copy(), lengths.copy(), forbidden=_PACKAGE_JACOBIANS,
+        out = call_own(fb, func, q.copy(), lengths.copy(),
+                       forbidden=[*_PACKAGE_JACOBIANS, _jacobian3],
                        returns="a numpy array of shape (3, 3)")
         if not fb.ok:
             return fb.done()
@@ -156,7 +157,8 @@ def check_manipulability(func: Callable) -> Verdict:
     """
     fb = Feedback("nb01, exercise 3: the manipulability of a 3-link arm")
     for q, lengths in _random_cases(np.random.default_rng(), 5):
-        out = call_own(fb, func, q.copy(), lengths.copy(), forbidden=_PACKAGE_JACOBIANS,
+        out = call_own(fb, func, q.copy(), lengths.copy(),
+                       forbidden=[*_PACKAGE_JACOBIANS, _jacobian3],
                        returns="one number")
         if not fb.ok:
             return fb.done()
@@ -281,7 +283,8 @@ def check_is_singular(func: Callable) -> Verdict:
     fb = Feedback("nb01, exercise 5: singular configurations")
     for kind, q, lengths, _ in _singular_cases(np.random.default_rng()):
         singular = bool(np.linalg.svd(_jacobian3(q, lengths)[:2], compute_uv=False)[-1] < 1e-9)
-        out = call_own(fb, func, q.copy(), lengths.copy(), forbidden=_PACKAGE_JACOBIANS,
+        out = call_own(fb, func, q.copy(), lengths.copy(),
+                       forbidden=[*_PACKAGE_JACOBIANS, _jacobian3],
                        returns="True or False")
         if not fb.ok:
             return fb.done()
@@ -296,7 +299,9 @@ def check_is_singular(func: Callable) -> Verdict:
                     "in floating point the rank loss shows as a singular value of about 1e-16, "
                     "not an exact 0: compare with a small tolerance such as 1e-9 "
                     "(np.linalg.matrix_rank's default tolerance is at round-off level itself: "
-                    "pass tol=1e-9)")
+                    "pass tol=1e-9). A test on sqrt(det(J_v J_v^T)) needs a looser one: the "
+                    "square root turns a round-off of about 1e-16 into about 1e-8 or more, "
+                    "so test the singular values of J_v instead")
         elif "two" in kind or "only" in kind:
             fb.fail(f"it calls {kind} singular",
                     "is the full 3 x 3 Jacobian used? The task is the position only: with "

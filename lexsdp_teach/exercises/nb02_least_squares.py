@@ -40,7 +40,7 @@ def _matrix(s, rows: int, cols: int, seed: int) -> np.ndarray:
 
 
 def _reference_n_level(pairs, damping: float = 0.0, damp_projector: bool = False,
-                       first_only: bool = False) -> np.ndarray:
+                       first_only: bool = False, uncorrected: bool = False) -> np.ndarray:
     """The recursion of (32); the keyword arguments build typical wrong variants."""
     n = pairs[0][0].shape[1]
     x, P = np.zeros(n), np.eye(n)
@@ -49,7 +49,7 @@ def _reference_n_level(pairs, damping: float = 0.0, damp_projector: bool = False
         lam = damping if (i == 0 or not first_only) else 0.0
         # a damped step needs no cutoff: s / (s^2 + lambda^2) vanishes with s
         step = pinv(A, cutoff=0.0, damping=lam) if lam > 0 else pinv(A)
-        x = x + step @ (s - J @ x)
+        x = x + step @ (s if uncorrected else s - J @ x)
         P = P - (step if damp_projector else pinv(A)) @ A
     return x
 
@@ -198,22 +198,28 @@ def check_n_level(func: Callable) -> Verdict:
         True when the answer is right on every test input.
     """
     fb = Feedback("nb02, exercise 3: the n-level hierarchy (32)")
-    rng = np.random.default_rng(13)
+    rng = np.random.default_rng()
+    seeds = rng.integers(1 << 30, size=9)
+    J_top = _matrix([1.0, 0.6], 2, 4, seeds[7])
     tests = [
-        ("one level", [(_matrix([1.0, 0.4], 2, 4, 14), rng.normal(size=2))]),
+        ("one level", [(_matrix([1.0, 0.4], 2, 4, seeds[0]), rng.normal(size=2))]),
         ("three levels on 5 joints (2 + 2 + 2 rows)",
-         [(_matrix([1.0, 0.7], 2, 5, 15), rng.normal(size=2)),
-          (_matrix([0.9, 0.3], 2, 5, 16), rng.normal(size=2)),
-          (_matrix([1.1, 0.2], 2, 5, 17), rng.normal(size=2))]),
+         [(_matrix([1.0, 0.7], 2, 5, seeds[1]), rng.normal(size=2)),
+          (_matrix([0.9, 0.3], 2, 5, seeds[2]), rng.normal(size=2)),
+          (_matrix([1.1, 0.2], 2, 5, seeds[3]), rng.normal(size=2))]),
         ("four levels on 4 joints, the last with no freedom left",
-         [(_matrix([1.0], 1, 4, 18), rng.normal(size=1)),
-          (_matrix([0.8, 0.6], 2, 4, 19), rng.normal(size=2)),
-          (_matrix([0.5], 1, 4, 20), rng.normal(size=1)),
+         [(_matrix([1.0], 1, 4, seeds[4]), rng.normal(size=1)),
+          (_matrix([0.8, 0.6], 2, 4, seeds[5]), rng.normal(size=2)),
+          (_matrix([0.5], 1, 4, seeds[6]), rng.normal(size=1)),
           (np.eye(4), rng.normal(size=4))]),
+        ("a third level that repeats a row of the first with another target",
+         [(J_top, rng.normal(size=2)),
+          (_matrix([0.7], 1, 4, seeds[8]), rng.normal(size=1)),
+          (J_top[:1].copy(), rng.normal(size=1) + 2.0)]),
     ]
     for label, pairs in tests:
         arg = [(J.copy(), s.copy()) for J, s in pairs]
-        out = call_own(fb, func, arg, forbidden=_PACKAGE_HIERARCHY,
+        out = call_own(fb, func, arg, forbidden=[*_PACKAGE_HIERARCHY, _reference_n_level],
                        returns="q_dot, an array of shape (n,)")
         if not fb.ok:
             return fb.done()
@@ -227,6 +233,20 @@ def check_n_level(func: Callable) -> Verdict:
         if len(pairs) > 1 and np.allclose(x, _reference_n_level(pairs[::-1]), atol=1e-7):
             fb.fail(f"for {label} you solved the levels from the last to the first",
                     "pairs[0] has the highest priority")
+            return fb.done()
+        if len(pairs) > 1 and np.allclose(x, _reference_n_level(pairs, uncorrected=True),
+                                          atol=1e-7):
+            fb.fail(f"for {label} each level inverts its whole target sigma_i, as if the "
+                    "levels above had not moved the joints",
+                    "level i only has to correct what is left: sigma_i - J_i q_(i-1), (28)")
+            return fb.done()
+        if np.linalg.norm(x) > 1e6 * (1.0 + np.linalg.norm(ref)):
+            fb.fail(f"for {label} your q_dot is huge (norm {np.linalg.norm(x):.1e}): where the "
+                    "levels above have used up a direction, J_i P_(i-1) keeps a singular value "
+                    "of round-off size, about 1e-16, and your pseudo-inverse inverted it",
+                    "use a pseudo-inverse with an absolute cutoff (exercise 1, or "
+                    "lexsdp_teach.linalg.pinv): np.linalg.pinv's rcond is relative to the "
+                    "largest singular value, itself round-off there")
             return fb.done()
         costs = [float(np.sum((J @ x - s) ** 2)) for J, s in pairs]
         ref_costs = [float(np.sum((J @ ref - s) ** 2)) for J, s in pairs]
@@ -283,7 +303,8 @@ def check_damped_hierarchy(func: Callable) -> Verdict:
               rng.uniform(0.2, 0.4))]
     for label, pairs, lam in tests:
         arg = [(J.copy(), s.copy()) for J, s in pairs]
-        out = call_own(fb, func, arg, float(lam), forbidden=_PACKAGE_HIERARCHY,
+        out = call_own(fb, func, arg, float(lam),
+                       forbidden=[*_PACKAGE_HIERARCHY, _reference_n_level],
                        returns="q_dot, an array of shape (n,)")
         if not fb.ok:
             return fb.done()

@@ -225,9 +225,9 @@ def check_line_stack(func: Callable) -> Verdict:
     rng = np.random.default_rng()
     for _ in range(3):
         line, halfplanes = _line_stack_data(rng)
-        out = call(fb, func, (line[0].copy(), line[1]),
-                   [(c.copy(), d, sense) for c, d, sense in halfplanes],
-                   returns="a list of Task objects")
+        out = call_own(fb, func, (line[0].copy(), line[1]),
+                       [(c.copy(), d, sense) for c, d, sense in halfplanes],
+                       forbidden=[_reference_line_stack], returns="a list of Task objects")
         if not fb.ok:
             return fb.done()
         tasks = task_list(fb, out, 2)
@@ -259,6 +259,14 @@ def check_line_stack(func: Callable) -> Verdict:
                 fb.fail(f"no inequality row asks one of the half-planes with sense {sense!r}")
             break
         if not fb.ok:
+            return fb.done()
+        wanted = [_oriented(np.asarray(c), d, sense) for c, d, sense in halfplanes]
+        if not all(any(np.allclose(r, c, atol=1e-9) and np.isclose(h, d, atol=1e-9)
+                       for r, h in rows) for c, d in wanted):
+            fb.fail("a half-plane row is scaled (normalised, say): it allows the same points, "
+                    "but its slack is scaled too, so the level weighs that row's violation "
+                    "differently from the stack asked for",
+                    "use c and d as given, negated for '>='")
             return fb.done()
         levels = {t.priority for t in ineqs}
         if len(levels) > 1:
