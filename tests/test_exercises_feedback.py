@@ -10,6 +10,7 @@ from lexsdp_teach.exercises._feedback import (
     call,
     close,
     compare,
+    derived,
     missing,
     numbers,
     priority_table,
@@ -237,3 +238,14 @@ def test_call_own_refuses_the_package_implementation():
     assert out is None and "PlanarArm.planar_jacobian" in fb.problems[0]
     fb = Feedback("t")
     assert call_own(fb, lambda q: 2 * q, 3.0, forbidden=[solve]) == 6.0 and fb.ok
+
+
+def test_derived_tells_a_formula_from_finite_differences():
+    rng = np.random.default_rng(0)
+    reference = rng.normal(size=(3, 3)) * 2.0
+    fb = Feedback("x")
+    assert derived(fb, reference * (1 + 1e-15), reference) and fb.ok
+    fb = Feedback("x")
+    assert not derived(fb, reference + 3e-10, reference)
+    assert not fb.ok and "finite differences" in fb.problems[0]
+    assert "3e-10" in fb.problems[0] and f"{reference[0, 0]:.3f}" not in fb.problems[0]

@@ -236,3 +236,15 @@ def test_free_dof_by_projection(capsys):
     assert not ex.check_free_dof(projected_free_dof)
     out = capsys.readouterr().out
     assert "relative to that projected matrix" in out and "absolute tolerance" in out
+
+
+def test_rail_jacobian_by_finite_differences_is_refused(capsys):
+    """The exercise asks for the derivatives; central differences of ex.rail_arm_tip are the
+    check, and agree only to about 1e-10."""
+    def by_differences(q, l1, l2, h=1e-6):
+        return np.column_stack([(ex.rail_arm_tip(q + h * e, l1, l2)
+                                 - ex.rail_arm_tip(q - h * e, l1, l2)) / (2 * h)
+                                for e in np.eye(3)])
+
+    assert not ex.check_rail_arm_jacobian(by_differences)
+    assert "finite differences" in capsys.readouterr().out

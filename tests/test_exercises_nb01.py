@@ -225,3 +225,17 @@ def test_is_singular_on_the_manipulability_names_its_round_off(capsys):
     assert not ex.check_is_singular(by_manipulability)
     out = capsys.readouterr().out
     assert "regular" in out and "sqrt(det(J_v J_v^T))" in out
+
+
+def test_jacobian3_by_finite_differences_is_refused(capsys):
+    def tip_pose(q, lengths):
+        angles = np.cumsum(q)
+        return np.array([np.sum(lengths * np.cos(angles)), np.sum(lengths * np.sin(angles)),
+                         angles[-1]])
+
+    def by_differences(q, lengths, h=1e-6):
+        return np.column_stack([(tip_pose(q + h * e, lengths) - tip_pose(q - h * e, lengths))
+                                / (2 * h) for e in np.eye(3)])
+
+    assert not ex.check_jacobian3(by_differences)
+    assert "finite differences" in capsys.readouterr().out

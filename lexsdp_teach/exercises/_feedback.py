@@ -29,6 +29,7 @@ __all__ = [
     "call_own",
     "close",
     "compare",
+    "derived",
     "missing",
     "numbers",
     "priority_table",
@@ -343,6 +344,36 @@ def compare(fb: Feedback, answer: object, reference: ArrayLike, what: str,
         else:
             if otherwise is not None:
                 fb.fail(*otherwise)
+    return False
+
+
+def derived(fb: Feedback, answer: np.ndarray, reference: np.ndarray,
+            what: str = "your Jacobian") -> bool:
+    r"""Record a problem when ``answer`` matches ``reference`` only to finite-difference accuracy.
+
+    A Jacobian written out from its derivatives agrees with the reference to round-off,
+    about :math:`10^{-15}` relative; central differences agree to about :math:`10^{-10}`. An
+    exercise that asks for the derivatives refuses the second.
+
+    Parameters
+    ----------
+    fb : Feedback
+    answer, reference : numpy.ndarray
+        The student's array, already found close to the reference.
+    what : str
+        How the message names the answer.
+
+    Returns
+    -------
+    bool
+        True when the agreement is that of an exact computation (nothing is recorded).
+    """
+    error = float(np.max(np.abs(answer - reference)))
+    if error <= 1e-12 * max(1.0, float(np.max(np.abs(reference)))):
+        return True
+    fb.fail(f"{what} agrees only to about {error:.0e}, the accuracy of finite differences",
+            "finite differences are the check, not the answer: write each derivative out "
+            "(the exercise asks for the formula)")
     return False
 
 

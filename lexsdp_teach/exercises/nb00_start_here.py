@@ -31,7 +31,7 @@ from ..api import solve
 from ..methods.ls import solve_ls
 from ..robots.base import Robot
 from ..tasks import Kind, Task
-from ._feedback import Feedback, Verdict, as_array, call_own, compare, task_list
+from ._feedback import Feedback, Verdict, as_array, call_own, compare, derived, task_list
 
 __all__ = ["check_free_dof", "check_rail_arm_jacobian", "check_rail_stack", "rail_arm_tip"]
 
@@ -104,6 +104,8 @@ def check_rail_arm_jacobian(func: Callable) -> Verdict:
             return fb.done()
         ref = _jacobian(q, l1, l2)
         if compare(fb, J, ref, "the Jacobian"):
+            if not derived(fb, J, ref, "the Jacobian"):
+                return fb.done()
             continue
         if not fb.ok:
             return fb.done()

@@ -20,7 +20,7 @@ import numpy as np
 
 from ..robots.base import Robot
 from ..robots.planar import two_link_jacobian
-from ._feedback import Feedback, Verdict, as_array, call_own, compare, missing, numbers
+from ._feedback import Feedback, Verdict, as_array, call_own, compare, derived, missing, numbers
 
 __all__ = [
     "WHY_NOT_DET",
@@ -117,6 +117,8 @@ def check_jacobian3(func: Callable) -> Verdict:
             return fb.done()
         ref = _jacobian3(q, lengths)
         if compare(fb, J, ref, "the Jacobian"):
+            if not derived(fb, J, ref, "the Jacobian"):
+                return fb.done()
             continue
         if not fb.ok:
             return fb.done()
