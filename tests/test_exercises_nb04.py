@@ -139,6 +139,36 @@ def test_qp_113_mistakes(capsys):
     assert ex.check_qp_113(reordered)
 
 
+def test_optimum_as_a_pair_x_w_accepted(capsys):
+    def as_pair(*args):
+        y = np.asarray(level_optimum(*args), dtype=float)
+        return y[0], y[1:]
+
+    assert ex.check_level_optimum(as_pair)
+    assert "Correct" in _out(capsys)
+
+
+def test_qp_113_extra_sign_rows_and_wrong_hessian_named(capsys):
+    def with_w_nonnegative(a, b, C, d, u, rho):
+        H, f, A, bvec = qp_113(a, b, C, d, u, rho)
+        m = len(C)
+        A = np.vstack([A, np.column_stack([np.zeros(m), -np.eye(m)])])
+        return H, f, A, np.concatenate([bvec, np.zeros(m)])
+
+    def hessian_without_the_two(a, b, C, d, u, rho):
+        H, f, A, bvec = qp_113(a, b, C, d, u, rho)
+        H = H.copy()
+        H[0, 0] = a * a
+        return H, f, A, bvec
+
+    assert not ex.check_qp_113(with_w_nonnegative)
+    out = _out(capsys)
+    assert "no rows w >= 0" in out and "joints" not in out
+    assert not ex.check_qp_113(hessian_without_the_two)
+    out = _out(capsys)
+    assert "not the Hessian" in out and "diag(" not in out
+
+
 def test_rho_threshold_mistakes(capsys):
     assert not ex.check_rho_threshold(lambda u, c: 2 * rho_threshold(u, c))
     assert "factor 2" in _out(capsys)

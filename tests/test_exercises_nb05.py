@@ -78,6 +78,31 @@ def test_epigraph_mistakes(capsys):
     assert "corner" in _out(capsys)
 
 
+def test_epigraph_thesis_layouts_named(capsys):
+    def form_69(L, m, C, d):
+        # (69): the constant dropped, -l^T x = 2 m^T L x in the corner of M
+        Fs = epigraph_F(L, m, C, d)
+        p = L.shape[0]
+        Fs[0][0, 1:1 + p] = Fs[0][1:1 + p, 0] = 0.0
+        for i in range(L.shape[1]):
+            Fs[1 + i][0, 0] = -2.0 * L[:, i] @ m
+        return Fs
+
+    def layout_119(L, m, C, d):
+        p, s = L.shape[0], C.shape[0]
+        order = [*range(1, 1 + p), 0, *range(1 + p, 1 + p + s)]
+        return [F[np.ix_(order, order)] for F in epigraph_F(L, m, C, d)]
+
+    def gamma_first(L, m, C, d):
+        Fs = epigraph_F(L, m, C, d)
+        return [Fs[0], Fs[-1], *Fs[1:-1]]
+
+    for answer, message in [(form_69, "this is (69)"), (layout_119, "ordered as in (119)"),
+                            (gamma_first, "F_gamma is not last")]:
+        assert not ex.check_epigraph_F(answer)
+        assert message in _out(capsys)
+
+
 def test_schur_mistakes(capsys):
     def printed(A, B, C):
         return C - B.T @ np.linalg.solve(A, B), True

@@ -52,6 +52,23 @@ def test_right_answers_accepted(capsys):
     assert _out(capsys).count("Correct") == 4
 
 
+def test_lock_or_keep_accepts_sets_arrays_and_masks(capsys):
+    def as_sets(C, d, x, tol):
+        locked, kept = lock_or_keep(C, d, x, tol)
+        return set(locked), set(kept)
+
+    def as_masks(C, d, x, tol):
+        violated = C @ x - d > tol
+        return violated, ~violated
+
+    def as_arrays(C, d, x, tol):
+        return tuple(np.array(v, dtype=int) for v in lock_or_keep(C, d, x, tol))
+
+    for answer in (as_sets, as_masks, as_arrays):
+        assert ex.check_lock_or_keep(answer), answer.__name__
+    assert _out(capsys).count("Correct") == 3
+
+
 def test_stubs_say_no_answer_yet(capsys):
     def stub(*args):
         return None

@@ -59,6 +59,23 @@ def sigma_tilde(J, J_dot, qd, s, sd, sdd, sddd, K_D, K_P):
     return sddd - J_dot @ qd + K_D @ (sdd - J @ qd) + K_P @ (sd - s)
 
 
+def test_gains_accepts_a_branch_on_python_scalars(capsys, fixed_draws):
+    # scalar poles arrive as floats: np.isscalar / isinstance answers are right, not an error
+    def by_isscalar(l1, l2):
+        if np.isscalar(l1):
+            return l1 + l2, l1 * l2
+        return np.diag(np.add(l1, l2)), np.diag(np.multiply(l1, l2))
+
+    def by_isinstance(l1, l2):
+        if isinstance(l1, float):
+            return l1 + l2, l1 * l2
+        return np.diag(np.add(l1, l2)), np.diag(np.multiply(l1, l2))
+
+    assert ex.check_gains(by_isscalar)
+    assert ex.check_gains(by_isinstance)
+    assert "raised" not in capsys.readouterr().out
+
+
 def test_sigma_tilde(capsys, fixed_draws):
     assert ex.check_sigma_tilde(sigma_tilde)
     assert "Correct" in capsys.readouterr().out

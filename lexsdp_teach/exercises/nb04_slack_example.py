@@ -78,6 +78,12 @@ def check_level_optimum(func: Callable) -> Verdict:
                          returns="[x, w_1, ..., w_m]")
         if out is None:
             return fb.done()
+        if isinstance(out, tuple | list) and len(out) == 2 and np.ndim(out[1]) == 1:
+            try:   # (x, w) with w an array says the same as [x, w_1, ..., w_m]
+                out = np.concatenate([np.ravel(np.asarray(out[0], dtype=float)),
+                                      np.asarray(out[1], dtype=float)])
+            except (TypeError, ValueError):
+                pass
         y = as_array(fb, out, None, "your answer")
         if y is None:
             return fb.done()
@@ -170,6 +176,14 @@ def check_qp_113(func: Callable) -> Verdict:
             fb.fail("the function does not return four arrays", "return H, f, A, bvec")
             return fb.done()
         k = len(C) + 1
+        rows = np.shape(A)[0] if np.ndim(A) == 2 else None
+        if rows is not None and rows != k:
+            fb.fail(f"for a level with {len(C)} soft rows A has {rows} rows",
+                    "one row per inequality: the hard row and one relaxed row per soft row; "
+                    "no rows w >= 0 are needed, the cost keeps each slack as small as its row "
+                    "allows" if rows > k else "one row per inequality: the hard row and one "
+                    "relaxed row per soft row")
+            return fb.done()
         arrays = [as_array(fb, v, shape, name) for v, shape, name in
                   [(H, (k, k), "H"), (f, (k,), "f"), (A, (k, k), "A"), (bvec, (k,), "bvec")]]
         if any(v is None for v in arrays):
@@ -188,7 +202,8 @@ def check_qp_113(func: Callable) -> Verdict:
                         "rho * w^2 = 1/2 * (2 rho) w^2: the slack diagonal holds 2 rho")
             else:
                 fb.fail("H is not the Hessian of the level cost",
-                        "H = diag(2 a^2, 2 rho, ..., 2 rho)")
+                        "differentiate the cost twice in each unknown: x appears only in the "
+                        "equality's square, each w_k only in its own rho w_k^2")
         elif not np.allclose(f, f_ref, atol=1e-9):
             if np.allclose(f, -f_ref, atol=1e-9):
                 fb.fail("f has the wrong sign (the sign printed in (114))",

@@ -58,7 +58,7 @@ def check_epigraph_F(func: Callable) -> Verdict:
         L, m = rng.normal(size=(p, n)), rng.normal(size=p)
         C, d = rng.normal(size=(s, n)), rng.normal(size=s)
         out = call_own(fb, func, L.copy(), m.copy(), C.copy(), d.copy(), forbidden=forbidden,
-                         returns=f"a list of {n + 2} matrices")
+                         returns="a list of n + 2 matrices (F_0, one per x_i, F_gamma)")
         if out is None:
             return fb.done()
         try:
@@ -81,8 +81,32 @@ def check_epigraph_F(func: Callable) -> Verdict:
                                                                          strict=True)):
             continue
         epi = slice(0, 1 + p)
+
+        def matches(variant: list[np.ndarray], arrays: list[np.ndarray] = arrays,
+                    flip: np.ndarray = flip) -> bool:
+            return all(_same(F, R) or _same(F, flip @ R @ flip)
+                       for F, R in zip(arrays, variant, strict=True))
+
+        # (119)'s order [[I, r], [r^T, gamma]]: gamma's row and column moved to the end of M
+        order_119 = [*range(1, 1 + p), 0, *range(1 + p, size)]
+        # (69): the constant m^T m dropped, -l^T x = 2 m^T L x moved into the corner
+        dropped = [R.copy() for R in ref]
+        dropped[0][0, 1:1 + p] = dropped[0][1:1 + p, 0] = 0.0
+        for i in range(n):
+            dropped[1 + i][0, 0] = -2.0 * float(L[:, i] @ m)
         if any(not np.allclose(F, F.T, atol=1e-12) for F in arrays):
             fb.fail("some F_i is not symmetric", "copy every off-diagonal entry to its mirror")
+        elif matches([ref[0], ref[-1], *ref[1:-1]]):
+            fb.fail("F_gamma is not last", "the unknown is z~ = [x, gamma]: F_0, then one "
+                    "matrix per x_i, then F_gamma")
+        elif matches([R[np.ix_(order_119, order_119)] for R in ref]):
+            fb.fail("your epigraph block is ordered as in (119), [[I, r], [r^T, gamma]]",
+                    "the same LMI, but the exercise asks for the layout of (69): gamma in the "
+                    "top-left corner, M = [[gamma, r^T], [r, I]]")
+        elif matches(dropped):
+            fb.fail("this is (69): the constant m^T m is dropped and -l^T x sits in the corner",
+                    "a valid LMI whose gamma is the cost minus m^T m; the exercise keeps the "
+                    "whole residual r = L x - m in the border, so gamma is the level cost")
         elif all(_same(F[epi, epi], -R[epi, epi]) for F, R in zip(arrays, ref, strict=True)):
             fb.fail("the epigraph block has the wrong sign: it holds +M",
                     "(67) asks F <= 0 while M >= 0, so F holds -M")

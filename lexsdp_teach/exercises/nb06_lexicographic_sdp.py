@@ -36,9 +36,15 @@ _FORBIDDEN = [solve, build_level_sdp, build_level_qp] + [
 
 
 
-def _index_set(fb: Feedback, value, n_rows: int, what: str) -> set[int] | None:
+def _index_set(fb: Feedback, value: object, n_rows: int, what: str) -> set[int] | None:
+    """Read a list, tuple, set or array of row indices, or a True/False mask of the rows."""
+    if isinstance(value, set | frozenset):
+        value = sorted(value)
     try:
-        vals = [int(v) for v in np.atleast_1d(np.asarray(value)).reshape(-1)]
+        arr = np.atleast_1d(np.asarray(value))
+        if arr.dtype == bool and arr.size == n_rows:   # a mask says the same as its indices
+            arr = np.flatnonzero(arr)
+        vals = [int(v) for v in arr.reshape(-1)]
     except (TypeError, ValueError):
         fb.fail(f"{what} is not a list of row indices", "return e.g. [0, 2] (0-based), or []")
         return None

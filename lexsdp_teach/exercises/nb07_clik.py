@@ -62,7 +62,10 @@ def check_gains(func: Callable) -> Verdict:
     r = int(rng.integers(2, 4))
     cases.append((np.round(rng.uniform(0.5, 9.0, r), 2), np.round(rng.uniform(0.5, 9.0, r), 2)))
     for l1, l2 in cases:
-        out = call_own(fb, func, np.copy(l1), np.copy(l2), forbidden=[gains_from_poles],
+        # scalar poles are handed over as Python floats (np.copy would make 0-d arrays, which
+        # np.isscalar and isinstance(l1, float) reject), per-coordinate poles as fresh arrays
+        args = (np.copy(l1), np.copy(l2)) if np.ndim(l1) else (float(l1), float(l2))
+        out = call_own(fb, func, *args, forbidden=[gains_from_poles],
                        returns="the pair (K_D, K_P)")
         if not fb.ok:
             return fb.done()
