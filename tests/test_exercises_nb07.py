@@ -111,6 +111,15 @@ def dt_limit(l1, l2):
     return 2.0 / (l1 + l2)
 
 
+def test_sigma_tilde_elementwise_gains_named(capsys, fixed_draws):
+    def elementwise(J, J_dot, qd, sigma, sigma_d, sigma_d_dot, sigma_d_ddot, K_D, K_P):
+        return (sigma_d_ddot - J_dot @ qd + K_D * (sigma_d_dot - J @ qd)
+                + K_P * (sigma_d - sigma))
+
+    assert not ex.check_sigma_tilde(elementwise)
+    assert "K_D @ v" in capsys.readouterr().out
+
+
 def test_dt_limit(capsys, fixed_draws):
     assert ex.check_dt_limit(dt_limit)
     assert "Correct" in capsys.readouterr().out
@@ -230,9 +239,15 @@ def stored_exercise_outputs(name):
             if o.get("output_type") == "stream"]
 
 
-def test_stored_stubs_say_only_no_answer_yet():
+def test_stored_stubs_say_only_no_answer_yet(capsys):
+    # one finding, "no answer yet", and the text the checker prints today for a stub (a
+    # stored output left over from an older checker fails here)
     outputs = stored_exercise_outputs("07_clik_acceleration.ipynb")
-    assert len(outputs) == 5
-    for text in outputs:
+    checks = [ex.check_gains, ex.check_sigma_tilde, ex.check_dt_limit, ex.check_jacobian_dot,
+              ex.check_approach_speed]
+    assert len(outputs) == len(checks)
+    for text, check in zip(outputs, checks, strict=True):
         problems = [line for line in text.splitlines() if line.startswith("  - ")]
-        assert problems == ["  - no answer yet"], text
+        assert len(problems) == 1 and problems[0].startswith("  - no answer yet"), text
+        check(lambda *args: None)
+        assert text == capsys.readouterr().out, text

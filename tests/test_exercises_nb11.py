@@ -148,9 +148,14 @@ def stored_exercise_outputs(name):
             if o.get("output_type") == "stream"]
 
 
-def test_stored_stubs_say_only_no_answer_yet():
+def test_stored_stubs_say_only_no_answer_yet(capsys):
+    # one finding, "no answer yet", and the text the checker prints today for a stub (a
+    # stored output left over from an older checker fails here)
     outputs = stored_exercise_outputs("11_performance.ipynb")
-    assert len(outputs) == 3
-    for text in outputs:
+    checks = [ex.check_merge_copies, ex.check_epigraph_sizes, ex.check_fits_budget]
+    assert len(outputs) == len(checks)
+    for text, check in zip(outputs, checks, strict=True):
         problems = [line for line in text.splitlines() if line.startswith("  - ")]
-        assert problems == ["  - no answer yet"], text
+        assert len(problems) == 1 and problems[0].startswith("  - no answer yet"), text
+        check(lambda *args: None)
+        assert text == capsys.readouterr().out, text

@@ -148,6 +148,10 @@ def check_sigma_tilde(func: Callable) -> Verdict:
                        returns="the vector sigma-tilde, shape (r,)")
         if not fb.ok:
             return fb.done()
+        if r > 1 and np.shape(out) == (r, r):
+            fb.fail("your result is an (r, r) array: K_D * v with a gain matrix K_D multiplies "
+                    "entry by entry and broadcasts", "use K_D @ v and K_P @ e")
+            return fb.done()
         out = numbers(fb, out, r, f"{r} numbers, one per task row", "your result")
         if out is None:
             return fb.done()
