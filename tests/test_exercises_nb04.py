@@ -148,6 +148,15 @@ def test_optimum_as_a_pair_x_w_accepted(capsys):
     assert "Correct" in _out(capsys)
 
 
+def test_qp_113_column_vectors_accepted(capsys):
+    def as_columns(*args):
+        H, f, A, bvec = qp_113(*args)
+        return H, np.reshape(f, (-1, 1)), A, np.reshape(bvec, (-1, 1))
+
+    assert ex.check_qp_113(as_columns)
+    assert "Correct" in _out(capsys)
+
+
 def test_qp_113_extra_sign_rows_and_wrong_hessian_named(capsys):
     def with_w_nonnegative(a, b, C, d, u, rho):
         H, f, A, bvec = qp_113(a, b, C, d, u, rho)

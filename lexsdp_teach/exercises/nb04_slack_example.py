@@ -184,6 +184,9 @@ def check_qp_113(func: Callable) -> Verdict:
                     "allows" if rows > k else "one row per inequality: the hard row and one "
                     "relaxed row per soft row")
             return fb.done()
+        # a column (k, 1) or a row (1, k) says the same as a vector (k,)
+        f, bvec = (np.reshape(v, -1) if np.size(v) == k and np.ndim(v) == 2 else v
+                   for v in (f, bvec))
         arrays = [as_array(fb, v, shape, name) for v, shape, name in
                   [(H, (k, k), "H"), (f, (k,), "f"), (A, (k, k), "A"), (bvec, (k,), "bvec")]]
         if any(v is None for v in arrays):
