@@ -124,6 +124,34 @@ def test_schur_mistakes(capsys):
     assert "called PSD" in _out(capsys)
 
 
+def test_schur_exact_zero_rejected_whatever_the_formula(capsys):
+    # the singular cases are chosen so that a comparison with an exact 0 fails for each of the
+    # usual ways of computing S (or of testing X itself), with eigvalsh or eigvals
+    ways = [lambda A, B, C: C - B @ np.linalg.inv(A) @ B.T,
+            lambda A, B, C: C - B @ np.linalg.solve(A, B.T),
+            lambda A, B, C: C - B @ np.linalg.pinv(A) @ B.T,
+            lambda A, B, C: C - np.linalg.solve(A, B.T).T @ B.T]
+    for way in ways:
+        def by_eigvalsh(A, B, C, way=way):
+            return way(A, B, C), bool(np.linalg.eigvalsh(way(A, B, C)).min() >= 0)
+
+        def by_eigvals(A, B, C, way=way):
+            return way(A, B, C), bool(np.all(np.linalg.eigvals(way(A, B, C)).real >= 0))
+
+        def by_x(A, B, C, way=way):
+            X = np.block([[A, B.T], [B, C]])
+            return way(A, B, C), bool(np.linalg.eigvalsh(X).min() >= 0)
+
+        def with_tolerance(A, B, C, way=way):
+            return way(A, B, C), bool(np.linalg.eigvalsh(way(A, B, C)).min() >= -1e-9)
+
+        for wrong in (by_eigvalsh, by_eigvals, by_x):
+            assert not ex.check_schur_complement(wrong)
+            assert "tolerance relative" in _out(capsys)
+        assert ex.check_schur_complement(with_tolerance)
+        assert "Correct" in _out(capsys)
+
+
 def test_svec_mistakes(capsys):
     def unscaled(X):
         return np.array([X[i, j] for j in range(len(X)) for i in range(j + 1)])

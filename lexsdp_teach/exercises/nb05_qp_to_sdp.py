@@ -137,13 +137,62 @@ def check_epigraph_F(func: Callable) -> Verdict:
     return fb.done("Correct: F = diag(-[[gamma, r^T], [r, I]], diag(C x - d)), r = L x - m.")
 
 
+def _psd_tests(A: np.ndarray, B: np.ndarray, C: np.ndarray) -> list[np.ndarray]:
+    """The matrices a student may test for PSD: S computed the usual ways, and X itself."""
+    Ainv = np.linalg.inv(A)
+    return [C - B @ Ainv @ B.T, C - B @ (Ainv @ B.T), C - B @ np.linalg.solve(A, B.T),
+            C - B @ np.linalg.lstsq(A, B.T, rcond=None)[0], C - B @ np.linalg.pinv(A) @ B.T,
+            C - np.linalg.solve(A, B.T).T @ B.T, C - (B @ Ainv) @ B.T,
+            np.block([[A, B.T], [B, C]])]
+
+
+def _singular_cases(A: np.ndarray, B: np.ndarray,
+                    rng: np.random.Generator) -> list[tuple[np.ndarray, np.ndarray, np.ndarray]]:
+    r"""Return cases with a singular, PSD Schur complement :math:`S = v v^\top`.
+
+    They are chosen so that, whichever of the usual formulas computes S (or tests X itself),
+    with ``eigvalsh`` or ``eigvals``, some case's smallest eigenvalue comes out as a negative
+    round-off: a test against an exact 0 then calls a PSD matrix not PSD.
+
+    Parameters
+    ----------
+    A : numpy.ndarray
+        Positive definite, shape ``(a, a)``.
+    B : numpy.ndarray
+        Shape ``(c, a)``.
+    rng : numpy.random.Generator
+        Draws the vectors ``v``, shape ``(c,)``.
+
+    Returns
+    -------
+    list of tuple
+        ``(A, B, C)`` with ``C = B A^-1 B^T + v v^T``.
+    """
+    chosen: list[tuple[np.ndarray, np.ndarray, np.ndarray]] = []
+    caught: set[tuple[int, str]] = set()
+    for _ in range(300):
+        v = rng.normal(size=B.shape[0])
+        C = B @ np.linalg.inv(A) @ B.T + np.outer(v, v)
+        tests = _psd_tests(A, B, C)
+        negative = {(k, how) for k, M in enumerate(tests) for how, low in
+                    [("eigvalsh", np.linalg.eigvalsh(M).min()),
+                     ("eigvals", np.linalg.eigvals(M).real.min())] if low < 0}
+        if negative - caught:
+            chosen.append((A, B, C))
+            caught |= negative
+        if len(caught) == 2 * len(tests):
+            break
+    return chosen
+
+
 def check_schur_complement(func: Callable) -> Verdict:
     r"""Check ``func(A, B, C) -> (S, psd)``: the Schur complement of :math:`A` and the verdict.
 
     :math:`X = [[A, B^\top], [B, C]]` with :math:`A \succ 0`;
     :math:`S = C - B A^{-1} B^\top` (117) and ``psd`` whether :math:`X \succeq 0`, which holds
-    exactly when :math:`S \succeq 0`. One case has a singular :math:`S` (``psd`` true, decided
-    with a tolerance relative to the data).
+    exactly when :math:`S \succeq 0`. Some cases have a singular :math:`S` (``psd`` true, decided
+    with a tolerance relative to the data), chosen so that an exact comparison with 0 fails
+    whichever usual formula computes :math:`S`.
 
     Parameters
     ----------
@@ -167,12 +216,8 @@ def check_schur_complement(func: Callable) -> Verdict:
         C = B @ np.linalg.solve(A, B.T) + S0 @ S0.T / nc - shift * np.eye(nc)
         cases.append((A, B, C))
     A, B = cases[1][0], cases[1][1]
-    for _ in range(50):   # S singular and PSD, its smallest eigenvalue computed as -round-off
-        v = rng.normal(size=2)
-        C = B @ np.linalg.inv(A) @ B.T + np.outer(v, v)
-        if np.linalg.eigvalsh(C - B @ np.linalg.inv(A) @ B.T).min() < 0:
-            break
-    cases.insert(1, (A, B, C))
+    for singular in _singular_cases(A, B, rng):
+        cases.insert(1, singular)
     for A, B, C in cases:
         out = call_own(fb, func, A.copy(), B.copy(), C.copy(), forbidden=[],
                          returns="S and True/False")
