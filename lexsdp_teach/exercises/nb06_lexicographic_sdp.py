@@ -200,7 +200,7 @@ def check_free_directions(func: Callable) -> Verdict:
                 "an absolute cutoff (like 1e-9) cannot fit data of every scale: compare each "
                 "singular value with the largest one")
     elif all(w[3] for w in wrong):
-        fb.fail(f"for {name} a round-off singular value was counted as a direction",
+        fb.fail(f"for {name} a round-off singular value was counted as an independent row",
                 "a dependent row's singular value is about 1e-16 times the largest, not "
                 "exactly 0: use a cutoff relative to the largest singular value")
     else:
