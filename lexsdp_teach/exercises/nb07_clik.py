@@ -56,7 +56,7 @@ def check_gains(func: Callable) -> Verdict:
     Verdict
         True when every test case matches.
     """
-    fb = Feedback("gains from poles")
+    fb = Feedback("nb07, exercise 1: gains from poles")
     rng = _rng(1)
     cases = [(float(a), float(b)) for a, b in _poles(rng, 3)]
     r = int(rng.integers(2, 4))
@@ -139,7 +139,7 @@ def check_sigma_tilde(func: Callable) -> Verdict:
     Verdict
         True when every random state matches.
     """
-    fb = Feedback("reference acceleration (61)")
+    fb = Feedback("nb07, exercise 2: reference acceleration (61)")
     for case in _sigma_tilde_cases(_rng(2)):
         J, J_dot, qd, sigma, sigma_d, sigma_d_dot, sigma_d_ddot, K_D, K_P = case
         r = J.shape[0]
@@ -203,7 +203,7 @@ def check_dt_limit(func: Callable) -> Verdict:
     Verdict
         True when every pole pair matches.
     """
-    fb = Feedback("largest stable time step")
+    fb = Feedback("nb07, exercise 3: largest stable time step")
     for l1, l2 in _poles(_rng(3), 4):
         out = call_own(fb, func, float(l1), float(l2), forbidden=[],
                        returns="one number, the step in seconds")
@@ -258,7 +258,7 @@ def check_jacobian_dot(func: Callable) -> Verdict:
     Verdict
         True when every random arm matches to 1e-6.
     """
-    fb = Feedback("Jacobian time derivative")
+    fb = Feedback("nb07, exercise 4: Jacobian time derivative")
     rng = _rng(4)
     for n in (2, 3, 5):
         lengths = np.round(rng.uniform(0.2, 0.6, n), 3)
@@ -316,7 +316,7 @@ def check_approach_speed(func: Callable) -> Verdict:
     Verdict
         True when every case matches to 1 %.
     """
-    fb = Feedback("largest safe approach speed")
+    fb = Feedback("nb07, exercise 5: largest safe approach speed")
     rng = _rng(5)
     for l1, l2 in _poles(rng, 4):
         distance = round(float(rng.uniform(0.05, 0.5)), 3)

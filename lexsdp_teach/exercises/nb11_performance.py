@@ -76,7 +76,7 @@ def check_merge_copies(merge_copies: Callable) -> Verdict:
     Verdict
         True when every system is merged right.
     """
-    fb = Feedback("merging copies of a row")
+    fb = Feedback("nb11, exercise 1: merging copies of a row")
     if merge_copies is not None and not callable(merge_copies):
         fb.fail("pass your function, not its result", "check_merge_copies(merge_copies)")
         return fb.done()
@@ -144,7 +144,7 @@ def check_epigraph_sizes(sizes: Callable) -> Verdict:
     Verdict
         True when every case matches.
     """
-    fb = Feedback("size of the epigraph LMI")
+    fb = Feedback("nb11, exercise 2: size of the epigraph LMI")
     rng = _rng(2)
     cases = [(int(rng.integers(1, 40)), 0), (0, int(rng.integers(1, 40))),
              (int(rng.integers(1, 9)), int(rng.integers(1, 9))), (int(rng.integers(50, 200)), 0)]
@@ -237,7 +237,7 @@ def check_fits_budget(func: Callable) -> Verdict:
     Verdict
         True when every random case matches.
     """
-    fb = Feedback("configurations that fit the control step")
+    fb = Feedback("nb11, exercise 3: configurations that fit the control step")
     rng = _rng(3)
     for _ in range(3):
         samples, dt, kinematics = _budget_case(rng)
