@@ -139,6 +139,45 @@ def test_qp_113_mistakes(capsys):
     assert ex.check_qp_113(reordered)
 
 
+def test_optimum_as_a_pair_x_w_accepted(capsys):
+    def as_pair(*args):
+        y = np.asarray(level_optimum(*args), dtype=float)
+        return y[0], y[1:]
+
+    assert ex.check_level_optimum(as_pair)
+    assert "Correct" in _out(capsys)
+
+
+def test_qp_113_column_vectors_accepted(capsys):
+    def as_columns(*args):
+        H, f, A, bvec = qp_113(*args)
+        return H, np.reshape(f, (-1, 1)), A, np.reshape(bvec, (-1, 1))
+
+    assert ex.check_qp_113(as_columns)
+    assert "Correct" in _out(capsys)
+
+
+def test_qp_113_extra_sign_rows_and_wrong_hessian_named(capsys):
+    def with_w_nonnegative(a, b, C, d, u, rho):
+        H, f, A, bvec = qp_113(a, b, C, d, u, rho)
+        m = len(C)
+        A = np.vstack([A, np.column_stack([np.zeros(m), -np.eye(m)])])
+        return H, f, A, np.concatenate([bvec, np.zeros(m)])
+
+    def hessian_without_the_two(a, b, C, d, u, rho):
+        H, f, A, bvec = qp_113(a, b, C, d, u, rho)
+        H = H.copy()
+        H[0, 0] = a * a
+        return H, f, A, bvec
+
+    assert not ex.check_qp_113(with_w_nonnegative)
+    out = _out(capsys)
+    assert "no rows w >= 0" in out and "joints" not in out
+    assert not ex.check_qp_113(hessian_without_the_two)
+    out = _out(capsys)
+    assert "not the Hessian" in out and "diag(" not in out
+
+
 def test_rho_threshold_mistakes(capsys):
     assert not ex.check_rho_threshold(lambda u, c: 2 * rho_threshold(u, c))
     assert "factor 2" in _out(capsys)
@@ -182,3 +221,29 @@ def test_feedback_never_prints_the_expected_value(capsys):
     ex.check_rho_threshold(lambda u, c: rho_threshold(u, c) + 0.1)
     out = _out(capsys)
     assert not re.search(r"\d\.\d", out), out
+
+
+def _stored_exercise_outputs(name):
+    """The printed outputs of the stored notebook's exercise cells (after the last heading)."""
+    import json
+    from pathlib import Path
+
+    path = Path(__file__).resolve().parents[1] / "notebooks" / name
+    cells = json.loads(path.read_text(encoding="utf-8"))["cells"]
+    head = max(i for i, c in enumerate(cells) if c["cell_type"] == "markdown"
+               and re.search(r"^#+ .*Exercises", "".join(c["source"]), re.M))
+    return ["".join(o.get("text", "")) for c in cells[head:] for o in c.get("outputs", [])
+            if o.get("output_type") == "stream"]
+
+
+def test_stored_stubs_say_only_no_answer_yet(capsys):
+    # one finding, "no answer yet", and the text the checker prints today for a stub (a
+    # stored output left over from an older checker fails here)
+    outputs = _stored_exercise_outputs("04_slack_example.ipynb")
+    checks = [ex.check_level_optimum, ex.check_qp_113, ex.check_rho_threshold]
+    assert len(outputs) == len(checks)
+    for text, check in zip(outputs, checks, strict=True):
+        problems = [line for line in text.splitlines() if line.startswith("  - ")]
+        assert len(problems) == 1 and problems[0].startswith("  - no answer yet"), text
+        check(lambda *args: None)
+        assert text == capsys.readouterr().out, text

@@ -78,6 +78,31 @@ def test_epigraph_mistakes(capsys):
     assert "corner" in _out(capsys)
 
 
+def test_epigraph_thesis_layouts_named(capsys):
+    def form_69(L, m, C, d):
+        # (69): the constant dropped, -l^T x = 2 m^T L x in the corner of M
+        Fs = epigraph_F(L, m, C, d)
+        p = L.shape[0]
+        Fs[0][0, 1:1 + p] = Fs[0][1:1 + p, 0] = 0.0
+        for i in range(L.shape[1]):
+            Fs[1 + i][0, 0] = -2.0 * L[:, i] @ m
+        return Fs
+
+    def layout_119(L, m, C, d):
+        p, s = L.shape[0], C.shape[0]
+        order = [*range(1, 1 + p), 0, *range(1 + p, 1 + p + s)]
+        return [F[np.ix_(order, order)] for F in epigraph_F(L, m, C, d)]
+
+    def gamma_first(L, m, C, d):
+        Fs = epigraph_F(L, m, C, d)
+        return [Fs[0], Fs[-1], *Fs[1:-1]]
+
+    for answer, message in [(form_69, "this is (69)"), (layout_119, "ordered as in (119)"),
+                            (gamma_first, "F_gamma is not last")]:
+        assert not ex.check_epigraph_F(answer)
+        assert message in _out(capsys)
+
+
 def test_schur_mistakes(capsys):
     def printed(A, B, C):
         return C - B.T @ np.linalg.solve(A, B), True
@@ -97,6 +122,34 @@ def test_schur_mistakes(capsys):
     assert "tolerance relative" in _out(capsys)
     assert not ex.check_schur_complement(lambda A, B, C: (schur(A, B, C)[0], True))
     assert "called PSD" in _out(capsys)
+
+
+def test_schur_exact_zero_rejected_whatever_the_formula(capsys):
+    # the singular cases are chosen so that a comparison with an exact 0 fails for each of the
+    # usual ways of computing S (or of testing X itself), with eigvalsh or eigvals
+    ways = [lambda A, B, C: C - B @ np.linalg.inv(A) @ B.T,
+            lambda A, B, C: C - B @ np.linalg.solve(A, B.T),
+            lambda A, B, C: C - B @ np.linalg.pinv(A) @ B.T,
+            lambda A, B, C: C - np.linalg.solve(A, B.T).T @ B.T]
+    for way in ways:
+        def by_eigvalsh(A, B, C, way=way):
+            return way(A, B, C), bool(np.linalg.eigvalsh(way(A, B, C)).min() >= 0)
+
+        def by_eigvals(A, B, C, way=way):
+            return way(A, B, C), bool(np.all(np.linalg.eigvals(way(A, B, C)).real >= 0))
+
+        def by_x(A, B, C, way=way):
+            X = np.block([[A, B.T], [B, C]])
+            return way(A, B, C), bool(np.linalg.eigvalsh(X).min() >= 0)
+
+        def with_tolerance(A, B, C, way=way):
+            return way(A, B, C), bool(np.linalg.eigvalsh(way(A, B, C)).min() >= -1e-9)
+
+        for wrong in (by_eigvalsh, by_eigvals, by_x):
+            assert not ex.check_schur_complement(wrong)
+            assert "tolerance relative" in _out(capsys)
+        assert ex.check_schur_complement(with_tolerance)
+        assert "Correct" in _out(capsys)
 
 
 def test_svec_mistakes(capsys):
@@ -138,3 +191,29 @@ def test_feedback_never_prints_the_expected_value(capsys):
     ex.check_schur_complement(lambda A, B, C: (schur(A, B, C)[0] + 0.1, True))
     ex.check_svec(lambda X: my_svec(X) + 0.1)
     assert not re.search(r"\d\.\d", _out(capsys))
+
+
+def _stored_exercise_outputs(name):
+    """The printed outputs of the stored notebook's exercise cells (after the last heading)."""
+    import json
+    from pathlib import Path
+
+    path = Path(__file__).resolve().parents[1] / "notebooks" / name
+    cells = json.loads(path.read_text(encoding="utf-8"))["cells"]
+    head = max(i for i, c in enumerate(cells) if c["cell_type"] == "markdown"
+               and re.search(r"^#+ .*Exercises", "".join(c["source"]), re.M))
+    return ["".join(o.get("text", "")) for c in cells[head:] for o in c.get("outputs", [])
+            if o.get("output_type") == "stream"]
+
+
+def test_stored_stubs_say_only_no_answer_yet(capsys):
+    # one finding, "no answer yet", and the text the checker prints today for a stub (a
+    # stored output left over from an older checker fails here)
+    outputs = _stored_exercise_outputs("05_qp_to_sdp.ipynb")
+    checks = [ex.check_epigraph_F, ex.check_schur_complement, ex.check_svec]
+    assert len(outputs) == len(checks)
+    for text, check in zip(outputs, checks, strict=True):
+        problems = [line for line in text.splitlines() if line.startswith("  - ")]
+        assert len(problems) == 1 and problems[0].startswith("  - no answer yet"), text
+        check(lambda *args: None)
+        assert text == capsys.readouterr().out, text

@@ -56,13 +56,16 @@ def check_gains(func: Callable) -> Verdict:
     Verdict
         True when every test case matches.
     """
-    fb = Feedback("gains from poles")
+    fb = Feedback("nb07, exercise 1: gains from poles")
     rng = _rng(1)
     cases = [(float(a), float(b)) for a, b in _poles(rng, 3)]
     r = int(rng.integers(2, 4))
     cases.append((np.round(rng.uniform(0.5, 9.0, r), 2), np.round(rng.uniform(0.5, 9.0, r), 2)))
     for l1, l2 in cases:
-        out = call_own(fb, func, np.copy(l1), np.copy(l2), forbidden=[gains_from_poles],
+        # scalar poles are handed over as Python floats (np.copy would make 0-d arrays, which
+        # np.isscalar and isinstance(l1, float) reject), per-coordinate poles as fresh arrays
+        args = (np.copy(l1), np.copy(l2)) if np.ndim(l1) else (float(l1), float(l2))
+        out = call_own(fb, func, *args, forbidden=[gains_from_poles],
                        returns="the pair (K_D, K_P)")
         if not fb.ok:
             return fb.done()
@@ -136,7 +139,7 @@ def check_sigma_tilde(func: Callable) -> Verdict:
     Verdict
         True when every random state matches.
     """
-    fb = Feedback("reference acceleration (61)")
+    fb = Feedback("nb07, exercise 2: reference acceleration (61)")
     for case in _sigma_tilde_cases(_rng(2)):
         J, J_dot, qd, sigma, sigma_d, sigma_d_dot, sigma_d_ddot, K_D, K_P = case
         r = J.shape[0]
@@ -144,6 +147,10 @@ def check_sigma_tilde(func: Callable) -> Verdict:
                        forbidden=[reference_acceleration],
                        returns="the vector sigma-tilde, shape (r,)")
         if not fb.ok:
+            return fb.done()
+        if r > 1 and np.shape(out) == (r, r):
+            fb.fail("your result is an (r, r) array: K_D * v with a gain matrix K_D multiplies "
+                    "entry by entry and broadcasts", "use K_D @ v and K_P @ e")
             return fb.done()
         out = numbers(fb, out, r, f"{r} numbers, one per task row", "your result")
         if out is None:
@@ -196,7 +203,7 @@ def check_dt_limit(func: Callable) -> Verdict:
     Verdict
         True when every pole pair matches.
     """
-    fb = Feedback("largest stable time step")
+    fb = Feedback("nb07, exercise 3: largest stable time step")
     for l1, l2 in _poles(_rng(3), 4):
         out = call_own(fb, func, float(l1), float(l2), forbidden=[],
                        returns="one number, the step in seconds")
@@ -251,7 +258,7 @@ def check_jacobian_dot(func: Callable) -> Verdict:
     Verdict
         True when every random arm matches to 1e-6.
     """
-    fb = Feedback("Jacobian time derivative")
+    fb = Feedback("nb07, exercise 4: Jacobian time derivative")
     rng = _rng(4)
     for n in (2, 3, 5):
         lengths = np.round(rng.uniform(0.2, 0.6, n), 3)
@@ -309,7 +316,7 @@ def check_approach_speed(func: Callable) -> Verdict:
     Verdict
         True when every case matches to 1 %.
     """
-    fb = Feedback("largest safe approach speed")
+    fb = Feedback("nb07, exercise 5: largest safe approach speed")
     rng = _rng(5)
     for l1, l2 in _poles(rng, 4):
         distance = round(float(rng.uniform(0.05, 0.5)), 3)
