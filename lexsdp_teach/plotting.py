@@ -1,20 +1,27 @@
 r"""Figures that read a :class:`~lexsdp_teach.recording.SimResult`: task errors, priorities, arms.
 
 Every function draws on a given ``ax`` (or makes a new figure) and returns the figure, so a
-notebook can keep or restyle it. Priority switches are marked with black dashed vertical lines,
-as in the thesis's Figures 14-18.
+notebook can keep or restyle it. A function that makes its own figure passes it through
+:func:`~lexsdp_teach.figures.check_figure` before returning it; one given an ``ax`` leaves the
+check to the caller, who owns the rest of the figure. Priority switches are marked with black
+dashed vertical lines, as in the thesis's Figures 14-18. Animations play offline: their HTML
+player uses text buttons instead of the icon font matplotlib links from a CDN.
 """
 
 from __future__ import annotations
 
+import re
 from collections.abc import Sequence
 from typing import TYPE_CHECKING
 
 import numpy as np
+from matplotlib.animation import FuncAnimation
 from numpy.typing import ArrayLike
 
+from .figures import check_figure
+
 if TYPE_CHECKING:
-    from matplotlib.animation import FuncAnimation
+    from matplotlib.animation import Animation
     from matplotlib.axes import Axes
     from matplotlib.figure import Figure
     from matplotlib.lines import Line2D
@@ -31,20 +38,103 @@ __all__ = [
     "plot_planar_run",
     "animate_planar_run",
     "plot_uam_topview",
+    "animation_html",
 ]
 
+# matplotlib's jshtml player: its one network reference and the icons that need it
+_ICON_FONT = re.compile(r'<link rel="stylesheet"\s*href="[^"]*font-awesome[^"]*">\s*')
+_ICONS = {
+    "fa-fast-backward": "&#x23EE;", "fa-step-backward": "&#x23F4;&#x23F4;",
+    "fa-play fa-flip-horizontal": "&#x25C0;", "fa-pause": "&#x23F8;", "fa-play": "&#x25B6;",
+    "fa-step-forward": "&#x23F5;&#x23F5;", "fa-fast-forward": "&#x23ED;",
+    "fa-minus": "&minus;", "fa-plus": "+",
+}
 
-def _axes(ax: Axes | None, **fig_kw: object) -> tuple[Figure, Axes]:
+
+def _axes(ax: Axes | None, **fig_kw: object) -> tuple[Figure, Axes, bool]:
+    """The figure and axes to draw on, and whether the figure is ours (then we check it)."""
     import matplotlib.pyplot as plt
 
     if ax is None:
         fig, ax = plt.subplots(**fig_kw)
-        return fig, ax
-    return ax.figure, ax
+        return fig, ax, True
+    return ax.figure, ax, False
+
+
+def _finish(fig: Figure, own: bool) -> Figure:
+    if own:
+        fig.tight_layout()
+        check_figure(fig)
+    return fig
+
+
+def offline_jshtml(html: str) -> str:
+    r"""Make matplotlib's ``to_jshtml()`` player work offline.
+
+    The player links the Font Awesome stylesheet from a CDN for its button icons; without a
+    network the buttons are blank. This removes the link and writes each icon as a Unicode
+    character.
+
+    Parameters
+    ----------
+    html : str
+        The output of :meth:`matplotlib.animation.Animation.to_jshtml`.
+
+    Returns
+    -------
+    str
+        The same player with no ``http`` reference.
+    """
+    html = _ICON_FONT.sub("", html)
+    for icon, text in _ICONS.items():
+        html = html.replace(f'<i class="fa {icon}"></i>', text)
+    return html
+
+
+class _OfflineAnimation(FuncAnimation):
+    """A FuncAnimation whose HTML player (``to_jshtml``, notebook display) needs no network."""
+
+    def to_jshtml(self, *args: object, **kwargs: object) -> str:
+        return offline_jshtml(super().to_jshtml(*args, **kwargs))
+
+    def _repr_html_(self) -> str:
+        return self.to_jshtml()
+
+
+def animation_html(animation: Animation, **jshtml_options: object) -> str:
+    r"""The HTML player of an animation, checked and offline.
+
+    The animation's figure goes through :func:`~lexsdp_teach.figures.check_figure` (labels,
+    legends) and the player through :func:`offline_jshtml`.
+
+    Parameters
+    ----------
+    animation : matplotlib.animation.Animation
+        E.g. a ``FuncAnimation`` built in a notebook.
+    **jshtml_options
+        Passed to ``to_jshtml`` (``fps``, ``default_mode``, ...).
+
+    Returns
+    -------
+    str
+        Self-contained HTML (frames embedded as PNG, no network reference); show it with
+        ``IPython.display.HTML``.
+    """
+    check_figure(animation._fig)
+    return offline_jshtml(animation.to_jshtml(**jshtml_options))
 
 
 def mark_events(ax: Axes, result: SimResult, kind: str = "priorities") -> None:
-    """Draw a black dashed vertical line at every event of ``kind`` (a priority switch)."""
+    r"""Draw a black dashed vertical line at every event of ``kind`` (a priority switch).
+
+    Parameters
+    ----------
+    ax : matplotlib.axes.Axes
+        A time axis in seconds.
+    result : SimResult
+    kind : str
+        Event kind: ``"priorities"``, ``"stop"``, ``"initial_condition"``.
+    """
     for event in result.events_of(kind):
         ax.axvline(event.t, color="k", linestyle="--", linewidth=1)
 
@@ -62,7 +152,7 @@ def plot_task_errors(result: SimResult, names: Sequence[str] | None = None, *, k
         Info entry: ``"error"`` (:math:`\|e\|` of equality tasks), ``"clearance"``,
         ``"position_error"``, ...
     """
-    fig, ax = _axes(ax, figsize=(7, 3.5))
+    fig, ax, own = _axes(ax, figsize=(7, 3.5))
     names = [n for n in (names or result.task_names) if key in result.values[n]]
     t = result.t_steps
     for name in names:
@@ -71,25 +161,37 @@ def plot_task_errors(result: SimResult, names: Sequence[str] | None = None, *, k
         ax.plot(t, series, label=name)
     mark_events(ax, result)
     ax.set_xlabel("t (s)")
-    ax.set_ylabel(f"|{key}|")
+    ax.set_ylabel(f"|{key}| (task units: m, rad)")
     if names:
-        ax.legend(fontsize="small")
+        ax.legend(fontsize=8)
     ax.grid(True, alpha=0.3)
-    return fig
+    return _finish(fig, own)
 
 
 def plot_priorities(result: SimResult, *, ax: Axes | None = None) -> Figure:
-    """Step plot of each task's priority over time (1 = highest, drawn on top)."""
-    fig, ax = _axes(ax, figsize=(7, 3))
+    r"""Step plot of each task's priority over time (1 = highest, drawn on top).
+
+    Parameters
+    ----------
+    result : SimResult
+    ax : matplotlib.axes.Axes, optional
+        Where to draw; default a new figure, checked with
+        :func:`~lexsdp_teach.figures.check_figure`.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    fig, ax, own = _axes(ax, figsize=(7, 3))
     t = result.t_steps
     for name in result.task_names:
         ax.step(t, result.priorities[name], where="post", label=name)
     ax.invert_yaxis()
     ax.set_xlabel("t (s)")
-    ax.set_ylabel("priority")
+    ax.set_ylabel("priority level (1 = highest)")
     mark_events(ax, result)
-    ax.legend(fontsize="small", ncol=2)
-    return fig
+    ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0))
+    return _finish(fig, own)
 
 
 def draw_planar_arm(ax: Axes, arm: PlanarArm, q: ArrayLike, *, color: str = "tab:blue",
@@ -115,9 +217,10 @@ def plot_planar_run(result: SimResult, scenario: Scenario, *, snapshots: int = 8
                     ax: Axes | None = None) -> Figure:
     """The 4-link run of Figures 24-25: path, obstacle with its margin, arm snapshots, tip trace.
 
-    ``scenario`` is the :class:`~lexsdp_teach.scenarios.Scenario` the result came from.
+    ``scenario`` is the :class:`~lexsdp_teach.scenarios.Scenario` the result came from. A new
+    figure (no ``ax``) is checked with :func:`~lexsdp_teach.figures.check_figure`.
     """
-    fig, ax = _axes(ax, figsize=(5, 5))
+    fig, ax, own = _axes(ax, figsize=(5, 5))
     info, arm = scenario.info, scenario.robot
     path = info["path"].points
     ax.plot(path[:, 0], path[:, 1], color="tab:green", linewidth=2, label="path")
@@ -129,16 +232,19 @@ def plot_planar_run(result: SimResult, scenario: Scenario, *, snapshots: int = 8
     ax.set_aspect("equal")
     ax.set_xlabel("x (m)")
     ax.set_ylabel("y (m)")
-    ax.legend(fontsize="small", loc="lower left")
+    ax.legend(fontsize=8, loc="lower left")
     ax.set_title(scenario.name)
-    return fig
+    return _finish(fig, own)
 
 
 def animate_planar_run(result: SimResult, scenario: Scenario, *, every: int = 5,
                        interval: int = 50) -> FuncAnimation:
-    """A :class:`matplotlib.animation.FuncAnimation` of the run (call ``.to_jshtml()``)."""
+    """A :class:`matplotlib.animation.FuncAnimation` of the run (call ``.to_jshtml()``).
+
+    Its figure is checked with :func:`~lexsdp_teach.figures.check_figure`, and its HTML player
+    works offline (:func:`offline_jshtml`).
+    """
     import matplotlib.pyplot as plt
-    from matplotlib.animation import FuncAnimation
 
     fig, ax = plt.subplots(figsize=(5, 5))
     info, arm = scenario.info, scenario.robot
@@ -149,6 +255,8 @@ def animate_planar_run(result: SimResult, scenario: Scenario, *, every: int = 5,
     ax.set_xlim(-0.2, reach)
     ax.set_ylim(-0.8, reach)
     ax.set_aspect("equal")
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
     line = draw_planar_arm(ax, arm, result.q[0])
     label = ax.text(0.02, 0.95, "", transform=ax.transAxes)
     frames = range(0, len(result.q), every)
@@ -159,7 +267,8 @@ def animate_planar_run(result: SimResult, scenario: Scenario, *, every: int = 5,
         label.set_text(f"t = {result.t[k]:.1f} s")
         return line, label
 
-    animation = FuncAnimation(fig, update, frames=frames, interval=interval, blit=True)
+    check_figure(fig)
+    animation = _OfflineAnimation(fig, update, frames=frames, interval=interval, blit=True)
     plt.close(fig)
     return animation
 
@@ -168,9 +277,10 @@ def plot_uam_topview(result: SimResult, scenario: Scenario, *, ax: Axes | None =
     """Top view of the UAM mission (as Figure 14): platform path, obstacle, inflation, target.
 
     The yellow disc has radius :math:`d_{min} = r_{uam} + r_{obs}`: the platform centre must
-    stay outside it.
+    stay outside it. A new figure (no ``ax``) is checked with
+    :func:`~lexsdp_teach.figures.check_figure`.
     """
-    fig, ax = _axes(ax, figsize=(6, 4))
+    fig, ax, own = _axes(ax, figsize=(6, 4))
     info = scenario.info
     xy = result.q[:, :2]
     start, goal = xy[0], info["platform_target"][:2]
@@ -185,5 +295,5 @@ def plot_uam_topview(result: SimResult, scenario: Scenario, *, ax: Axes | None =
     ax.set_aspect("equal")
     ax.set_xlabel("x (m)")
     ax.set_ylabel("y (m)")
-    ax.legend(fontsize="small")
-    return fig
+    ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0))
+    return _finish(fig, own)

@@ -3,8 +3,11 @@
 import matplotlib.patches as mpatches
 import matplotlib.pyplot as plt
 import numpy as np
+import pytest
+from matplotlib.animation import FuncAnimation
 
 from lexsdp_teach import plotting
+from lexsdp_teach.figures import FigureCheckError, figure_problems
 
 
 def _labels(ax):
@@ -62,3 +65,49 @@ def test_animation_has_one_frame_per_stride(planar_runs):
     scenarios, runs = planar_runs
     animation = plotting.animate_planar_run(runs[2], scenarios[2], every=60)
     assert len(list(animation.new_frame_seq())) == len(range(0, len(runs[2].q), 60))
+
+
+def test_helpers_return_figures_a_reader_can_read(mission, planar_runs):
+    scenario, result = mission
+    scenarios, runs = planar_runs
+    figures = [plotting.plot_uam_topview(result, scenario), plotting.plot_priorities(result),
+               plotting.plot_task_errors(result), plotting.plot_planar_run(runs[1], scenarios[1])]
+    for fig in figures:
+        assert figure_problems(fig) == []
+        plt.close(fig)
+
+
+def test_helpers_on_a_given_axes_leave_the_check_to_the_caller(mission):
+    _, result = mission
+    fig, ax = plt.subplots()
+    assert plotting.plot_priorities(result, ax=ax) is fig  # no check: the caller owns fig
+    plt.close(fig)
+
+
+def test_animation_html_plays_offline(planar_runs):
+    scenarios, runs = planar_runs
+    animation = plotting.animate_planar_run(runs[2], scenarios[2], every=200)
+    html = animation.to_jshtml()
+    assert "http" not in html and "font-awesome" not in html and 'class="fa' not in html
+    assert html.count("<button") == 9 and "&#x25B6;" in html  # every button keeps a visible face
+    assert "<img" in html or "data:image/png" in html
+
+
+def test_animation_html_checks_the_figure_and_strips_the_cdn():
+    fig, ax = plt.subplots()
+    (line,) = ax.plot([0, 1], [0, 1])
+    animation = FuncAnimation(fig, lambda k: (line,), frames=range(2))
+    with pytest.raises(FigureCheckError, match="x axis has no label"):
+        plotting.animation_html(animation)
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+    html = plotting.animation_html(animation)
+    assert "http" not in html and "&#x23F8;" in html
+    plt.close(fig)
+
+
+def test_offline_jshtml_removes_only_the_icon_font():
+    html = ('<link rel="stylesheet"\nhref="https://maxcdn.bootstrapcdn.com/font-awesome/4.4.0/css/'
+            'font-awesome.min.css">\n<button><i class="fa fa-play fa-flip-horizontal"></i>'
+            '</button><button><i class="fa fa-play"></i></button>')
+    assert plotting.offline_jshtml(html) == "<button>&#x25C0;</button><button>&#x25B6;</button>"
