@@ -1,64 +1,120 @@
-r"""Checkers for the exercises of notebook 10 (the UAM mission, thesis 4.2.2-4.3, Table 2)."""
+r"""Checkers for the exercises of notebook 10 (the UAM mission, thesis 4.2.2-4.3, Table 2).
+
+Each checker calls the student's function on inputs it draws itself (random lever arms and
+accelerations, random robot states, random task stacks) and compares with a reference computed
+inside the checker; the feedback names the kind of mistake and never prints the expected value.
+"""
 
 from __future__ import annotations
 
-from numbers import Integral
+from collections.abc import Callable
 
 import numpy as np
 
-from ..datafiles import data_path
-from ..priorities import load_priority_table
+from ..api import solve
+from ..linalg import rank
 from ..robots.kinton import Kinton
-from ..state import State
+from ..rotations import so3_exp
 from ..tasks import Kind, Task
-from ._feedback import Feedback, Verdict, call, compare, priority_table
+from ._feedback import Feedback, Verdict, call_own, compare
 
-__all__ = ["check_manipulation_table", "check_camera_task", "check_dof_after_ee"]
+__all__ = ["check_tilt_shift", "check_camera_task", "check_dof_after_levels"]
+
+GRAVITY = 9.81
 
 
-def check_manipulation_table(answer) -> Verdict:
-    r"""Check the priority table of the manipulation phase (Table 2).
+def _tilt_rotation(a: np.ndarray, g: float, sign: float = 1.0, vertical: bool = True,
+                   degrees: bool = False) -> np.ndarray:
+    # the rotation taking the body's z axis onto the thrust direction a + g e_z (and variants)
+    horizontal = np.array([a[0], a[1], 0.0])
+    size = np.linalg.norm(horizontal)
+    if size == 0.0:
+        return np.eye(3)
+    angle = np.arctan2(size, g + (a[2] if vertical else 0.0))
+    if degrees:
+        angle = np.degrees(angle)
+    axis = np.cross([0.0, 0.0, 1.0], horizontal / size)
+    return so3_exp(sign * angle * axis)
+
+
+def _tilt_cases(rng: np.random.Generator) -> list[tuple[np.ndarray, np.ndarray, float]]:
+    cases = []
+    for _ in range(4):
+        lever = rng.normal(size=3)
+        lever *= rng.uniform(0.15, 0.4) / np.linalg.norm(lever)
+        accel = np.r_[rng.uniform(-3.0, 3.0, 2), rng.uniform(-1.0, 1.0)]
+        cases.append((lever, accel, float(rng.choice([9.81, 3.71]))))
+    cases.append((np.array([0.05, 0.0, -0.29]), np.array([0.0, 0.0, 0.4]), 9.81))  # no tilt
+    return cases
+
+
+def check_tilt_shift(func: Callable) -> Verdict:
+    r"""Check ``func(lever, accel, g)``: the fingertip shift caused by the platform's tilt.
+
+    A quadrotor produces a horizontal acceleration by tilting its thrust: with the commanded
+    acceleration :math:`a` (world frame) the thrust axis points along :math:`a + g e_z`, so the
+    body turns about :math:`k = e_z \times a_h / \|a_h\|` by
+    :math:`\theta = \operatorname{atan2}(\|a_h\|, g + a_z)`. The arm turns with it about the
+    platform's centre, and the fingertip at lever :math:`r = p_{ee} - p_{platform}` moves by
+    :math:`\Delta p = (R(k, \theta) - I)\, r`.
 
     Parameters
     ----------
-    answer : dict
-        Task name -> priority (1 = highest), for the six tasks of Table 2.
+    func : callable
+        ``func(lever, accel, g) -> ndarray`` of shape (3,), in metres; ``lever`` and ``accel``
+        of shape (3,) (m, m/s²), ``g`` in m/s².
+
+    Returns
+    -------
+    Verdict
     """
-    fb = Feedback("manipulation priorities (Table 2)")
-    table = load_priority_table(data_path("table2_priorities.csv"))
-    ref, nav = table["manipulation"], table["navigation"]
-    answer = priority_table(fb, answer, sorted(ref))
-    if answer is None:
-        return fb.done()
-    if answer == ref:
-        return fb.done("Correct: safety first, then the end effector with the arm; the CoG "
-                       "task is released to the lowest level.")
-    if answer == nav:
-        fb.fail("this is the navigation row", "in manipulation the arm serves the end effector")
-        return fb.done()
-    for name in ("obstacle", "joint_position_limits", "joint_velocity_limits"):
-        if answer[name] != ref[name]:
-            fb.fail(f"{name} has priority {answer[name]}",
-                    "the manager keeps the platform's integrity and the limits on top in both "
-                    "modes")
-    if answer["arm_cog"] != max(answer.values()):
-        fb.fail("arm_cog is not the lowest priority",
-                "in manipulation the arm must be free: the CoG task goes to the bottom")
-    if answer["ee_pose"] >= answer["platform_pose"]:
-        fb.fail("ee_pose is not above platform_pose",
-                "near the target the precise arm motion leads; the platform hovers")
-    if fb.ok:
-        fb.fail("the order is right but the numbers differ from Table 2",
-                "number the levels 1..6 as in the table")
-    return fb.done()
+    fb = Feedback("fingertip shift from the platform tilt")
+    rng = np.random.default_rng()
+
+    def reference(lever: np.ndarray, accel: np.ndarray, g: float) -> np.ndarray:
+        return (_tilt_rotation(accel, g) - np.eye(3)) @ lever
+
+    for lever, accel, g in _tilt_cases(rng):
+        out = call_own(fb, func, lever.copy(), accel.copy(), g, forbidden=[reference],
+                       returns="the (3,) shift of the fingertip in metres")
+        if not fb.ok:
+            return fb.done()
+        expected = reference(lever, accel, g)
+        linear = np.cross(_axis_angle(accel, g), lever)
+        if not compare(fb, out, expected, "the shift", [
+                ((_tilt_rotation(accel, g, sign=-1.0) - np.eye(3)) @ lever,
+                 "the body tilts the wrong way",
+                 "the thrust leans towards the horizontal acceleration it produces"),
+                ((_tilt_rotation(accel, g, vertical=False) - np.eye(3)) @ lever,
+                 "your angle ignores the vertical acceleration",
+                 "the thrust carries g + a_z vertically and a_h horizontally"),
+                ((_tilt_rotation(accel, g, degrees=True) - np.eye(3)) @ lever,
+                 "the angle is in degrees", "rotations take radians"),
+                (_tilt_rotation(accel, g) @ lever, "this is the rotated lever, not its shift",
+                 "subtract the lever before the tilt"),
+                (linear, "this is the small-angle (linearised) shift",
+                 "use the exact rotation: the tilt reaches several degrees")],
+                ("the shift is not (R - I) r for the tilt of the thrust axis",
+                 "find the axis (horizontal, perpendicular to a_h), the angle, then rotate"),
+                atol=1e-9, rtol=1e-6):
+            return fb.done()
+    return fb.done("Correct: the shift grows with the lever and the commanded acceleration.")
 
 
-def _camera_sigma(robot, q, target):
+def _axis_angle(accel: np.ndarray, g: float) -> np.ndarray:
+    horizontal = np.array([accel[0], accel[1], 0.0])
+    size = np.linalg.norm(horizontal)
+    if size == 0.0:
+        return np.zeros(3)
+    return np.arctan2(size, g + accel[2]) * np.cross([0.0, 0.0, 1.0], horizontal / size)
+
+
+def _camera_sigma(robot: Kinton, q: np.ndarray, target: np.ndarray) -> np.ndarray:
     T = robot.pose(q)
     return (T[:3, :3].T @ (target - T[:3, 3]))[:2]
 
 
-def _fd_jacobian(f, q, h=1e-6):
+def _fd_jacobian(f: Callable, q: np.ndarray, h: float = 1e-6) -> np.ndarray:
     cols = []
     for j in range(q.size):
         dq = np.zeros_like(q)
@@ -67,21 +123,7 @@ def _fd_jacobian(f, q, h=1e-6):
     return np.array(cols).T
 
 
-def _camera_reference(robot, q, qd, target, poles):
-    l1, l2 = poles
-    sigma = _camera_sigma(robot, q, target)
-
-    def jac(x):
-        return _fd_jacobian(lambda y: _camera_sigma(robot, y, target), x)
-
-    J = jac(q)
-    h = 1e-5
-    jdot_qd = (jac(q + h * qd) - jac(q - h * qd)) / (2 * h) @ qd
-    rhs = -jdot_qd - (l1 + l2) * (J @ qd) - l1 * l2 * sigma
-    return J, rhs
-
-
-def check_camera_task(builder) -> Verdict:
+def check_camera_task(builder: Callable) -> Verdict:
     r"""Check ``builder(robot, q, qd, target, poles)``: the camera-pointing :class:`Task`.
 
     The camera looks along the :math:`z` axis of the ``ee`` frame. The task drives
@@ -93,17 +135,36 @@ def check_camera_task(builder) -> Verdict:
     ----------
     builder : callable
         Returns an equality :class:`~lexsdp_teach.Task` with 2 rows and 10 columns.
+
+    Returns
+    -------
+    Verdict
     """
     fb = Feedback("camera-pointing task")
     robot = Kinton.from_data()
-    rng = np.random.default_rng(10)
-    for k in range(3):
+    rng = np.random.default_rng()
+
+    def reference(q: np.ndarray, qd: np.ndarray, target: np.ndarray,
+                  poles: tuple[float, float]) -> tuple[np.ndarray, np.ndarray]:
+        l1, l2 = poles
+        sigma = _camera_sigma(robot, q, target)
+
+        def jac(x: np.ndarray) -> np.ndarray:
+            return _fd_jacobian(lambda y: _camera_sigma(robot, y, target), x)
+
+        J = jac(q)
+        h = 1e-5
+        jdot_qd = (jac(q + h * qd) - jac(q - h * qd)) / (2 * h) @ qd
+        return J, -jdot_qd - (l1 + l2) * (J @ qd) - l1 * l2 * sigma
+
+    for _ in range(3):
         q = np.concatenate([rng.uniform(-1, 1, 2), [1.0], rng.uniform(-1.5, 1.5, 7)])
         qd = rng.uniform(-0.3, 0.3, 10)
-        target = np.array([0.6, -0.2, 0.3]) + 0.1 * k
-        poles = (2.0, 3.0)
-        task = call(fb, builder, robot, q.copy(), qd.copy(), target.copy(), poles,
-                    what="your builder", returns="Task.equality(name, J, rhs)")
+        target = q[:3] + np.r_[rng.uniform(-0.3, 0.3, 2), -rng.uniform(0.3, 0.8)]
+        poles = (float(rng.uniform(1.0, 3.0)), float(rng.uniform(1.0, 3.0)))
+        task = call_own(fb, builder, robot, q.copy(), qd.copy(), target.copy(), poles,
+                        forbidden=[reference], what="your builder",
+                        returns="Task.equality(name, J, rhs)")
         if not fb.ok:
             return fb.done()
         if isinstance(task, tuple):
@@ -115,7 +176,7 @@ def check_camera_task(builder) -> Verdict:
         if task.kind != Kind.EQUALITY:
             fb.fail("the task is an inequality", "pointing is a goal, sigma = 0: an equality")
             return fb.done()
-        J_ref, rhs_ref = _camera_reference(robot, q, qd, target, poles)
+        J_ref, rhs_ref = reference(q, qd, target, poles)
         J_world = _fd_jacobian(lambda y, p=target: (p - robot.position(y))[:2], q)
         if not compare(fb, task.J, J_ref, "the Jacobian", [
                 (-J_ref, "the Jacobian has the wrong sign",
@@ -131,8 +192,7 @@ def check_camera_task(builder) -> Verdict:
                         "d/dt R^T v = R^T([v]x J_w - J_v) q_dot, v = p_t - p_ee")
             else:
                 fb.fail("the Jacobian does not match the derivative of sigma",
-                        "check it against finite differences of sigma(q); "
-                        f"T_ee z axis here is {np.round(robot.pose(q)[:3, 2], 3)}")
+                        "check it against finite differences of sigma(q)")
             return fb.done()
         l1, l2 = poles
         sigma = _camera_sigma(robot, q, target)
@@ -149,44 +209,53 @@ def check_camera_task(builder) -> Verdict:
                    "rows of the manager's table.")
 
 
-def _reference_dof() -> int:
-    from ..api import solve
-    from ..scenarios import uam_mission
-
-    scenario = uam_mission()
-    manager = scenario.manager
-    manager.mode = "manipulation"
-    table = manager.tables["manipulation"]
-    for name, columns in manager.columns().items():
-        scenario.task(name).columns = columns
-    state = State(scenario.robot, scenario.q0, scenario.qd0)
-    stack = [task.build(state, 0.0, priority=table[task.name]) for task in scenario.tasks]
-    solution = solve(stack, method="lexqp", bounds=scenario.bounds)
-    for level in solution.levels:
-        if "ee_pose" in level.task_names:
-            return int(level.dof_after)
-    raise RuntimeError("no ee_pose level")
+def _random_levels(rng: np.random.Generator, n: int) -> list[np.ndarray]:
+    # full-rank rows, rows repeating directions already taken, an inactive (empty) level
+    first = rng.normal(size=(int(rng.integers(2, 4)), n))
+    repeated = rng.normal(size=(2, first.shape[0])) @ first
+    mixed = np.vstack([rng.normal(size=(1, first.shape[0])) @ first, rng.normal(size=(2, n))])
+    rest = rng.normal(size=(n, n))
+    return [first, repeated, np.zeros((0, n)), mixed, rest]
 
 
-def check_dof_after_ee(answer) -> Verdict:
-    r"""Check the free directions left after the ``ee_pose`` level, manipulation, at the start.
+def check_dof_after_levels(func: Callable) -> Verdict:
+    r"""Check ``func(jacobians, n)``: the free directions left after each level.
+
+    Level :math:`i` (equality rows :math:`J_i`) acts only in the directions the levels above
+    left free, so the dimension left after it is
+    :math:`n - \operatorname{rank}[J_1; \dots; J_i]`: rows that repeat directions already
+    taken take nothing more, and a level without rows takes nothing.
 
     Parameters
     ----------
-    answer : int
-        The ``dof_after`` of the level holding ``ee_pose``, at the mission's initial state
-        with the manipulation row of Table 2.
+    func : callable
+        ``func(jacobians, n) -> list of int``, one entry per level; ``jacobians`` a list of
+        arrays of shape (r_i, n), highest priority first (r_i may be 0).
+
+    Returns
+    -------
+    Verdict
     """
-    fb = Feedback("DoF left after the end-effector level")
-    if isinstance(answer, bool) or not isinstance(answer, Integral):
-        fb.fail(f"give a whole number, got {answer!r}")
-        return fb.done()
-    ref = _reference_dof()
-    if answer == ref:
-        return fb.done(f"Correct: {ref} directions are left for the levels below.")
-    if answer == 0:
-        fb.fail("the end-effector task uses only the arm: the platform columns are free")
-    else:
-        fb.fail(f"{answer} is not what the solver reports",
-                "read level.dof_after in solution.levels")
-    return fb.done()
+    fb = Feedback("free directions after each level")
+    rng = np.random.default_rng()
+    for n in (6, 10):
+        levels = _random_levels(rng, n)
+        out = call_own(fb, func, [J.copy() for J in levels], n, forbidden=[solve],
+                       returns="a list of whole numbers, one per level")
+        if not fb.ok:
+            return fb.done()
+        stacked = [np.vstack(levels[:i + 1]) for i in range(len(levels))]
+        expected = np.array([n - rank(J) for J in stacked], dtype=float)
+        rows = np.cumsum([J.shape[0] for J in levels])
+        if not compare(fb, out, expected, "your list", [
+                (np.maximum(n - rows, 0), "you counted rows, not independent directions",
+                 "rows that repeat directions the levels above took take nothing more"),
+                (np.array([n - rank(J) for J in levels], dtype=float),
+                 "each level is counted alone",
+                 "a level only gets what the levels above left: stack their rows"),
+                (np.r_[n, expected[:-1]], "these are the directions entering each level",
+                 "give what is left after the level")],
+                ("the counts are not those of the stacked levels",
+                 "dof after level i = n - rank of the rows of levels 1..i"), atol=0.0, rtol=0.0):
+            return fb.done()
+    return fb.done("Correct: compare with dof_after of the solver's LevelResult in section 7.")
