@@ -56,7 +56,8 @@ def uam_mission(*, orientation: str | None = None, cog_form: str = "vector",
 
     The hard acceleration bounds are ``robot.acceleration_limits``. A
     :class:`~lexsdp_teach.priorities.NavigationManipulationManager` switches at the
-    ``switch_distance``; the run stops when the end effector is within the thresholds.
+    ``switch_distance``; the run stops when the end effector is within the thresholds and the
+    platform hovers (speed below ``thresholds["platform_speed"]``).
 
     Parameters
     ----------
@@ -122,9 +123,11 @@ def uam_mission(*, orientation: str | None = None, cog_form: str = "vector",
     def reached(t: float, state: State, history: History) -> str | bool:
         position_error = ee_distance(state)
         angle = float(np.linalg.norm(so3_log(R_target @ state.pose()[:3, :3].T)))
-        if position_error < thresholds["position"] and angle < thresholds["orientation"]:
+        speed = float(np.linalg.norm(state.velocity(robot.platform_frame)))
+        if (position_error < thresholds["position"] and angle < thresholds["orientation"]
+                and speed < thresholds["platform_speed"]):
             return (f"target reached: position error {position_error:.4f} m, orientation "
-                    f"error {angle:.4f} rad")
+                    f"error {angle:.4f} rad, platform hovering at {speed:.3f} m/s")
         return False
 
     return Scenario(
