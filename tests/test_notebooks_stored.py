@@ -14,7 +14,7 @@ from lexsdp_teach import plotting
 NOTEBOOKS = sorted((Path(__file__).resolve().parents[1] / "notebooks").glob("[0-9][0-9]_*.ipynb"))
 
 # Notebooks still to be brought to this standard; the set must end empty.
-PENDING = {"08", "09", "10"}
+PENDING = {"10"}
 
 WIDGET_VIEW = "application/vnd.jupyter.widget-view+json"
 WIDGET_STATE = "application/vnd.jupyter.widget-state+json"

@@ -1,25 +1,45 @@
-r"""Checkers for the exercises of notebook 09 (the UAM tasks, thesis 4.1-4.2.1, (87)-(106))."""
+r"""Checkers for the exercises of notebook 09 (the UAM tasks, thesis 4.1-4.2.1, (87)-(106)).
+
+Each checker calls the student's function on cases it draws afresh (states, poles, robot
+configurations, rotations), compares with a reference computed inside the check, names the
+kind of mistake and never prints the expected value; a function that calls the package's own
+implementation is refused.
+"""
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
 
+from ..robot_tasks.base import RobotTask
+from ..robot_tasks.obstacle import PointObstacleAvoidance
 from ..robots.kinton import Kinton
 from ..rotations import rpy, so3_exp, so3_log
-from ._feedback import Feedback, Verdict, as_array, call, compare, numbers
+from ._feedback import Feedback, Verdict, as_array, call_own, compare, numbers
 
 __all__ = ["check_obstacle_rhs", "check_floor_jacobian", "check_so3_error"]
 
+_PACKAGE_RHS = [RobotTask.right_hand_side, PointObstacleAvoidance.jacobian_dot]
 
-def _obstacle_cases():
-    rng = np.random.default_rng(9)
-    cases = [(0.05, -0.2, 0.1, 2.0, 3.0), (-0.3, 0.4, -0.2, 10.0, 10.0)]
-    for _ in range(4):
-        cases.append((*rng.normal(size=3), *rng.uniform(0.5, 10.0, 2)))
+
+def _rng(exercise: int) -> np.random.Generator:
+    # fresh draws on every call: a number copied from an earlier run does not fit the next one
+    return np.random.default_rng([9, exercise, int(np.random.SeedSequence().entropy % 2**32)])
+
+
+def _obstacle_cases(rng: np.random.Generator) -> list[tuple[float, ...]]:
+    # sigma of both signs (outside and inside the safety region), poles of several sizes
+    cases = []
+    for sign in (-1.0, 1.0, -1.0, 1.0, -1.0, 1.0):
+        sigma = sign * rng.uniform(0.05, 1.0)
+        sigma_dot, jdot_qd = rng.normal(size=2)
+        cases.append((float(sigma), float(sigma_dot), float(jdot_qd),
+                      *map(float, rng.uniform(0.5, 10.0, 2))))
     return cases
 
 
-def check_obstacle_rhs(func) -> Verdict:
+def check_obstacle_rhs(func: Callable | None) -> Verdict:
     r"""Check ``func(sigma, sigma_dot, jdot_qd, lam1, lam2)``: the corrected rhs of (89).
 
     The obstacle row is :math:`J_o \ddot q \le b` with :math:`\sigma_o \le 0`; the answer is the
@@ -28,11 +48,18 @@ def check_obstacle_rhs(func) -> Verdict:
 
     Parameters
     ----------
-    func : callable
+    func : callable or None
+        The student's ``obstacle_rhs(sigma, sigma_dot, jdot_qd, lam1, lam2)``.
+
+    Returns
+    -------
+    Verdict
+        True when every drawn case matches.
     """
     fb = Feedback("obstacle rhs (89)")
-    for s, sd, jq, l1, l2 in _obstacle_cases():
-        out = call(fb, func, s, sd, jq, l1, l2)
+    for s, sd, jq, l1, l2 in _obstacle_cases(_rng(1)):
+        out = call_own(fb, func, s, sd, jq, l1, l2, forbidden=_PACKAGE_RHS,
+                       returns="one number")
         if not fb.ok:
             return fb.done()
         val = numbers(fb, out, 1, "one number: the obstacle task has one row", "your rhs")
@@ -62,11 +89,7 @@ def check_obstacle_rhs(func) -> Verdict:
                    "robot out.")
 
 
-def _floor_reference(robot, q) -> np.ndarray:
-    return -robot.jacobian(q)[2:3]
-
-
-def check_floor_jacobian(func) -> Verdict:
+def check_floor_jacobian(func: Callable | None) -> Verdict:
     r"""Check ``func(robot, q)``: the (1, 10) Jacobian of :math:`\sigma_f = h_{min} - z_{ee}`.
 
     The task keeps the Kinton's end effector above a height :math:`h_{min}`,
@@ -74,14 +97,21 @@ def check_floor_jacobian(func) -> Verdict:
 
     Parameters
     ----------
-    func : callable
+    func : callable or None
+        The student's ``floor_jacobian(robot, q)``.
+
+    Returns
+    -------
+    Verdict
+        True when every drawn configuration matches.
     """
     fb = Feedback("floor-clearance Jacobian")
     robot = Kinton.from_data()
-    rng = np.random.default_rng(3)
+    rng = _rng(2)
     for _ in range(4):
-        q = np.concatenate([rng.uniform(-1, 1, 2), [1.0], rng.uniform(-1, 1, 7)])
-        out = call(fb, func, robot, q.copy())
+        q = np.concatenate([rng.uniform(-1, 1, 2), rng.uniform(0.5, 2.0, 1), rng.uniform(-1, 1, 7)])
+        out = call_own(fb, func, robot, q.copy(), forbidden=[PointObstacleAvoidance.jacobian],
+                       returns="a (1, 10) array")
         if not fb.ok:
             return fb.done()
         J = as_array(fb, out, name="your Jacobian")
@@ -89,7 +119,7 @@ def check_floor_jacobian(func) -> Verdict:
             return fb.done()
         if J.size == robot.n:
             J = J.reshape(1, robot.n)
-        ref = _floor_reference(robot, q)
+        ref = -robot.jacobian(q)[2:3]
         if compare(fb, J, ref, "your Jacobian", [
                 (-ref, "your Jacobian has the wrong sign",
                  "sigma_f = h_min - z_ee decreases when the end effector rises"),
@@ -111,23 +141,30 @@ def check_floor_jacobian(func) -> Verdict:
                    "nonzero among the first four.")
 
 
-def check_so3_error(func) -> Verdict:
+def check_so3_error(func: Callable | None) -> Verdict:
     r"""Check ``func(R, R_d)``: the world-frame rotation error :math:`\log(R_d R^\top)^\vee`.
 
     Parameters
     ----------
-    func : callable
-        Takes two (3, 3) rotation matrices and returns the rotation vector (3,).
+    func : callable or None
+        The student's ``so3_error(R, R_d)``: two (3, 3) rotation matrices in, the rotation
+        vector (3,) out, written without the package's ``so3_log``.
+
+    Returns
+    -------
+    Verdict
+        True when every drawn pair matches.
     """
     fb = Feedback("SO(3) orientation error")
-    rng = np.random.default_rng(5)
-    cases = [(np.eye(3), so3_exp([0.0, 0.0, 0.3]))]
+    rng = _rng(3)
+    cases = [(np.eye(3), so3_exp(rng.uniform(0.1, 0.5) * np.eye(3)[rng.integers(3)]))]
     for angle in (0.4, 1.5, 2.8):
         axis = rng.normal(size=3)
         R = so3_exp(rng.normal(size=3))
         cases.append((R, so3_exp(angle * axis / np.linalg.norm(axis)) @ R))
     for R, R_d in cases:
-        out = call(fb, func, R.copy(), R_d.copy())
+        out = call_own(fb, func, R.copy(), R_d.copy(), forbidden=[so3_log],
+                       returns="the rotation vector (3,)")
         if not fb.ok:
             return fb.done()
         e = numbers(fb, out, 3, "3 numbers (a rotation vector)", "your error")
