@@ -13,8 +13,6 @@ from lexsdp_teach import plotting
 
 NOTEBOOKS = sorted((Path(__file__).resolve().parents[1] / "notebooks").glob("[0-9][0-9]_*.ipynb"))
 
-# Notebooks still to be brought to this standard; the set must end empty.
-PENDING = {"08", "09"}
 
 WIDGET_VIEW = "application/vnd.jupyter.widget-view+json"
 WIDGET_STATE = "application/vnd.jupyter.widget-state+json"
@@ -47,8 +45,6 @@ def _text(data, key="text/plain") -> str:
 @pytest.fixture(params=NOTEBOOKS, ids=_ids(NOTEBOOKS))
 def notebook(request):
     path = request.param
-    if path.name[:2] in PENDING:
-        pytest.skip("not yet brought to the stored-notebook standard")
     return path, _load(path)
 
 
