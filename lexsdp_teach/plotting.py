@@ -251,9 +251,13 @@ def animate_planar_run(result: SimResult, scenario: Scenario, *, every: int = 5,
     path = info["path"].points
     ax.plot(path[:, 0], path[:, 1], color="tab:green", linewidth=2)
     _obstacle(ax, info["obstacle_center"], info["obstacle_radius"], info["d_min"])
+    # the frame holds the arm's reach, the path and the whole obstacle with its margin
     reach = float(np.sum(arm.lengths))
-    ax.set_xlim(-0.2, reach)
-    ax.set_ylim(-0.8, reach)
+    centre, outer = np.asarray(info["obstacle_center"], dtype=float), float(info["d_min"])
+    low = np.minimum.reduce([np.array([-0.2, -0.8]), path.min(axis=0), centre - outer])
+    high = np.maximum.reduce([np.array([reach, reach]), path.max(axis=0), centre + outer])
+    ax.set_xlim(low[0] - 0.05, high[0] + 0.05)
+    ax.set_ylim(low[1] - 0.05, high[1] + 0.05)
     ax.set_aspect("equal")
     ax.set_xlabel("x (m)")
     ax.set_ylabel("y (m)")

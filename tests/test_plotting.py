@@ -67,6 +67,18 @@ def test_animation_has_one_frame_per_stride(planar_runs):
     assert len(list(animation.new_frame_seq())) == len(range(0, len(runs[2].q), 60))
 
 
+def test_animation_frame_holds_the_whole_obstacle_and_path(planar_runs):
+    scenarios, runs = planar_runs
+    info = scenarios[1].info
+    ax = plotting.animate_planar_run(runs[1], scenarios[1], every=60)._fig.axes[0]
+    (x0, x1), (y0, y1) = ax.get_xlim(), ax.get_ylim()
+    (cx, cy), outer = info["obstacle_center"], info["d_min"]
+    assert x0 <= cx - outer and cx + outer <= x1 and y0 <= cy - outer and cy + outer <= y1
+    path = info["path"].points
+    assert x0 <= path[:, 0].min() and path[:, 0].max() <= x1
+    assert y0 <= path[:, 1].min() and path[:, 1].max() <= y1
+
+
 def test_helpers_return_figures_a_reader_can_read(mission, planar_runs):
     scenario, result = mission
     scenarios, runs = planar_runs
