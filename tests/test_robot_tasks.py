@@ -395,6 +395,9 @@ def test_trajectories_are_those_of_the_function_based_tasks(key, planar_runs):
     if key.startswith("planar"):
         result = planar_runs[1][int(key[-1])]
     else:
-        result = uam_mission(damping=0.0).run(progress=False)
+        # the reference ran until the end-effector thresholds held; the mission now also waits
+        # for the platform to hover, so the comparison covers those steps
+        scenario = uam_mission(damping=0.0)
+        result = scenario.run(progress=False, duration=steps * scenario.dt)
     assert result.steps == steps
     np.testing.assert_allclose(result.q[index], np.array(expected), atol=1e-9, rtol=0)
