@@ -30,6 +30,7 @@ it as an equality: :attr:`Certificate.binding`.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -56,6 +57,7 @@ r"""The best step along the active rows may lower the level's cost by at most th
 it (plus round-off): the test that catches wrong points on ill-conditioned levels."""
 ACTIVE_RTOL = 1e-7
 """A hard row whose slack is below this fraction of its scale counts as active."""
+_TINY = np.finfo(float).tiny
 
 
 @dataclass(frozen=True)
@@ -93,6 +95,37 @@ class Certificate:
                 f"{self.active} active hard rows")
 
 
+class _Scales:
+    """Norms of a level problem's data, computed once per problem.
+
+    The polish certifies the same problem several times.
+    """
+
+    __slots__ = ("C_rows", "Ch_rows", "El_rows", "nA", "nC", "nb", "nd", "nx0")
+
+    def __init__(self, problem: LevelProblem) -> None:
+        self.C_rows = row_norms(problem.C)
+        self.Ch_rows = row_norms(problem.C_hard)
+        self.El_rows = row_norms(problem.E_lock)
+        self.nA, self.nC = _norm(problem.A.ravel()), _norm(problem.C.ravel())
+        self.nb, self.nd = _norm(problem.b), _norm(problem.d)
+        self.nx0 = _norm(problem.x0)
+
+
+def _norm(v: np.ndarray) -> float:
+    return math.sqrt(float(v @ v))
+
+
+def _scales(problem: LevelProblem) -> _Scales:
+    # kept on the problem, and valid while it holds the same arrays
+    key = (id(problem.A), id(problem.b), id(problem.C), id(problem.d), id(problem.C_hard),
+           id(problem.E_lock), id(problem.x0))
+    found = problem.__dict__.get("_scales")
+    if found is None or found[0] != key:
+        found = problem.__dict__["_scales"] = (key, _Scales(problem))
+    return found[1]
+
+
 def _nonneg_fit(M: np.ndarray, rhs: np.ndarray, n_sign: int) -> np.ndarray:
     r"""Least squares :math:`M y \approx rhs` with :math:`y_i \ge 0` for the first ``n_sign``."""
     if M.shape[1] == 0:
@@ -125,28 +158,30 @@ def _face_decrement(problem: LevelProblem, z: np.ndarray, Az: np.ndarray, Cz: np
     res = Cz - problem.d
     # own rows on their boundary stay there along the face (crossing it would add a slack
     # the quadratic model does not see); clearly violated ones are in the cost
-    scale = row_norms(problem.C) * (1.0 + np.linalg.norm(z) + np.linalg.norm(problem.x0)) \
-        + np.abs(problem.d)
+    sc = _scales(problem)
+    scale = sc.C_rows * (1.0 + _norm(z) + sc.nx0) + np.abs(problem.d)
     boundary = np.abs(res) <= ACTIVE_RTOL * scale
     v = (w > 0) & ~boundary
-    A_bar = np.vstack([problem.A, rho * problem.C[v]])
-    r = np.concatenate([Az - problem.b, rho * res[v]])
+    if v.any():
+        A_bar = np.vstack([problem.A, rho * problem.C[v]])
+        r = np.concatenate([Az - problem.b, rho * res[v]])
+    else:
+        A_bar, r = problem.A, Az - problem.b
     if A_bar.shape[0] == 0:
         return 0.0
     G = np.vstack([G_hard, G_lock, problem.C[boundary]])
+    AZ = A_bar
     if G.shape[0]:
         norms = row_norms(G)
         live = norms > 0
         if live.any():
             _, sv, Vt = np.linalg.svd(G[live] / norms[live, None], full_matrices=True)
             Z = Vt[int(np.sum(sv > RANK_RTOL)):].T
-        else:
-            Z = np.eye(z.size)
-    else:
-        Z = np.eye(z.size)
-    if Z.shape[1] == 0:
+            if Z.shape[1] == 0:
+                return 0.0
+            AZ = A_bar @ Z
+    if AZ.shape[1] == 0:
         return 0.0
-    AZ = A_bar @ Z
     norms = row_norms(A_bar)
     live = norms > 0
     if not live.any():
@@ -180,19 +215,20 @@ def certify_level(problem: LevelProblem, z: np.ndarray) -> Certificate:
         return Certificate(False, np.inf, np.inf, reason="the point is not finite")
     # sizes of the point in the full unknowns, so that scales do not vanish where the level
     # is met exactly at z = 0 (its reduced rhs is then round-off)
-    zn = float(np.linalg.norm(z)) + float(np.linalg.norm(problem.x0))
+    sc = _scales(problem)
+    zn = _norm(z) + sc.nx0
     feas = 0.0
     Ch, dh = problem.C_hard, problem.d_hard
     s = Ch.shape[0]
     active = np.zeros(s, dtype=bool)
     if s:
-        scale_h = row_norms(Ch) * (1.0 + zn) + np.abs(dh) + np.finfo(float).tiny
+        scale_h = sc.Ch_rows * (1.0 + zn) + np.abs(dh) + _TINY
         rel = (Ch @ z - dh) / scale_h
         feas = max(feas, float(np.max(rel)))
         active = rel >= -ACTIVE_RTOL
     El, gl = problem.E_lock, problem.g_lock
     if El.shape[0]:
-        scale_l = row_norms(El) * (1.0 + zn) + np.abs(gl) + np.finfo(float).tiny
+        scale_l = sc.El_rows * (1.0 + zn) + np.abs(gl) + _TINY
         feas = max(feas, float(np.max(np.abs(El @ z - gl) / scale_l)) / 10.0)
     if feas > FEAS_RTOL:
         return Certificate(False, feas, np.nan, int(active.sum()),
@@ -201,14 +237,12 @@ def certify_level(problem: LevelProblem, z: np.ndarray) -> Certificate:
     Az, Cz = problem.A @ z, problem.C @ z
     w = np.maximum(Cz - problem.d, 0.0)
     grad = 2.0 * (problem.A.T @ (Az - problem.b)) + 2.0 * rho * (problem.C.T @ w)
-    nA, nC = np.linalg.norm(problem.A), np.linalg.norm(problem.C)
-    gscale = (2.0 * nA * (nA * zn + np.linalg.norm(problem.b))
-              + 2.0 * rho * nC * (nC * zn + np.linalg.norm(problem.d)))
+    nA, nC = sc.nA, sc.nC
+    gscale = (2.0 * nA * (nA * zn + sc.nb) + 2.0 * rho * nC * (nC * zn + sc.nd))
     n_act = int(active.sum())
     decrement = _face_decrement(problem, z, Az, Cz, w, Ch[active], El)
     cost = float((Az - problem.b) @ (Az - problem.b)) + rho * float(w @ w)
-    floor = (1e-10 * (np.linalg.norm(problem.b) + nA * zn
-                      + np.sqrt(rho) * (np.linalg.norm(problem.d) + nC * zn))) ** 2
+    floor = (1e-10 * (sc.nb + nA * zn + math.sqrt(rho) * (sc.nd + nC * zn))) ** 2
     if decrement > COST_RTOL * cost + floor:
         return Certificate(False, feas, np.nan, n_act, reason=(
             f"a step along the active rows lowers the cost by {decrement:.3g} (of {cost:.3g})"),

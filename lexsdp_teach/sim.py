@@ -7,8 +7,9 @@ One step at :math:`t_k = t_0 + k\,\delta t`, state :math:`(q_k, \dot q_k)`:
 2. one :class:`~lexsdp_teach.state.State` runs the forward kinematics, and every robot task
    builds its :class:`~lexsdp_teach.tasks.Task` from it (:mod:`lexsdp_teach.robot_tasks`;
    disabled tasks are built too, for the record and their finite-difference memory);
-3. :func:`lexsdp_teach.solve` returns :math:`\ddot q_k` for the enabled tasks within the hard
-   ``bounds`` (the acceleration box);
+3. one :class:`~lexsdp_teach.Stack`, kept for the whole run (it groups the tasks into levels
+   again only when the priority table changes), returns :math:`\ddot q_k` for the enabled tasks
+   within the hard ``bounds`` (the acceleration box), as :func:`lexsdp_teach.solve` would;
 4. (63) integrates: :math:`\dot q_{k+1} = \dot q_k + \ddot q_k\delta t`,
    :math:`q_{k+1} = q_k + \dot q_k\delta t + \ddot q_k\delta t^2/2`
    (:func:`lexsdp_teach.clik.integrate`).
@@ -28,7 +29,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike
 
-from .api import solve
+from .api import Stack
 from .clik import integrate
 from .errors import LexError, StackError, TaskError
 from .priorities import FixedPriorities, PriorityManager, check_table
@@ -171,7 +172,8 @@ def simulate(
     dt, duration : float
         Step :math:`\delta t` and length of the run (s); :math:`N = \lceil T/\delta t\rceil`.
     method, backend, bounds, **solve_options
-        Passed to :func:`lexsdp_teach.solve`; ``bounds`` is the hard box on :math:`\ddot q`.
+        Passed to the run's :class:`~lexsdp_teach.Stack` (as to :func:`lexsdp_teach.solve`);
+        ``bounds`` is the hard box on :math:`\ddot q`.
     jdot : {"analytic", "fd"}, optional
         Set every task's :math:`\dot J` mode for this run (default: each task's own).
     stop : callable, optional
@@ -221,6 +223,7 @@ def simulate(
     used_backend = backend
     bar = _Progress(steps, progress)
     wall0 = time.perf_counter()
+    solver = Stack(method=method, backend=backend, bounds=bounds, **solve_options)
     try:
         for k in range(steps):
             start = time.perf_counter()
@@ -244,9 +247,8 @@ def simulate(
             history.info = infos
             stack = [built[name] for name in names if table[name] is not None]
             t_built = time.perf_counter()
-            # the one call to the solver (a kept-stack solver object would replace it here)
-            solution = solve(stack, method=method, backend=backend, bounds=bounds,
-                             **solve_options)
+            # the one call to the solver: the kept stack regroups only when the table changes
+            solution = solver.solve(stack)
             t_solved = time.perf_counter()
             used_backend = solution.backend
             qdd = np.asarray(solution.x, dtype=float)

@@ -13,9 +13,10 @@ __all__ = ["LevelResult", "Solution", "level_results"]
 class LevelResult:
     r"""What happened at one priority level.
 
-    The residuals, slacks and cost are computed from the final :math:`x` the first time one of
-    them is read (a control loop that reads only ``x`` does not pay for them); every field can
-    be assigned.
+    The residuals, slacks and cost are computed from the final :math:`x`, and the row index
+    sets (``kept_rows`` ...) from the level's row masks, the first time one of them is read
+    (a control loop that reads only ``x`` does not pay for them); every field can be
+    assigned.
 
     Attributes
     ----------
@@ -86,14 +87,43 @@ class LevelResult:
         self.dof_before = dof_before
         self.dof_after = dof_after
         self.problem = problem
-        self.kept_rows = {} if kept_rows is None else kept_rows
-        self.locked_rows = {} if locked_rows is None else locked_rows
-        self.constant_rows = {} if constant_rows is None else constant_rows
-        self.inactive_rows = {} if inactive_rows is None else inactive_rows
+        self._rows: dict[str, dict] | None = None
+        self._row_source: tuple | None = None
+        if any(v is not None for v in (kept_rows, locked_rows, constant_rows, inactive_rows)):
+            self._rows = {"kept_rows": kept_rows or {}, "locked_rows": locked_rows or {},
+                          "constant_rows": constant_rows or {},
+                          "inactive_rows": inactive_rows or {}}
         self.certificate = certificate
         self.attempts = [] if attempts is None else attempts
         self._source = (tasks, x, slack_weight)
         self._values: dict[str, Any] | None = None
+
+    def _set_row_masks(self, eq_owner: np.ndarray, in_owner: np.ndarray,
+                       e_const: np.ndarray, c_const: np.ndarray, violated: np.ndarray,
+                       omitted: np.ndarray) -> None:
+        """Keep the level's row masks; the per-task index sets are made when first read."""
+        self._row_source = (eq_owner, in_owner, e_const, c_const, violated, omitted)
+        self._rows = None
+
+    def _row_sets(self) -> dict[str, dict]:
+        if self._rows is None:
+            rows = {"kept_rows": {}, "locked_rows": {}, "constant_rows": {},
+                    "inactive_rows": {}}
+            if self._row_source is not None:
+                eq_owner, in_owner, e_const, c_const, violated, omitted = self._row_source
+                for i, t in enumerate(self._source[0]):
+                    if t.is_equality:
+                        own = np.flatnonzero(eq_owner == i)
+                        rows["constant_rows"][t.name] = own[e_const[own]] - own[0]
+                        continue
+                    own = np.flatnonzero(in_owner == i)
+                    first = own[0]
+                    rows["kept_rows"][t.name] = own[~violated[own]] - first
+                    rows["locked_rows"][t.name] = own[violated[own]] - first
+                    rows["constant_rows"][t.name] = own[c_const[own]] - first
+                    rows["inactive_rows"][t.name] = own[omitted[own]] - first
+            self._rows = rows
+        return self._rows
 
     def _evaluate(self) -> dict[str, Any]:
         if self._values is None:
@@ -118,6 +148,14 @@ class LevelResult:
                          lambda self, v: self._evaluate().__setitem__("residuals", v))
     slacks = property(lambda self: self._evaluate()["slacks"],
                       lambda self, v: self._evaluate().__setitem__("slacks", v))
+    kept_rows = property(lambda self: self._row_sets()["kept_rows"],
+                         lambda self, v: self._row_sets().__setitem__("kept_rows", v))
+    locked_rows = property(lambda self: self._row_sets()["locked_rows"],
+                           lambda self, v: self._row_sets().__setitem__("locked_rows", v))
+    constant_rows = property(lambda self: self._row_sets()["constant_rows"],
+                             lambda self, v: self._row_sets().__setitem__("constant_rows", v))
+    inactive_rows = property(lambda self: self._row_sets()["inactive_rows"],
+                             lambda self, v: self._row_sets().__setitem__("inactive_rows", v))
 
     def summary(self) -> str:
         """Return a one-line human-readable summary."""

@@ -209,3 +209,38 @@ def test_backend_call_on_grouped_levels():
     ref = solve(tasks, method="lexqp", backend="clarabel", bounds=(-2.0, 2.0))
     np.testing.assert_allclose(res.x, ref.x, atol=TOL)
     assert res.ok and res.raw_status in ("OPTIMAL", "SOFT_OPTIMAL")
+
+
+def test_uam_mission_damped_last_level_is_certified_not_daqps_raw_point():
+    # At t = 2 s of the mission with the damped last task (qdd = -Kv qd), DAQP's own point
+    # leaves the last level's cost at 0.0447 where its optimum is 0.0437: the certificate
+    # rejects that point and the polish returns the optimum Clarabel certifies.
+    from lexsdp_teach.scenarios import uam_mission
+    from lexsdp_teach.state import State
+
+    scenario = uam_mission()
+    run = scenario.run(duration=2.05, backend="daqp", progress=False)
+    k = int(np.argmin(np.abs(run.t_steps - 2.0)))
+    table = {task.name: run.priorities[task.name][k] for task in scenario.tasks}
+    scenario.manager.mode = "manipulation" if table["ee_pose"] < table["platform_pose"] \
+        else "navigation"
+    for name, columns in scenario.manager.columns().items():
+        scenario.task(name).columns = columns
+    state = State(scenario.robot, run.q[k], run.qd[k])
+    tasks = [task.build(state, run.t[k], priority=int(table[task.name]), dt=scenario.dt)
+             for task in scenario.tasks if table[task.name] is not None
+             and np.isfinite(table[task.name])]
+    n = tasks[0].n
+    raw = daqp_.solve_hierarchy(group_levels(tasks), n, check_bounds(scenario.bounds, n))
+    last = [t for t in tasks if t.priority == max(t.priority for t in tasks)]
+    raw_cost = sum(float(np.sum((t.J @ raw.x - t.rhs) ** 2)) for t in last)
+
+    sol, ref = _agree(tasks, bounds=scenario.bounds)
+    assert ref.costs[-1] == pytest.approx(0.0437, abs=5e-5)
+    assert sol.costs[-1] == pytest.approx(ref.costs[-1], rel=1e-9)
+    assert raw_cost > ref.costs[-1] * (1 + 1e-3)  # what was reported: 0.0446 against 0.0437
+    assert sol.levels[-1].certificate.ok
+    assert "polished" in sol.levels[-1].attempts[-1]
+    # the run itself: the same trajectory as the default backend's
+    default = uam_mission().run(duration=2.05, progress=False)
+    np.testing.assert_allclose(run.q, default.q, atol=1e-9)

@@ -97,27 +97,47 @@ active-set solver's point (tried as it is before polishing)."""
 
 
 def bound_rows(bounds: tuple[np.ndarray, np.ndarray] | None,
-               n: int) -> tuple[np.ndarray, np.ndarray, list[str]]:
+               n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     r"""Return the box :math:`l \le x \le u` as rows :math:`[I; -I] x \le [u; -l]`.
 
-    Only finite entries give rows; each row comes with a label. Shapes ``(s, n)``, ``(s,)``.
+    Only finite entries give rows; each row comes with a label (an object array of str).
+    Shapes ``(s, n)``, ``(s,)``, ``(s,)``.
     """
     if bounds is None:
-        return np.zeros((0, n)), np.zeros(0), []
+        return np.zeros((0, n)), np.zeros(0), np.zeros(0, dtype=object)
     lower, upper = bounds
-    eye, up_labels, lo_labels = _box_parts(n)
-    up, lo = np.flatnonzero(np.isfinite(upper)), np.flatnonzero(np.isfinite(lower))
-    labels = [up_labels[i] for i in up] + [lo_labels[i] for i in lo]
-    return (np.vstack([eye[up], -eye[lo]]), np.concatenate([upper[up], -lower[lo]]), labels)
+    rows, labels = _box_parts(n)
+    up_ok, lo_ok = np.isfinite(upper), np.isfinite(lower)
+    if up_ok.all() and lo_ok.all():  # the common case: every row, made once per size
+        return rows, np.concatenate([upper, -lower]), labels
+    use = np.concatenate([up_ok, lo_ok])
+    return rows[use], np.concatenate([upper[up_ok], -lower[lo_ok]]), labels[use]
 
 
 @functools.lru_cache(maxsize=8)
-def _box_parts(n: int) -> tuple[np.ndarray, list[str], list[str]]:
-    """The identity and the bound labels of ``n`` unknowns, made once per size (read only)."""
+def _box_parts(n: int) -> tuple[np.ndarray, np.ndarray]:
+    """The rows :math:`[I; -I]` and their labels for ``n`` unknowns, made once (read only)."""
     eye = np.eye(n)
-    eye.setflags(write=False)
-    return (eye, [f"upper bound on x[{i}]" for i in range(n)],
-            [f"lower bound on x[{i}]" for i in range(n)])
+    rows = np.vstack([eye, -eye])
+    labels = np.array([f"upper bound on x[{i}]" for i in range(n)]
+                      + [f"lower bound on x[{i}]" for i in range(n)], dtype=object)
+    rows.setflags(write=False)
+    labels.setflags(write=False)
+    return rows, labels
+
+
+@functools.lru_cache(maxsize=256)
+def _level_labels(priority: int, names: tuple[str, ...]) -> np.ndarray:
+    """Labels of the inequality rows of a level, ``names`` being each row's task (read only)."""
+    labels = np.array([f"row {i} of inequality level {priority} ({name})"
+                       for i, name in enumerate(names)], dtype=object)
+    labels.setflags(write=False)
+    return labels
+
+
+def _kept_labels(lv: Level) -> np.ndarray:
+    """Labels of the level's inequality rows as hard rows of the levels below."""
+    return _level_labels(lv.priority, tuple(lv.tasks[i].name for i in lv.in_owner))
 
 
 def _row_scale(M: np.ndarray, rhs: np.ndarray, x0: np.ndarray) -> np.ndarray:
@@ -277,15 +297,19 @@ def _solve_level(problem: LevelProblem, solvers: Sequence[tuple[str, LevelSolver
             cert = certify_level(problem, z)
             attempts.append(f"{name}: {raw}, {'certified' if cert.ok else 'not certified'}")
             return z, "solved" if cert.ok else "uncertified", cert, attempts
+        note = ""
         if status == "exact":  # an active-set solver's point (DAQP): exact unless wrong
             raw_cert = certify_level(problem, z)
             if (raw_cert.ok and raw_cert.stationarity <= ACCEPT_RAW
                     and not _wandered(problem, z)):
                 attempts.append(f"{name}: {raw}, certified")
                 return z, "solved", raw_cert, attempts
+            note = ("its point not optimal to round-off ("
+                    + (raw_cert.reason or f"KKT residual {raw_cert.stationarity:.1e}")
+                    + "), polished and ")
         found = polish_level(problem, z)
         if found.certificate.ok and not _wandered(problem, found.z):
-            attempts.append(f"{name}: {raw}, certified")
+            attempts.append(f"{name}: {raw}, {note}certified")
             return found.z, ("certified" if status == "inaccurate" else "solved"), \
                 found.certificate, attempts
         attempts.append(f"{name}: {raw}, not certified ({found.certificate.reason})")
@@ -302,12 +326,14 @@ def _far(slack: np.ndarray, norms: np.ndarray, scale: float) -> np.ndarray:
     return (norms > 0) & (slack > FAR_RATIO * scale * norms)
 
 
-def _stack_scale(levels: list[Level]) -> float:
-    r"""1 plus the largest distance :math:`|g|/\\|e\\|` of an equality row from the origin."""
+def _stack_scale(levels: list[Level], norms_of: list[tuple[np.ndarray, np.ndarray]]) -> float:
+    r"""1 plus the largest distance :math:`|g|/\|e\|` of an equality row from the origin.
+
+    ``norms_of`` holds each level's row norms ``(of E, of C)``.
+    """
     scale = 1.0
-    for lv in levels:
+    for lv, (norms, _) in zip(levels, norms_of, strict=True):
         if lv.E.shape[0]:
-            norms = row_norms(lv.E)
             live = norms > 0
             if live.any():
                 scale = max(scale, 1.0 + float(np.max(np.abs(lv.g[live]) / norms[live])))
@@ -374,53 +400,71 @@ def run_cascade(
     solvers = _as_solvers(solve_level, backend)
     t_start = time.perf_counter()
     C_hard_x, d_hard, hard_labels = bound_rows(bounds, n)
-    base_scale = _stack_scale(levels)
+    hard_norms = np.ones(d_hard.size)  # the box rows are +-e_j
+    norms_of = [(row_norms(lv.E), row_norms(lv.C)) for lv in levels]
+    base_scale = _stack_scale(levels, norms_of)
     x0 = np.zeros(n)
     x_current = x0
     eye = np.eye(n)
     N = eye
+    whole = True  # N is still the identity: nothing to reduce
     E_lock_x, g_lock = np.zeros((0, n)), np.zeros(0)
     results = []
-    for lv in levels:
+    for lv, (e_norms, c_norms) in zip(levels, norms_of, strict=True):
         t0 = time.perf_counter()
-        e_norms, c_norms = row_norms(lv.E), row_norms(lv.C)
         record = LevelResult(lv.priority, lv.names, tasks=lv.tasks, slack_weight=slack_weight,
                              dof_before=N.shape[1])
         finite_d = np.isfinite(lv.d)
         omitted = np.zeros(lv.C.shape[0], dtype=bool)
-        binding_rows = np.zeros(0, dtype=int)
+        binding_rows = None
         # reduced to the free directions N: what is still a row (rank decisions in linalg)
-        A_free, e_const = reduce_rows(lv.E, N, e_norms)
-        C_free, c_const = reduce_rows(lv.C, N, c_norms)
-        hard_norms = row_norms(C_hard_x)
-        CH_free, h_const = reduce_rows(C_hard_x, N, hard_norms)
+        if whole:  # x = x0 + z: the rows as they are (a zero row is the only constant one)
+            A_free, e_const = lv.E, e_norms == 0
+            C_free, c_const = lv.C, c_norms == 0
+            CH_free, h_const = C_hard_x, hard_norms == 0
+        else:
+            A_free, e_const = reduce_rows(lv.E, N, e_norms)
+            C_free, c_const = reduce_rows(lv.C, N, c_norms)
+            CH_free, h_const = reduce_rows(C_hard_x, N, hard_norms)
         if eliminate:  # the level problem in z, x = x0 + N z
             P, A, C_p, CH_p = N, A_free, C_free, CH_free
         else:  # in x itself, with the locks as constraints
             P, A, C_p, CH_p = eye, lv.E, lv.C, C_hard_x
-        if N.shape[1] > 0:
+        k = N.shape[1]
+        if k > 0:
             scale = base_scale + float(np.linalg.norm(x_current))
             hard_slack = d_hard - C_hard_x @ x_current
-            _check_constant_hard(hard_slack[h_const], hard_norms[h_const], x_current,
-                                 [hard_labels[i] for i in np.flatnonzero(h_const)], lv)
+            if h_const.any():
+                _check_constant_hard(hard_slack[h_const], hard_norms[h_const], x_current,
+                                     hard_labels[h_const].tolist(), lv)
             own_slack = lv.d - lv.C @ x_current  # +inf where rhs is +inf
             far_own = _far(own_slack, c_norms, scale) | ~finite_d
             far_hard = _far(hard_slack, hard_norms, scale)
+            E_lock, g_lock_p = ((E_lock_x @ P, g_lock - E_lock_x @ x0) if g_lock.size
+                                else (np.zeros((0, P.shape[1])), g_lock))
+            b = lv.g - lv.E @ x0 if x0.any() else lv.g
             for _ in range(3):
                 use_c = ~c_const & ~far_own
                 live = ~h_const & ~far_hard
+                all_c, all_h = bool(use_c.all()), bool(live.all())
+                C_use, d_use = (C_p, lv.d) if all_c else (C_p[use_c], lv.d[use_c])
+                CH_use, dh_use = (CH_p, d_hard) if all_h else (CH_p[live], d_hard[live])
+                if x0.any():
+                    d_use = d_use - (lv.C if all_c else lv.C[use_c]) @ x0
+                    dh_use = dh_use - (C_hard_x if all_h else C_hard_x[live]) @ x0
                 problem = LevelProblem(
-                    priority=lv.priority, task_names=lv.names,
-                    A=A, b=lv.g - lv.E @ x0,
-                    C=C_p[use_c], d=lv.d[use_c] - lv.C[use_c] @ x0,
-                    C_hard=CH_p[live], d_hard=d_hard[live] - C_hard_x[live] @ x0,
-                    E_lock=E_lock_x @ P, g_lock=g_lock - E_lock_x @ x0,
+                    priority=lv.priority, task_names=lv.names, A=A, b=b, C=C_use, d=d_use,
+                    C_hard=CH_use, d_hard=dh_use, E_lock=E_lock, g_lock=g_lock_p,
                     x0=x0, N=P, slack_weight=slack_weight,
-                    hard_labels=[hard_labels[i] for i in np.flatnonzero(live)])
+                    hard_labels=(hard_labels if all_h else hard_labels[live]).tolist())
                 z, status, cert, attempts = _solve_level(problem, solvers, polish, shortcut)
                 x_star = problem.x_of(z)
-                wake_own = far_own & finite_d & (lv.C @ x_star - lv.d >= 0)
-                wake_hard = far_hard & (C_hard_x @ x_star - d_hard >= 0)
+                wake_own = far_own & finite_d
+                if wake_own.any():
+                    wake_own &= lv.C @ x_star - lv.d >= 0
+                wake_hard = far_hard.copy()
+                if wake_hard.any():
+                    wake_hard &= C_hard_x @ x_star - d_hard >= 0
                 if not (wake_own.any() or wake_hard.any()):
                     break
                 far_own &= ~wake_own  # a far row the answer reached: solve again with it
@@ -430,46 +474,47 @@ def run_cascade(
             record.status, record.certificate, record.attempts = status, cert, attempts
             if keep_problems:
                 record.problem = problem
-            if eliminate and cert is not None and cert.ok and cert.binding.size:
+            if eliminate and cert is not None and cert.ok and cert.binding.any():
                 binding_rows = np.flatnonzero(live)[cert.binding]
         else:
             x_star = x_current
             record.status = "determined"
-        # Bookkeeping of Algorithm 1, lines 11-15, row by row.
+        # Bookkeeping of Algorithm 1, lines 11-15, row by row (per-task sets made when read).
         violated = finite_d & (lv.C @ x_star - lv.d > tol * np.maximum(1.0, c_norms))
         keep = finite_d & ~violated
-        for i, t in enumerate(lv.tasks):
-            if t.is_equality:
-                own = np.flatnonzero(lv.eq_owner == i)
-                record.constant_rows[t.name] = own[e_const[own]] - own[0]
-                continue
-            own = np.flatnonzero(lv.in_owner == i)
-            first = own[0]
-            record.kept_rows[t.name] = own[~violated[own]] - first  # rhs +inf rows hold too
-            record.locked_rows[t.name] = own[violated[own]] - first
-            record.constant_rows[t.name] = own[c_const[own]] - first
-            record.inactive_rows[t.name] = own[omitted[own]] - first
-        lock_full = np.vstack([lv.E, lv.C[violated], C_hard_x[binding_rows]])
-        lock_red = np.vstack([A_free, C_free[violated], CH_free[binding_rows]])
-        lock_norms = np.concatenate([e_norms, c_norms[violated],
-                                     row_norms(C_hard_x[binding_rows])])
-        if binding_rows.size:
+        record._set_row_masks(lv.eq_owner, lv.in_owner, e_const, c_const, violated, omitted)
+        any_violated = bool(violated.any())
+        if k > 0 and (lv.E.shape[0] or any_violated or binding_rows is not None):
+            parts_full, parts_red, parts_norm = [lv.E], [A_free], [e_norms]
+            if any_violated:
+                parts_full.append(lv.C[violated])
+                parts_red.append(C_free[violated])
+                parts_norm.append(c_norms[violated])
+            if binding_rows is not None:
+                parts_full.append(C_hard_x[binding_rows])
+                parts_red.append(CH_free[binding_rows])
+                parts_norm.append(hard_norms[binding_rows])
+            lock_red = np.concatenate(parts_red) if len(parts_red) > 1 else A_free
+            lock_norms = np.concatenate(parts_norm) if len(parts_norm) > 1 else e_norms
+            if lock_red.shape[0]:
+                B, used = complement(lock_red, lock_norms)
+                if not eliminate:  # Algorithm 1 to the letter: every row, at the value reached
+                    lock_full = np.concatenate(parts_full)
+                    E_lock_x = np.vstack([E_lock_x, lock_full])
+                    g_lock = np.concatenate([g_lock, lock_full @ x_star])
+                if used:
+                    N = N @ B
+                    whole = False
+        if binding_rows is not None:
             alive = np.ones(C_hard_x.shape[0], dtype=bool)
             alive[binding_rows] = False
             C_hard_x, d_hard = C_hard_x[alive], d_hard[alive]
-            hard_labels = [lab for lab, a in zip(hard_labels, alive, strict=True) if a]
-        if np.any(keep):
-            C_hard_x = np.vstack([C_hard_x, lv.C[keep]])
+            hard_norms, hard_labels = hard_norms[alive], hard_labels[alive]
+        if keep.any():
+            C_hard_x = np.concatenate([C_hard_x, lv.C[keep]])
             d_hard = np.concatenate([d_hard, np.maximum(lv.d[keep], lv.C[keep] @ x_star)])
-            for i in np.flatnonzero(keep):
-                name = lv.tasks[lv.in_owner[i]].name
-                hard_labels.append(f"row {i} of inequality level {lv.priority} ({name})")
-        if lock_full.shape[0] and N.shape[1] > 0:
-            B, _ = complement(lock_red, lock_norms)
-            if not eliminate:  # Algorithm 1 to the letter: every row, at the value it reached
-                E_lock_x = np.vstack([E_lock_x, lock_full])
-                g_lock = np.concatenate([g_lock, lock_full @ x_star])
-            N = N @ B
+            hard_norms = np.concatenate([hard_norms, c_norms[keep]])
+            hard_labels = np.concatenate([hard_labels, _kept_labels(lv)[keep]])
         if eliminate:
             x0 = x_star
         x_current = x_star
