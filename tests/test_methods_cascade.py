@@ -135,6 +135,27 @@ def test_shortcut_skips_levels_whose_free_optimum_is_feasible():
              Task.inequality("wall", [1.0, 0.0], [0.2], priority=3),
              Task.equality("rest", np.eye(2), np.zeros(2), priority=4)]
     sol = solve(tasks, method="lexqp")
-    # the wall is violated where level 2 left x, and it binds the last level: both solved
-    assert [lv.status for lv in sol.levels] == ["analytic", "analytic", "solved", "solved"]
+    # the wall is violated where level 2 left x: the active set read off that point (the
+    # wall on its boundary) solves level 3, and the wall binds the last level the same way
+    assert [lv.status for lv in sol.levels] == ["analytic"] * 4
+    assert [lv.attempts[0].split(",")[0] for lv in sol.levels] == \
+        ["unconstrained optimum"] * 2 + ["active set of the unconstrained optimum"] * 2
     np.testing.assert_allclose(sol.x, [0.2, 0.8], atol=1e-8)
+    without = solve(tasks, method="lexqp", shortcut=False)
+    assert [lv.status for lv in without.levels] == ["solved"] * 4
+    np.testing.assert_allclose(sol.x, without.x, atol=1e-8)
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_shortcut_guess_that_fails_goes_to_the_solver(seed):
+    # a level whose active set is not the one read off its unconstrained optimum (the pose
+    # levels of a stack of the UAM's shape) is solved by the solver, and the answer is the
+    # one without any shortcut
+    tasks = uam_like_stack(np.random.default_rng(seed))
+    bounds = (-np.ones(tasks[0].n), np.ones(tasks[0].n))
+    sol = solve(tasks, method="lexqp", bounds=bounds)
+    ref = solve(tasks, method="lexqp", bounds=bounds, shortcut=False)
+    np.testing.assert_allclose(sol.x, ref.x, atol=1e-8)
+    np.testing.assert_allclose(sol.costs, ref.costs, rtol=1e-9, atol=1e-12)
+    assert "solved" in [lv.status for lv in sol.levels]  # the guess did not do every level
+    assert all(lv.certificate.ok for lv in sol.levels if lv.certificate is not None)

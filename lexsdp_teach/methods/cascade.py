@@ -47,7 +47,9 @@ solvers.
 
 **Shortcut.** ``shortcut=True`` (the default) first tries the level's unconstrained optimum,
 the minimum-norm least-squares point (which is also what a level whose reduced rows all vanish
-gets: :math:`z = 0`); when the certificate accepts it, no solver is called (status
+gets: :math:`z = 0`), then the KKT point of the active set read off it (a level of
+inequalities that can all be met is solved so, onto the boundaries of the rows the
+unconstrained point violates); when the certificate accepts one, no solver is called (status
 ``"analytic"``). It is exact, not an approximation: a certified point is optimal.
 
 Tolerances: the Clarabel backend asks for 1e-10 gaps and residuals; with polishing, the
@@ -243,11 +245,40 @@ def analytic_level(problem: LevelProblem) -> Polished | None:
     inequalities only, or one whose reduced rows all vanish: stay where the levels above left
     :math:`x`). It is accepted only if it passes the certificate.
     """
+    return _shortcut(problem)[0]
+
+
+GUESS_SWEEPS = 2
+"""Active-set sweeps of the shortcut's second try (see :func:`_shortcut`)."""
+
+GUESS_MAX_UNKNOWNS = 50
+"""The shortcut's second try is made on level problems with fewer unknowns than this: its dense
+factorisations cost about a Clarabel solve at 30 unknowns and several at 100 (measured on the
+benchmark stacks), where a failed try is pure loss."""
+
+
+def _shortcut(problem: LevelProblem) -> tuple[Polished | None, str]:
+    r"""The level's optimum found without a solver, certified, and how; ``(None, "")`` if not.
+
+    First the unconstrained optimum :math:`z = A^+ b`. If the certificate refuses it, the
+    active set is read off that point (rows it violates enter the cost, rows on their
+    boundary are held there) and the KKT system solved on it with :data:`GUESS_SWEEPS` sweeps
+    of :func:`_kkt_point`: a level of inequalities that can all be met, or whose violated rows
+    are the ones that end up violated, is solved exactly so (tried below
+    :data:`GUESS_MAX_UNKNOWNS` unknowns). Either point is accepted only if it passes the
+    certificate, like a solver's.
+    """
     z, _ = lstsq_min_norm(problem.A, problem.b)
-    if problem.C.shape[0] and np.any(problem.C @ z - problem.d > 0):
-        return None
-    cert = certify_level(problem, z)
-    return Polished(z, cert) if cert.ok else None
+    if not (problem.C.shape[0] and np.any(problem.C @ z - problem.d > 0)):
+        cert = certify_level(problem, z)
+        if cert.ok:
+            return Polished(z, cert), "unconstrained optimum, certified"
+    if not 0 < problem.k < GUESS_MAX_UNKNOWNS:
+        return None, ""
+    found = _kkt_point(problem, z, POLISH_TOLERANCES[0], sweeps=GUESS_SWEEPS)
+    if found is None or _wandered(problem, found[0]):
+        return None, ""
+    return Polished(*found), "active set of the unconstrained optimum, certified"
 
 
 def _wandered(problem: LevelProblem, z: np.ndarray) -> bool:
@@ -280,9 +311,9 @@ def _solve_level(problem: LevelProblem, solvers: Sequence[tuple[str, LevelSolver
                  polish: bool, shortcut: bool) -> tuple[np.ndarray, str, Certificate, list[str]]:
     attempts: list[str] = []
     if shortcut:
-        found = analytic_level(problem)
+        found, how = _shortcut(problem)
         if found is not None:
-            return found.z, "analytic", found.certificate, ["unconstrained optimum, certified"]
+            return found.z, "analytic", found.certificate, [how]
     for name, solver in solvers:
         try:
             z, status, raw = _normalise(solver(problem))
@@ -391,7 +422,8 @@ def run_cascade(
     keep_problems
         Store each level's :class:`LevelProblem` in its result.
     shortcut
-        Try each level's unconstrained optimum first (see :func:`analytic_level`).
+        Try each level's unconstrained optimum, and the active set read off it, first (see
+        :func:`_shortcut`).
 
     Returns
     -------
