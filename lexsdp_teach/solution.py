@@ -54,7 +54,8 @@ class LevelResult:
         (:func:`lexsdp_teach.certify.certify_level`: feasible, and the KKT conditions hold);
         ``"certified"``: the solver stopped early but its point polished to a certified optimum;
         ``"analytic"``: no solver was needed (least squares, the level's unconstrained
-        optimum, or the KKT point of the active set read off it, certified the same way); ``"determined"``: no freedom was left;
+        optimum, or the KKT point of the active set read off it, certified the same way);
+        ``"determined"``: no freedom was left;
         ``"uncertified"``: ``polish=False`` and the solver's point did not pass the certificate
         (accepted as asked, to study raw solver output).
     certificate
