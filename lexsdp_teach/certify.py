@@ -192,6 +192,8 @@ def _face_decrement(problem: LevelProblem, z: np.ndarray, Az: np.ndarray, Cz: np
                       > RANK_RTOL))
     if rank == 0:
         return 0.0
+    if rank == AZ.shape[0]:  # the rows are independent: their range is everything
+        return float(r @ r)
     U = np.linalg.svd(AZ, full_matrices=False)[0][:, :rank]
     proj = U.T @ r
     return float(proj @ proj)
@@ -211,7 +213,7 @@ def certify_level(problem: LevelProblem, z: np.ndarray) -> Certificate:
     -------
     Certificate
     """
-    if not np.all(np.isfinite(z)):
+    if not np.isfinite(z).all():
         return Certificate(False, np.inf, np.inf, reason="the point is not finite")
     # sizes of the point in the full unknowns, so that scales do not vanish where the level
     # is met exactly at z = 0 (its reduced rhs is then round-off)

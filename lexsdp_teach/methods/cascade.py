@@ -151,7 +151,7 @@ def _row_scale(M: np.ndarray, rhs: np.ndarray, x0: np.ndarray) -> np.ndarray:
 
 
 def _kkt_point(problem: LevelProblem, z: np.ndarray, active_tol: float,
-               sweeps: int = 4) -> tuple[np.ndarray, Certificate] | None:
+               sweeps: int = 4, grow: bool = False) -> tuple[np.ndarray, Certificate] | None:
     r"""Solve the level's KKT system on the active set read off ``z``; certify the result.
 
     Rows of :math:`Cz \le d` more than ``active_tol`` (relative) violated enter the cost, rows
@@ -159,14 +159,18 @@ def _kkt_point(problem: LevelProblem, z: np.ndarray, active_tol: float,
     equality-constrained least squares is solved by
     :func:`~lexsdp_teach.linalg.constrained_lstsq` (no normal equations). Rows whose multiplier
     has the wrong sign leave the active set and the system is solved again (a few sweeps of a
-    primal active-set method). Returns the first certified point, or None.
+    primal active-set method). With ``grow``, rows the candidate violates join the active set
+    instead (own rows on their boundary, hard rows held), for the next sweep: the shortcut
+    starts from a point that knows nothing of the hard rows. Returns the first certified
+    point, or None.
     """
     rho = np.sqrt(problem.slack_weight)
     res = problem.C @ z - problem.d
     scale = _row_scale(problem.C, problem.d, problem.x0)
     violated, boundary = res > active_tol * scale, np.abs(res) <= active_tol * scale
     res_h = problem.C_hard @ z - problem.d_hard
-    hard = res_h > -active_tol * _row_scale(problem.C_hard, problem.d_hard, problem.x0)
+    scale_h = _row_scale(problem.C_hard, problem.d_hard, problem.x0)
+    hard = res_h > -active_tol * scale_h
     for _ in range(sweeps):
         A_bar = np.vstack([problem.A, rho * problem.C[violated]])
         b_bar = np.concatenate([problem.b, rho * problem.d[violated]])
@@ -177,17 +181,29 @@ def _kkt_point(problem: LevelProblem, z: np.ndarray, active_tol: float,
         # and lower levels then lose precision), the one nearest to where the levels above
         # left x (z = 0) instead.
         free = ~violated & ~boundary
-        starts = (np.zeros_like(z),) if _wandered(problem, z) else (z, np.zeros_like(z))
+        starts = ((np.zeros_like(z),) if not z.any() or _wandered(problem, z)
+                  else (z, np.zeros_like(z)))
+        grown = False
         for start in starts:
             z_new, consistent = constrained_lstsq(A_bar, b_bar, G, h, start)
             if not consistent:
                 return None
+            if grow:
+                over = free & (problem.C @ z_new - problem.d > active_tol * scale)
+                over_h = ~hard & (problem.C_hard @ z_new - problem.d_hard > active_tol * scale_h)
+                if over.any() or over_h.any():
+                    boundary |= over
+                    hard |= over_h
+                    grown = True
+                    break
             # cheap test first: rows assumed inactive must not be violated at the candidate
             if np.any(problem.C[free] @ z_new - problem.d[free] > active_tol * scale[free]):
                 continue
             cert = certify_level(problem, z_new)
             if cert.ok:
                 return z_new, cert
+        if grown:
+            continue
         # multipliers of the held rows: a boundary row pushing outwards wants to be violated,
         # pulling inwards to be free; a hard row pulling inwards is inactive
         grad = 2.0 * A_bar.T @ (A_bar @ z_new - b_bar)
@@ -275,7 +291,7 @@ def _shortcut(problem: LevelProblem) -> tuple[Polished | None, str]:
             return Polished(z, cert), "unconstrained optimum, certified"
     if not 0 < problem.k < GUESS_MAX_UNKNOWNS:
         return None, ""
-    found = _kkt_point(problem, z, POLISH_TOLERANCES[0], sweeps=GUESS_SWEEPS)
+    found = _kkt_point(problem, z, POLISH_TOLERANCES[0], sweeps=GUESS_SWEEPS, grow=True)
     if found is None or _wandered(problem, found[0]):
         return None, ""
     return Polished(*found), "active set of the unconstrained optimum, certified"
