@@ -10,11 +10,14 @@ Runs, each ``--repeat`` times (the fastest repetition is kept):
   and with the default Clarabel backend;
 * the two 4-link simulations of Appendix B (``planar4_scenario(1)``, ``(2)``, 360 steps).
 
-The two UAM runs do not follow quite the same path: on the mission's damped last level
-(:math:`\ddot q = -K_v\dot q`) the DAQP backend returns points whose last-level cost is above
-the one Clarabel certifies (0.0446 against 0.0437 at t = 2 s), the arm keeps drifting and the
-run ends 19 steps later (555 against 536). With the thesis's :math:`\ddot q = 0` both agree to
-about 1e-7.
+The two UAM runs follow the same path (to about 1e-11 in :math:`q`) and end at the same step.
+Before every level was certified they did not: on the mission's damped last level
+(:math:`\ddot q = -K_v\dot q`) DAQP's own point leaves the last-level cost above the optimum
+(0.0447 against 0.0437 at t = 2 s), the arm kept drifting and the run ended 19 steps later;
+the certificate now refuses that point and the polish returns the optimum
+(``tests/test_backends_daqp.py``).
+
+:func:`~lexsdp_teach.sim.simulate` keeps one :class:`lexsdp_teach.Stack` for the whole run.
 
 For each: the total wall time, the time inside :func:`lexsdp_teach.solve` and the solver time
 the solutions report, and the share of each layer of a step as :func:`lexsdp_teach.sim.simulate`

@@ -69,6 +69,8 @@ from lexsdp_teach.methods.cascade import run_cascade  # noqa: E402
 from lexsdp_teach.tasks import check_bounds, group_levels  # noqa: E402
 
 RESULTS = HERE / "results" / "bench_step.json"
+BEFORE_CERTIFICATION = HERE / "results" / "bench_step_before_certification.json"
+"""The full run stored at b5740be, before every level was certified (issue 10's baseline)."""
 TOLERANCE = 1e-6
 
 
@@ -340,14 +342,33 @@ def bench_stack(name, tasks, bounds, *, budget, skip, log) -> list[dict]:
 RAW_LABEL = "DAQP solver call only"
 
 
+def _before_certification() -> dict:
+    """``{(stack, label): ratio}`` of the run stored from before every level was certified."""
+    if not BEFORE_CERTIFICATION.exists():
+        return {}
+    stored = json.loads(BEFORE_CERTIFICATION.read_text(encoding="utf-8"))
+    return {(r["stack"], r["label"]): r["ratio"] for r in stored["results"]
+            if r.get("ratio") is not None}
+
+
 def targets(rows: list[dict]) -> dict:
-    """The per-step goals of the kept-stack issue, measured in this run, per stack."""
+    """The per-step goals of the kept-stack issue, measured in this run, per stack.
+
+    ``..._over_before_certification``: the configuration's ratio to the DAQP reference over
+    the same ratio in the stored run from before certification (issue 10's goal: at most
+    1.25 for the default path).
+    """
     out = {}
+    before = _before_certification()
     for stack in dict.fromkeys(r["stack"] for r in rows):
         by = {r["label"]: r for r in rows if r["stack"] == stack and "median_ms" in r}
 
         def get(label, key="median_ms", by=by):
             return by[label].get(key) if label in by else None
+
+        def over_before(label, stack=stack):
+            old, new = before.get((stack, label)), get(label, "ratio")
+            return new / old if old and new else None
 
         qp, sdp = get("lexqp clarabel kept Stack"), get("lexsdp clarabel kept Stack")
         out[stack] = {
@@ -357,6 +378,9 @@ def targets(rows: list[dict]) -> dict:
             "lexsdp_clarabel_kept_ms": sdp,
             "lexsdp_over_lexqp_clarabel": sdp / qp if qp and sdp else None,
             "default_lexsdp_ms": get("lexsdp clarabel"),
+            "default_lexqp_over_before_certification": over_before("lexqp clarabel"),
+            "default_lexsdp_over_before_certification": over_before("lexsdp clarabel"),
+            "daqp_over_before_certification": over_before("lexqp daqp"),
             "all_agree": all(r.get("agrees") is not False for r in by.values()),
         }
     return out
@@ -429,7 +453,10 @@ def main(argv=None) -> int:
         print(f"  {name:34s} daqp kept / raw daqp {t['daqp_kept_over_raw_daqp'] or nan:6.2f}"
               f"  lexqp clarabel {t['lexqp_clarabel_kept_ms'] or nan:7.2f} ms"
               f"  lexsdp/lexqp {t['lexsdp_over_lexqp_clarabel'] or nan:5.2f}"
-              f"  default lexsdp {t['default_lexsdp_ms'] or nan:8.2f} ms")
+              f"  default lexsdp {t['default_lexsdp_ms'] or nan:8.2f} ms"
+              f"  default / before certification: lexqp "
+              f"{t['default_lexqp_over_before_certification'] or nan:5.2f}, lexsdp "
+              f"{t['default_lexsdp_over_before_certification'] or nan:5.2f}")
     print("\nWhere a Clarabel step goes (ms): total = cascade bookkeeping + polish + backend")
     for name, methods in split.items():
         for m, d in methods.items():

@@ -36,7 +36,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import scipy.optimize
 
-from .linalg import RANK_RTOL, row_norms
+from .linalg import RANK_RTOL, rank_svd, row_norms
 from .problems import LevelProblem
 
 __all__ = ["Certificate", "certify_level", "FEAS_RTOL", "STAT_RTOL", "COST_RTOL",
@@ -182,19 +182,20 @@ def _face_decrement(problem: LevelProblem, z: np.ndarray, Az: np.ndarray, Cz: np
             AZ = A_bar @ Z
     if AZ.shape[1] == 0:
         return 0.0
-    norms = row_norms(A_bar)
-    live = norms > 0
-    if not live.any():
-        return 0.0
     # the decrease is the part of r in the range of A Z: |U_k^T r|^2 over its rank k, decided
-    # on the rows scaled to unit norm as every rank decision (the polish's included)
-    rank = int(np.sum(np.linalg.svd(AZ[live] / norms[live, None], compute_uv=False)
-                      > RANK_RTOL))
+    # on the rows scaled to unit norm as every rank decision (the polish's included); with
+    # A Z = A the factorisation of the shortcut's least squares, if it made one, is this one
+    found = problem.__dict__.get("_A_svd") if AZ is problem.A else None
+    if found is None or found[0] is not AZ:
+        found = (AZ, rank_svd(AZ, row_norms(A_bar)))
+    if found[1] is None:
+        return 0.0
+    rank, U = found[1][0], found[1][1]
     if rank == 0:
         return 0.0
     if rank == AZ.shape[0]:  # the rows are independent: their range is everything
         return float(r @ r)
-    U = np.linalg.svd(AZ, full_matrices=False)[0][:, :rank]
+    U = U[:, :rank]
     proj = U.T @ r
     return float(proj @ proj)
 

@@ -25,7 +25,7 @@ from __future__ import annotations
 import numpy as np
 
 __all__ = ["SV_CUTOFF", "RANK_RTOL", "pinv", "null_space", "rank", "row_norms", "reduce_rows",
-           "complement", "lstsq_min_norm", "constrained_lstsq"]
+           "complement", "lstsq_min_norm", "rank_svd", "constrained_lstsq"]
 
 SV_CUTOFF = 1e-9
 """Default absolute singular-value cutoff of :func:`pinv`, :func:`rank` and :func:`null_space`."""
@@ -164,7 +164,8 @@ def complement(MN: np.ndarray, norms: np.ndarray) -> tuple[np.ndarray, int]:
 
 
 def lstsq_min_norm(A: np.ndarray, b: np.ndarray, norms: np.ndarray | None = None, *,
-                   cutoff: float = 0.0, damping: float = 0.0) -> tuple[np.ndarray, int]:
+                   cutoff: float = 0.0, damping: float = 0.0,
+                   factors: tuple | None = None) -> tuple[np.ndarray, int]:
     r"""Return the minimum-norm least-squares solution of :math:`A z \approx b` and the rank.
 
     The rank is decided on the rows scaled to unit norm (by ``norms``, default the rows' own
@@ -186,6 +187,8 @@ def lstsq_min_norm(A: np.ndarray, b: np.ndarray, norms: np.ndarray | None = None
         Absolute singular-value cutoff on :math:`A`.
     damping
         Damping :math:`\lambda \ge 0`.
+    factors
+        What :func:`rank_svd` returned for ``A`` and ``norms``, if already computed.
 
     Returns
     -------
@@ -197,13 +200,10 @@ def lstsq_min_norm(A: np.ndarray, b: np.ndarray, norms: np.ndarray | None = None
     k = A.shape[1]
     if A.shape[0] == 0 or k == 0:
         return np.zeros(k), 0
-    if norms is None:
-        norms = row_norms(A)
-    live = norms > 0
-    if not live.any():
+    found = rank_svd(A, norms) if factors is None else factors
+    if found is None:
         return np.zeros(k), 0
-    r = int(np.sum(np.linalg.svd(A[live] / norms[live, None], compute_uv=False) > RANK_RTOL))
-    U, s, Vt = np.linalg.svd(A, full_matrices=False)
+    r, U, s, Vt = found
     keep = np.zeros(s.size, dtype=bool)
     keep[:r] = True
     keep &= s > cutoff
@@ -211,6 +211,37 @@ def lstsq_min_norm(A: np.ndarray, b: np.ndarray, norms: np.ndarray | None = None
         return np.zeros(k), 0
     inv = s[keep] / (s[keep] ** 2 + damping**2)
     return Vt[keep].T @ (inv * (U[:, keep].T @ b)), int(keep.sum())
+
+
+def rank_svd(A: np.ndarray, norms: np.ndarray | None = None
+             ) -> tuple[int, np.ndarray, np.ndarray, np.ndarray] | None:
+    r"""Return the rank of ``A`` decided on unit rows, and the SVD of ``A`` itself.
+
+    The rank :math:`r` is the number of singular values of :math:`D^{-1} A` above
+    :data:`RANK_RTOL` (:math:`D` = ``norms``, default the rows' own norms; zero rows left
+    out), as in :func:`lstsq_min_norm`; then :math:`A = U \Sigma V^	op` (thin).
+
+    Parameters
+    ----------
+    A
+        Shape ``(p, k)``, ``p, k >= 1``.
+    norms
+        Norms the rows are measured against, shape ``(p,)``.
+
+    Returns
+    -------
+    tuple or None
+        ``(r, U, s, Vt)``, shapes ``(p, m)``, ``(m,)``, ``(m, k)`` with
+        :math:`m = \min(p, k)`; None when every row norm is zero.
+    """
+    if norms is None:
+        norms = row_norms(A)
+    live = norms > 0
+    if not live.any():
+        return None
+    r = int(np.sum(np.linalg.svd(A[live] / norms[live, None], compute_uv=False) > RANK_RTOL))
+    U, s, Vt = np.linalg.svd(A, full_matrices=False)
+    return r, U, s, Vt
 
 
 def constrained_lstsq(A: np.ndarray, b: np.ndarray, G: np.ndarray, h: np.ndarray,

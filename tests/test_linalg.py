@@ -1,6 +1,7 @@
 import numpy as np
 import pytest
 
+from lexsdp_teach import linalg
 from lexsdp_teach.linalg import null_space, pinv, rank
 
 
@@ -33,3 +34,20 @@ def test_null_space_and_projector():
     np.testing.assert_allclose(N @ N.T, np.eye(5) - np.linalg.pinv(A) @ A, atol=1e-12)
     assert null_space(np.zeros((0, 4))).shape == (4, 4)
     assert pinv(np.zeros((0, 3))).shape == (3, 0)
+
+
+def test_rank_svd_is_the_factorisation_lstsq_min_norm_uses():
+    rng = np.random.default_rng(3)
+    # rows of 1e6 and 1e-6, one row a copy of another: rank 3 of 4 rows, decided on unit rows
+    A = rng.normal(size=(4, 5)) * np.array([[1e6], [1.0], [1e-6], [1.0]])
+    A[3] = A[1]
+    b = rng.normal(size=4)
+    found = linalg.rank_svd(A)
+    assert found[0] == 3
+    U, s, Vt = found[1:]
+    np.testing.assert_allclose((U * s) @ Vt, A, rtol=1e-12, atol=1e-9)
+    z, rank = linalg.lstsq_min_norm(A, b, factors=found)
+    z_own, rank_own = linalg.lstsq_min_norm(A, b)
+    assert rank == rank_own == 3
+    np.testing.assert_array_equal(z, z_own)
+    assert linalg.rank_svd(np.zeros((2, 3))) is None

@@ -67,7 +67,7 @@ import numpy as np
 
 from ..certify import STAT_RTOL, Certificate, certify_level
 from ..errors import SolverError
-from ..linalg import complement, constrained_lstsq, lstsq_min_norm, reduce_rows, row_norms
+from ..linalg import complement, constrained_lstsq, lstsq_min_norm, rank_svd, reduce_rows, row_norms
 from ..problems import LevelProblem
 from ..solution import LevelResult, Solution
 from ..tasks import Level
@@ -284,7 +284,12 @@ def _shortcut(problem: LevelProblem) -> tuple[Polished | None, str]:
     :data:`GUESS_MAX_UNKNOWNS` unknowns). Either point is accepted only if it passes the
     certificate, like a solver's.
     """
-    z, _ = lstsq_min_norm(problem.A, problem.b)
+    z = np.zeros(problem.k)
+    if problem.A.shape[0] and problem.k:
+        found = rank_svd(problem.A)
+        problem.__dict__["_A_svd"] = (problem.A, found)  # the certificate's, if A Z = A
+        if found is not None:
+            z, _ = lstsq_min_norm(problem.A, problem.b, factors=found)
     if not (problem.C.shape[0] and np.any(problem.C @ z - problem.d > 0)):
         cert = certify_level(problem, z)
         if cert.ok:
