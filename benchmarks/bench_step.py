@@ -228,8 +228,10 @@ def breakdown(tasks, bounds, method: str, *, budget: float) -> dict:
     The cascade (:func:`lexsdp_teach.methods.cascade.run_cascade`) is run once more with an
     instant level solver that returns the final answer's coordinates
     :math:`z = N^\top(x^* - x_0)` (optimal at every level): what it costs is the cascade's own
-    bookkeeping, with and without polishing; the rest of the full step is the backend (building
-    the level problems and calling Clarabel).
+    bookkeeping with every level's certificate and the shortcut's tries (which solve every
+    level of the UAM steps, so there the instant solver is never called), with and without
+    polishing; the rest of the full step is the backend (building the level problems and
+    calling Clarabel).
     """
     n = tasks[0].n
     levels, box = group_levels(tasks), check_bounds(bounds, n)
