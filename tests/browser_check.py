@@ -63,7 +63,7 @@ const panelOf = (path) => Array.from(window.jupyterapp.shell.widgets('main'))
 WIDGET_SHOWN_JS = """
 const widgetShown = (e) => {
     const out = e.querySelector('.widget-output');
-    if (!out || !e.querySelector('.noUi-handle, select')) return false;
+    if (!out || !e.querySelector('.noUi-handle, select, .widget-toggle-button')) return false;
     const images = Array.from(out.querySelectorAll('img'));
     return images.length ? images.every((i) => i.complete && i.naturalWidth > 0)
                          : out.innerText.trim().length > 0;
@@ -332,7 +332,7 @@ def check_notebook(page, lab: JupyterLab, name: str, stored: dict, report: Repor
     for k in range(count):
         interact = interacts.nth(k)
         interact.scroll_into_view_if_needed()
-        controls = interact.locator(".widget-slider, .widget-dropdown")
+        controls = interact.locator(".widget-slider, .widget-dropdown, .widget-toggle-buttons")
         for j in range(controls.count()):
             control = controls.nth(j)
             label = (control.locator(".widget-label").first.text_content() or "").strip() or f"#{j}"
@@ -369,6 +369,10 @@ def check_notebook(page, lab: JupyterLab, name: str, stored: dict, report: Repor
 
 def move_control(page, control, *, mouse: bool) -> str:
     """Change one control's value as a student would; return how it was done."""
+    buttons = control.locator(".widget-toggle-button")
+    if buttons.count():
+        buttons.locator(":scope:not(.mod-active)").first.click()
+        return "clicked another button"
     select = control.locator("select")
     if select.count():
         options = select.locator("option").all_inner_texts()
