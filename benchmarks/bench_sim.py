@@ -107,8 +107,7 @@ def measure(make, options: dict, repeat: int) -> dict:
 
 def commit() -> str:
     try:
-        return subprocess.check_output(["git", "rev-parse", "HEAD"], cwd=HERE,
-                                       text=True).strip()
+        return subprocess.check_output(["git", "rev-parse", "HEAD"], cwd=HERE, text=True).strip()
     except (OSError, subprocess.CalledProcessError):
         return "unknown"
 
@@ -119,20 +118,28 @@ def main() -> None:
     parser.add_argument("--output", type=Path, default=HERE / "results" / "bench_sim.json")
     args = parser.parse_args()
     results = {}
-    print(f"{'run':22s} {'steps':>5s} {'wall s':>7s} {'solve s':>8s} {'tasks':>6s} "
-          f"{'solve':>6s} {'kinem':>6s} {'record':>6s} {'robot ms/step':>13s} {'/ref':>6s}")
+    print(
+        f"{'run':22s} {'steps':>5s} {'wall s':>7s} {'solve s':>8s} {'tasks':>6s} "
+        f"{'solve':>6s} {'kinem':>6s} {'record':>6s} {'robot ms/step':>13s} {'/ref':>6s}"
+    )
     for name, (make, options) in RUNS.items():
         r = measure(make, options, args.repeat)
         results[name] = r
         s = r["shares"]
-        print(f"{name:22s} {r['steps']:5d} {r['wall_s']:7.2f} {r['solve_call_s']:8.2f} "
-              f"{s['tasks']:6.0%} {s['solve']:6.0%} {s['kinematics']:6.0%} {s['record']:6.0%} "
-              f"{r['robot_side_ms_per_step']:13.3f} {r['wall_over_reference']:6.1f}")
+        print(
+            f"{name:22s} {r['steps']:5d} {r['wall_s']:7.2f} {r['solve_call_s']:8.2f} "
+            f"{s['tasks']:6.0%} {s['solve']:6.0%} {s['kinematics']:6.0%} {s['record']:6.0%} "
+            f"{r['robot_side_ms_per_step']:13.3f} {r['wall_over_reference']:6.1f}"
+        )
     out = {
         "date": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"),
         "commit": commit(),
-        "machine": {"python": platform.python_version(), "processor": platform.processor(),
-                    "cpus": os.cpu_count(), "load_average": list(os.getloadavg())},
+        "machine": {
+            "python": platform.python_version(),
+            "processor": platform.processor(),
+            "cpus": os.cpu_count(),
+            "load_average": list(os.getloadavg()),
+        },
         "repeat": args.repeat,
         "runs": results,
     }

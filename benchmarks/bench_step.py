@@ -96,7 +96,8 @@ def daqp_arrays(tasks, bounds) -> dict:
     counts = np.unique(level, return_counts=True)[1].tolist()
     lower, upper = bounds
     return {
-        "n": n, "A": A,
+        "n": n,
+        "A": A,
         "bu": np.concatenate([upper, b]),
         "bl": np.concatenate([lower, np.where(eq, b, -1e30)]),
         "sense": np.concatenate([np.zeros(n, np.intc), np.where(eq, 5, 0).astype(np.intc)]),
@@ -109,8 +110,15 @@ def daqp_call(arrays: dict) -> np.ndarray:
     """One call of DAQP's hierarchical solver on prepared arrays (a fresh solver)."""
     n = arrays["n"]
     model = daqp.Model()
-    model.setup(np.eye(n), np.zeros(n), arrays["A"], arrays["bu"].copy(), arrays["bl"].copy(),
-                arrays["sense"].copy(), break_points=arrays["bp"])
+    model.setup(
+        np.eye(n),
+        np.zeros(n),
+        arrays["A"],
+        arrays["bu"].copy(),
+        arrays["bl"].copy(),
+        arrays["sense"].copy(),
+        break_points=arrays["bp"],
+    )
     model.settings = daqp_.SETTINGS
     model.soft_weights(rho_l=arrays["rho"], rho_u=arrays["rho"])
     x, _, flag, _ = model.solve()
@@ -132,6 +140,7 @@ def daqp_reference(tasks, bounds) -> np.ndarray:
 def _solve(method, backend, **options):
     def run(tasks, bounds):
         return lt.solve(tasks, method=method, backend=backend, bounds=bounds, **options).x
+
     return run
 
 
@@ -143,6 +152,7 @@ def _kept(method, backend, **options):
         if id(tasks) not in kept:
             kept[id(tasks)] = lt.Stack(method=method, backend=backend, bounds=bounds, **options)
         return kept[id(tasks)].solve(tasks).x
+
     return run
 
 
@@ -168,25 +178,73 @@ CONFIGS = [
     ("lexqp daqp", _solve("lexqp", "daqp"), "lexqp", "daqp", {}, True),
     ("lexqp daqp (backend call only)", None, "lexqp", "daqp", {"hook": True}, True),
     ("lexqp daqp kept Stack", _kept("lexqp", "daqp"), "lexqp", "daqp", {"kept": True}, True),
-    ("lexqp clarabel kept Stack", _kept("lexqp", "clarabel"), "lexqp", "clarabel",
-     {"kept": True}, True),
-    ("lexsdp clarabel kept Stack", _kept("lexsdp", "clarabel"), "lexsdp", "clarabel",
-     {"kept": True}, True),
+    (
+        "lexqp clarabel kept Stack",
+        _kept("lexqp", "clarabel"),
+        "lexqp",
+        "clarabel",
+        {"kept": True},
+        True,
+    ),
+    (
+        "lexsdp clarabel kept Stack",
+        _kept("lexsdp", "clarabel"),
+        "lexsdp",
+        "clarabel",
+        {"kept": True},
+        True,
+    ),
     ("lexqp clarabel", _solve("lexqp", "clarabel"), "lexqp", "clarabel", {}, True),
-    ("lexqp clarabel polish=False", _solve("lexqp", "clarabel", polish=False), "lexqp",
-     "clarabel", {"polish": False}, True),
-    ("lexqp clarabel eliminate=False", _solve("lexqp", "clarabel", eliminate=False), "lexqp",
-     "clarabel", {"eliminate": False}, True),
-    ("lexqp clarabel shortcut=True", _solve("lexqp", "clarabel", shortcut=True), "lexqp",
-     "clarabel", {"shortcut": True}, True),
+    (
+        "lexqp clarabel polish=False",
+        _solve("lexqp", "clarabel", polish=False),
+        "lexqp",
+        "clarabel",
+        {"polish": False},
+        True,
+    ),
+    (
+        "lexqp clarabel eliminate=False",
+        _solve("lexqp", "clarabel", eliminate=False),
+        "lexqp",
+        "clarabel",
+        {"eliminate": False},
+        True,
+    ),
+    (
+        "lexqp clarabel shortcut=True",
+        _solve("lexqp", "clarabel", shortcut=True),
+        "lexqp",
+        "clarabel",
+        {"shortcut": True},
+        True,
+    ),
     ("lexqp cvxpy", _solve("lexqp", "cvxpy"), "lexqp", "cvxpy", {}, True),
     ("lexsdp clarabel", _solve("lexsdp", "clarabel"), "lexsdp", "clarabel", {}, True),
-    ("lexsdp clarabel eliminate=False", _solve("lexsdp", "clarabel", eliminate=False),
-     "lexsdp", "clarabel", {"eliminate": False}, True),
-    ("lexsdp clarabel shortcut=True", _solve("lexsdp", "clarabel", shortcut=True), "lexsdp",
-     "clarabel", {"shortcut": True}, True),
-    ("lexsdp clarabel single_cone", _solve("lexsdp", "clarabel", single_cone=True), "lexsdp",
-     "clarabel", {"single_cone": True}, True),
+    (
+        "lexsdp clarabel eliminate=False",
+        _solve("lexsdp", "clarabel", eliminate=False),
+        "lexsdp",
+        "clarabel",
+        {"eliminate": False},
+        True,
+    ),
+    (
+        "lexsdp clarabel shortcut=True",
+        _solve("lexsdp", "clarabel", shortcut=True),
+        "lexsdp",
+        "clarabel",
+        {"shortcut": True},
+        True,
+    ),
+    (
+        "lexsdp clarabel single_cone",
+        _solve("lexsdp", "clarabel", single_cone=True),
+        "lexsdp",
+        "clarabel",
+        {"single_cone": True},
+        True,
+    ),
     ("lexsdp cvxpy", _solve("lexsdp", "cvxpy"), "lexsdp", "cvxpy", {}, True),
     ("lexsdp sdpa", _solve("lexsdp", "sdpa"), "lexsdp", "sdpa", {}, True),
 ]
@@ -241,16 +299,17 @@ def breakdown(tasks, bounds, method: str, *, budget: float) -> dict:
         return problem.N.T @ (x_star - problem.x0), "solved"
 
     def cascade(polish):
-        return lambda: run_cascade(levels, n, box, instant, method=method, backend=None,
-                                   polish=polish)
+        return lambda: run_cascade(
+            levels, n, box, instant, method=method, backend=None, polish=polish
+        )
 
     full = lambda: lt.solve(tasks, method=method, backend="clarabel", bounds=bounds)  # noqa: E731
     t_full, t_on = interleaved(full, cascade(True), budget=budget, min_reps=3, max_reps=100)
-    t_off, _ = interleaved(cascade(False), lambda: None, budget=budget / 2, min_reps=3,
-                           max_reps=100)
+    t_off, _ = interleaved(
+        cascade(False), lambda: None, budget=budget / 2, min_reps=3, max_reps=100
+    )
     total, on, off = (1e3 * float(np.median(t)) for t in (t_full, t_on, t_off))
-    return {"total_ms": total, "cascade_ms": off, "polish_ms": on - off,
-            "backend_ms": total - on}
+    return {"total_ms": total, "cascade_ms": off, "polish_ms": on - off, "backend_ms": total - on}
 
 
 def _versions() -> dict:
@@ -265,9 +324,12 @@ def _versions() -> dict:
 
 def _stack_info(tasks) -> dict:
     levels = group_levels(tasks)
-    return {"n": tasks[0].n, "levels": len(levels),
-            "rows": [int(lv.E.shape[0] + lv.C.shape[0]) for lv in levels],
-            "inequality_rows": [int(lv.C.shape[0]) for lv in levels]}
+    return {
+        "n": tasks[0].n,
+        "levels": len(levels),
+        "rows": [int(lv.E.shape[0] + lv.C.shape[0]) for lv in levels],
+        "inequality_rows": [int(lv.C.shape[0]) for lv in levels],
+    }
 
 
 def bench_stack(name, tasks, bounds, *, budget, skip, log) -> list[dict]:
@@ -275,19 +337,33 @@ def bench_stack(name, tasks, bounds, *, budget, skip, log) -> list[dict]:
     n = tasks[0].n
     x_acc = lt.solve(tasks, method="lexqp", backend="clarabel", bounds=bounds).x
     x_ref = daqp_reference(tasks, bounds)
-    ref = (lambda: daqp_reference(tasks, bounds))  # noqa: E731
-    rows = [{
-        "stack": name, "n": n, "label": "DAQP hierarchical (reference)", "method": "lexqp",
-        "backend": "daqp (direct)", "options": {}, "checked": True,
-        "max_abs_diff": float(np.max(np.abs(x_ref - x_acc))),
-    }]
+    ref = lambda: daqp_reference(tasks, bounds)  # noqa: E731
+    rows = [
+        {
+            "stack": name,
+            "n": n,
+            "label": "DAQP hierarchical (reference)",
+            "method": "lexqp",
+            "backend": "daqp (direct)",
+            "options": {},
+            "checked": True,
+            "max_abs_diff": float(np.max(np.abs(x_ref - x_acc))),
+        }
+    ]
     t_ref_all = []
     available = available_backends()
     for label, fn, method, backend, options, checked in CONFIGS:
-        row = {"stack": name, "n": n, "label": label, "method": method, "backend": backend,
-               "options": {k: v for k, v in options.items()
-                           if k not in ("hook", "solver_only", "kept")},
-               "checked": checked}
+        row = {
+            "stack": name,
+            "n": n,
+            "label": label,
+            "method": method,
+            "backend": backend,
+            "options": {
+                k: v for k, v in options.items() if k not in ("hook", "solver_only", "kept")
+            },
+            "checked": checked,
+        }
         if backend is not None and not available.get(backend, False):
             row["skipped"] = f"backend {backend!r} not installed"
             rows.append(row)
@@ -301,7 +377,7 @@ def bench_stack(name, tasks, bounds, *, budget, skip, log) -> list[dict]:
         elif options.get("solver_only"):
             call = functools.partial(daqp_call, daqp_arrays(tasks, bounds))
         else:
-            call = (lambda fn=fn: fn(tasks, bounds))  # noqa: E731
+            call = lambda fn=fn: fn(tasks, bounds)  # noqa: E731
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
             try:
@@ -314,25 +390,36 @@ def bench_stack(name, tasks, bounds, *, budget, skip, log) -> list[dict]:
                 log(f"  {label:36s} ERROR {row['error'][:80]}")
                 continue
             slow = row["first_ms"] > 300
-            t_fn, t_ref = interleaved(call, ref, budget=budget, min_reps=3 if slow else 9,
-                                      max_reps=300)
+            t_fn, t_ref = interleaved(
+                call, ref, budget=budget, min_reps=3 if slow else 9, max_reps=300
+            )
             row["peak_kib"] = peak_kib(call)
         t_ref_all.extend(t_ref)
-        row.update({
-            "median_ms": 1e3 * float(np.median(t_fn)),
-            "ref_median_ms": 1e3 * float(np.median(t_ref)),
-            "ratio": float(np.median(t_fn) / np.median(t_ref)),
-            "reps": int(t_fn.size),
-            "max_abs_diff": float(np.max(np.abs(np.asarray(x) - x_acc))),
-        })
+        row.update(
+            {
+                "median_ms": 1e3 * float(np.median(t_fn)),
+                "ref_median_ms": 1e3 * float(np.median(t_ref)),
+                "ratio": float(np.median(t_fn) / np.median(t_ref)),
+                "reps": int(t_fn.size),
+                "max_abs_diff": float(np.max(np.abs(np.asarray(x) - x_acc))),
+            }
+        )
         row["agrees"] = bool(row["max_abs_diff"] <= TOLERANCE) if checked else None
         rows.append(row)
-        log(f"  {label:36s} {row['median_ms']:10.3f} ms  x{row['ratio']:9.2f}  "
+        log(
+            f"  {label:36s} {row['median_ms']:10.3f} ms  x{row['ratio']:9.2f}  "
             f"(first {row['first_ms']:8.1f} ms, {row['reps']:3d} reps, diff "
-            f"{row['max_abs_diff']:.1e})")
-    rows[0].update({"median_ms": 1e3 * float(np.median(t_ref_all)), "ratio": 1.0,
-                    "reps": len(t_ref_all), "peak_kib": peak_kib(ref),
-                    "agrees": bool(rows[0]["max_abs_diff"] <= TOLERANCE)})
+            f"{row['max_abs_diff']:.1e})"
+        )
+    rows[0].update(
+        {
+            "median_ms": 1e3 * float(np.median(t_ref_all)),
+            "ratio": 1.0,
+            "reps": len(t_ref_all),
+            "peak_kib": peak_kib(ref),
+            "agrees": bool(rows[0]["max_abs_diff"] <= TOLERANCE),
+        }
+    )
     rows[0]["ref_median_ms"] = rows[0]["median_ms"]
     raw = next((r for r in rows if r["label"] == RAW_LABEL and "ratio" in r), None)
     for r in rows:  # the second reference: DAQP's call alone, on arrays prepared beforehand
@@ -349,8 +436,11 @@ def _before_certification() -> dict:
     if not BEFORE_CERTIFICATION.exists():
         return {}
     stored = json.loads(BEFORE_CERTIFICATION.read_text(encoding="utf-8"))
-    return {(r["stack"], r["label"]): r["ratio"] for r in stored["results"]
-            if r.get("ratio") is not None}
+    return {
+        (r["stack"], r["label"]): r["ratio"]
+        for r in stored["results"]
+        if r.get("ratio") is not None
+    }
 
 
 def targets(rows: list[dict]) -> dict:
@@ -392,8 +482,9 @@ def _commit() -> str | None:
     import subprocess
 
     try:
-        return subprocess.run(["git", "rev-parse", "HEAD"], cwd=HERE, capture_output=True,
-                              text=True, check=True).stdout.strip()
+        return subprocess.run(
+            ["git", "rev-parse", "HEAD"], cwd=HERE, capture_output=True, text=True, check=True
+        ).stdout.strip()
     except (OSError, subprocess.CalledProcessError):
         return None
 
@@ -403,31 +494,49 @@ def format_table(rows: list[dict]) -> str:
     lines = []
     for stack in dict.fromkeys(r["stack"] for r in rows):
         block = [r for r in rows if r["stack"] == stack]
-        lines.append(f"\n{stack} (n = {block[0]['n']}), ratios to the DAQP reference "
-                     f"({block[0]['median_ms']:.3f} ms)")
-        lines.append(f"  {'configuration':36s} {'median ms':>10s} {'ratio':>9s} "
-                     f"{'first ms':>9s} {'peak KiB':>9s} {'max|dx|':>8s}  check")
+        lines.append(
+            f"\n{stack} (n = {block[0]['n']}), ratios to the DAQP reference "
+            f"({block[0]['median_ms']:.3f} ms)"
+        )
+        lines.append(
+            f"  {'configuration':36s} {'median ms':>10s} {'ratio':>9s} "
+            f"{'first ms':>9s} {'peak KiB':>9s} {'max|dx|':>8s}  check"
+        )
         for r in block:
             if "median_ms" not in r:
                 lines.append(f"  {r['label']:36s} {r.get('skipped') or r.get('error', '')}")
                 continue
             check = {True: "ok", False: "FAIL", None: "-"}[r["agrees"]]
-            lines.append(f"  {r['label']:36s} {r['median_ms']:10.3f} {r['ratio']:9.2f} "
-                         f"{r.get('first_ms', float('nan')):9.1f} {r['peak_kib']:9.0f} "
-                         f"{r['max_abs_diff']:8.1e}  {check}")
+            lines.append(
+                f"  {r['label']:36s} {r['median_ms']:10.3f} {r['ratio']:9.2f} "
+                f"{r.get('first_ms', float('nan')):9.1f} {r['peak_kib']:9.0f} "
+                f"{r['max_abs_diff']:8.1e}  {check}"
+            )
     return "\n".join(lines)
 
 
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--sizes", type=int, nargs="*", default=[10, 30, 100],
-                        help="synthetic stack sizes (default 10 30 100)")
-    parser.add_argument("--budget", type=float, default=0.4,
-                        help="seconds of repetitions per configuration (default 0.4)")
+    parser.add_argument(
+        "--sizes",
+        type=int,
+        nargs="*",
+        default=[10, 30, 100],
+        help="synthetic stack sizes (default 10 30 100)",
+    )
+    parser.add_argument(
+        "--budget",
+        type=float,
+        default=0.4,
+        help="seconds of repetitions per configuration (default 0.4)",
+    )
     parser.add_argument("--no-uam", action="store_true", help="leave out the real UAM step")
-    parser.add_argument("--quick", action="store_true",
-                        help="leave out the slow configurations at n = 100 (cvxpy, SDPA, "
-                        "single_cone: seconds per step)")
+    parser.add_argument(
+        "--quick",
+        action="store_true",
+        help="leave out the slow configurations at n = 100 (cvxpy, SDPA, "
+        "single_cone: seconds per step)",
+    )
     parser.add_argument("--output", type=Path, default=RESULTS)
     args = parser.parse_args(argv)
     skip = {100: ("cvxpy", "sdpa", "single_cone")} if args.quick else {}
@@ -444,36 +553,44 @@ def main(argv=None) -> int:
     for name, (tasks, bounds, info) in stacks.items():
         print(f"\n{name}", flush=True)
         described[name] = {**_stack_info(tasks), **info}
-        rows += bench_stack(name, tasks, bounds, budget=args.budget, skip=skip,
-                            log=lambda s: print(s, flush=True))
-        split[name] = {m: breakdown(tasks, bounds, m, budget=args.budget)
-                       for m in ("lexqp", "lexsdp")}
+        rows += bench_stack(
+            name, tasks, bounds, budget=args.budget, skip=skip, log=lambda s: print(s, flush=True)
+        )
+        split[name] = {
+            m: breakdown(tasks, bounds, m, budget=args.budget) for m in ("lexqp", "lexsdp")
+        }
     print(format_table(rows))
     print("\nKept-stack goals (ratios in this run):")
     nan = float("nan")
     for name, t in targets(rows).items():
-        print(f"  {name:34s} daqp kept / raw daqp {t['daqp_kept_over_raw_daqp'] or nan:6.2f}"
-              f"  lexqp clarabel {t['lexqp_clarabel_kept_ms'] or nan:7.2f} ms"
-              f"  lexsdp/lexqp {t['lexsdp_over_lexqp_clarabel'] or nan:5.2f}"
-              f"  default lexsdp {t['default_lexsdp_ms'] or nan:8.2f} ms"
-              f"  default / before certification: lexqp "
-              f"{t['default_lexqp_over_before_certification'] or nan:5.2f}, lexsdp "
-              f"{t['default_lexsdp_over_before_certification'] or nan:5.2f}")
+        print(
+            f"  {name:34s} daqp kept / raw daqp {t['daqp_kept_over_raw_daqp'] or nan:6.2f}"
+            f"  lexqp clarabel {t['lexqp_clarabel_kept_ms'] or nan:7.2f} ms"
+            f"  lexsdp/lexqp {t['lexsdp_over_lexqp_clarabel'] or nan:5.2f}"
+            f"  default lexsdp {t['default_lexsdp_ms'] or nan:8.2f} ms"
+            f"  default / before certification: lexqp "
+            f"{t['default_lexqp_over_before_certification'] or nan:5.2f}, lexsdp "
+            f"{t['default_lexsdp_over_before_certification'] or nan:5.2f}"
+        )
     print("\nWhere a Clarabel step goes (ms): total = cascade bookkeeping + polish + backend")
     for name, methods in split.items():
         for m, d in methods.items():
-            print(f"  {name:34s} {m:7s} {d['total_ms']:9.2f} = {d['cascade_ms']:8.2f} + "
-                  f"{d['polish_ms']:8.2f} + {d['backend_ms']:8.2f}")
+            print(
+                f"  {name:34s} {m:7s} {d['total_ms']:9.2f} = {d['cascade_ms']:8.2f} + "
+                f"{d['polish_ms']:8.2f} + {d['backend_ms']:8.2f}"
+            )
     failed = [r for r in rows if r.get("agrees") is False]
     result = {
         "meta": {
             "date": datetime.datetime.now().isoformat(timespec="seconds"),
             "command": "python benchmarks/bench_step.py " + " ".join(argv or sys.argv[1:]),
-            "python": platform.python_version(), "machine": platform.machine(),
-            "processor": platform.processor(), "cpu_count": os.cpu_count(),
-            "threads": {v: os.environ.get(v) for v in ("OPENBLAS_NUM_THREADS",
-                                                       "OMP_NUM_THREADS")},
-            "versions": _versions(), "tolerance": TOLERANCE,
+            "python": platform.python_version(),
+            "machine": platform.machine(),
+            "processor": platform.processor(),
+            "cpu_count": os.cpu_count(),
+            "threads": {v: os.environ.get(v) for v in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS")},
+            "versions": _versions(),
+            "tolerance": TOLERANCE,
             "wall_seconds": round(time.perf_counter() - wall, 1),
             "reference": daqp_reference.__doc__.strip().split("\n")[0],
             "accuracy_reference": "lexqp, backend clarabel, default options",
@@ -490,8 +607,10 @@ def main(argv=None) -> int:
     args.output.write_text(json.dumps(result, indent=1) + "\n", encoding="utf-8")
     print(f"\nwrote {args.output} ({result['meta']['wall_seconds']} s)")
     if failed:
-        print("DISAGREE with the reference beyond 1e-6: "
-              + ", ".join(f"{r['stack']} / {r['label']}" for r in failed))
+        print(
+            "DISAGREE with the reference beyond 1e-6: "
+            + ", ".join(f"{r['stack']} / {r['label']}" for r in failed)
+        )
         return 1
     return 0
 

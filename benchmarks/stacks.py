@@ -47,13 +47,14 @@ def synthetic_stack(n: int = 10, seed: int = 0, a_max: float = 5.0):
     cog[:, :4] = 0.0
     tasks = [
         Task.inequality("obstacle", rng.normal(size=(1, n)), [rng.normal() - 1.0], priority=1),
-        Task.inequality("joint_position_limits", limit_rows,
-                        rng.uniform(-0.5, 3.0, 2 * arm.size), priority=2),
-        Task.inequality("joint_velocity_limits", limit_rows,
-                        rng.uniform(-0.5, 3.0, 2 * arm.size), priority=3),
+        Task.inequality(
+            "joint_position_limits", limit_rows, rng.uniform(-0.5, 3.0, 2 * arm.size), priority=2
+        ),
+        Task.inequality(
+            "joint_velocity_limits", limit_rows, rng.uniform(-0.5, 3.0, 2 * arm.size), priority=3
+        ),
         Task.equality("arm_cog", cog, rng.normal(size=2), priority=4),
-        Task.equality("platform_pose", rng.normal(size=(4, n)), 3 * rng.normal(size=4),
-                      priority=5),
+        Task.equality("platform_pose", rng.normal(size=(4, n)), 3 * rng.normal(size=4), priority=5),
         Task.equality("ee_pose", rng.normal(size=(6, n)), 3 * rng.normal(size=6), priority=6),
         Task.equality("acceleration", eye, np.zeros(n), priority=7),
     ]
@@ -100,7 +101,9 @@ def uam_stacks(times=(1.0, 10.0), backend: str = "daqp") -> dict:
         table = {task.name: run.priorities[task.name][k] for task in scenario.tasks}
         mode = "manipulation" if table["ee_pose"] < table["platform_pose"] else "navigation"
         tasks = uam_stack_at(scenario, run.t[k], run.q[k], run.qd[k], table, mode)
-        out[f"uam@{run.t[k]:g}s"] = (tasks, scenario.bounds,
-                                     {"t": float(run.t[k]), "mode": mode,
-                                      "q": run.q[k].tolist(), "qd": run.qd[k].tolist()})
+        out[f"uam@{run.t[k]:g}s"] = (
+            tasks,
+            scenario.bounds,
+            {"t": float(run.t[k]), "mode": mode, "q": run.q[k].tolist(), "qd": run.qd[k].tolist()},
+        )
     return out

@@ -32,17 +32,23 @@ def _check_positive(name: str, value, *, zero_ok: bool = False) -> None:
     ok = isinstance(value, (int, float, np.floating, np.integer)) and not isinstance(value, bool)
     ok = ok and np.isfinite(value) and (value >= 0 if zero_ok else value > 0)
     if not ok:
-        raise MethodError(f"{name} must be a {'non-negative' if zero_ok else 'positive'} finite "
-                          f"number, got {value!r}")
+        raise MethodError(
+            f"{name} must be a {'non-negative' if zero_ok else 'positive'} finite "
+            f"number, got {value!r}"
+        )
 
 
-def _level_solver(backend: str, method: str, solver_options: dict | None,
-                  single_cone: bool | None) -> LevelSolver:
+def _level_solver(
+    backend: str, method: str, solver_options: dict | None, single_cone: bool | None
+) -> LevelSolver:
     """One backend as a level solver of the cascade: build the level's QP or SDP, solve it."""
     module = get_backend(backend, method)
     module.check_options(solver_options)
-    build, run = (build_level_qp, module.solve_qp) if method == "lexqp" else \
-        (build_level_sdp, module.solve_sdp)
+    build, run = (
+        (build_level_qp, module.solve_qp)
+        if method == "lexqp"
+        else (build_level_sdp, module.solve_sdp)
+    )
     extra = {"solver_options": solver_options}
     if single_cone is not None:
         extra["single_cone"] = single_cone
@@ -64,8 +70,7 @@ def _fallbacks(method: str, backend: str) -> list[tuple[str, str]]:
     order = [("lexqp", "clarabel"), ("lexqp", "cvxpy")]
     if method == "lexsdp":
         order = [("lexsdp", "clarabel"), *order]
-    return [(m, b) for m, b in order if (m, b) != (method, backend)
-            and _installed().get(b, False)]
+    return [(m, b) for m, b in order if (m, b) != (method, backend) and _installed().get(b, False)]
 
 
 @functools.cache
@@ -85,9 +90,22 @@ def _lazy_solver(backend: str, method: str) -> LevelSolver:
     return solver
 
 
-def _cascade(levels, n, bounds, method, backend, *, slack_weight=1.0, tol=LOCK_TOL,
-             eliminate=None, polish=True, keep_problems=False, solver_options=None,
-             single_cone=None, shortcut=None) -> Solution:
+def _cascade(
+    levels,
+    n,
+    bounds,
+    method,
+    backend,
+    *,
+    slack_weight=1.0,
+    tol=LOCK_TOL,
+    eliminate=None,
+    polish=True,
+    keep_problems=False,
+    solver_options=None,
+    single_cone=None,
+    shortcut=None,
+) -> Solution:
     _check_positive("slack_weight", slack_weight)
     _check_positive("tol", tol, zero_ok=True)
     if solver_options is not None and not isinstance(solver_options, dict):
@@ -98,33 +116,52 @@ def _cascade(levels, n, bounds, method, backend, *, slack_weight=1.0, tol=LOCK_T
         eliminate = choose_eliminate(levels, n, backend)
     if backend == "daqp":  # one call for the whole stack; its point is certified level by level
         hierarchy = get_backend("daqp", method).solve_hierarchy(
-            levels, n, bounds, slack_weight=slack_weight, solver_options=solver_options)
+            levels, n, bounds, slack_weight=slack_weight, solver_options=solver_options
+        )
         solvers = [("daqp (hierarchy)", _at_point(hierarchy.x))] if hierarchy.ok else []
     else:
-        solvers = [(f"{backend} ({method})",
-                    _level_solver(backend, method, solver_options, single_cone))]
+        solvers = [
+            (f"{backend} ({method})", _level_solver(backend, method, solver_options, single_cone))
+        ]
     solvers += [(f"{b} ({m})", _lazy_solver(b, m)) for m, b in _fallbacks(method, backend)]
     if shortcut is None:  # DAQP's point is already there: trying another first only costs;
         # polish=False asks for the solver's own point
         shortcut = polish and backend != "daqp"
-    sol = run_cascade(levels, n, bounds, solvers, method=method, backend=backend,
-                      eliminate=eliminate, slack_weight=slack_weight, tol=tol, polish=polish,
-                      keep_problems=keep_problems, shortcut=shortcut)
+    sol = run_cascade(
+        levels,
+        n,
+        bounds,
+        solvers,
+        method=method,
+        backend=backend,
+        eliminate=eliminate,
+        slack_weight=slack_weight,
+        tol=tol,
+        polish=polish,
+        keep_problems=keep_problems,
+        shortcut=shortcut,
+    )
     sol.info["eliminate"] = eliminate
     if backend == "daqp":
         sol.info.update(hierarchy.info, exitflag=hierarchy.flag, daqp_status=hierarchy.raw_status)
     first = solvers[0][0] if solvers else ""
-    retried = [lv.priority for lv in sol.levels
-               if lv.attempts and lv.status not in ("analytic", "determined")
-               and not lv.attempts[-1].startswith(first)]
+    retried = [
+        lv.priority
+        for lv in sol.levels
+        if lv.attempts
+        and lv.status not in ("analytic", "determined")
+        and not lv.attempts[-1].startswith(first)
+    ]
     sol.info["fallback_levels"] = retried
     return sol
 
 
 def _at_point(x: np.ndarray) -> LevelSolver:
     """A level solver that answers with a given point (a one-call hierarchical solver's)."""
+
     def solver(problem: LevelProblem):
         return problem.N.T @ (x - problem.x0), "exact", "hierarchy point"
+
     return solver
 
 
@@ -173,8 +210,14 @@ def _wqp(levels, n, bounds, method, backend, *, weight_ratio=100.0, solver_optio
     results = level_results(levels, x, 1.0)
     for r in results:
         r.status = res.status
-    return Solution(x=x, levels=results, method="wqp", backend=backend,
-                    solve_time=time.perf_counter() - t0, info={"weights": weights, "qp": qp})
+    return Solution(
+        x=x,
+        levels=results,
+        method="wqp",
+        backend=backend,
+        solve_time=time.perf_counter() - t0,
+        info={"weights": weights, "qp": qp},
+    )
 
 
 def _explain_wqp_failure(levels, n, bounds, res, backend, qp) -> None:
@@ -190,26 +233,30 @@ def _explain_wqp_failure(levels, n, bounds, res, backend, qp) -> None:
         cost = phase1.costs[0]
         scale = sum(float(np.sum(np.abs(t.rhs[np.isfinite(t.rhs)]))) for t in hard) + 1.0
         if cost > 1e-9 * scale**2:
-            violated = [f"{t.name} rows {np.flatnonzero(phase1.residual(t.name) > 1e-9).tolist()}"
-                        for t in hard if np.any(phase1.residual(t.name) > 1e-9)]
+            violated = [
+                f"{t.name} rows {np.flatnonzero(phase1.residual(t.name) > 1e-9).tolist()}"
+                for t in hard
+                if np.any(phase1.residual(t.name) > 1e-9)
+            ]
             raise InfeasibleError(
                 "the weighted QP is infeasible: its hard inequality tasks (and the bounds) admit "
                 f"no common point; the least total violation is {cost:.3g}, on "
                 + "; ".join(violated),
                 hint="the weighted QP makes every inequality task hard: use method='lexqp', "
                 "which gives them priorities, or relax them",
-                problem=qp)
+                problem=qp,
+            )
     raise SolverError(
         f"backend {backend!r} did not solve the weighted QP (status {res.raw_status})",
         status=res.raw_status,
         hint="try another backend, or loosen the tolerances with solver_options=",
-        problem=qp)
+        problem=qp,
+    )
 
 
 def _ls(levels, n, bounds, method, backend, **options):
     if backend is not None:
-        raise MethodError("method 'ls' is analytic and takes no backend",
-                          hint="pass backend=None")
+        raise MethodError("method 'ls' is analytic and takes no backend", hint="pass backend=None")
     return solve_ls(levels, n, bounds, **options)
 
 
@@ -224,22 +271,34 @@ def _options_of(func) -> list[str]:
 
 def _task_list(tasks) -> list[Task]:
     if tasks is None:
-        raise StackError("solve() got None instead of a list of tasks",
-                         hint="pass a list, e.g. solve([Task.equality(...), ...])")
+        raise StackError(
+            "solve() got None instead of a list of tasks",
+            hint="pass a list, e.g. solve([Task.equality(...), ...])",
+        )
     if isinstance(tasks, Task):
-        raise StackError(f"solve() takes a list of tasks, got one Task ({tasks.name!r})",
-                         task=tasks.name, hint="wrap it in a list: solve([task])")
+        raise StackError(
+            f"solve() takes a list of tasks, got one Task ({tasks.name!r})",
+            task=tasks.name,
+            hint="wrap it in a list: solve([task])",
+        )
     try:
         if isinstance(tasks, (str, bytes)):
             raise TypeError
         return list(tasks)
     except TypeError as exc:
-        raise StackError(f"solve() takes a list of tasks, got a {type(tasks).__name__}",
-                         hint="pass a list, e.g. solve([Task.equality(...), ...])") from exc
+        raise StackError(
+            f"solve() takes a list of tasks, got a {type(tasks).__name__}",
+            hint="pass a list, e.g. solve([Task.equality(...), ...])",
+        ) from exc
 
 
-def solve(tasks: Iterable[Task], method: str = "lexqp", backend: str | None = None,
-          bounds: tuple[ArrayLike, ArrayLike] | None = None, **options: Any) -> Solution:
+def solve(
+    tasks: Iterable[Task],
+    method: str = "lexqp",
+    backend: str | None = None,
+    bounds: tuple[ArrayLike, ArrayLike] | None = None,
+    **options: Any,
+) -> Solution:
     r"""Solve a prioritized task stack with one of the four methods of the course.
 
     Parameters
@@ -326,12 +385,16 @@ class Stack:
             qdd = stack.solve(tasks_at(q, qd)).x
     """
 
-    def __init__(self, tasks: Iterable[Task] | None = None, method: str = "lexqp",
-                 backend: str | None = None, bounds: tuple[ArrayLike, ArrayLike] | None = None,
-                 **options: Any) -> None:
+    def __init__(
+        self,
+        tasks: Iterable[Task] | None = None,
+        method: str = "lexqp",
+        backend: str | None = None,
+        bounds: tuple[ArrayLike, ArrayLike] | None = None,
+        **options: Any,
+    ) -> None:
         if method not in METHODS:
-            raise MethodError(f"unknown method {method!r}",
-                              hint=f"choose one of {list(METHODS)}")
+            raise MethodError(f"unknown method {method!r}", hint=f"choose one of {list(METHODS)}")
         handler = _DISPATCH[method]
         if method != "ls" and backend is None:
             backend = default_backend(method)
@@ -359,8 +422,7 @@ class Stack:
         return tuple((t.name, t.kind, t.J.shape, t.priority) for t in tasks)
 
     def _take(self, tasks: list[Task]) -> None:
-        key = self._structure(tasks) if tasks and all(isinstance(t, Task) for t in tasks) \
-            else None
+        key = self._structure(tasks) if tasks and all(isinstance(t, Task) for t in tasks) else None
         self._ready = None
         if key is None or key not in self._plans:
             plan = _Plan(tasks)  # group_levels validates the structure
@@ -385,35 +447,46 @@ class Stack:
         """Give task ``name`` new numbers (same shapes); checked for shape, reality, finiteness."""
         index = {t.name: i for i, t in enumerate(self._tasks)}
         if name not in index:
-            raise StackError(f"the kept stack has no task {name!r}", task=name,
-                             hint=f"its tasks are {list(index)}")
+            raise StackError(
+                f"the kept stack has no task {name!r}",
+                task=name,
+                hint=f"its tasks are {list(index)}",
+            )
         old = self._tasks[index[name]]
         new_J = old.J if J is None else np.asarray(J)
         new_rhs = old.rhs if rhs is None else np.asarray(rhs)
         if new_J.shape != old.J.shape or new_rhs.reshape(-1).shape != old.rhs.shape:
-            raise TaskError(f"update changes the shapes ({old.J.shape} -> {new_J.shape}, "
-                            f"{old.rhs.shape} -> {new_rhs.shape})", task=name,
-                            level=old.priority,
-                            hint="a kept stack keeps its structure: pass the new tasks to "
-                            "solve(tasks) instead")
+            raise TaskError(
+                f"update changes the shapes ({old.J.shape} -> {new_J.shape}, "
+                f"{old.rhs.shape} -> {new_rhs.shape})",
+                task=name,
+                level=old.priority,
+                hint="a kept stack keeps its structure: pass the new tasks to solve(tasks) instead",
+            )
         self._tasks[index[name]] = Task(name, new_J, new_rhs, old.kind, old.priority, old.weight)
         self._ready = None
 
-    def solve(self, tasks: Iterable[Task] | None = None,
-              bounds: tuple[ArrayLike, ArrayLike] | None | object = _KEEP) -> Solution:
+    def solve(
+        self,
+        tasks: Iterable[Task] | None = None,
+        bounds: tuple[ArrayLike, ArrayLike] | None | object = _KEEP,
+    ) -> Solution:
         """Solve the kept stack (with new ``tasks`` of any structure, if given)."""
         if tasks is not None:
             self._take(_task_list(tasks))
         if not self._tasks:
-            raise StackError("the kept stack has no tasks yet",
-                             hint="pass them: stack.solve([Task.equality(...), ...])")
+            raise StackError(
+                "the kept stack has no tasks yet",
+                hint="pass them: stack.solve([Task.equality(...), ...])",
+            )
         if bounds is not _KEEP:
             self._bounds_given = bounds
             self._bounds = check_bounds(bounds, self._n)
         levels = self._ready or self._plans[self._key].levels(self._tasks)
         self._ready = None
-        return self._handler(levels, self._n, self._bounds, self.method, self.backend,
-                             **self.options)
+        return self._handler(
+            levels, self._n, self._bounds, self.method, self.backend, **self.options
+        )
 
 
 class _Plan:
@@ -437,8 +510,9 @@ class _Plan:
             g = np.concatenate([tasks[i].rhs for i in eq]) if eq else np.zeros(0)
             C = np.concatenate([tasks[i].J for i in ineq]) if ineq else np.zeros((0, n))
             d = np.concatenate([tasks[i].rhs for i in ineq]) if ineq else np.zeros(0)
-            out.append(Level(priority, tuple(tasks[i] for i in members), E, g, C, d, eq_owner,
-                             in_owner))
+            out.append(
+                Level(priority, tuple(tasks[i] for i in members), E, g, C, d, eq_owner, in_owner)
+            )
         return out
 
 

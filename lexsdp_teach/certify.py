@@ -39,8 +39,7 @@ import scipy.optimize
 from .linalg import RANK_RTOL, rank_svd, row_norms
 from .problems import LevelProblem
 
-__all__ = ["Certificate", "certify_level", "FEAS_RTOL", "STAT_RTOL", "COST_RTOL",
-           "ACTIVE_RTOL"]
+__all__ = ["Certificate", "certify_level", "FEAS_RTOL", "STAT_RTOL", "COST_RTOL", "ACTIVE_RTOL"]
 
 FEAS_RTOL = 1e-9
 r"""A hard row :math:`c^\top z \le d` holds if :math:`c^\top z - d \le` ``FEAS_RTOL``
@@ -90,9 +89,11 @@ class Certificate:
     def describe(self) -> str:
         """Return a one-line account of what was checked."""
         verdict = "certified" if self.ok else f"not certified ({self.reason})"
-        return (f"{verdict}: feasibility {self.feasibility:.1e} (<= {FEAS_RTOL:g}), "
-                f"KKT residual {self.stationarity:.1e} (<= {STAT_RTOL:g}), "
-                f"{self.active} active hard rows")
+        return (
+            f"{verdict}: feasibility {self.feasibility:.1e} (<= {FEAS_RTOL:g}), "
+            f"KKT residual {self.stationarity:.1e} (<= {STAT_RTOL:g}), "
+            f"{self.active} active hard rows"
+        )
 
 
 class _Scales:
@@ -118,8 +119,15 @@ def _norm(v: np.ndarray) -> float:
 
 def _scales(problem: LevelProblem) -> _Scales:
     # kept on the problem, and valid while it holds the same arrays
-    key = (id(problem.A), id(problem.b), id(problem.C), id(problem.d), id(problem.C_hard),
-           id(problem.E_lock), id(problem.x0))
+    key = (
+        id(problem.A),
+        id(problem.b),
+        id(problem.C),
+        id(problem.d),
+        id(problem.C_hard),
+        id(problem.E_lock),
+        id(problem.x0),
+    )
     found = problem.__dict__.get("_scales")
     if found is None or found[0] != key:
         found = problem.__dict__["_scales"] = (key, _Scales(problem))
@@ -139,29 +147,44 @@ def _nonneg_fit(M: np.ndarray, rhs: np.ndarray, n_sign: int) -> np.ndarray:
         v = scipy.optimize.nnls(split, rhs, maxiter=50 * split.shape[1])[0]
     except RuntimeError:  # nnls did not converge: fall back to the signed fit
         return y
-    return np.concatenate([v[:n_sign], v[n_sign : n_sign + free.shape[1]]
-                           - v[n_sign + free.shape[1] :]])
+    return np.concatenate(
+        [v[:n_sign], v[n_sign : n_sign + free.shape[1]] - v[n_sign + free.shape[1] :]]
+    )
 
 
-def _face_decrement(problem: LevelProblem, z: np.ndarray, Az: np.ndarray, Cz: np.ndarray,
-                    w: np.ndarray, G_hard: np.ndarray, G_lock: np.ndarray) -> float:
+def _face_decrement(
+    problem: LevelProblem,
+    z: np.ndarray,
+    Az: np.ndarray,
+    Cz: np.ndarray,
+    w: np.ndarray,
+    G_hard: np.ndarray,
+    G_lock: np.ndarray,
+    cross: bool = False,
+) -> float:
     r"""How much the best step that keeps the active rows active lowers the level's cost.
 
-    The cost near :math:`z` (violated rows' slacks in it, the others at zero) is the least
-    squares :math:`\|\bar A z - \bar b\|^2`; over steps :math:`Z u` in the null space of the
-    active rows its decrease is :math:`\|r\|^2 - \min_u \|r + \bar A Z u\|^2`, computed by SVDs
-    with the relative rank of :mod:`lexsdp_teach.linalg`. It is zero at an optimum; unlike the
-    gradient, it is measured in units of the cost, so rows nearly parallel to one another (a
-    small gradient, a large suboptimality) cannot hide a wrong point.
+    The model of the cost near :math:`z` (the level's rows and its violated inequality rows; with
+    ``cross``, its rows on their boundary too, as two-sided squares: a bound of the true cost from
+    above, exact at :math:`z` to first order) is the least squares
+    :math:`\|\bar A z - \bar b\|^2`; over steps :math:`Z u` in the null space of the active
+    hard rows and the locks (without ``cross``, also of the boundary rows) its decrease is
+    :math:`\|r\|^2 - \min_u \|r + \bar A Z u\|^2`, computed by SVDs with the relative rank of
+    :mod:`lexsdp_teach.linalg`. It is zero at an optimum; unlike the gradient, it is measured in
+    units of the cost, so rows nearly parallel to one another (a small gradient, a large
+    suboptimality) cannot hide a wrong point.
     """
     rho = np.sqrt(problem.slack_weight)
     res = Cz - problem.d
-    # own rows on their boundary stay there along the face (crossing it would add a slack
-    # the quadratic model does not see); clearly violated ones are in the cost
+    # With ``cross``, violated rows and rows on their boundary enter the model as two-sided
+    # squares: the model is then at least the true cost (a soft row's slack is max(0, r)),
+    # equal to it at z with the same gradient, so a step the model finds downhill is downhill
+    # for the level too, whichever side of a boundary it goes. Without it, own rows on their
+    # boundary are held there (the steps that cross them are left to the gradient test).
     sc = _scales(problem)
     scale = sc.C_rows * (1.0 + _norm(z) + sc.nx0) + np.abs(problem.d)
     boundary = np.abs(res) <= ACTIVE_RTOL * scale
-    v = (w > 0) & ~boundary
+    v = ((w > 0) | boundary) if cross else ((w > 0) & ~boundary)
     if v.any():
         A_bar = np.vstack([problem.A, rho * problem.C[v]])
         r = np.concatenate([Az - problem.b, rho * res[v]])
@@ -169,14 +192,15 @@ def _face_decrement(problem: LevelProblem, z: np.ndarray, Az: np.ndarray, Cz: np
         A_bar, r = problem.A, Az - problem.b
     if A_bar.shape[0] == 0:
         return 0.0
-    G = np.vstack([G_hard, G_lock, problem.C[boundary]])
+    held = [G_hard, G_lock] if cross else [G_hard, G_lock, problem.C[boundary]]
+    G = np.vstack(held)
     AZ = A_bar
     if G.shape[0]:
         norms = row_norms(G)
         live = norms > 0
         if live.any():
             _, sv, Vt = np.linalg.svd(G[live] / norms[live, None], full_matrices=True)
-            Z = Vt[int(np.sum(sv > RANK_RTOL)):].T
+            Z = Vt[int(np.sum(sv > RANK_RTOL)) :].T
             if Z.shape[1] == 0:
                 return 0.0
             AZ = A_bar @ Z
@@ -200,7 +224,16 @@ def _face_decrement(problem: LevelProblem, z: np.ndarray, Az: np.ndarray, Cz: np
     return float(proj @ proj)
 
 
-def certify_level(problem: LevelProblem, z: np.ndarray) -> Certificate:
+COST_FLOOR_RTOL = 1e-10
+"""Residual error, relative to the sizes of the data and of the point, below which a cost
+decrease counts as round-off (its square is the floor of the decrement test)."""
+
+GUESS_FLOOR_RTOL = 1e-12
+"""The same for a point guessed without a solver (the shortcut's active-set try): no solver
+vouches for it, so only round-off is forgiven."""
+
+
+def certify_level(problem: LevelProblem, z: np.ndarray, guessed: bool = False) -> Certificate:
     r"""Check that ``z`` is an optimum of the level ``problem``; see the module docstring.
 
     Parameters
@@ -209,6 +242,10 @@ def certify_level(problem: LevelProblem, z: np.ndarray) -> Certificate:
         The level, reduced unknowns :math:`z \in \mathbb{R}^k`.
     z
         The candidate, shape ``(k,)``.
+    guessed
+        True for a point no solver produced (the shortcut's active-set try): the decrement test
+        then also takes the steps that cross the level's own boundary rows, and forgives only
+        round-off (:data:`GUESS_FLOOR_RTOL` instead of :data:`COST_FLOOR_RTOL`).
 
     Returns
     -------
@@ -234,31 +271,45 @@ def certify_level(problem: LevelProblem, z: np.ndarray) -> Certificate:
         scale_l = sc.El_rows * (1.0 + zn) + np.abs(gl) + _TINY
         feas = max(feas, float(np.max(np.abs(El @ z - gl) / scale_l)) / 10.0)
     if feas > FEAS_RTOL:
-        return Certificate(False, feas, np.nan, int(active.sum()),
-                           reason="a hard row or lock is violated")
+        return Certificate(
+            False, feas, np.nan, int(active.sum()), reason="a hard row or lock is violated"
+        )
     rho = problem.slack_weight
     Az, Cz = problem.A @ z, problem.C @ z
     w = np.maximum(Cz - problem.d, 0.0)
     grad = 2.0 * (problem.A.T @ (Az - problem.b)) + 2.0 * rho * (problem.C.T @ w)
     nA, nC = sc.nA, sc.nC
-    gscale = (2.0 * nA * (nA * zn + sc.nb) + 2.0 * rho * nC * (nC * zn + sc.nd))
+    gscale = 2.0 * nA * (nA * zn + sc.nb) + 2.0 * rho * nC * (nC * zn + sc.nd)
     n_act = int(active.sum())
-    decrement = _face_decrement(problem, z, Az, Cz, w, Ch[active], El)
+    decrement = _face_decrement(problem, z, Az, Cz, w, Ch[active], El, cross=guessed)
+    floor_rtol = GUESS_FLOOR_RTOL if guessed else COST_FLOOR_RTOL
     cost = float((Az - problem.b) @ (Az - problem.b)) + rho * float(w @ w)
-    floor = (1e-10 * (sc.nb + nA * zn + math.sqrt(rho) * (sc.nd + nC * zn))) ** 2
+    floor = (floor_rtol * (sc.nb + nA * zn + math.sqrt(rho) * (sc.nd + nC * zn))) ** 2
     if decrement > COST_RTOL * cost + floor:
-        return Certificate(False, feas, np.nan, n_act, reason=(
-            f"a step along the active rows lowers the cost by {decrement:.3g} (of {cost:.3g})"),
-            binding=np.zeros(s, dtype=bool))
+        return Certificate(
+            False,
+            feas,
+            np.nan,
+            n_act,
+            reason=(
+                f"a step along the active rows lowers the cost by {decrement:.3g} (of {cost:.3g})"
+            ),
+            binding=np.zeros(s, dtype=bool),
+        )
     gnorm = float(np.sqrt(grad @ grad))
     if gnorm <= 1e-3 * STAT_RTOL * gscale or (n_act == 0 and El.shape[0] == 0):
         # No multiplier needed, or none available: then the decrement above, taken over every
         # direction, has already certified stationarity (in units of the cost).
         stat = gnorm / gscale if gscale > 0 else gnorm
         ok = stat <= STAT_RTOL or n_act + El.shape[0] == 0
-        return Certificate(bool(ok), feas, stat, n_act,
-                           reason="" if ok else "the KKT conditions do not hold",
-                           binding=np.zeros(s, dtype=bool))
+        return Certificate(
+            bool(ok),
+            feas,
+            stat,
+            n_act,
+            reason="" if ok else "the KKT conditions do not hold",
+            binding=np.zeros(s, dtype=bool),
+        )
     G = np.vstack([Ch[active], El])
     norms = row_norms(G)
     norms[norms == 0] = 1.0
@@ -269,5 +320,11 @@ def certify_level(problem: LevelProblem, z: np.ndarray) -> Certificate:
     if n_act:
         binding[np.flatnonzero(active)[mult[:n_act] > 1e3 * STAT_RTOL * gscale]] = True
     ok = stat <= STAT_RTOL
-    return Certificate(bool(ok), feas, stat, n_act,
-                       reason="" if ok else "the KKT conditions do not hold", binding=binding)
+    return Certificate(
+        bool(ok),
+        feas,
+        stat,
+        n_act,
+        reason="" if ok else "the KKT conditions do not hold",
+        binding=binding,
+    )

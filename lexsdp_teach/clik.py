@@ -156,8 +156,8 @@ def poles_from_gains(K_D: ArrayLike, K_P: ArrayLike) -> tuple[np.ndarray, np.nda
     """
     k_d, k_p = np.broadcast_arrays(_diagonal(K_D, "K_D"), _diagonal(K_P, "K_P"))
     discriminant = k_d**2 - 4.0 * k_p
-    root = np.sqrt(discriminant.astype(complex)) if np.any(discriminant < 0) else np.sqrt(
-        discriminant
+    root = (
+        np.sqrt(discriminant.astype(complex)) if np.any(discriminant < 0) else np.sqrt(discriminant)
     )
     l1, l2 = (k_d - root) / 2.0, (k_d + root) / 2.0
     if l1.ndim == 0:
@@ -207,8 +207,11 @@ def check_vector(value: ArrayLike, size: int, what: str, task: str | None = None
     if array.ndim == 0 and size == 1:
         array = array.reshape(1)
     if array.shape != (size,):
-        raise TaskError(f"{what} has shape {array.shape}, expected ({size},)", task=task,
-                        hint="give one value per task row (per joint for q_dot)")
+        raise TaskError(
+            f"{what} has shape {array.shape}, expected ({size},)",
+            task=task,
+            hint="give one value per task row (per joint for q_dot)",
+        )
     if not np.all(np.isfinite(array)):
         raise TaskError(f"{what} contains NaN or inf", task=task)
     return array
@@ -223,8 +226,9 @@ def _matrix(value: ArrayLike, what: str) -> np.ndarray:
     return matrix
 
 
-def velocity_reference(sigma: ArrayLike, sigma_d: ArrayLike, sigma_d_dot: ArrayLike,
-                       lam: ArrayLike) -> np.ndarray:
+def velocity_reference(
+    sigma: ArrayLike, sigma_d: ArrayLike, sigma_d_dot: ArrayLike, lam: ArrayLike
+) -> np.ndarray:
     r"""Velocity-domain CLIK right-hand side (r,), thesis (51)-(53).
 
     :math:`\widetilde\sigma = \dot\sigma^d + \Lambda(\sigma^d - \sigma)`, with ``lam`` a
@@ -238,9 +242,17 @@ def velocity_reference(sigma: ArrayLike, sigma_d: ArrayLike, sigma_d_dot: ArrayL
     )
 
 
-def reference_acceleration(J: ArrayLike, J_dot: ArrayLike, qd: ArrayLike, sigma: ArrayLike,
-                           sigma_d: ArrayLike, sigma_d_dot: ArrayLike, sigma_d_ddot: ArrayLike,
-                           K_D: ArrayLike, K_P: ArrayLike) -> np.ndarray:
+def reference_acceleration(
+    J: ArrayLike,
+    J_dot: ArrayLike,
+    qd: ArrayLike,
+    sigma: ArrayLike,
+    sigma_d: ArrayLike,
+    sigma_d_dot: ArrayLike,
+    sigma_d_ddot: ArrayLike,
+    K_D: ArrayLike,
+    K_P: ArrayLike,
+) -> np.ndarray:
     r"""Right-hand side :math:`\widetilde{\ddot\sigma}` (r,) of the task in (61).
 
     The acceleration task is :math:`J\ddot q = \widetilde{\ddot\sigma}` with
@@ -273,8 +285,9 @@ def reference_acceleration(J: ArrayLike, J_dot: ArrayLike, qd: ArrayLike, sigma:
     return acceleration - J_dot @ qd + k_d @ error_rate + k_p @ error
 
 
-def integrate(q: ArrayLike, qd: ArrayLike, qdd: ArrayLike,
-              dt: float) -> tuple[np.ndarray, np.ndarray]:
+def integrate(
+    q: ArrayLike, qd: ArrayLike, qdd: ArrayLike, dt: float
+) -> tuple[np.ndarray, np.ndarray]:
     r"""One step of the discrete integration (63).
 
     :math:`\dot q_k = \dot q_{k-1} + \ddot q_k\delta t`,
@@ -325,12 +338,21 @@ def task_acceleration_fd(sigma_dot_k: ArrayLike, sigma_dot_km1: ArrayLike, dt: f
     """
     dt = _dt(dt)
     rate = np.atleast_1d(np.array(sigma_dot_k, dtype=float))
-    return (check_vector(rate, rate.size, "sigma_dot_k")
-            - check_vector(sigma_dot_km1, rate.size, "sigma_dot_km1")) / dt
+    return (
+        check_vector(rate, rate.size, "sigma_dot_k")
+        - check_vector(sigma_dot_km1, rate.size, "sigma_dot_km1")
+    ) / dt
 
 
-def error_response(e0: ArrayLike, ed0: ArrayLike, l1: ArrayLike, l2: ArrayLike, t: ArrayLike, *,
-                   return_rate: bool = False) -> np.ndarray | tuple[np.ndarray, np.ndarray]:
+def error_response(
+    e0: ArrayLike,
+    ed0: ArrayLike,
+    l1: ArrayLike,
+    l2: ArrayLike,
+    t: ArrayLike,
+    *,
+    return_rate: bool = False,
+) -> np.ndarray | tuple[np.ndarray, np.ndarray]:
     r"""Analytic solution of the error dynamics (54), (57).
 
     :math:`\ddot e + (\lambda_1+\lambda_2)\dot e + \lambda_1\lambda_2 e = 0` from
@@ -360,8 +382,9 @@ def error_response(e0: ArrayLike, ed0: ArrayLike, l1: ArrayLike, l2: ArrayLike, 
     e_dot : ndarray, same shape, only if ``return_rate``
     """
     l1, l2 = _poles(l1, l2)
-    e0, ed0, l1, l2 = np.broadcast_arrays(np.array(e0, dtype=float), np.array(ed0, dtype=float),
-                                          l1, l2)
+    e0, ed0, l1, l2 = np.broadcast_arrays(
+        np.array(e0, dtype=float), np.array(ed0, dtype=float), l1, l2
+    )
     times = np.array(t, dtype=float)
     times = times.reshape(times.shape + (1,) * e0.ndim)
     gap = l2 - l1

@@ -99,8 +99,9 @@ def figure_problems(fig: Figure | SubFigure) -> list[str]:
     for what, leg in legends:
         sizes = [text.get_fontsize() for text in leg.get_texts()]
         if sizes and min(sizes) < MIN_LEGEND_FONTSIZE:
-            problems.append(f"{what}: font size {min(sizes):g} pt is below "
-                            f"{MIN_LEGEND_FONTSIZE:g} pt")
+            problems.append(
+                f"{what}: font size {min(sizes):g} pt is below {MIN_LEGEND_FONTSIZE:g} pt"
+            )
         box = leg.get_window_extent(renderer)
         for j, ax in enumerate(fig.axes):
             if not _axes_drawn(ax):
@@ -108,8 +109,11 @@ def figure_problems(fig: Figure | SubFigure) -> list[str]:
             texts = [ax.xaxis.label, ax.yaxis.label]
             texts += [t for t in ax.get_xticklabels() + ax.get_yticklabels() if t.get_text()]
             for text in texts:
-                if text.get_visible() and text.get_text() and box.overlaps(
-                        text.get_window_extent(renderer)):
+                if (
+                    text.get_visible()
+                    and text.get_text()
+                    and box.overlaps(text.get_window_extent(renderer))
+                ):
                     problems.append(f"{what} lies over {text.get_text()!r} of {_name(ax, j)}")
                     break
     return problems
@@ -135,7 +139,8 @@ def check_figure(fig: Figure | SubFigure | None = None) -> None:
     problems = figure_problems(fig)
     if problems:
         raise FigureCheckError(
-            "this figure is hard to read:\n  - " + "\n  - ".join(problems)
+            "this figure is hard to read:\n  - "
+            + "\n  - ".join(problems)
             + "\nlabel every axis with its quantity and unit (ax.set_xlabel('t (s)')), keep "
             "legend text >= 8 pt and place legends clear of the tick labels "
             "(loc=..., bbox_to_anchor=..., fig.tight_layout())"

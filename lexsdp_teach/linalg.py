@@ -24,8 +24,19 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["SV_CUTOFF", "RANK_RTOL", "pinv", "null_space", "rank", "row_norms", "reduce_rows",
-           "complement", "lstsq_min_norm", "rank_svd", "constrained_lstsq"]
+__all__ = [
+    "SV_CUTOFF",
+    "RANK_RTOL",
+    "pinv",
+    "null_space",
+    "rank",
+    "row_norms",
+    "reduce_rows",
+    "complement",
+    "lstsq_min_norm",
+    "rank_svd",
+    "constrained_lstsq",
+]
 
 SV_CUTOFF = 1e-9
 """Default absolute singular-value cutoff of :func:`pinv`, :func:`rank` and :func:`null_space`."""
@@ -102,8 +113,9 @@ def row_norms(M: np.ndarray) -> np.ndarray:
     return np.sqrt(np.einsum("ij,ij->i", M, M))
 
 
-def reduce_rows(M: np.ndarray, N: np.ndarray,
-                norms: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+def reduce_rows(
+    M: np.ndarray, N: np.ndarray, norms: np.ndarray | None = None
+) -> tuple[np.ndarray, np.ndarray]:
     r"""Return the rows of ``M`` in the free directions ``N``, with used-up rows set to zero.
 
     Parameters
@@ -163,9 +175,15 @@ def complement(MN: np.ndarray, norms: np.ndarray) -> tuple[np.ndarray, int]:
     return Vt[r:].T.copy(), r
 
 
-def lstsq_min_norm(A: np.ndarray, b: np.ndarray, norms: np.ndarray | None = None, *,
-                   cutoff: float = 0.0, damping: float = 0.0,
-                   factors: tuple | None = None) -> tuple[np.ndarray, int]:
+def lstsq_min_norm(
+    A: np.ndarray,
+    b: np.ndarray,
+    norms: np.ndarray | None = None,
+    *,
+    cutoff: float = 0.0,
+    damping: float = 0.0,
+    factors: tuple | None = None,
+) -> tuple[np.ndarray, int]:
     r"""Return the minimum-norm least-squares solution of :math:`A z \approx b` and the rank.
 
     The rank is decided on the rows scaled to unit norm (by ``norms``, default the rows' own
@@ -213,8 +231,9 @@ def lstsq_min_norm(A: np.ndarray, b: np.ndarray, norms: np.ndarray | None = None
     return Vt[keep].T @ (inv * (U[:, keep].T @ b)), int(keep.sum())
 
 
-def rank_svd(A: np.ndarray, norms: np.ndarray | None = None
-             ) -> tuple[int, np.ndarray, np.ndarray, np.ndarray] | None:
+def rank_svd(
+    A: np.ndarray, norms: np.ndarray | None = None
+) -> tuple[int, np.ndarray, np.ndarray, np.ndarray] | None:
     r"""Return the rank of ``A`` decided on unit rows, and the SVD of ``A`` itself.
 
     The rank :math:`r` is the number of singular values of :math:`D^{-1} A` above
@@ -244,8 +263,9 @@ def rank_svd(A: np.ndarray, norms: np.ndarray | None = None
     return r, U, s, Vt
 
 
-def constrained_lstsq(A: np.ndarray, b: np.ndarray, G: np.ndarray, h: np.ndarray,
-                      z: np.ndarray) -> tuple[np.ndarray, bool]:
+def constrained_lstsq(
+    A: np.ndarray, b: np.ndarray, G: np.ndarray, h: np.ndarray, z: np.ndarray
+) -> tuple[np.ndarray, bool]:
     r"""Move ``z`` the least to the minimiser of :math:`\|A z - b\|` subject to :math:`G z = h`.
 
     The null-space method, without normal equations (whose :math:`A^\top A` would square the

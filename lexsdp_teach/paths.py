@@ -39,8 +39,10 @@ def _positive(value: ArrayLike, what: str) -> float:
     except (TypeError, ValueError) as exc:
         raise TaskError(f"{what} must be a number, got {value!r}") from exc
     if not np.isfinite(value) or value <= 0:
-        raise TaskError(f"{what} = {value} must be positive and finite",
-                        hint=f"give {what} > 0 in path units per second (squared for a_max)")
+        raise TaskError(
+            f"{what} = {value} must be positive and finite",
+            hint=f"give {what} > 0 in path units per second (squared for a_max)",
+        )
     return value
 
 
@@ -89,8 +91,9 @@ class TrapezoidalPath:
         self.a_max = _positive(a_max, "a_max")
         steps = np.diff(points, axis=0)
         self.lengths = np.linalg.norm(steps, axis=1)
-        self.directions = np.divide(steps, self.lengths[:, None],
-                                    out=np.zeros_like(steps), where=self.lengths[:, None] > 0)
+        self.directions = np.divide(
+            steps, self.lengths[:, None], out=np.zeros_like(steps), where=self.lengths[:, None] > 0
+        )
         cruise = self.lengths >= self.v_max**2 / self.a_max
         self.peak_speeds = np.where(cruise, self.v_max, np.sqrt(self.lengths * self.a_max))
         self.accel_times = self.peak_speeds / self.a_max
@@ -106,11 +109,14 @@ class TrapezoidalPath:
         return self.points.shape[1]
 
     def __repr__(self) -> str:
-        return (f"TrapezoidalPath({len(self.points)} points, v_max={self.v_max}, "
-                f"a_max={self.a_max}, duration={self.duration:.4g} s)")
+        return (
+            f"TrapezoidalPath({len(self.points)} points, v_max={self.v_max}, "
+            f"a_max={self.a_max}, duration={self.duration:.4g} s)"
+        )
 
-    def _segment_profile(self, k: np.ndarray,
-                         tau: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def _segment_profile(
+        self, k: np.ndarray, tau: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Distance, speed and acceleration along segment(s) ``k`` at local time(s) ``tau``."""
         a, t_a = self.a_max, self.accel_times[k]
         v_peak, total, length = self.peak_speeds[k], self.segment_durations[k], self.lengths[k]
@@ -119,9 +125,14 @@ class TrapezoidalPath:
         speeding_up = tau < t_a
         slowing_down = remaining < t_a
         distance = np.where(
-            speeding_up, 0.5 * a * tau**2,
-            np.where(slowing_down, length - 0.5 * a * remaining**2,
-                     0.5 * a * t_a**2 + v_peak * (tau - t_a)))
+            speeding_up,
+            0.5 * a * tau**2,
+            np.where(
+                slowing_down,
+                length - 0.5 * a * remaining**2,
+                0.5 * a * t_a**2 + v_peak * (tau - t_a),
+            ),
+        )
         speed = np.where(speeding_up, a * tau, np.where(slowing_down, a * remaining, v_peak))
         accel = np.where(speeding_up, a, np.where(slowing_down, -a, 0.0))
         ended = tau >= total
@@ -144,8 +155,9 @@ class TrapezoidalPath:
             raise TaskError("path sample time is NaN", hint="pass finite times in seconds")
         scalar = times.ndim == 0
         times = np.atleast_1d(times)
-        segment = np.clip(np.searchsorted(self.segment_starts, times, side="right") - 1,
-                          0, len(self.lengths) - 1)
+        segment = np.clip(
+            np.searchsorted(self.segment_starts, times, side="right") - 1, 0, len(self.lengths) - 1
+        )
         tau = times - self.segment_starts[segment]
         distance, speed, accel = self._segment_profile(segment, tau)
         direction = self.directions[segment]

@@ -44,10 +44,15 @@ __all__ = [
 # matplotlib's jshtml player: its one network reference and the icons that need it
 _ICON_FONT = re.compile(r'<link rel="stylesheet"\s*href="[^"]*font-awesome[^"]*">\s*')
 _ICONS = {
-    "fa-fast-backward": "&#x23EE;", "fa-step-backward": "&#x23F4;&#x23F4;",
-    "fa-play fa-flip-horizontal": "&#x25C0;", "fa-pause": "&#x23F8;", "fa-play": "&#x25B6;",
-    "fa-step-forward": "&#x23F5;&#x23F5;", "fa-fast-forward": "&#x23ED;",
-    "fa-minus": "&minus;", "fa-plus": "+",
+    "fa-fast-backward": "&#x23EE;",
+    "fa-step-backward": "&#x23F4;&#x23F4;",
+    "fa-play fa-flip-horizontal": "&#x25C0;",
+    "fa-pause": "&#x23F8;",
+    "fa-play": "&#x25B6;",
+    "fa-step-forward": "&#x23F5;&#x23F5;",
+    "fa-fast-forward": "&#x23ED;",
+    "fa-minus": "&minus;",
+    "fa-plus": "+",
 }
 
 
@@ -139,8 +144,13 @@ def mark_events(ax: Axes, result: SimResult, kind: str = "priorities") -> None:
         ax.axvline(event.t, color="k", linestyle="--", linewidth=1)
 
 
-def plot_task_errors(result: SimResult, names: Sequence[str] | None = None, *, key: str = "error",
-                     ax: Axes | None = None) -> Figure:
+def plot_task_errors(
+    result: SimResult,
+    names: Sequence[str] | None = None,
+    *,
+    key: str = "error",
+    ax: Axes | None = None,
+) -> Figure:
     r"""Plot the norm of a recorded quantity of each task over time.
 
     Parameters
@@ -194,27 +204,48 @@ def plot_priorities(result: SimResult, *, ax: Axes | None = None) -> Figure:
     return _finish(fig, own)
 
 
-def draw_planar_arm(ax: Axes, arm: PlanarArm, q: ArrayLike, *, color: str = "tab:blue",
-                    alpha: float = 1.0, label: str | None = None) -> Line2D:
+def draw_planar_arm(
+    ax: Axes,
+    arm: PlanarArm,
+    q: ArrayLike,
+    *,
+    color: str = "tab:blue",
+    alpha: float = 1.0,
+    label: str | None = None,
+) -> Line2D:
     """Draw a planar arm's links and joints at ``q``; return the line artist."""
     points = arm.joint_positions(q)
-    (line,) = ax.plot(points[:, 0], points[:, 1], "-o", color=color, alpha=alpha,
-                      markersize=4, linewidth=2, label=label)
+    (line,) = ax.plot(
+        points[:, 0],
+        points[:, 1],
+        "-o",
+        color=color,
+        alpha=alpha,
+        markersize=4,
+        linewidth=2,
+        label=label,
+    )
     return line
 
 
-def _obstacle(ax: Axes, center: ArrayLike, radius: float, margin_radius: float,
-              **kw: object) -> None:
+def _obstacle(
+    ax: Axes, center: ArrayLike, radius: float, margin_radius: float, **kw: object
+) -> None:
     import matplotlib.patches as mpatches
 
-    ax.add_patch(mpatches.Circle(center, margin_radius, color="gold", alpha=0.35,
-                                 label="safety region", **kw))
-    ax.add_patch(mpatches.Circle(center, radius, color="tab:red", alpha=0.6,
-                                 label="obstacle", **kw))
+    ax.add_patch(
+        mpatches.Circle(
+            center, margin_radius, color="gold", alpha=0.35, label="safety region", **kw
+        )
+    )
+    ax.add_patch(
+        mpatches.Circle(center, radius, color="tab:red", alpha=0.6, label="obstacle", **kw)
+    )
 
 
-def plot_planar_run(result: SimResult, scenario: Scenario, *, snapshots: int = 8,
-                    ax: Axes | None = None) -> Figure:
+def plot_planar_run(
+    result: SimResult, scenario: Scenario, *, snapshots: int = 8, ax: Axes | None = None
+) -> Figure:
     """The 4-link run of Figures 24-25: path, obstacle with its margin, arm snapshots, tip trace.
 
     ``scenario`` is the :class:`~lexsdp_teach.scenarios.Scenario` the result came from. A new
@@ -237,8 +268,9 @@ def plot_planar_run(result: SimResult, scenario: Scenario, *, snapshots: int = 8
     return _finish(fig, own)
 
 
-def animate_planar_run(result: SimResult, scenario: Scenario, *, every: int = 5,
-                       interval: int = 50) -> FuncAnimation:
+def animate_planar_run(
+    result: SimResult, scenario: Scenario, *, every: int = 5, interval: int = 50
+) -> FuncAnimation:
     """A :class:`matplotlib.animation.FuncAnimation` of the run (call ``.to_jshtml()``).
 
     Its figure is checked with :func:`~lexsdp_teach.figures.check_figure`, and its HTML player

@@ -24,8 +24,13 @@ from .errors import StackError
 if TYPE_CHECKING:
     from .state import State
 
-__all__ = ["PriorityManager", "FixedPriorities", "NavigationManipulationManager",
-           "load_priority_table", "check_table"]
+__all__ = [
+    "PriorityManager",
+    "FixedPriorities",
+    "NavigationManipulationManager",
+    "load_priority_table",
+    "check_table",
+]
 
 Table = dict[str, int | None]
 
@@ -40,22 +45,29 @@ def check_table(table: Mapping, names: Sequence[str], where: str) -> Table:
         disabled.
     """
     if not isinstance(table, Mapping):
-        raise StackError(f"{where} must be a dict task name -> priority (or None), "
-                         f"got {type(table).__name__}")
+        raise StackError(
+            f"{where} must be a dict task name -> priority (or None), got {type(table).__name__}"
+        )
     unknown = sorted(set(table) - set(names))
     if unknown:
-        raise StackError(f"{where} names unknown task(s) {unknown}; the tasks are {list(names)}",
-                         hint="fix the spelling, or add a robot task with that name")
+        raise StackError(
+            f"{where} names unknown task(s) {unknown}; the tasks are {list(names)}",
+            hint="fix the spelling, or add a robot task with that name",
+        )
     missing = [n for n in names if n not in table]
     if missing:
-        raise StackError(f"{where} has no entry for task(s) {missing}",
-                         hint="give every task a priority (1 = highest), or None to disable it")
+        raise StackError(
+            f"{where} has no entry for task(s) {missing}",
+            hint="give every task a priority (1 = highest), or None to disable it",
+        )
     out = {}
     for name in names:
         p = table[name]
         if p is not None and (isinstance(p, bool) or not isinstance(p, Integral) or p < 1):
-            raise StackError(f"{where}: priority of {name!r} must be a positive integer or "
-                             f"None, got {p!r}", task=name)
+            raise StackError(
+                f"{where}: priority of {name!r} must be a positive integer or None, got {p!r}",
+                task=name,
+            )
         out[name] = None if p is None else int(p)
     if all(p is None for p in out.values()):
         raise StackError(f"{where} disables every task", hint="enable at least one task")
@@ -81,8 +93,9 @@ def load_priority_table(path: str | PathLike) -> dict[str, Table]:
     table = {}
     for row in rows[1:]:
         if len(row) != len(header):
-            raise StackError(f"{path.name}: row {row[0]!r} has {len(row)} cells, the header "
-                             f"{len(header)}")
+            raise StackError(
+                f"{path.name}: row {row[0]!r} has {len(row)} cells, the header {len(header)}"
+            )
         entries: Table = {}
         for task, cell in zip(header[1:], row[1:], strict=True):
             cell = cell.strip()
@@ -92,8 +105,10 @@ def load_priority_table(path: str | PathLike) -> dict[str, Table]:
             try:
                 entries[task] = int(cell)
             except ValueError as exc:
-                raise StackError(f"{path.name}: priority {cell!r} of {task!r} in row "
-                                 f"{row[0]!r} is not an integer") from exc
+                raise StackError(
+                    f"{path.name}: priority {cell!r} of {task!r} in row "
+                    f"{row[0]!r} is not an integer"
+                ) from exc
         table[row[0].strip()] = entries
     return table
 
@@ -171,27 +186,38 @@ class NavigationManipulationManager(PriorityManager):
 
     MODES = ("navigation", "manipulation")
 
-    def __init__(self, table: Mapping[str, Mapping[str, int | None]],
-                 distance: Callable[[State], float], switch_distance: float, *,
-                 extra: Mapping[str, int | None] | None = None,
-                 columns: Mapping[str, Mapping[str, Any]] | None = None, latch: bool = True,
-                 hysteresis: float = 0.0) -> None:
+    def __init__(
+        self,
+        table: Mapping[str, Mapping[str, int | None]],
+        distance: Callable[[State], float],
+        switch_distance: float,
+        *,
+        extra: Mapping[str, int | None] | None = None,
+        columns: Mapping[str, Mapping[str, Any]] | None = None,
+        latch: bool = True,
+        hysteresis: float = 0.0,
+    ) -> None:
         for mode in self.MODES:
             if mode not in table:
-                raise StackError(f"the manager's table has no {mode!r} row; rows are "
-                                 f"{sorted(table)}")
+                raise StackError(
+                    f"the manager's table has no {mode!r} row; rows are {sorted(table)}"
+                )
         if set(table["navigation"]) != set(table["manipulation"]):
             raise StackError("the navigation and manipulation rows name different tasks")
-        if isinstance(switch_distance, bool) or not isinstance(switch_distance, Real) \
-                or switch_distance <= 0:
+        if (
+            isinstance(switch_distance, bool)
+            or not isinstance(switch_distance, Real)
+            or switch_distance <= 0
+        ):
             raise StackError(f"switch_distance must be positive, got {switch_distance!r}")
         if not isinstance(hysteresis, Real) or hysteresis < 0:
             raise StackError(f"hysteresis must be >= 0, got {hysteresis!r}")
         extra = dict(extra or {})
         self.tables = {mode: {**dict(table[mode]), **extra} for mode in self.MODES}
-        self.mode_columns = {name: {mode: None if cols is None else np.asarray(cols)
-                                    for mode, cols in modes.items()}
-                             for name, modes in (columns or {}).items()}
+        self.mode_columns = {
+            name: {mode: None if cols is None else np.asarray(cols) for mode, cols in modes.items()}
+            for name, modes in (columns or {}).items()
+        }
         self.distance = distance
         self.switch_distance = float(switch_distance)
         self.latch = bool(latch)
@@ -209,8 +235,11 @@ class NavigationManipulationManager(PriorityManager):
         new = self.mode
         if self.mode == "navigation" and d < self.switch_distance:
             new = "manipulation"
-        elif (self.mode == "manipulation" and not self.latch
-              and d > self.switch_distance + self.hysteresis):
+        elif (
+            self.mode == "manipulation"
+            and not self.latch
+            and d > self.switch_distance + self.hysteresis
+        ):
             new = "navigation"
         if new != self.mode:
             self.switches.append((float(t), self.mode, new))

@@ -90,9 +90,7 @@ class LevelProblem:
         return self.x0 + self.N @ z
 
     def __repr__(self) -> str:
-        parts = ", ".join(
-            _fmt(n, getattr(self, n)) for n in ("A", "C", "C_hard", "E_lock", "N")
-        )
+        parts = ", ".join(_fmt(n, getattr(self, n)) for n in ("A", "C", "C_hard", "E_lock", "N"))
         return f"LevelProblem(priority={self.priority}, tasks={self.task_names}, {parts})"
 
 
@@ -148,8 +146,9 @@ class QPData:
         return float(r @ r)
 
     def __repr__(self) -> str:
-        return (f"QPData(n_y={self.n_y}, {_fmt('H', self.H)}, {_fmt('C', self.C)}, "
-                f"{_fmt('E', self.E)})")
+        return (
+            f"QPData(n_y={self.n_y}, {_fmt('H', self.H)}, {_fmt('C', self.C)}, {_fmt('E', self.E)})"
+        )
 
 
 @dataclass
@@ -242,5 +241,7 @@ class SDPData:
         return Fs[0] + sum(Fi * v for Fi, v in zip(Fs[1:], zt, strict=True))
 
     def __repr__(self) -> str:
-        return (f"SDPData(n_var={self.n_var}, blocks={self.block_sizes[0]}+{len(self.h)}x1, "
-                f"equalities={self.g.size})")
+        return (
+            f"SDPData(n_var={self.n_var}, blocks={self.block_sizes[0]}+{len(self.h)}x1, "
+            f"equalities={self.g.size})"
+        )

@@ -169,8 +169,7 @@ class SimResult:
         if name not in self.values:
             raise KeyError(f"no task named {name!r}; tasks are {list(self.task_names)}")
         if key not in self.values[name]:
-            raise KeyError(f"task {name!r} recorded no {key!r}; it has "
-                           f"{sorted(self.values[name])}")
+            raise KeyError(f"task {name!r} recorded no {key!r}; it has {sorted(self.values[name])}")
         return self.values[name][key]
 
     def events_of(self, kind: str) -> list:
@@ -204,8 +203,9 @@ class SimResult:
                 lines.append(f"  {name}: " + ", ".join(parts))
         for name in self.link_distances:
             depth, inside = self.penetration(name)
-            lines.append(f"  links vs {name}: deepest {100 * depth:.1f} cm inside, "
-                         f"{inside:.1f} s inside")
+            lines.append(
+                f"  links vs {name}: deepest {100 * depth:.1f} cm inside, {inside:.1f} s inside"
+            )
         lines += [f"  t = {e.t:.2f} s: {e.kind}: {e.message}" for e in self.events]
         return "\n".join(lines)
 
@@ -225,20 +225,35 @@ class Recorder:
         The initial state.
     """
 
-    def __init__(self, robot: Any, names: Sequence[str], obstacles: Sequence[Obstacle],
-                 t0: float, state: State) -> None:
+    def __init__(
+        self,
+        robot: Any,
+        names: Sequence[str],
+        obstacles: Sequence[Obstacle],
+        t0: float,
+        state: State,
+    ) -> None:
         self.robot, self.names, self.obstacles = robot, tuple(names), tuple(obstacles)
         self.links = link_segments(robot)
-        self._ends = np.array([[robot.frame_index(a) for a, _ in self.links],
-                               [robot.frame_index(b) for _, b in self.links]], dtype=int)
+        self._ends = np.array(
+            [
+                [robot.frame_index(a) for a, _ in self.links],
+                [robot.frame_index(b) for _, b in self.links],
+            ],
+            dtype=int,
+        )
         self.t, self.q, self.qd, self.qdd = [t0], [state.q], [state.qd], []
         self.priorities = {n: [] for n in names}
         self.info = {n: [] for n in names}
         self.residuals = {n: [] for n in names}
         self.slacks = {n: [] for n in names}
         self.solve_times: list[float] = []
-        self.timings: dict[str, list[float]] = {"tasks": [], "solve": [], "kinematics": [],
-                                                "record": []}
+        self.timings: dict[str, list[float]] = {
+            "tasks": [],
+            "solve": [],
+            "kinematics": [],
+            "record": [],
+        }
         self.distances = {o.name: [] for o in self.obstacles}
         self.speeds: list[float] = []
         self.initial_conditions: dict = {}
@@ -252,13 +267,24 @@ class Recorder:
                 dims = center.size
                 a, b = origins[self._ends[0], :dims], origins[self._ends[1], :dims]
                 self.distances[obstacle.name].append(
-                    segment_distances(a, b, center) - obstacle.radius)
+                    segment_distances(a, b, center) - obstacle.radius
+                )
         frame = self.robot.platform_frame
         if frame is not None:
             self.speeds.append(float(np.linalg.norm(state.velocity(frame))))
 
-    def step(self, t_next: float, state: State, qdd: np.ndarray, table: dict, built: dict,
-             infos: dict, slacks: dict, solve_time: float, timings: dict) -> None:
+    def step(
+        self,
+        t_next: float,
+        state: State,
+        qdd: np.ndarray,
+        table: dict,
+        built: dict,
+        infos: dict,
+        slacks: dict,
+        solve_time: float,
+        timings: dict,
+    ) -> None:
         """Record one solved step and the new state it led to."""
         for name in self.names:
             task = built[name]
@@ -276,8 +302,9 @@ class Recorder:
             self.timings[key].append(value)
         self._watch(state)
 
-    def result(self, *, events: list, method: str, backend: str | None, dt: float,
-               wall_time: float) -> SimResult:
+    def result(
+        self, *, events: list, method: str, backend: str | None, dt: float, wall_time: float
+    ) -> SimResult:
         """The :class:`SimResult` of the steps recorded so far."""
         done = len(self.qdd)
         values = {}
@@ -287,24 +314,39 @@ class Recorder:
             for info in infos:
                 keys += [k for k in info if k not in keys]
             values[name] = {k: _stack([info.get(k) for info in infos], done) for k in keys}
-        timings = {k: np.array(v[:done]) if len(v) >= done else np.zeros(done)
-                   for k, v in self.timings.items()}
+        timings = {
+            k: np.array(v[:done]) if len(v) >= done else np.zeros(done)
+            for k, v in self.timings.items()
+        }
         return SimResult(
-            t=np.array(self.t[:done + 1]), q=np.array(self.q[:done + 1]),
-            qd=np.array(self.qd[:done + 1]),
-            qdd=np.array(self.qdd).reshape(done, self.robot.n), task_names=self.names,
-            priorities={n: np.array([np.nan if p is None else p for p in self.priorities[n]])
-                        for n in self.names},
+            t=np.array(self.t[: done + 1]),
+            q=np.array(self.q[: done + 1]),
+            qd=np.array(self.qd[: done + 1]),
+            qdd=np.array(self.qdd).reshape(done, self.robot.n),
+            task_names=self.names,
+            priorities={
+                n: np.array([np.nan if p is None else p for p in self.priorities[n]])
+                for n in self.names
+            },
             values=values,
             residuals={n: _stack(self.residuals[n], done) for n in self.names},
-            slacks={n: _stack(self.slacks[n], done) for n in self.names
-                    if any(s is not None for s in self.slacks[n])},
+            slacks={
+                n: _stack(self.slacks[n], done)
+                for n in self.names
+                if any(s is not None for s in self.slacks[n])
+            },
             solve_times=np.array(self.solve_times[:done]),
             step_times=sum(timings.values()) if done else np.zeros(0),
-            events=list(events), method=method, backend=backend, dt=dt, wall_time=wall_time,
+            events=list(events),
+            method=method,
+            backend=backend,
+            dt=dt,
+            wall_time=wall_time,
             timings=timings,
-            link_distances={n: np.array(d[:done + 1]).reshape(done + 1, len(self.links))
-                            for n, d in self.distances.items()},
-            platform_speed=np.array(self.speeds[:done + 1]) if self.speeds else None,
+            link_distances={
+                n: np.array(d[: done + 1]).reshape(done + 1, len(self.links))
+                for n, d in self.distances.items()
+            },
+            platform_speed=np.array(self.speeds[: done + 1]) if self.speeds else None,
             initial_conditions=dict(self.initial_conditions),
         )

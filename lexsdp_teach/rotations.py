@@ -61,8 +61,9 @@ def skew(vector: ArrayLike) -> np.ndarray:
     return np.array([[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])
 
 
-def transform(rotation: ArrayLike | None = None,
-              translation: ArrayLike | None = None) -> np.ndarray:
+def transform(
+    rotation: ArrayLike | None = None, translation: ArrayLike | None = None
+) -> np.ndarray:
     r"""(4, 4) homogeneous transform :math:`\begin{bmatrix} R & t \\ 0 & 1 \end{bmatrix}`."""
     matrix = np.eye(4)
     if rotation is not None:

@@ -44,31 +44,45 @@ INITIAL_CONDITION_TOL = 1e-9
 
 
 def _positive_time(value: Real, what: str) -> float:
-    if isinstance(value, bool) or not isinstance(value, Real) or not np.isfinite(value) \
-            or value <= 0:
-        raise TaskError(f"{what} = {value!r} must be a positive number of seconds",
-                        hint="e.g. dt=0.1, duration=36.0")
+    if (
+        isinstance(value, bool)
+        or not isinstance(value, Real)
+        or not np.isfinite(value)
+        or value <= 0
+    ):
+        raise TaskError(
+            f"{what} = {value!r} must be a positive number of seconds",
+            hint="e.g. dt=0.1, duration=36.0",
+        )
     return float(value)
 
 
 def _check_tasks(tasks: Sequence[RobotTask]) -> tuple[RobotTask, ...]:
     if isinstance(tasks, Mapping) or not isinstance(tasks, Sequence) or not tasks:
-        raise StackError("tasks must be a non-empty list of robot tasks",
-                         hint="e.g. [PoseTracking(poles=(2, 2), position=[1, 0, 1]), ...]")
+        raise StackError(
+            "tasks must be a non-empty list of robot tasks",
+            hint="e.g. [PoseTracking(poles=(2, 2), position=[1, 0, 1]), ...]",
+        )
     names = []
     for task in tasks:
         if not isinstance(task, RobotTask):
-            raise StackError(f"{task!r} is not a RobotTask",
-                             hint="build the stack from lexsdp_teach.robot_tasks classes")
+            raise StackError(
+                f"{task!r} is not a RobotTask",
+                hint="build the stack from lexsdp_teach.robot_tasks classes",
+            )
         if task.name in names:
-            raise StackError(f"two robot tasks are named {task.name!r}", task=task.name,
-                             hint="give every task its own name= (the priority tables use it)")
+            raise StackError(
+                f"two robot tasks are named {task.name!r}",
+                task=task.name,
+                hint="give every task its own name= (the priority tables use it)",
+            )
         names.append(task.name)
     return tuple(tasks)
 
 
-def _initial_conditions(tasks: Sequence[RobotTask], state: State, t: float,
-                        history: History, recorder: Recorder) -> None:
+def _initial_conditions(
+    tasks: Sequence[RobotTask], state: State, t: float, history: History, recorder: Recorder
+) -> None:
     r"""Record each inequality's Gronwall start g(0) and an event for every task where g(0) > 0.
 
     :math:`g(0) = \dot\sigma(0) + \lambda_1\sigma(0)` for the second-order rule, :math:`\sigma(0)`
@@ -82,11 +96,17 @@ def _initial_conditions(tasks: Sequence[RobotTask], state: State, t: float,
         scale = INITIAL_CONDITION_TOL * max(1.0, float(np.max(np.abs(task.value(state)))))
         rows = np.flatnonzero(g > scale)
         if rows.size:
-            history.events.append(Event(
-                t, 0, "initial_condition",
-                f"{task.name}: the Gronwall rule's start condition fails on rows "
-                f"{rows.tolist()} (g(0) up to {g.max():.3g} > 0); it does not keep sigma <= 0 "
-                "there at first", {"task": task.name, "rows": rows, "g": g[rows]}))
+            history.events.append(
+                Event(
+                    t,
+                    0,
+                    "initial_condition",
+                    f"{task.name}: the Gronwall rule's start condition fails on rows "
+                    f"{rows.tolist()} (g(0) up to {g.max():.3g} > 0); it does not keep sigma <= 0 "
+                    "there at first",
+                    {"task": task.name, "rows": rows, "g": g[rows]},
+                )
+            )
 
 
 class _Progress:
@@ -205,8 +225,10 @@ def simulate(
     if isinstance(manager, Mapping):
         manager = FixedPriorities(check_table(manager, names, "the priority table"))
     if not isinstance(manager, PriorityManager):
-        raise StackError(f"manager must be a PriorityManager or a dict, got {manager!r}",
-                         hint="e.g. {'task': 1, ...} or NavigationManipulationManager(...)")
+        raise StackError(
+            f"manager must be a PriorityManager or a dict, got {manager!r}",
+            hint="e.g. {'task': 1, ...} or NavigationManipulationManager(...)",
+        )
     if jdot is not None and jdot not in JDOT_MODES:
         raise TaskError(f"jdot must be one of {JDOT_MODES} or None, got {jdot!r}")
     own_jdot = [task.jdot for task in tasks]
@@ -235,14 +257,20 @@ def simulate(
                 for name, columns in manager.columns().items():
                     tasks[names.index(name)].columns = columns
                 if table_prev is not None:
-                    changed = {n: (table_prev[n], table[n]) for n in names
-                               if table_prev[n] != table[n]}
+                    changed = {
+                        n: (table_prev[n], table[n]) for n in names if table_prev[n] != table[n]
+                    }
                     message = f"mode {manager.mode}" if manager.mode else "priorities changed"
-                    history.events.append(Event(t, k, "priorities", message,
-                                                {"changed": changed, "mode": manager.mode}))
+                    history.events.append(
+                        Event(
+                            t, k, "priorities", message, {"changed": changed, "mode": manager.mode}
+                        )
+                    )
             table_prev = history.priorities = table
-            built = {task.name: task.build(state, t, priority=table[task.name] or 1, dt=dt)
-                     for task in tasks}
+            built = {
+                task.name: task.build(state, t, priority=table[task.name] or 1, dt=dt)
+                for task in tasks
+            }
             infos = {task.name: task.info() for task in tasks}
             history.info = infos
             stack = [built[name] for name in names if table[name] is not None]
@@ -257,9 +285,21 @@ def simulate(
                 slacks.update(level.slacks)
             state = State(robot, *integrate(state.q, state.qd, qdd, dt))
             t_moved = time.perf_counter()
-            recorder.step(t + dt, state, qdd, table, built, infos, slacks, solution.solve_time,
-                          {"tasks": t_built - start, "solve": t_solved - t_built,
-                           "kinematics": t_moved - t_solved})
+            recorder.step(
+                t + dt,
+                state,
+                qdd,
+                table,
+                built,
+                infos,
+                slacks,
+                solution.solve_time,
+                {
+                    "tasks": t_built - start,
+                    "solve": t_solved - t_built,
+                    "kinematics": t_moved - t_solved,
+                },
+            )
             recorder.timings["record"].append(time.perf_counter() - t_moved)
             bar.update(k + 1)
             history.t.append(t)
@@ -270,15 +310,26 @@ def simulate(
                     history.events.append(Event(t + dt, k + 1, "stop", message))
                     break
     except LexError as exc:
-        exc.partial_result = recorder.result(events=history.events, method=method,
-                                             backend=used_backend, dt=dt,
-                                             wall_time=time.perf_counter() - wall0)
-        exc.add_note(f"raised by simulate at step {len(recorder.qdd)}, "
-                     f"t = {t0 + len(recorder.qdd) * dt:.3f} s")
+        exc.partial_result = recorder.result(
+            events=history.events,
+            method=method,
+            backend=used_backend,
+            dt=dt,
+            wall_time=time.perf_counter() - wall0,
+        )
+        exc.add_note(
+            f"raised by simulate at step {len(recorder.qdd)}, "
+            f"t = {t0 + len(recorder.qdd) * dt:.3f} s"
+        )
         raise
     finally:
         bar.close()
         for task, mode in zip(tasks, own_jdot, strict=True):
             task.jdot = mode
-    return recorder.result(events=history.events, method=method, backend=used_backend, dt=dt,
-                           wall_time=time.perf_counter() - wall0)
+    return recorder.result(
+        events=history.events,
+        method=method,
+        backend=used_backend,
+        dt=dt,
+        wall_time=time.perf_counter() - wall0,
+    )

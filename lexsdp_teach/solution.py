@@ -74,13 +74,26 @@ class LevelResult:
 
     _LAZY = ("cost", "residuals", "slacks")
 
-    def __init__(self, priority: int, task_names: tuple[str, ...], *, tasks: tuple = (),
-                 x: np.ndarray | None = None, slack_weight: float = 1.0,
-                 status: str = "", solve_time: float = 0.0, dof_before: int | None = None,
-                 dof_after: int | None = None, problem: Any = None,
-                 kept_rows: dict | None = None, locked_rows: dict | None = None,
-                 constant_rows: dict | None = None, inactive_rows: dict | None = None,
-                 certificate: Any = None, attempts: list[str] | None = None) -> None:
+    def __init__(
+        self,
+        priority: int,
+        task_names: tuple[str, ...],
+        *,
+        tasks: tuple = (),
+        x: np.ndarray | None = None,
+        slack_weight: float = 1.0,
+        status: str = "",
+        solve_time: float = 0.0,
+        dof_before: int | None = None,
+        dof_after: int | None = None,
+        problem: Any = None,
+        kept_rows: dict | None = None,
+        locked_rows: dict | None = None,
+        constant_rows: dict | None = None,
+        inactive_rows: dict | None = None,
+        certificate: Any = None,
+        attempts: list[str] | None = None,
+    ) -> None:
         self.priority = priority
         self.task_names = tuple(task_names)
         self.status = status
@@ -91,25 +104,33 @@ class LevelResult:
         self._rows: dict[str, dict] | None = None
         self._row_source: tuple | None = None
         if any(v is not None for v in (kept_rows, locked_rows, constant_rows, inactive_rows)):
-            self._rows = {"kept_rows": kept_rows or {}, "locked_rows": locked_rows or {},
-                          "constant_rows": constant_rows or {},
-                          "inactive_rows": inactive_rows or {}}
+            self._rows = {
+                "kept_rows": kept_rows or {},
+                "locked_rows": locked_rows or {},
+                "constant_rows": constant_rows or {},
+                "inactive_rows": inactive_rows or {},
+            }
         self.certificate = certificate
         self.attempts = [] if attempts is None else attempts
         self._source = (tasks, x, slack_weight)
         self._values: dict[str, Any] | None = None
 
-    def _set_row_masks(self, eq_owner: np.ndarray, in_owner: np.ndarray,
-                       e_const: np.ndarray, c_const: np.ndarray, violated: np.ndarray,
-                       omitted: np.ndarray) -> None:
+    def _set_row_masks(
+        self,
+        eq_owner: np.ndarray,
+        in_owner: np.ndarray,
+        e_const: np.ndarray,
+        c_const: np.ndarray,
+        violated: np.ndarray,
+        omitted: np.ndarray,
+    ) -> None:
         """Keep the level's row masks; the per-task index sets are made when first read."""
         self._row_source = (eq_owner, in_owner, e_const, c_const, violated, omitted)
         self._rows = None
 
     def _row_sets(self) -> dict[str, dict]:
         if self._rows is None:
-            rows = {"kept_rows": {}, "locked_rows": {}, "constant_rows": {},
-                    "inactive_rows": {}}
+            rows = {"kept_rows": {}, "locked_rows": {}, "constant_rows": {}, "inactive_rows": {}}
             if self._row_source is not None:
                 eq_owner, in_owner, e_const, c_const, violated, omitted = self._row_source
                 for i, t in enumerate(self._source[0]):
@@ -143,33 +164,51 @@ class LevelResult:
             self._values = {"cost": cost, "residuals": residuals, "slacks": slacks}
         return self._values
 
-    cost = property(lambda self: self._evaluate()["cost"],
-                    lambda self, v: self._evaluate().__setitem__("cost", v))
-    residuals = property(lambda self: self._evaluate()["residuals"],
-                         lambda self, v: self._evaluate().__setitem__("residuals", v))
-    slacks = property(lambda self: self._evaluate()["slacks"],
-                      lambda self, v: self._evaluate().__setitem__("slacks", v))
-    kept_rows = property(lambda self: self._row_sets()["kept_rows"],
-                         lambda self, v: self._row_sets().__setitem__("kept_rows", v))
-    locked_rows = property(lambda self: self._row_sets()["locked_rows"],
-                           lambda self, v: self._row_sets().__setitem__("locked_rows", v))
-    constant_rows = property(lambda self: self._row_sets()["constant_rows"],
-                             lambda self, v: self._row_sets().__setitem__("constant_rows", v))
-    inactive_rows = property(lambda self: self._row_sets()["inactive_rows"],
-                             lambda self, v: self._row_sets().__setitem__("inactive_rows", v))
+    cost = property(
+        lambda self: self._evaluate()["cost"],
+        lambda self, v: self._evaluate().__setitem__("cost", v),
+    )
+    residuals = property(
+        lambda self: self._evaluate()["residuals"],
+        lambda self, v: self._evaluate().__setitem__("residuals", v),
+    )
+    slacks = property(
+        lambda self: self._evaluate()["slacks"],
+        lambda self, v: self._evaluate().__setitem__("slacks", v),
+    )
+    kept_rows = property(
+        lambda self: self._row_sets()["kept_rows"],
+        lambda self, v: self._row_sets().__setitem__("kept_rows", v),
+    )
+    locked_rows = property(
+        lambda self: self._row_sets()["locked_rows"],
+        lambda self, v: self._row_sets().__setitem__("locked_rows", v),
+    )
+    constant_rows = property(
+        lambda self: self._row_sets()["constant_rows"],
+        lambda self, v: self._row_sets().__setitem__("constant_rows", v),
+    )
+    inactive_rows = property(
+        lambda self: self._row_sets()["inactive_rows"],
+        lambda self, v: self._row_sets().__setitem__("inactive_rows", v),
+    )
 
     def summary(self) -> str:
         """Return a one-line human-readable summary."""
         locked = sum(len(v) for v in self.locked_rows.values())
         constant = sum(len(v) for v in self.constant_rows.values())
-        text = (f"priority {self.priority}: {', '.join(self.task_names)} | cost {self.cost:.3g}"
-                f" | rows locked {locked} | dof {self.dof_before}->{self.dof_after}"
-                f" | {self.status}")
+        text = (
+            f"priority {self.priority}: {', '.join(self.task_names)} | cost {self.cost:.3g}"
+            f" | rows locked {locked} | dof {self.dof_before}->{self.dof_after}"
+            f" | {self.status}"
+        )
         return text + (f" | constant rows {constant}" if constant else "")
 
     def __repr__(self) -> str:
-        return (f"LevelResult(priority={self.priority}, task_names={self.task_names}, "
-                f"status={self.status!r}, dof {self.dof_before}->{self.dof_after})")
+        return (
+            f"LevelResult(priority={self.priority}, task_names={self.task_names}, "
+            f"status={self.status!r}, dof {self.dof_before}->{self.dof_after})"
+        )
 
 
 def level_results(levels: list, x: np.ndarray, slack_weight: float) -> list[LevelResult]:
@@ -188,8 +227,10 @@ def level_results(levels: list, x: np.ndarray, slack_weight: float) -> list[Leve
     -------
     list of LevelResult
     """
-    return [LevelResult(lv.priority, lv.names, tasks=lv.tasks, x=x, slack_weight=slack_weight)
-            for lv in levels]
+    return [
+        LevelResult(lv.priority, lv.names, tasks=lv.tasks, x=x, slack_weight=slack_weight)
+        for lv in levels
+    ]
 
 
 @dataclass
@@ -222,8 +263,9 @@ class Solution:
         for lv in self.levels:
             if lv.priority == priority:
                 return lv
-        raise KeyError(f"no level with priority {priority}; levels: "
-                       f"{[lv.priority for lv in self.levels]}")
+        raise KeyError(
+            f"no level with priority {priority}; levels: {[lv.priority for lv in self.levels]}"
+        )
 
     @property
     def costs(self) -> np.ndarray:

@@ -110,11 +110,15 @@ def _chain_arrays(robot: Robot) -> dict:
             else:
                 steps.append(joint)
                 joint += 1
-        arrays = {"before": np.array([link.before for link in joints]),
-                  "after": np.array([link.after for link in joints]),
-                  "offset": np.array([link.offset for link in joints]),
-                  "revolute": revolute, "prismatic": prismatic, "steps": steps,
-                  "identity": np.broadcast_to(np.eye(4), (len(joints), 4, 4))}
+        arrays = {
+            "before": np.array([link.before for link in joints]),
+            "after": np.array([link.after for link in joints]),
+            "offset": np.array([link.offset for link in joints]),
+            "revolute": revolute,
+            "prismatic": prismatic,
+            "steps": steps,
+            "identity": np.broadcast_to(np.eye(4), (len(joints), 4, 4)),
+        }
         robot.__dict__["_chain_arrays"] = arrays
     return arrays
 
@@ -229,8 +233,10 @@ class State:
         else:
             values = np.asarray(point, dtype=float).reshape(-1)
             if values.size != 3 or not np.all(np.isfinite(values)):
-                raise ValueError(f"{self.robot.name}: point must be 3 finite coordinates in the "
-                                 f"frame, got {values}")
+                raise ValueError(
+                    f"{self.robot.name}: point must be 3 finite coordinates in the "
+                    f"frame, got {values}"
+                )
             key = index, tuple(float(x) for x in values)
         if point is None or type(point) is tuple:
             self._keys[frame, point] = key
@@ -242,7 +248,8 @@ class State:
         if "frames" not in self._cache:
             robot = self.robot
             self._cache["frames"] = np.array(
-                [robot.base] + [self._outputs[i] for i in robot.frame_elements[1:]])
+                [robot.base] + [self._outputs[i] for i in robot.frame_elements[1:]]
+            )
         return self._cache["frames"]
 
     def pose(self, frame: Frame = -1) -> np.ndarray:
@@ -258,8 +265,11 @@ class State:
         cached = self._cache.get(("p",) + key)
         if cached is None:
             pose = self.pose(key[0])
-            cached = (pose[:3, 3].copy() if key[1] is None
-                      else pose[:3, :3] @ np.array(key[1]) + pose[:3, 3])
+            cached = (
+                pose[:3, 3].copy()
+                if key[1] is None
+                else pose[:3, :3] @ np.array(key[1]) + pose[:3, 3]
+            )
             self._cache[("p",) + key] = cached
         return cached
 
@@ -310,18 +320,24 @@ class State:
             frame_omega = np.where(moved, spin_sum[last], 0.0)
             frame_origins = self.frames[:, :3, 3]
             # the cross products that need only the spins, in one call
-            products = cross(np.concatenate([spin, omega, omega, frame_omega]),
-                             np.concatenate([origins, axes, origins, frame_origins]))
-            spin_x_origins, axis_rate = products[:n], products[n:2 * n]
-            omega_x_origins, frame_turn = products[2 * n:3 * n], products[3 * n:]
+            products = cross(
+                np.concatenate([spin, omega, omega, frame_omega]),
+                np.concatenate([origins, axes, origins, frame_origins]),
+            )
+            spin_x_origins, axis_rate = products[:n], products[n : 2 * n]
+            omega_x_origins, frame_turn = products[2 * n : 3 * n], products[3 * n :]
             moment_sum = np.cumsum(spin_x_origins, axis=0)
             v_origins = omega_x_origins - (moment_sum - spin_x_origins) + (slide_sum - slide)
-            frame_velocity = np.where(moved, frame_turn - moment_sum[last] + slide_sum[last],
-                                      0.0)
+            frame_velocity = np.where(moved, frame_turn - moment_sum[last] + slide_sum[last], 0.0)
             rates = cross(np.concatenate([axis_rate, axes]), np.concatenate([origins, v_origins]))
-            motion = {"axis_rate": axis_rate, "v_origins": v_origins,
-                      "axis_rate_x_origins": rates[:n], "axes_x_v_origins": rates[n:],
-                      "frame_omega": frame_omega, "frame_velocity": frame_velocity}
+            motion = {
+                "axis_rate": axis_rate,
+                "v_origins": v_origins,
+                "axis_rate_x_origins": rates[:n],
+                "axes_x_v_origins": rates[n:],
+                "frame_omega": frame_omega,
+                "frame_velocity": frame_velocity,
+            }
             self._cache["motion"] = motion
         return motion
 
@@ -342,8 +358,9 @@ class State:
         key = self._key(frame, point)
         cached = self._cache.get(("Jd",) + key)
         if cached is None:
-            cached = self._point_jacobian_dot(self.position(*key), self._point_velocity(key),
-                                              self._count(key[0]))
+            cached = self._point_jacobian_dot(
+                self.position(*key), self._point_velocity(key), self._count(key[0])
+            )
             self._cache[("Jd",) + key] = cached
         return cached
 
@@ -353,8 +370,12 @@ class State:
             m = self._motion()
             axis_rate = m["axis_rate"][:count]
             revolute = self._revolute[:count, None]
-            turn = (axis_rate @ _skew(p) - m["axis_rate_x_origins"][:count]
-                    + self.axes[:count] @ _skew(v_p) - m["axes_x_v_origins"][:count])
+            turn = (
+                axis_rate @ _skew(p)
+                - m["axis_rate_x_origins"][:count]
+                + self.axes[:count] @ _skew(v_p)
+                - m["axes_x_v_origins"][:count]
+            )
             jac_dot[:3, :count] = np.where(revolute, turn, axis_rate).T
             jac_dot[3:, :count] = (axis_rate * revolute).T
         return jac_dot
@@ -366,23 +387,29 @@ class State:
         if constants is None:
             masses = getattr(robot, "link_masses", None)
             if masses is None:
-                raise TaskError(f"{robot.name} has no link masses, so it has no centre of "
-                                "gravity", hint="use a robot with link_masses, link_coms and "
-                                                "com_frames (e.g. Kinton)")
+                raise TaskError(
+                    f"{robot.name} has no link masses, so it has no centre of gravity",
+                    hint="use a robot with link_masses, link_coms and com_frames (e.g. Kinton)",
+                )
             frames = np.array([robot.frame_index(f) for f in robot.com_frames])
             counts = np.array([robot.frame_joints[f] for f in frames])
             weights = masses / masses.sum()
             # [j, i]: the weight of CoM i if joint j moves it (joint j before its frame)
             moved_by = (np.arange(robot.n)[:, None] < counts[None, :]) * weights[None, :]
-            constants = {"frames": frames, "coms": np.asarray(robot.link_coms, dtype=float),
-                         "weights": weights, "moved_by": moved_by,
-                         "column_weight": moved_by.sum(axis=1)[:, None]}
+            constants = {
+                "frames": frames,
+                "coms": np.asarray(robot.link_coms, dtype=float),
+                "weights": weights,
+                "moved_by": moved_by,
+                "column_weight": moved_by.sum(axis=1)[:, None],
+            }
             robot.__dict__["_mass_points"] = constants
         points = self._cache.get("com_points")
         if points is None:
             frames = self.frames[constants["frames"]]
-            points = np.einsum("mij,mj->mi", frames[:, :3, :3], constants["coms"]) \
-                + frames[:, :3, 3]
+            points = (
+                np.einsum("mij,mj->mi", frames[:, :3, :3], constants["coms"]) + frames[:, :3, 3]
+            )
             self._cache["com_points"] = points
         return {**constants, "points": points}
 
@@ -405,8 +432,7 @@ class State:
             weight = mass["column_weight"]
             moment = mass["moved_by"] @ mass["points"]
             turn = cross(self.axes, moment) - weight * self._axes_x_origins
-            self._cache["J_cog"] = np.where(self._revolute[:, None], turn,
-                                            weight * self.axes).T
+            self._cache["J_cog"] = np.where(self._revolute[:, None], turn, weight * self.axes).T
         return self._cache["J_cog"]
 
     def cog_jacobian_dot(self) -> np.ndarray:
@@ -420,14 +446,19 @@ class State:
             moment = mass["moved_by"] @ points
             axis_rate = m["axis_rate"]
             count = len(frames)
-            products = cross(np.concatenate([m["frame_omega"][frames], axis_rate]),
-                             np.concatenate([points - self.frames[frames, :3, 3], moment]))
+            products = cross(
+                np.concatenate([m["frame_omega"][frames], axis_rate]),
+                np.concatenate([points - self.frames[frames, :3, 3], moment]),
+            )
             velocities = m["frame_velocity"][frames] + products[:count]
             moment_rate = mass["moved_by"] @ velocities
-            turn = (products[count:] - weight * m["axis_rate_x_origins"]
-                    + cross(self.axes, moment_rate) - weight * m["axes_x_v_origins"])
-            self._cache["Jd_cog"] = np.where(self._revolute[:, None], turn,
-                                             weight * axis_rate).T
+            turn = (
+                products[count:]
+                - weight * m["axis_rate_x_origins"]
+                + cross(self.axes, moment_rate)
+                - weight * m["axes_x_v_origins"]
+            )
+            self._cache["Jd_cog"] = np.where(self._revolute[:, None], turn, weight * axis_rate).T
         return self._cache["Jd_cog"]
 
     def _offset_parts(self) -> dict:

@@ -44,8 +44,11 @@ def _real_array(name: str, what: str, value) -> np.ndarray:
     except (TypeError, ValueError) as exc:
         raise TaskError(f"{what} is not numeric ({exc})", task=name) from exc
     if np.iscomplexobj(raw):
-        raise TaskError(f"{what} is complex (dtype {raw.dtype}); tasks are real",
-                        task=name, hint="pass the real part, e.g. np.real(...), if that is meant")
+        raise TaskError(
+            f"{what} is complex (dtype {raw.dtype}); tasks are real",
+            task=name,
+            hint="pass the real part, e.g. np.real(...), if that is meant",
+        )
     try:
         return np.array(raw, dtype=float)
     except (TypeError, ValueError) as exc:
@@ -66,8 +69,9 @@ def _as_matrix(name: str, J) -> np.ndarray:
             hint="pass one row per task coordinate, one column per joint",
         )
     if J.shape[0] == 0 or J.shape[1] == 0:
-        raise TaskError(f"J has shape {J.shape}; it needs at least one row and one column",
-                        task=name)
+        raise TaskError(
+            f"J has shape {J.shape}; it needs at least one row and one column", task=name
+        )
     if not np.all(np.isfinite(J)):
         bad = np.argwhere(~np.isfinite(J))[0]
         raise TaskError(
@@ -95,7 +99,9 @@ def _as_rhs(name: str, rhs, rows: int, inequality: bool) -> np.ndarray:
     if inequality and np.any(rhs == -np.inf):
         raise TaskError(
             f"rhs entry {int(np.argmax(rhs == -np.inf))} is -inf: J x <= -inf can never hold",
-            task=name, hint="+inf means 'no bound' (the row is dropped); -inf has no meaning")
+            task=name,
+            hint="+inf means 'no bound' (the row is dropped); -inf has no meaning",
+        )
     bad = np.isnan(rhs) | (np.isinf(rhs) if not inequality else False)
     if np.any(bad):
         raise TaskError(
@@ -180,14 +186,28 @@ class Task:
         object.__setattr__(self, "weight", weight)
 
     @classmethod
-    def equality(cls, name: str, J: ArrayLike, rhs: ArrayLike, *, priority: int = 1,
-                 weight: float | None = None) -> Task:
+    def equality(
+        cls,
+        name: str,
+        J: ArrayLike,
+        rhs: ArrayLike,
+        *,
+        priority: int = 1,
+        weight: float | None = None,
+    ) -> Task:
         r"""Build the equality task :math:`J x = b`, solved as :math:`\min \|J x - b\|^2`."""
         return cls(name, J, rhs, Kind.EQUALITY, priority, weight)
 
     @classmethod
-    def inequality(cls, name: str, J: ArrayLike, rhs: ArrayLike, *, priority: int = 1,
-                   weight: float | None = None) -> Task:
+    def inequality(
+        cls,
+        name: str,
+        J: ArrayLike,
+        rhs: ArrayLike,
+        *,
+        priority: int = 1,
+        weight: float | None = None,
+    ) -> Task:
         r"""Build the inequality task :math:`J x \le b` (row by row)."""
         return cls(name, J, rhs, Kind.INEQUALITY, priority, weight)
 
@@ -329,8 +349,9 @@ def group_levels(tasks: Iterable[Task]) -> list[Level]:
     return levels
 
 
-def check_bounds(bounds: tuple[ArrayLike, ArrayLike] | None,
-                 n: int) -> tuple[np.ndarray, np.ndarray] | None:
+def check_bounds(
+    bounds: tuple[ArrayLike, ArrayLike] | None, n: int
+) -> tuple[np.ndarray, np.ndarray] | None:
     r"""Validate a hard box :math:`l \le x \le u` and return it as two arrays of shape ``(n,)``.
 
     ``bounds`` is ``None`` or ``(lower, upper)``; each a scalar or an array of length ``n``;
@@ -339,8 +360,10 @@ def check_bounds(bounds: tuple[ArrayLike, ArrayLike] | None,
     if bounds is None:
         return None
     if isinstance(bounds, (str, bytes, dict)) or not hasattr(bounds, "__len__"):
-        raise StackError(f"bounds must be a pair (lower, upper), got {bounds!r}",
-                         hint="e.g. bounds=(-a_max, a_max)")
+        raise StackError(
+            f"bounds must be a pair (lower, upper), got {bounds!r}",
+            hint="e.g. bounds=(-a_max, a_max)",
+        )
     try:
         lower, upper = bounds
     except (TypeError, ValueError) as exc:
@@ -355,8 +378,10 @@ def check_bounds(bounds: tuple[ArrayLike, ArrayLike] | None,
                 raise StackError(f"the {label} bound is complex", hint="bounds are real")
             v = np.array(raw, dtype=float).reshape(-1)
         except (TypeError, ValueError) as exc:
-            raise StackError(f"the {label} bound is not numeric: {v!r}",
-                             hint="give a number or an array of n numbers") from exc
+            raise StackError(
+                f"the {label} bound is not numeric: {v!r}",
+                hint="give a number or an array of n numbers",
+            ) from exc
         if v.size == 1:
             v = np.full(n, v[0])
         if v.size != n:

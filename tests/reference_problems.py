@@ -35,8 +35,9 @@ def uam_like_stack(rng: np.random.Generator, n: int = 10, regularise: bool = Tru
             rng.normal(size=6),
             priority=2,
         ),
-        Task.inequality("joint velocity limits", rng.normal(size=(4, n)), rng.normal(size=4),
-                        priority=3),
+        Task.inequality(
+            "joint velocity limits", rng.normal(size=(4, n)), rng.normal(size=4), priority=3
+        ),
         Task.equality("arm CoG", rng.normal(size=(2, n)), rng.normal(size=2), priority=4),
         Task.equality("platform pose", rng.normal(size=(4, n)), rng.normal(size=4), priority=5),
         Task.equality("EE pose", rng.normal(size=(6, n)), rng.normal(size=6), priority=6),
@@ -46,8 +47,14 @@ def uam_like_stack(rng: np.random.Generator, n: int = 10, regularise: bool = Tru
     return tasks
 
 
-def random_stack(rng: np.random.Generator, n: int, levels: int, *, inequalities: bool = True,
-                 regularise: bool = True) -> list[Task]:
+def random_stack(
+    rng: np.random.Generator,
+    n: int,
+    levels: int,
+    *,
+    inequalities: bool = True,
+    regularise: bool = True,
+) -> list[Task]:
     """Random levels of 1-3 rows each, mixing equality and inequality tasks."""
     tasks = []
     for p in range(1, levels + 1):
@@ -60,8 +67,7 @@ def random_stack(rng: np.random.Generator, n: int, levels: int, *, inequalities:
             else:
                 tasks.append(Task.equality(f"eq{p}.{j}", J, rhs, priority=p))
     if regularise:
-        tasks.append(Task.equality("regularisation", np.eye(n), np.zeros(n),
-                                   priority=levels + 1))
+        tasks.append(Task.equality("regularisation", np.eye(n), np.zeros(n), priority=levels + 1))
     return tasks
 
 
@@ -82,18 +88,23 @@ def exact_equality_costs(tasks: list[Task]) -> list[Fraction]:
         E = [[Fraction(v) for v in row] for t in tasks if t.priority == p for row in t.J]
         g = [Fraction(v) for t in tasks if t.priority == p for v in t.rhs]
         k = len(N[0]) if N else 0
-        r = [gi - sum(e * x for e, x in zip(row, x0, strict=True))
-             for row, gi in zip(E, g, strict=True)]
+        r = [
+            gi - sum(e * x for e, x in zip(row, x0, strict=True))
+            for row, gi in zip(E, g, strict=True)
+        ]
         if k:
             EN = _matmul(E, N)
             ENt = _transpose(EN)
-            z = _solve_consistent(_matmul(ENt, EN),
-                                  [sum(a * b for a, b in zip(col, r, strict=True)) for col in ENt])
+            z = _solve_consistent(
+                _matmul(ENt, EN), [sum(a * b for a, b in zip(col, r, strict=True)) for col in ENt]
+            )
             x0 = [x + sum(N[i][j] * z[j] for j in range(k)) for i, x in enumerate(x0)]
             B = _null_basis(EN, k)
             N = _matmul(N, B) if B else []
-        res = [sum(e * x for e, x in zip(row, x0, strict=True)) - gi for row, gi in zip(E, g,
-                                                                                         strict=True)]
+        res = [
+            sum(e * x for e, x in zip(row, x0, strict=True)) - gi
+            for row, gi in zip(E, g, strict=True)
+        ]
         costs.append(sum(v * v for v in res))
     return costs
 
@@ -152,8 +163,9 @@ class ReferenceFailed(RuntimeError):
     """The reference itself could not solve a level (the example is then skipped)."""
 
 
-def cvxpy_cascade_costs(tasks: list[Task], bounds=None, slack_weight: float = 1.0,
-                        tol: float = 1e-7) -> list[float]:
+def cvxpy_cascade_costs(
+    tasks: list[Task], bounds=None, slack_weight: float = 1.0, tol: float = 1e-7
+) -> list[float]:
     r"""Level costs of the strict hierarchy by a plain cvxpy cascade, independent of the package.
 
     Each level: :math:`\min \|E x - g\|^2 + \rho\|w\|^2` s.t. :math:`C x - w \le d`, the box,
@@ -198,8 +210,12 @@ def cvxpy_cascade_costs(tasks: list[Task], bounds=None, slack_weight: float = 1.
         problem = cp.Problem(cp.Minimize(cost), cons)
         for tolerance in (1e-12, 1e-9):
             try:
-                problem.solve(solver=cp.CLARABEL, tol_gap_abs=tolerance, tol_gap_rel=tolerance,
-                              tol_feas=tolerance)
+                problem.solve(
+                    solver=cp.CLARABEL,
+                    tol_gap_abs=tolerance,
+                    tol_gap_rel=tolerance,
+                    tol_feas=tolerance,
+                )
             except cp.error.SolverError:
                 continue
             if problem.status == cp.OPTIMAL:

@@ -15,13 +15,23 @@ from hypothesis import strategies as st
 
 from lexsdp_teach import Task
 
-PATTERNS = ("random", "repeat", "zero", "low_rank", "contradiction", "huge_rhs", "inf_rhs",
-            "near_parallel", "mixed_scale")
+PATTERNS = (
+    "random",
+    "repeat",
+    "zero",
+    "low_rank",
+    "contradiction",
+    "huge_rhs",
+    "inf_rhs",
+    "near_parallel",
+    "mixed_scale",
+)
 
 
 def _small_ints(draw, shape, low=-3, high=3) -> np.ndarray:
-    flat = draw(st.lists(st.integers(low, high), min_size=int(np.prod(shape)),
-                         max_size=int(np.prod(shape))))
+    flat = draw(
+        st.lists(st.integers(low, high), min_size=int(np.prod(shape)), max_size=int(np.prod(shape)))
+    )
     return np.array(flat, dtype=float).reshape(shape)
 
 

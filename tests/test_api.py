@@ -40,8 +40,7 @@ def test_unknown_option_lists_the_valid_ones():
         solve(STACK, method="lexqp", single_cone=True)
 
 
-@pytest.mark.parametrize("option", [{"slack_weight": 0.0}, {"slack_weight": np.nan},
-                                    {"tol": -1.0}])
+@pytest.mark.parametrize("option", [{"slack_weight": 0.0}, {"slack_weight": np.nan}, {"tol": -1.0}])
 def test_bad_option_values(option):
     with pytest.raises(MethodError):
         solve(STACK, method="lexqp", **option)
@@ -77,9 +76,11 @@ def test_infeasible_bounds(method):
 
 @pytest.mark.parametrize("backend", ["clarabel", "cvxpy"])
 def test_wqp_with_conflicting_hard_inequalities_is_infeasible(backend):
-    tasks = [Task.inequality("x <= -1", [1.0], [-1.0], priority=1),
-             Task.inequality("x >= 1", [-1.0], [-1.0], priority=2),
-             Task.equality("x = 0", [1.0], [0.0], priority=3)]
+    tasks = [
+        Task.inequality("x <= -1", [1.0], [-1.0], priority=1),
+        Task.inequality("x >= 1", [-1.0], [-1.0], priority=2),
+        Task.equality("x = 0", [1.0], [0.0], priority=3),
+    ]
     with pytest.raises(InfeasibleError, match="weighted QP is infeasible"):
         solve(tasks, method="wqp", backend=backend)
     # the strict hierarchy resolves the same conflict with slacks
@@ -119,8 +120,11 @@ def test_a_failing_backend_is_replaced_and_the_result_says_so(monkeypatch):
     from lexsdp_teach.backends import clarabel_
 
     good = solve(STACK, method="lexqp", shortcut=False)
-    monkeypatch.setattr(clarabel_, "solve_qp", lambda qp, **kw: BackendResult(
-        y=None, status="infeasible", raw_status="PrimalInfeasible"))
+    monkeypatch.setattr(
+        clarabel_,
+        "solve_qp",
+        lambda qp, **kw: BackendResult(y=None, status="infeasible", raw_status="PrimalInfeasible"),
+    )
     sol = solve(STACK, method="lexqp", shortcut=False)
     np.testing.assert_allclose(sol.x, good.x, atol=1e-8)
     assert sol.info["fallback_levels"] == [1, 2, 3]
@@ -168,24 +172,35 @@ def test_solve_wants_a_list_of_tasks(tasks):
         solve(tasks)
 
 
-@pytest.mark.parametrize("option", [{"sv_cutoff": np.nan}, {"sv_cutoff": -1.0},
-                                    {"damping": np.nan}, {"damping": "x"}])
+@pytest.mark.parametrize(
+    "option", [{"sv_cutoff": np.nan}, {"sv_cutoff": -1.0}, {"damping": np.nan}, {"damping": "x"}]
+)
 def test_bad_ls_options(option):
     with pytest.raises(MethodError):
         solve(STACK[1:], method="ls", **option)
 
 
-@pytest.mark.parametrize("option", [{"tol": np.nan}, {"slack_weight": -1.0},
-                                    {"solver_options": "fast"}])
+@pytest.mark.parametrize(
+    "option", [{"tol": np.nan}, {"slack_weight": -1.0}, {"solver_options": "fast"}]
+)
 def test_bad_cascade_options(option):
     with pytest.raises(MethodError):
         solve(STACK, method="lexqp", **option)
 
 
-@pytest.mark.parametrize("method, backend", [("lexqp", "clarabel"), ("lexqp", "cvxpy"),
-                                             ("lexsdp", "clarabel"), ("lexsdp", "cvxpy"),
-                                             ("lexsdp", "sdpa"), ("lexqp", "daqp"),
-                                             ("wqp", "clarabel"), ("wqp", "cvxpy")])
+@pytest.mark.parametrize(
+    "method, backend",
+    [
+        ("lexqp", "clarabel"),
+        ("lexqp", "cvxpy"),
+        ("lexsdp", "clarabel"),
+        ("lexsdp", "cvxpy"),
+        ("lexsdp", "sdpa"),
+        ("lexqp", "daqp"),
+        ("wqp", "clarabel"),
+        ("wqp", "cvxpy"),
+    ],
+)
 def test_unknown_solver_options_are_named_on_every_backend(method, backend):
     if not available_backends()[backend]:
         pytest.skip(f"{backend} not installed")
@@ -205,10 +220,11 @@ def test_a_kept_stack_gives_what_solve_gives_step_after_step():
     rng = np.random.default_rng(4)
     stack = Stack(method="lexqp", bounds=(-2.0, 2.0))
     for _ in range(3):
-        tasks = [Task.inequality("limit", rng.normal(size=(2, 3)), rng.normal(size=2),
-                                 priority=1),
-                 Task.equality("track", rng.normal(size=(2, 3)), rng.normal(size=2), priority=2),
-                 Task.equality("rest", np.eye(3), np.zeros(3), priority=3)]
+        tasks = [
+            Task.inequality("limit", rng.normal(size=(2, 3)), rng.normal(size=2), priority=1),
+            Task.equality("track", rng.normal(size=(2, 3)), rng.normal(size=2), priority=2),
+            Task.equality("rest", np.eye(3), np.zeros(3), priority=3),
+        ]
         kept = stack.solve(tasks)
         once = solve(tasks, method="lexqp", bounds=(-2.0, 2.0))
         np.testing.assert_allclose(kept.x, once.x, atol=1e-12)
@@ -217,8 +233,9 @@ def test_a_kept_stack_gives_what_solve_gives_step_after_step():
     tasks[1] = Task.equality("track", tasks[1].J, [1.0, -1.0], priority=2)
     np.testing.assert_allclose(stack.solve().x, solve(tasks, bounds=(-2.0, 2.0)).x, atol=1e-12)
     swapped = [t.with_priority(4 - t.priority) for t in tasks]  # another structure
-    np.testing.assert_allclose(stack.solve(swapped).x, solve(swapped, bounds=(-2.0, 2.0)).x,
-                               atol=1e-12)
+    np.testing.assert_allclose(
+        stack.solve(swapped).x, solve(swapped, bounds=(-2.0, 2.0)).x, atol=1e-12
+    )
     with pytest.raises(TaskError, match="shapes"):
         stack.update("track", rhs=[1.0])
     with pytest.raises(StackError, match="no task"):

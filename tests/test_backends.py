@@ -10,8 +10,11 @@ def test_registry():
         for method in methods:
             module = get_backend(name, method) if name != "sdpa" or _has("sdpap") else None
             if module is not None:
-                assert hasattr(module, "solve_qp") or hasattr(module, "solve_sdp") or hasattr(
-                    module, "solve_hierarchy")
+                assert (
+                    hasattr(module, "solve_qp")
+                    or hasattr(module, "solve_sdp")
+                    or hasattr(module, "solve_hierarchy")
+                )
 
 
 def test_unsupported_method_names_the_alternatives():

@@ -15,23 +15,30 @@ def _qp(L, m, C=None, d=None, E=None, g=None):
     L = np.atleast_2d(np.asarray(L, float))
     ny = L.shape[1]
     empty = np.zeros((0, ny))
-    return QPData(L=L, m=np.asarray(m, float),
-                  C=empty if C is None else np.atleast_2d(np.asarray(C, float)),
-                  d=np.zeros(0) if d is None else np.asarray(d, float),
-                  E=empty if E is None else np.atleast_2d(np.asarray(E, float)),
-                  g=np.zeros(0) if g is None else np.asarray(g, float), n_x=ny)
+    return QPData(
+        L=L,
+        m=np.asarray(m, float),
+        C=empty if C is None else np.atleast_2d(np.asarray(C, float)),
+        d=np.zeros(0) if d is None else np.asarray(d, float),
+        E=empty if E is None else np.atleast_2d(np.asarray(E, float)),
+        g=np.zeros(0) if g is None else np.asarray(g, float),
+        n_x=ny,
+    )
 
 
 def _level_problems(seed=0, n=10):
-    sol = solve(uam_like_stack(np.random.default_rng(seed), n=n), method="lexqp",
-                bounds=(-1.5, 1.5), keep_problems=True)
+    sol = solve(
+        uam_like_stack(np.random.default_rng(seed), n=n),
+        method="lexqp",
+        bounds=(-1.5, 1.5),
+        keep_problems=True,
+    )
     return [lv.problem for lv in sol.levels if lv.problem is not None]
 
 
 def test_qp_answer_and_status():
     # min (y0 - 2)^2 + (y1 - 1)^2  s.t. y0 + y1 <= 2, y0 - y1 == 0  ->  y = (1, 1)
-    res = clarabel_.solve_qp(_qp(np.eye(2), [2.0, 1.0], [[1.0, 1.0]], [2.0], [[1.0, -1.0]],
-                                 [0.0]))
+    res = clarabel_.solve_qp(_qp(np.eye(2), [2.0, 1.0], [[1.0, 1.0]], [2.0], [[1.0, -1.0]], [0.0]))
     assert res.status == "solved" and res.ok
     np.testing.assert_allclose(res.y, [1.0, 1.0], atol=1e-8)
     unconstrained = clarabel_.solve_qp(_qp(np.eye(2), [2.0, 1.0]))
@@ -53,8 +60,9 @@ def test_infeasible_and_stopped_early_are_mapped():
     infeasible = _qp(np.eye(2), [0.0, 0.0], [[1.0, 0.0], [-1.0, 0.0]], [-1.0, -1.0])
     res = clarabel_.solve_qp(infeasible)
     assert res.status == "infeasible" and not res.ok
-    stopped = clarabel_.solve_qp(_qp(np.eye(2), [2.0, 1.0], [[1.0, 1.0]], [2.0]),
-                                 solver_options={"max_iter": 1})
+    stopped = clarabel_.solve_qp(
+        _qp(np.eye(2), [2.0, 1.0], [[1.0, 1.0]], [2.0]), solver_options={"max_iter": 1}
+    )
     assert stopped.status == "inaccurate" and stopped.usable and not stopped.ok
     with pytest.raises(ValueError, match="no setting"):
         clarabel_.solve_qp(infeasible, solver_options={"bogus": 1})
@@ -119,8 +127,9 @@ def test_sdp_levels_match_the_qp(single_cone):
 def test_sdp_clique_merging_can_be_chosen():
     sdp = qp_to_sdp(_qp(np.eye(2), [2.0, 1.0], [[1.0, 1.0]], [2.0]))
     a = clarabel_.solve_sdp(sdp)
-    b = clarabel_.solve_sdp(sdp, solver_options={
-        "chordal_decomposition_merge_method": "clique_graph"})
+    b = clarabel_.solve_sdp(
+        sdp, solver_options={"chordal_decomposition_merge_method": "clique_graph"}
+    )
     np.testing.assert_allclose(a.y[:2], [1.5, 0.5], atol=1e-5)
     np.testing.assert_allclose(a.y, b.y, atol=1e-6)
 
@@ -145,6 +154,7 @@ def test_benchmark_stacks_agree():
         ref = solve(tasks, method="lexqp", backend="daqp", bounds=bounds).x
         for method in ("lexqp", "lexsdp"):
             for eliminate in (True, False):
-                x = solve(tasks, method=method, backend="clarabel", bounds=bounds,
-                          eliminate=eliminate).x
+                x = solve(
+                    tasks, method=method, backend="clarabel", bounds=bounds, eliminate=eliminate
+                ).x
                 np.testing.assert_allclose(x, ref, atol=TOL)

@@ -10,9 +10,15 @@ TOL = 1e-6
 
 
 def _qp(rng, ny=3, p=4, q=6, t=1):
-    return QPData(L=rng.normal(size=(p, ny)), m=rng.normal(size=p),
-                  C=np.vstack([np.eye(ny), -np.eye(ny)])[:q], d=rng.uniform(0.1, 1.0, q),
-                  E=rng.normal(size=(t, ny)), g=rng.normal(size=t) * 0.1, n_x=ny)
+    return QPData(
+        L=rng.normal(size=(p, ny)),
+        m=rng.normal(size=p),
+        C=np.vstack([np.eye(ny), -np.eye(ny)])[:q],
+        d=rng.uniform(0.1, 1.0, q),
+        E=rng.normal(size=(t, ny)),
+        g=rng.normal(size=t) * 0.1,
+        n_x=ny,
+    )
 
 
 def _readable(model):
@@ -35,8 +41,12 @@ def test_parametrised_qp_matches_the_readable_model_and_is_kept_by_shape():
 
 
 def test_parametrised_sdp_matches_the_readable_model():
-    problems = solve(uam_like_stack(np.random.default_rng(2), n=4), method="lexsdp",
-                     bounds=(-1.0, 1.0), keep_problems=True)
+    problems = solve(
+        uam_like_stack(np.random.default_rng(2), n=4),
+        method="lexsdp",
+        bounds=(-1.0, 1.0),
+        keep_problems=True,
+    )
     for lv in problems.levels:
         if lv.problem is None:
             continue
@@ -82,8 +92,9 @@ def test_uam_like_stack_through_cvxpy_twice():
     tasks = uam_like_stack(rng)
     first = solve(tasks, method="lexqp", backend="cvxpy", bounds=(-2.0, 2.0))
     size = cvxpy_.cache_info()["size"]
-    nudged = [Task(t.name, t.J, t.rhs + 1e-3 * rng.normal(size=t.rows), t.kind, t.priority)
-              for t in tasks]
+    nudged = [
+        Task(t.name, t.J, t.rhs + 1e-3 * rng.normal(size=t.rows), t.kind, t.priority) for t in tasks
+    ]
     second = solve(nudged, method="lexqp", backend="cvxpy", bounds=(-2.0, 2.0))
     ref = solve(nudged, method="lexqp", backend="daqp", bounds=(-2.0, 2.0))
     np.testing.assert_allclose(second.x, ref.x, atol=TOL)

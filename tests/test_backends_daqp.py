@@ -59,8 +59,10 @@ def test_agrees_on_the_benchmark_stacks(n):
 def test_rows_of_different_norms_count_as_in_the_least_squares_level():
     """x1 = 1 and 10 x1 = 30 at one level: the least-squares answer weights the second row
     100 times, x1 = 301/101; DAQP's own normalisation would give 2 (both rows alike)."""
-    tasks = [Task.equality("two rows", [[1.0, 0.0], [10.0, 0.0]], [1.0, 30.0], priority=1),
-             Task.equality("rest", np.eye(2), [0.0, 5.0], priority=2)]
+    tasks = [
+        Task.equality("two rows", [[1.0, 0.0], [10.0, 0.0]], [1.0, 30.0], priority=1),
+        Task.equality("rest", np.eye(2), [0.0, 5.0], priority=2),
+    ]
     sol = solve(tasks, method="lexqp", backend="daqp")
     np.testing.assert_allclose(sol.x, [301 / 101, 5.0], atol=1e-7)
 
@@ -69,9 +71,11 @@ def test_rows_of_different_norms_count_as_in_the_least_squares_level():
 def test_slack_weight_is_honoured(rho):
     """x = 1 (equality) against x <= 0 (inequality) at one level: min (x-1)^2 + rho w^2 with
     w = max(x, 0) gives x = 1 / (1 + rho)."""
-    tasks = [Task.equality("x = 1", [1.0, 0.0], [1.0], priority=1),
-             Task.inequality("x <= 0", [1.0, 0.0], [0.0], priority=1),
-             Task.equality("rest", np.eye(2), np.zeros(2), priority=2)]
+    tasks = [
+        Task.equality("x = 1", [1.0, 0.0], [1.0], priority=1),
+        Task.inequality("x <= 0", [1.0, 0.0], [0.0], priority=1),
+        Task.equality("rest", np.eye(2), np.zeros(2), priority=2),
+    ]
     sol = solve(tasks, method="lexqp", backend="daqp", slack_weight=rho)
     np.testing.assert_allclose(sol.x, [1 / (1 + rho), 0.0], atol=1e-7)
     np.testing.assert_allclose(sol.level(1).slacks["x <= 0"], [1 / (1 + rho)], atol=1e-7)
@@ -84,8 +88,10 @@ def test_slack_weight_agrees_with_the_cascade(rho):
 
 
 def test_bounds_hold_at_every_level():
-    tasks = [Task.equality("far", [[1.0, 1.0, 0.0]], [10.0], priority=1),
-             Task.equality("rest", np.eye(3), np.zeros(3), priority=2)]
+    tasks = [
+        Task.equality("far", [[1.0, 1.0, 0.0]], [10.0], priority=1),
+        Task.equality("rest", np.eye(3), np.zeros(3), priority=2),
+    ]
     sol, _ = _agree(tasks, bounds=(-1.0, [2.0, 3.0, 1.0]))
     np.testing.assert_allclose(sol.x, [2.0, 3.0, 0.0], atol=1e-7)
 
@@ -114,8 +120,10 @@ def test_lazy_records_can_be_assigned():
 
 
 def test_a_row_of_zeros_is_reported_not_solved():
-    tasks = [Task.equality("constant", [[0.0, 0.0], [1.0, 0.0]], [2.0, 1.0], priority=1),
-             Task.equality("rest", np.eye(2), [0.0, 3.0], priority=2)]
+    tasks = [
+        Task.equality("constant", [[0.0, 0.0], [1.0, 0.0]], [2.0, 1.0], priority=1),
+        Task.equality("rest", np.eye(2), [0.0, 3.0], priority=2),
+    ]
     sol = solve(tasks, method="lexqp", backend="daqp")
     np.testing.assert_allclose(sol.x, [1.0, 3.0], atol=1e-7)
     np.testing.assert_allclose(sol.residual("constant"), [-2.0, 0.0], atol=1e-7)
@@ -157,8 +165,9 @@ class _FakeModel:
         return np.full(3, 0.123), 0.0, flag, {"iterations": 1, "solve_time": 0.0}
 
 
-@pytest.mark.parametrize("flag, status", [(-4, "ITERLIMIT"), (3, "LEVEL_FAILED"),
-                                          (-1, "INFEASIBLE")])
+@pytest.mark.parametrize(
+    "flag, status", [(-4, "ITERLIMIT"), (3, "LEVEL_FAILED"), (-1, "INFEASIBLE")]
+)
 def test_a_failed_hierarchy_falls_back_to_the_cascade_and_says_so(monkeypatch, flag, status):
     """A soft-weighted hierarchy that fails (or claims infeasibility: inequality tasks are soft,
     so it cannot be) is no answer: every level is solved by the cascade instead."""
@@ -222,14 +231,17 @@ def test_uam_mission_damped_last_level_is_certified_not_daqps_raw_point():
     run = scenario.run(duration=2.05, backend="daqp", progress=False)
     k = int(np.argmin(np.abs(run.t_steps - 2.0)))
     table = {task.name: run.priorities[task.name][k] for task in scenario.tasks}
-    scenario.manager.mode = "manipulation" if table["ee_pose"] < table["platform_pose"] \
-        else "navigation"
+    scenario.manager.mode = (
+        "manipulation" if table["ee_pose"] < table["platform_pose"] else "navigation"
+    )
     for name, columns in scenario.manager.columns().items():
         scenario.task(name).columns = columns
     state = State(scenario.robot, run.q[k], run.qd[k])
-    tasks = [task.build(state, run.t[k], priority=int(table[task.name]), dt=scenario.dt)
-             for task in scenario.tasks if table[task.name] is not None
-             and np.isfinite(table[task.name])]
+    tasks = [
+        task.build(state, run.t[k], priority=int(table[task.name]), dt=scenario.dt)
+        for task in scenario.tasks
+        if table[task.name] is not None and np.isfinite(table[task.name])
+    ]
     n = tasks[0].n
     raw = daqp_.solve_hierarchy(group_levels(tasks), n, check_bounds(scenario.bounds, n))
     last = [t for t in tasks if t.priority == max(t.priority for t in tasks)]

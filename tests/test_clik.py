@@ -43,8 +43,9 @@ def test_per_coordinate_gains_are_diagonal_matrices():
     np.testing.assert_allclose(k_p, np.diag([7.0, 30.25]))
     matrix = error_state_matrix([1.0, 5.5], [7.0, 5.5])
     assert matrix.shape == (4, 4)
-    np.testing.assert_allclose(np.sort(np.linalg.eigvals(matrix).real),
-                               [-7.0, -5.5, -5.5, -1.0], atol=1e-6)
+    np.testing.assert_allclose(
+        np.sort(np.linalg.eigvals(matrix).real), [-7.0, -5.5, -5.5, -1.0], atol=1e-6
+    )
     l1, l2 = poles_from_gains(np.diag([8.0, 11.0]), np.diag([3.0, 30.25]))
     np.testing.assert_allclose(l1 * l2, [3.0, 30.25])
     np.testing.assert_allclose(l1 + l2, [8.0, 11.0])
@@ -71,8 +72,9 @@ def test_error_response_matches_numerical_simulation(l1, l2):
         e, e_dot = state[:2], state[2:]
         return np.concatenate([e_dot, -k_d * e_dot - k_p * e])
 
-    solution = solve_ivp(dynamics, (0, 3.0), np.concatenate([e0, ed0]), t_eval=times,
-                         rtol=1e-10, atol=1e-12)
+    solution = solve_ivp(
+        dynamics, (0, 3.0), np.concatenate([e0, ed0]), t_eval=times, rtol=1e-10, atol=1e-12
+    )
     error, rate = error_response(e0, ed0, l1, l2, times, return_rate=True)
     assert error.shape == (31, 2)
     np.testing.assert_allclose(error, solution.y[:2].T, atol=1e-7)
@@ -94,27 +96,32 @@ def test_reference_acceleration_imposes_error_dynamics():
     sigma = arm.position(q)[:2]
     sigma_d, sigma_d_dot, sigma_d_ddot = np.array([1.0, 0.2]), np.array([0.1, -0.2]), np.zeros(2)
     k_d, k_p = gains_from_poles([1.0, 5.5], [7.0, 5.5])
-    rhs = reference_acceleration(jac, jac_dot, qd, sigma, sigma_d, sigma_d_dot, sigma_d_ddot,
-                                 k_d, k_p)
+    rhs = reference_acceleration(
+        jac, jac_dot, qd, sigma, sigma_d, sigma_d_dot, sigma_d_ddot, k_d, k_p
+    )
     qdd = np.linalg.lstsq(jac, rhs, rcond=None)[0]
     e, e_dot = sigma_d - sigma, sigma_d_dot - jac @ qd
     e_ddot = sigma_d_ddot - (jac_dot @ qd + jac @ qdd)
     np.testing.assert_allclose(e_ddot + k_d @ e_dot + k_p @ e, 0.0, atol=1e-12)
     # Gains given as per-coordinate vectors mean the same diagonal matrices.
-    same = reference_acceleration(jac, jac_dot, qd, sigma, sigma_d, sigma_d_dot, sigma_d_ddot,
-                                  [8.0, 11.0], [7.0, 30.25])
+    same = reference_acceleration(
+        jac, jac_dot, qd, sigma, sigma_d, sigma_d_dot, sigma_d_ddot, [8.0, 11.0], [7.0, 30.25]
+    )
     np.testing.assert_allclose(same, rhs)
     with pytest.raises(TaskError, match="K_D"):
-        reference_acceleration(jac, jac_dot, qd, sigma, sigma_d, sigma_d_dot, sigma_d_ddot,
-                               np.ones(3), 1.0)
+        reference_acceleration(
+            jac, jac_dot, qd, sigma, sigma_d, sigma_d_dot, sigma_d_ddot, np.ones(3), 1.0
+        )
     with pytest.raises(TaskError, match="q_dot"):
-        reference_acceleration(jac, jac_dot, qd[:3], sigma, sigma_d, sigma_d_dot, sigma_d_ddot,
-                               1.0, 1.0)
+        reference_acceleration(
+            jac, jac_dot, qd[:3], sigma, sigma_d, sigma_d_dot, sigma_d_ddot, 1.0, 1.0
+        )
 
 
 def test_velocity_reference():
-    np.testing.assert_allclose(velocity_reference([1.0, 0.0], [2.0, 1.0], [0.5, 0.0], 2.0),
-                               [2.5, 2.0])
+    np.testing.assert_allclose(
+        velocity_reference([1.0, 0.0], [2.0, 1.0], [0.5, 0.0], 2.0), [2.5, 2.0]
+    )
 
 
 def test_integrate_reproduces_63_and_constant_acceleration_exactly():

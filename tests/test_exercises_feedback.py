@@ -29,7 +29,8 @@ def test_feedback_prints_verdict_problems_and_notes(capsys):
     fb.fail("wrong", "try this")
     assert not fb.done()
     assert capsys.readouterr().out == (
-        "[ex] Not yet.\n  - wrong\n    Hint: try this\n  * a remark\n")
+        "[ex] Not yet.\n  - wrong\n    Hint: try this\n  * a remark\n"
+    )
 
 
 def test_as_array_and_close():
@@ -127,8 +128,11 @@ def test_compare_accepts_the_reference_within_tolerance():
 )
 def test_compare_names_the_mistake(answer, expected):
     fb = Feedback("ex")
-    mistakes = [(-REF, "the sign is wrong", "flip it"), (2 * REF, "twice too large", None),
-                (2 * REF, "never reached", None)]
+    mistakes = [
+        (-REF, "the sign is wrong", "flip it"),
+        (2 * REF, "twice too large", None),
+        (2 * REF, "never reached", None),
+    ]
     assert not compare(fb, answer, REF, "J", mistakes, ("no idea", "look again"))
     assert expected in text(fb)
     assert len(fb.problems) == 1
@@ -148,8 +152,10 @@ def test_compare_without_otherwise_leaves_the_diagnosis_to_the_caller():
 
 
 def right_tasks():
-    return [Task.equality("a", [[1.0, 0.0]], [1.0], priority=1),
-            Task.inequality("b", [[0.0, 1.0]], [2.0], priority=2)]
+    return [
+        Task.equality("a", [[1.0, 0.0]], [1.0], priority=1),
+        Task.inequality("b", [[0.0, 1.0]], [2.0], priority=2),
+    ]
 
 
 def test_task_list_accepts_lists_and_one_task():
@@ -168,8 +174,10 @@ def test_task_list_accepts_lists_and_one_task():
         (5, "the answer is a int, not a list of Task objects"),
         ([], "the list must hold Task objects only"),
         ([Task.equality("a", [[1.0, 0.0]], [1.0]), "b"], "the list must hold Task objects"),
-        ([Task.equality("a", [[1.0, 0.0, 0.0]], [1.0])],
-         "task 'a' has 3 columns, expected 2 (one per unknown)"),
+        (
+            [Task.equality("a", [[1.0, 0.0, 0.0]], [1.0])],
+            "task 'a' has 3 columns, expected 2 (one per unknown)",
+        ),
     ],
 )
 def test_task_list_failures(tasks, expected):
@@ -184,29 +192,32 @@ NAMES = ("obstacle", "position")
 def test_priority_table_accepts_integers_and_drops_optional_names():
     fb = Feedback("ex")
     table = {"obstacle": 1, "position": np.int64(2), "extra": 3}
-    assert priority_table(fb, table, NAMES, optional=["extra"]) == {"obstacle": 1,
-                                                                   "position": 2}
+    assert priority_table(fb, table, NAMES, optional=["extra"]) == {"obstacle": 1, "position": 2}
     assert fb.ok
 
 
 @pytest.mark.parametrize(
     ("table", "expected"),
     [
-        (None, "no answer yet\n    Hint: give a dict task name -> priority; the names are "
-               "['obstacle', 'position']"),
+        (
+            None,
+            "no answer yet\n    Hint: give a dict task name -> priority; the names are "
+            "['obstacle', 'position']",
+        ),
         ([1, 2], "the answer is a list, not a dict"),
         ({"obstacle": 1}, "missing tasks ['position']\n    Hint: the names are"),
         ({"obstacle": 1, "position": 2, "speed": 3}, "unknown tasks ['speed']"),
         ({"obstacle": 1, "position": 0}, "priorities of ['position'] are not positive integers"),
-        ({"obstacle": True, "position": 1.0},
-         "priorities of ['obstacle', 'position'] are not positive integers"),
+        (
+            {"obstacle": True, "position": 1.0},
+            "priorities of ['obstacle', 'position'] are not positive integers",
+        ),
     ],
 )
 def test_priority_table_failures(table, expected):
     fb = Feedback("ex")
     assert priority_table(fb, table, NAMES) is None
     assert expected in text(fb)
-
 
 
 def test_verdict_is_a_quiet_bool(capsys):
@@ -229,12 +240,15 @@ def test_call_own_refuses_the_package_implementation():
 
     renamed = solve
     fb = Feedback("t")
-    out = call_own(fb, lambda: renamed([Task.equality("a", [[1.0]], [2.0])]).x,
-                   forbidden=[solve])
+    out = call_own(fb, lambda: renamed([Task.equality("a", [[1.0]], [2.0])]).x, forbidden=[solve])
     assert out is None and "calls the package's solve" in fb.problems[0]
     fb = Feedback("t")
-    out = call_own(fb, lambda q: PlanarArm([1.0, 1.0]).planar_jacobian(q), np.zeros(2),
-                   forbidden=[PlanarArm.planar_jacobian])
+    out = call_own(
+        fb,
+        lambda q: PlanarArm([1.0, 1.0]).planar_jacobian(q),
+        np.zeros(2),
+        forbidden=[PlanarArm.planar_jacobian],
+    )
     assert out is None and "PlanarArm.planar_jacobian" in fb.problems[0]
     fb = Feedback("t")
     assert call_own(fb, lambda q: 2 * q, 3.0, forbidden=[solve]) == 6.0 and fb.ok

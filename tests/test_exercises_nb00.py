@@ -16,9 +16,13 @@ from lexsdp_teach.robots.base import ChainLink, Robot
 def rail_jacobian(q, l1, l2):
     _, q1, q2 = q
     s1, c1, s12, c12 = np.sin(q1), np.cos(q1), np.sin(q1 + q2), np.cos(q1 + q2)
-    return np.array([[1.0, -l1 * s1 - l2 * s12, -l2 * s12],
-                     [0.0, l1 * c1 + l2 * c12, l2 * c12],
-                     [0.0, 1.0, 1.0]])
+    return np.array(
+        [
+            [1.0, -l1 * s1 - l2 * s12, -l2 * s12],
+            [0.0, l1 * c1 + l2 * c12, l2 * c12],
+            [0.0, 1.0, 1.0],
+        ]
+    )
 
 
 def numbers_in(text):
@@ -33,8 +37,10 @@ def test_rail_jacobian_right(capsys):
 def test_rail_jacobian_matches_finite_differences():
     q, l1, l2 = np.array([0.2, 0.7, -1.1]), 0.5, 0.4
     h = 1e-6
-    cols = [(ex.rail_arm_tip(q + h * e, l1, l2) - ex.rail_arm_tip(q - h * e, l1, l2)) / (2 * h)
-            for e in np.eye(3)]
+    cols = [
+        (ex.rail_arm_tip(q + h * e, l1, l2) - ex.rail_arm_tip(q - h * e, l1, l2)) / (2 * h)
+        for e in np.eye(3)
+    ]
     assert np.allclose(np.column_stack(cols), rail_jacobian(q, l1, l2), atol=1e-8)
 
 
@@ -43,8 +49,10 @@ def test_rail_jacobian_matches_finite_differences():
     [
         (lambda q, l1, l2: rail_jacobian(q, l1, l2).T, "transpose"),
         (lambda q, l1, l2: rail_jacobian(q, l1, l2)[:2], "rotation row"),
-        (lambda q, l1, l2: rail_jacobian(q, l1, l2) + np.outer([0, 0, 1], [1, 0, 0]),
-         "does not turn"),
+        (
+            lambda q, l1, l2: rail_jacobian(q, l1, l2) + np.outer([0, 0, 1], [1, 0, 0]),
+            "does not turn",
+        ),
         (lambda q, l1, l2: rail_jacobian(q, l1, l2) - np.outer([1, 0, 0], [1, 0, 0]), "rail"),
         (lambda q, l1, l2: rail_jacobian(q, l1, l2) * np.array([1, 1, 0.5]), "column(s) of q2"),
         (lambda q, l1, l2: rail_jacobian([0.3, 0.4, 1.1], l1, l2), "position rows"),
@@ -76,8 +84,7 @@ def test_rail_jacobian_feedback_never_shows_the_expected_matrix(capsys):
 
 def free_dof(jacobians):
     n = jacobians[0].shape[1]
-    return [n - np.linalg.matrix_rank(np.vstack(jacobians[: k + 1]))
-            for k in range(len(jacobians))]
+    return [n - np.linalg.matrix_rank(np.vstack(jacobians[: k + 1])) for k in range(len(jacobians))]
 
 
 def test_free_dof_right(capsys):
@@ -100,7 +107,7 @@ def test_free_dof_wrong(capsys):
     assert "one by one" in capsys.readouterr().out
     assert not ex.check_free_dof(lambda js: free_dof(js)[:-1])
     assert "one count per level" in capsys.readouterr().out
-    assert not ex.check_free_dof(lambda js: [1, 0, 0])             # the rail arm's, copied
+    assert not ex.check_free_dof(lambda js: [1, 0, 0])  # the rail arm's, copied
     assert "Not yet" in capsys.readouterr().out
     assert not ex.check_free_dof(None)
     assert "no answer yet" in capsys.readouterr().out
@@ -108,8 +115,10 @@ def test_free_dof_wrong(capsys):
 
 def test_free_dof_refuses_the_package_solver(capsys):
     def with_solver(jacobians):
-        tasks = [Task.equality(f"t{i}", J, np.zeros(J.shape[0]), priority=i + 1)
-                 for i, J in enumerate(jacobians)]
+        tasks = [
+            Task.equality(f"t{i}", J, np.zeros(J.shape[0]), priority=i + 1)
+            for i, J in enumerate(jacobians)
+        ]
         return [lv.dof_after for lv in solve(tasks, method="ls").levels]
 
     assert not ex.check_free_dof(with_solver)
@@ -118,9 +127,11 @@ def test_free_dof_refuses_the_package_solver(capsys):
 
 def right_stack(q, lengths, v_des, rail_speed):
     J = rail_jacobian(q, *lengths)
-    return [Task.equality("tip", J[:2], v_des, priority=1),
-            Task.equality("rail", [[1.0, 0.0, 0.0]], [rail_speed], priority=2),
-            Task.equality("elbow", [[0.0, 0.0, 1.0]], [0.0], priority=3)]
+    return [
+        Task.equality("tip", J[:2], v_des, priority=1),
+        Task.equality("rail", [[1.0, 0.0, 0.0]], [rail_speed], priority=2),
+        Task.equality("elbow", [[0.0, 0.0, 1.0]], [0.0], priority=3),
+    ]
 
 
 def test_stack_right(capsys):
@@ -131,9 +142,11 @@ def test_stack_right(capsys):
 def test_stack_right_with_scaled_rows_and_other_priority_numbers():
     def scaled(q, lengths, v_des, rail_speed):
         tip, _, _ = right_stack(q, lengths, v_des, rail_speed)
-        return [tip.with_priority(2),
-                Task.equality("rail", [[2.0, 0.0, 0.0]], [2 * rail_speed], priority=5),
-                Task.equality("elbow", [[0.0, 0.0, -1.0]], [0.0], priority=9)]
+        return [
+            tip.with_priority(2),
+            Task.equality("rail", [[2.0, 0.0, 0.0]], [2 * rail_speed], priority=5),
+            Task.equality("elbow", [[0.0, 0.0, -1.0]], [0.0], priority=9),
+        ]
 
     assert ex.check_rail_stack(scaled)
 
@@ -141,8 +154,8 @@ def test_stack_right_with_scaled_rows_and_other_priority_numbers():
 def reorder(p_tip, p_rail, p_elbow):
     def stack(*args):
         tip, rail, elbow = right_stack(*args)
-        return [tip.with_priority(p_tip), rail.with_priority(p_rail),
-                elbow.with_priority(p_elbow)]
+        return [tip.with_priority(p_tip), rail.with_priority(p_rail), elbow.with_priority(p_elbow)]
+
     return stack
 
 
@@ -207,8 +220,12 @@ def test_the_checkers_own_references_are_refused(capsys):
     assert "_free_dof" in capsys.readouterr().out
     assert not ex.check_rail_stack(ex._reference_stack)
     assert "_reference_stack" in capsys.readouterr().out
-    assert not ex.check_rail_stack(lambda q, L, v, s: [
-        Task.equality("tip", ex._jacobian(q, *L)[:2], v, priority=1), *right_stack(q, L, v, s)[1:]])
+    assert not ex.check_rail_stack(
+        lambda q, L, v, s: [
+            Task.equality("tip", ex._jacobian(q, *L)[:2], v, priority=1),
+            *right_stack(q, L, v, s)[1:],
+        ]
+    )
     assert "_jacobian" in capsys.readouterr().out
 
 
@@ -241,10 +258,14 @@ def test_free_dof_by_projection(capsys):
 def test_rail_jacobian_by_finite_differences_is_refused(capsys):
     """The exercise asks for the derivatives; central differences of ex.rail_arm_tip are the
     check, and agree only to about 1e-10."""
+
     def by_differences(q, l1, l2, h=1e-6):
-        return np.column_stack([(ex.rail_arm_tip(q + h * e, l1, l2)
-                                 - ex.rail_arm_tip(q - h * e, l1, l2)) / (2 * h)
-                                for e in np.eye(3)])
+        return np.column_stack(
+            [
+                (ex.rail_arm_tip(q + h * e, l1, l2) - ex.rail_arm_tip(q - h * e, l1, l2)) / (2 * h)
+                for e in np.eye(3)
+            ]
+        )
 
     assert not ex.check_rail_arm_jacobian(by_differences)
     assert "finite differences" in capsys.readouterr().out

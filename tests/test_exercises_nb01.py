@@ -54,10 +54,9 @@ def test_jacobian3_right(capsys):
         (lambda q, lengths: jacobian3(q, lengths).T, "transpose"),
         (lambda q, lengths: jacobian3(q, lengths)[:2], "rotation row"),
         (lambda q, lengths: -jacobian3(q, lengths) + np.outer([0, 0, 2], [1, 1, 1]), "wrong sign"),
-        (lambda q, lengths: jacobian3(q, lengths) - np.outer([0, 0, 1], [0, 0, 1]),
-         "its own rate"),
+        (lambda q, lengths: jacobian3(q, lengths) - np.outer([0, 0, 1], [0, 0, 1]), "its own rate"),
         (lambda q, lengths: jacobian3(q, lengths)[:, [0, 1, 1]], "joint(s) 3"),
-        (lambda q, lengths: jacobian3([0.3, -0.7, 1.1], lengths), "are wrong"),   # copied
+        (lambda q, lengths: jacobian3([0.3, -0.7, 1.1], lengths), "are wrong"),  # copied
         (lambda q, lengths: np.zeros((2, 2)), "expected (3, 3)"),
         (lambda q, lengths: None, "None"),
     ],
@@ -101,7 +100,7 @@ def test_manipulability(capsys):
     assert "J_v J_v^T (2 x 2)" in capsys.readouterr().out
     assert not ex.check_manipulability(lambda q, lengths: [1.0, 2.0])
     assert "one scalar" in capsys.readouterr().out
-    assert not ex.check_manipulability(lambda q, lengths: 0.713)          # a copied number
+    assert not ex.check_manipulability(lambda q, lengths: 0.713)  # a copied number
     out = capsys.readouterr().out
     assert "Not yet" in out
 
@@ -139,19 +138,24 @@ def test_is_singular_right(capsys):
     assert ex.check_is_singular(is_singular)
     assert "Correct" in capsys.readouterr().out
     assert ex.check_is_singular(
-        lambda q, L: np.linalg.matrix_rank(jacobian3(q, L)[:2], tol=1e-9) < 2)
+        lambda q, L: np.linalg.matrix_rank(jacobian3(q, L)[:2], tol=1e-9) < 2
+    )
 
 
 @pytest.mark.parametrize(
     ("answer", "expected"),
     [
-        (lambda q, L: bool(np.linalg.det(jacobian3(q, L)[:2] @ jacobian3(q, L)[:2].T) == 0.0),
-         "regular"),
+        (
+            lambda q, L: bool(np.linalg.det(jacobian3(q, L)[:2] @ jacobian3(q, L)[:2].T) == 0.0),
+            "regular",
+        ),
         (lambda q, L: bool(abs(np.linalg.det(jacobian3(q, L))) < 1e-9), "full 3 x 3"),
-        (lambda q, L: bool(np.linalg.svd(jacobian3(q, L)[:2], compute_uv=False)[-1] < 0.03),
-         "too loose"),
+        (
+            lambda q, L: bool(np.linalg.svd(jacobian3(q, L)[:2], compute_uv=False)[-1] < 0.03),
+            "too loose",
+        ),
         (lambda q, L: np.linalg.svd(jacobian3(q, L)[:2], compute_uv=False)[-1], "not True"),
-        (lambda q, L: [True, True, False, False, True, False], "not True"),   # a copied list
+        (lambda q, L: [True, True, False, False, True, False], "not True"),  # a copied list
     ],
 )
 def test_is_singular_wrong(answer, expected, capsys):
@@ -211,13 +215,15 @@ def test_the_checkers_own_reference_is_refused(capsys):
     assert not ex.check_manipulability(manipulability_from_reference)
     assert "_jacobian3" in capsys.readouterr().out
     assert not ex.check_is_singular(
-        lambda q, L: np.linalg.svd(ex._jacobian3(q, L)[:2], compute_uv=False)[-1] < 1e-9)
+        lambda q, L: np.linalg.svd(ex._jacobian3(q, L)[:2], compute_uv=False)[-1] < 1e-9
+    )
     assert "_jacobian3" in capsys.readouterr().out
 
 
 def test_is_singular_on_the_manipulability_names_its_round_off(capsys):
     """sqrt(det(J_v J_v^T)) carries a round-off of about 1e-8, so a 1e-9 test on it calls
     lined-up arms regular; the hint says why."""
+
     def by_manipulability(q, lengths):
         Jv = jacobian3(q, lengths)[:2]
         return bool(np.sqrt(abs(np.linalg.det(Jv @ Jv.T))) < 1e-12)
@@ -230,12 +236,17 @@ def test_is_singular_on_the_manipulability_names_its_round_off(capsys):
 def test_jacobian3_by_finite_differences_is_refused(capsys):
     def tip_pose(q, lengths):
         angles = np.cumsum(q)
-        return np.array([np.sum(lengths * np.cos(angles)), np.sum(lengths * np.sin(angles)),
-                         angles[-1]])
+        return np.array(
+            [np.sum(lengths * np.cos(angles)), np.sum(lengths * np.sin(angles)), angles[-1]]
+        )
 
     def by_differences(q, lengths, h=1e-6):
-        return np.column_stack([(tip_pose(q + h * e, lengths) - tip_pose(q - h * e, lengths))
-                                / (2 * h) for e in np.eye(3)])
+        return np.column_stack(
+            [
+                (tip_pose(q + h * e, lengths) - tip_pose(q - h * e, lengths)) / (2 * h)
+                for e in np.eye(3)
+            ]
+        )
 
     assert not ex.check_jacobian3(by_differences)
     assert "finite differences" in capsys.readouterr().out

@@ -204,6 +204,7 @@ def test_the_checkers_own_reference_is_refused(capsys):
 def test_n_level_right_on_every_draw(capsys):
     """The stacks are drawn anew at each call (one of them repeats a row of level 1 at level 3):
     the hierarchy passes every time, in the thesis's form P_i = P_(i-1) P'_i as well."""
+
     def thesis_form(pairs):
         n = pairs[0][0].shape[1]
         x, P = np.zeros(n), np.eye(n)

@@ -15,8 +15,9 @@ from lexsdp_teach.tasks import group_levels
 def test_normalisation_right(capsys):
     assert ex.check_normalisation(lambda J: np.linalg.norm(2 * J.T @ J, 2))
     assert "Correct" in capsys.readouterr().out
-    assert ex.check_normalisation(lambda J: np.sqrt(np.linalg.eigvalsh((2 * J.T @ J) @
-                                                                       (2 * J.T @ J)).max()))
+    assert ex.check_normalisation(
+        lambda J: np.sqrt(np.linalg.eigvalsh((2 * J.T @ J) @ (2 * J.T @ J)).max())
+    )
 
 
 @pytest.mark.parametrize(
@@ -27,7 +28,7 @@ def test_normalisation_right(capsys):
         (lambda J: np.linalg.norm(2 * J.T @ J), "Frobenius"),
         (lambda J: np.linalg.norm(2 * J.T @ J, 2) ** 2, "square root"),
         (lambda J: 2 * J.T @ J, "expected one"),
-        (lambda J: 18.0, "your h is wrong"),                     # a copied number
+        (lambda J: 18.0, "your h is wrong"),  # a copied number
         (lambda J: None, "None"),
     ],
 )
@@ -57,19 +58,28 @@ def band(name, J, lower, upper):
 def test_band_right(capsys):
     assert ex.check_band_task(band)
     assert "Correct" in capsys.readouterr().out
-    assert ex.check_band_task(lambda n, J, lo, up: Task.inequality(
-        n, np.vstack([-3 * J, J]), np.concatenate([-3 * lo, up])))
+    assert ex.check_band_task(
+        lambda n, J, lo, up: Task.inequality(
+            n, np.vstack([-3 * J, J]), np.concatenate([-3 * lo, up])
+        )
+    )
 
 
 @pytest.mark.parametrize(
     ("answer", "expected"),
     [
-        (lambda n, J, lo, up: Task.inequality(n, np.vstack([J, J]), np.concatenate([up, lo])),
-         "J x <= l"),
-        (lambda n, J, lo, up: Task.inequality(n, np.vstack([J, -J]), np.concatenate([up, lo])),
-         "negates J but not"),
-        (lambda n, J, lo, up: Task.inequality(n, np.vstack([J, J]), np.concatenate([up, -lo])),
-         "negates the bound but not J"),
+        (
+            lambda n, J, lo, up: Task.inequality(n, np.vstack([J, J]), np.concatenate([up, lo])),
+            "J x <= l",
+        ),
+        (
+            lambda n, J, lo, up: Task.inequality(n, np.vstack([J, -J]), np.concatenate([up, lo])),
+            "negates J but not",
+        ),
+        (
+            lambda n, J, lo, up: Task.inequality(n, np.vstack([J, J]), np.concatenate([up, -lo])),
+            "negates the bound but not J",
+        ),
         (lambda n, J, lo, up: Task.inequality(n, J, up), "only one side"),
         (lambda n, J, lo, up: Task.equality(n, J, up), "equality"),
         (lambda n, J, lo, up: Task.inequality(n, [[-1.0, -2.0]], [-1.0]), "row(s)"),  # copied
@@ -99,6 +109,7 @@ def test_line_stack_right(capsys):
 def with_change(change):
     def stack(line, halfplanes):
         return change(line_stack(line, halfplanes))
+
     return stack
 
 
@@ -108,11 +119,17 @@ def with_change(change):
         (with_change(lambda ts: [ts[0].with_priority(3)] + ts[1:]), "swapped"),
         (with_change(lambda ts: [ts[0].with_priority(2)] + ts[1:]), "share a level"),
         (with_change(lambda ts: ts[:-1] + [ts[-1].with_priority(3)]), "different levels"),
-        (lambda line, hp: line_stack(line, [(c, d, "<=") for c, d, _ in hp]),
-         "points the wrong way"),
+        (
+            lambda line, hp: line_stack(line, [(c, d, "<=") for c, d, _ in hp]),
+            "points the wrong way",
+        ),
         (lambda line, hp: line_stack(line, hp)[:-1], "inequality rows"),
-        (lambda line, hp: [Task.equality("line", [[1.0, 1.0]], [1.0])] + line_stack(line, hp)[1:],
-         "not the line"),
+        (
+            lambda line, hp: (
+                [Task.equality("line", [[1.0, 1.0]], [1.0])] + line_stack(line, hp)[1:]
+            ),
+            "not the line",
+        ),
         (lambda line, hp: None, "returned None"),
     ],
 )
@@ -136,12 +153,15 @@ def test_slack_prediction(capsys):
 def test_slack_prediction_matches_the_solver():
     from lexsdp_teach import solve
 
-    line = ((np.array([1.0, 1.0]), 1.0))
-    halfplanes = [(np.array([1.0, 0.0]), 2.0, ">="), (np.array([0.0, 1.0]), 0.0, ">="),
-                  (np.array([1.0, 0.0]), 3.0, "<=")]
+    line = (np.array([1.0, 1.0]), 1.0)
+    halfplanes = [
+        (np.array([1.0, 0.0]), 2.0, ">="),
+        (np.array([0.0, 1.0]), 0.0, ">="),
+        (np.array([1.0, 0.0]), 3.0, "<="),
+    ]
     sol = solve(line_stack(line, halfplanes), method="lexqp")
     slacks = np.concatenate([sol.levels[1].slacks[f"h{k}"] for k in range(3)])
-    assert np.allclose(slacks, [0.5, 0.5, 0.0], atol=1e-6)              # choice (b)
+    assert np.allclose(slacks, [0.5, 0.5, 0.0], atol=1e-6)  # choice (b)
 
 
 def test_line_stack_refuses_the_checkers_own_reference(capsys):
@@ -152,8 +172,15 @@ def test_line_stack_refuses_the_checkers_own_reference(capsys):
 def test_line_stack_all_half_planes_in_one_task_is_right(capsys):
     def one_task(line, halfplanes):
         line_task, *rows = line_stack(line, halfplanes)
-        return [line_task, Task.inequality("half-planes", np.vstack([t.J for t in rows]),
-                                           np.concatenate([t.rhs for t in rows]), priority=2)]
+        return [
+            line_task,
+            Task.inequality(
+                "half-planes",
+                np.vstack([t.J for t in rows]),
+                np.concatenate([t.rhs for t in rows]),
+                priority=2,
+            ),
+        ]
 
     for _ in range(3):
         assert ex.check_line_stack(one_task)
@@ -162,11 +189,15 @@ def test_line_stack_all_half_planes_in_one_task_is_right(capsys):
 
 def test_line_stack_names_a_scaled_row(capsys):
     """A normalised row allows the same half-plane but weighs its slack differently."""
+
     def normalised(line, halfplanes):
         line_task, *rows = line_stack(line, halfplanes)
-        return [line_task] + [Task.inequality(t.name, t.J / np.linalg.norm(t.J),
-                                              t.rhs / np.linalg.norm(t.J), priority=2)
-                              for t in rows]
+        return [line_task] + [
+            Task.inequality(
+                t.name, t.J / np.linalg.norm(t.J), t.rhs / np.linalg.norm(t.J), priority=2
+            )
+            for t in rows
+        ]
 
     assert not ex.check_line_stack(normalised)
     out = capsys.readouterr().out

@@ -17,9 +17,12 @@ def level_cost(x, a, b, C, d, rho):
 
 def level_optimum(a, b, C, d, u, rho, weight=1.0):
     # convex in x: a bounded scalar search on [u - 100, u], then polish on the exact pieces
-    res = minimize_scalar(lambda x: level_cost(x, a, b, C, d, weight * rho),
-                          bounds=(-1e3, u), method="bounded",
-                          options={"xatol": 1e-12})
+    res = minimize_scalar(
+        lambda x: level_cost(x, a, b, C, d, weight * rho),
+        bounds=(-1e3, u),
+        method="bounded",
+        options={"xatol": 1e-12},
+    )
     x = res.x
     active = C * x - d > 0
     # the stationary point of the quadratic piece that holds at x
@@ -57,10 +60,12 @@ def test_threshold_formula_agrees_with_the_package():
     rho = rho_threshold(u, c)
 
     def x_star(r):
-        tasks = [Task.inequality("hard", [1.0], u, priority=1),
-                 Task.equality("eq", [0.5], 2.0, priority=2),
-                 Task.inequality("w1", [-1.0], -5.0, priority=2),
-                 Task.inequality("w2", [1.0], c, priority=2)]
+        tasks = [
+            Task.inequality("hard", [1.0], u, priority=1),
+            Task.equality("eq", [0.5], 2.0, priority=2),
+            Task.inequality("w1", [-1.0], -5.0, priority=2),
+            Task.inequality("w2", [1.0], c, priority=2),
+        ]
         return solve(tasks, method="lexqp", slack_weight=r).x[0]
 
     assert np.isclose(x_star(0.99 * rho), u, atol=1e-7) and x_star(1.01 * rho) < u - 1e-5
@@ -124,7 +129,7 @@ def test_qp_113_mistakes(capsys):
         A[:, 1:] *= -1
         return H, f, A, b
 
-    def reordered(*args):                      # any order and positive scaling is right
+    def reordered(*args):  # any order and positive scaling is right
         H, f, A, b = qp_113(*args)
         return H, f, 2 * A[::-1], 2 * b[::-1]
 
@@ -188,23 +193,24 @@ def test_rho_threshold_mistakes(capsys):
 def test_copied_numbers_rejected(capsys):
     # the notebook's variant 2 (u = 3, c = 0) has rho = 0.25 and x* = 2.8 at rho = 1/2
     assert not ex.check_rho_threshold(lambda u, c: 0.25)
-    assert not ex.check_level_optimum(lambda a, b, C, d, u, rho: [28 / 9, 5 - 28 / 9,
-                                                                   28 / 9 - 1])
+    assert not ex.check_level_optimum(lambda a, b, C, d, u, rho: [28 / 9, 5 - 28 / 9, 28 / 9 - 1])
     assert "Not yet" in _out(capsys)
 
 
 def test_package_calls_rejected(capsys):
     def via_solve(a, b, C, d, u, rho):
-        tasks = ([Task.inequality("hard", [1.0], u, priority=1),
-                  Task.equality("eq", [a], b, priority=2)]
-                 + [Task.inequality(f"r{k}", [C[k]], d[k], priority=2) for k in range(len(C))])
+        tasks = [
+            Task.inequality("hard", [1.0], u, priority=1),
+            Task.equality("eq", [a], b, priority=2),
+        ] + [Task.inequality(f"r{k}", [C[k]], d[k], priority=2) for k in range(len(C))]
         s = solve(tasks, method="lexqp", slack_weight=rho)
         return np.concatenate([s.x, [s.levels[1].slacks[f"r{k}"][0] for k in range(len(C))]])
 
     def via_build(a, b, C, d, u, rho):
-        tasks = ([Task.inequality("hard", [1.0], u, priority=1),
-                  Task.equality("eq", [a], b, priority=2)]
-                 + [Task.inequality(f"r{k}", [C[k]], d[k], priority=2) for k in range(len(C))])
+        tasks = [
+            Task.inequality("hard", [1.0], u, priority=1),
+            Task.equality("eq", [a], b, priority=2),
+        ] + [Task.inequality(f"r{k}", [C[k]], d[k], priority=2) for k in range(len(C))]
         s = solve(tasks, method="lexqp", slack_weight=rho, keep_problems=True, eliminate=False)
         qp = build_level_qp(s.levels[1].problem)
         return qp.H, qp.f, qp.C, qp.d
@@ -215,8 +221,9 @@ def test_package_calls_rejected(capsys):
 
 
 def test_feedback_never_prints_the_expected_value(capsys):
-    ex.check_level_optimum(lambda *args: level_optimum(*args) + np.r_[0.3, np.zeros(10)][
-        :len(args[2]) + 1])
+    ex.check_level_optimum(
+        lambda *args: level_optimum(*args) + np.r_[0.3, np.zeros(10)][: len(args[2]) + 1]
+    )
     ex.check_qp_113(lambda *args: (qp_113(*args)[0] * 3, *qp_113(*args)[1:]))
     ex.check_rho_threshold(lambda u, c: rho_threshold(u, c) + 0.1)
     out = _out(capsys)
@@ -230,10 +237,18 @@ def _stored_exercise_outputs(name):
 
     path = Path(__file__).resolve().parents[1] / "notebooks" / name
     cells = json.loads(path.read_text(encoding="utf-8"))["cells"]
-    head = max(i for i, c in enumerate(cells) if c["cell_type"] == "markdown"
-               and re.search(r"^#+ .*Exercises", "".join(c["source"]), re.M))
-    return ["".join(o.get("text", "")) for c in cells[head:] for o in c.get("outputs", [])
-            if o.get("output_type") == "stream"]
+    head = max(
+        i
+        for i, c in enumerate(cells)
+        if c["cell_type"] == "markdown"
+        and re.search(r"^#+ .*Exercises", "".join(c["source"]), re.M)
+    )
+    return [
+        "".join(o.get("text", ""))
+        for c in cells[head:]
+        for o in c.get("outputs", [])
+        if o.get("output_type") == "stream"
+    ]
 
 
 def test_stored_stubs_say_only_no_answer_yet(capsys):

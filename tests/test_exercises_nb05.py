@@ -16,7 +16,7 @@ def epigraph_F(L, m, C, d, sign=1.0, corner=1.0, ineq=1.0):
     s = C.shape[0]
     size = 1 + p + s
     Fs = []
-    for i in range(n + 2):                     # constant, x_1..x_n, gamma
+    for i in range(n + 2):  # constant, x_1..x_n, gamma
         M = np.zeros((1 + p, 1 + p))
         D = np.zeros(s)
         if i == 0:
@@ -29,8 +29,8 @@ def epigraph_F(L, m, C, d, sign=1.0, corner=1.0, ineq=1.0):
         else:
             M[0, 0] = corner
         F = np.zeros((size, size))
-        F[:1 + p, :1 + p] = -sign * M
-        F[1 + p:, 1 + p:] = ineq * np.diag(D)
+        F[: 1 + p, : 1 + p] = -sign * M
+        F[1 + p :, 1 + p :] = ineq * np.diag(D)
         Fs.append(F)
     return Fs
 
@@ -43,8 +43,9 @@ def schur(A, B, C):
 
 def my_svec(X):
     k = X.shape[0]
-    return np.array([X[i, j] * (1.0 if i == j else np.sqrt(2.0)) for j in range(k)
-                     for i in range(j + 1)])
+    return np.array(
+        [X[i, j] * (1.0 if i == j else np.sqrt(2.0)) for j in range(k) for i in range(j + 1)]
+    )
 
 
 def _out(capsys):
@@ -53,7 +54,7 @@ def _out(capsys):
 
 def test_right_answers_accepted(capsys):
     assert ex.check_epigraph_F(epigraph_F)
-    assert ex.check_epigraph_F(lambda L, m, C, d: epigraph_F(-L, -m, C, d))   # r -> -r
+    assert ex.check_epigraph_F(lambda L, m, C, d: epigraph_F(-L, -m, C, d))  # r -> -r
     assert ex.check_schur_complement(schur)
     assert ex.check_svec(my_svec)
     assert _out(capsys).count("Correct") == 4
@@ -83,7 +84,7 @@ def test_epigraph_thesis_layouts_named(capsys):
         # (69): the constant dropped, -l^T x = 2 m^T L x in the corner of M
         Fs = epigraph_F(L, m, C, d)
         p = L.shape[0]
-        Fs[0][0, 1:1 + p] = Fs[0][1:1 + p, 0] = 0.0
+        Fs[0][0, 1 : 1 + p] = Fs[0][1 : 1 + p, 0] = 0.0
         for i in range(L.shape[1]):
             Fs[1 + i][0, 0] = -2.0 * L[:, i] @ m
         return Fs
@@ -97,8 +98,11 @@ def test_epigraph_thesis_layouts_named(capsys):
         Fs = epigraph_F(L, m, C, d)
         return [Fs[0], Fs[-1], *Fs[1:-1]]
 
-    for answer, message in [(form_69, "this is (69)"), (layout_119, "ordered as in (119)"),
-                            (gamma_first, "F_gamma is not last")]:
+    for answer, message in [
+        (form_69, "this is (69)"),
+        (layout_119, "ordered as in (119)"),
+        (gamma_first, "F_gamma is not last"),
+    ]:
         assert not ex.check_epigraph_F(answer)
         assert message in _out(capsys)
 
@@ -127,11 +131,14 @@ def test_schur_mistakes(capsys):
 def test_schur_exact_zero_rejected_whatever_the_formula(capsys):
     # the singular cases are chosen so that a comparison with an exact 0 fails for each of the
     # usual ways of computing S (or of testing X itself), with eigvalsh or eigvals
-    ways = [lambda A, B, C: C - B @ np.linalg.inv(A) @ B.T,
-            lambda A, B, C: C - B @ np.linalg.solve(A, B.T),
-            lambda A, B, C: C - B @ np.linalg.pinv(A) @ B.T,
-            lambda A, B, C: C - np.linalg.solve(A, B.T).T @ B.T]
+    ways = [
+        lambda A, B, C: C - B @ np.linalg.inv(A) @ B.T,
+        lambda A, B, C: C - B @ np.linalg.solve(A, B.T),
+        lambda A, B, C: C - B @ np.linalg.pinv(A) @ B.T,
+        lambda A, B, C: C - np.linalg.solve(A, B.T).T @ B.T,
+    ]
     for way in ways:
+
         def by_eigvalsh(A, B, C, way=way):
             return way(A, B, C), bool(np.linalg.eigvalsh(way(A, B, C)).min() >= 0)
 
@@ -178,8 +185,9 @@ def test_copied_numbers_rejected(capsys):
 def test_package_calls_rejected(capsys):
     def via_package(L, m, C, d):
         n = L.shape[1]
-        return qp_to_sdp(QPData(L=L, m=m, C=C, d=d, E=np.zeros((0, n)), g=np.zeros(0),
-                                n_x=n)).F_matrices()
+        return qp_to_sdp(
+            QPData(L=L, m=m, C=C, d=d, E=np.zeros((0, n)), g=np.zeros(0), n_x=n)
+        ).F_matrices()
 
     assert not ex.check_epigraph_F(via_package)
     assert not ex.check_svec(svec)
@@ -200,10 +208,18 @@ def _stored_exercise_outputs(name):
 
     path = Path(__file__).resolve().parents[1] / "notebooks" / name
     cells = json.loads(path.read_text(encoding="utf-8"))["cells"]
-    head = max(i for i, c in enumerate(cells) if c["cell_type"] == "markdown"
-               and re.search(r"^#+ .*Exercises", "".join(c["source"]), re.M))
-    return ["".join(o.get("text", "")) for c in cells[head:] for o in c.get("outputs", [])
-            if o.get("output_type") == "stream"]
+    head = max(
+        i
+        for i, c in enumerate(cells)
+        if c["cell_type"] == "markdown"
+        and re.search(r"^#+ .*Exercises", "".join(c["source"]), re.M)
+    )
+    return [
+        "".join(o.get("text", ""))
+        for c in cells[head:]
+        for o in c.get("outputs", [])
+        if o.get("output_type") == "stream"
+    ]
 
 
 def test_stored_stubs_say_only_no_answer_yet(capsys):

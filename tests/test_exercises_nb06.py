@@ -12,8 +12,9 @@ from lexsdp_teach.exercises import nb06_lexicographic_sdp as ex
 
 def lock_or_keep(C, d, x, tol):
     violation = C @ x - d
-    return [k for k, v in enumerate(violation) if v > tol], [k for k, v in enumerate(violation)
-                                                             if v <= tol]
+    return [k for k, v in enumerate(violation) if v > tol], [
+        k for k, v in enumerate(violation) if v <= tol
+    ]
 
 
 def free_directions(E):
@@ -36,7 +37,7 @@ def _lstsq_cut(A, b, reference_norm):
 def two_levels(E1, g1, E2, g2):
     x1 = _lstsq_cut(E1, g1, np.linalg.norm(E1, 2))
     _, s, Vt = np.linalg.svd(E1)
-    N = Vt[int(np.sum(s > 1e-12 * s.max())):].T
+    N = Vt[int(np.sum(s > 1e-12 * s.max())) :].T
     return x1 + N @ _lstsq_cut(E2 @ N, g2 - E2 @ x1, np.linalg.norm(E2, 2))
 
 
@@ -73,8 +74,12 @@ def test_stubs_say_no_answer_yet(capsys):
     def stub(*args):
         return None
 
-    for check in (ex.check_lock_or_keep, ex.check_free_directions, ex.check_hard_rows,
-                  ex.check_two_levels):
+    for check in (
+        ex.check_lock_or_keep,
+        ex.check_free_directions,
+        ex.check_hard_rows,
+        ex.check_two_levels,
+    ):
         assert not check(stub)
         assert not check(None)
     out = _out(capsys)
@@ -105,12 +110,12 @@ def test_free_directions_mistakes(capsys):
         return E.shape[1] - E.shape[0]
 
     def absolute(E):
-        return E.shape[1] - (int(np.sum(np.linalg.svd(E, compute_uv=False) > 1e-9)) if E.size
-                             else 0)
+        return E.shape[1] - (
+            int(np.sum(np.linalg.svd(E, compute_uv=False) > 1e-9)) if E.size else 0
+        )
 
     def exact_zero(E):
-        return E.shape[1] - (int(np.sum(np.linalg.svd(E, compute_uv=False) > 0)) if E.size
-                             else 0)
+        return E.shape[1] - (int(np.sum(np.linalg.svd(E, compute_uv=False) > 0)) if E.size else 0)
 
     assert not ex.check_free_directions(rows)
     assert "counted rows" in _out(capsys)
@@ -125,18 +130,19 @@ def test_hard_rows_mistakes(capsys):
     assert "pads with zeros" in _out(capsys)
     assert not ex.check_hard_rows(lambda C, d, r_i: (np.hstack([C, np.zeros((len(d), r_i))]), d))
     assert "no column for gamma" in _out(capsys)
-    assert not ex.check_hard_rows(lambda C, d, r_i: (np.hstack([C, -np.ones((len(d), r_i + 1))]),
-                                                     d))
+    assert not ex.check_hard_rows(
+        lambda C, d, r_i: (np.hstack([C, -np.ones((len(d), r_i + 1))]), d)
+    )
     assert "carry no slack" in _out(capsys)
     assert not ex.check_hard_rows(lambda C, d, r_i: (-hard_rows(C, d, r_i)[0], d))
     assert "wrong sign" in _out(capsys)
 
 
 def test_two_levels_mistakes(capsys):
-    def naive(E1, g1, E2, g2):                # numpy's pinv on the reduced row: inverts round-off
+    def naive(E1, g1, E2, g2):  # numpy's pinv on the reduced row: inverts round-off
         x1 = np.linalg.pinv(E1) @ g1
         _, s, Vt = np.linalg.svd(E1)
-        N = Vt[int(np.sum(s > 1e-12 * s.max())):].T
+        N = Vt[int(np.sum(s > 1e-12 * s.max())) :].T
         return x1 + N @ np.linalg.pinv(E2 @ N) @ (g2 - E2 @ x1)
 
     def weighted(E1, g1, E2, g2):
@@ -197,18 +203,30 @@ def _stored_exercise_outputs(name):
 
     path = Path(__file__).resolve().parents[1] / "notebooks" / name
     cells = json.loads(path.read_text(encoding="utf-8"))["cells"]
-    head = max(i for i, c in enumerate(cells) if c["cell_type"] == "markdown"
-               and re.search(r"^#+ .*Exercises", "".join(c["source"]), re.M))
-    return ["".join(o.get("text", "")) for c in cells[head:] for o in c.get("outputs", [])
-            if o.get("output_type") == "stream"]
+    head = max(
+        i
+        for i, c in enumerate(cells)
+        if c["cell_type"] == "markdown"
+        and re.search(r"^#+ .*Exercises", "".join(c["source"]), re.M)
+    )
+    return [
+        "".join(o.get("text", ""))
+        for c in cells[head:]
+        for o in c.get("outputs", [])
+        if o.get("output_type") == "stream"
+    ]
 
 
 def test_stored_stubs_say_only_no_answer_yet(capsys):
     # one finding, "no answer yet", and the text the checker prints today for a stub (a
     # stored output left over from an older checker fails here)
     outputs = _stored_exercise_outputs("06_lexicographic_sdp.ipynb")
-    checks = [ex.check_lock_or_keep, ex.check_free_directions, ex.check_hard_rows,
-              ex.check_two_levels]
+    checks = [
+        ex.check_lock_or_keep,
+        ex.check_free_directions,
+        ex.check_hard_rows,
+        ex.check_two_levels,
+    ]
     assert len(outputs) == len(checks)
     for text, check in zip(outputs, checks, strict=True):
         problems = [line for line in text.splitlines() if line.startswith("  - ")]

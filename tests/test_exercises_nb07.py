@@ -92,8 +92,12 @@ def test_sigma_tilde(capsys, fixed_draws):
     def error_sign(J, J_dot, qd, s, sd, sdd, sddd, K_D, K_P):
         return sddd - J_dot @ qd - K_D @ (sdd - J @ qd) - K_P @ (sd - s)
 
-    for wrong, message in ((plus_drift, "wrong sign"), (swapped, "swapped"),
-                           (no_drift, "missing"), (error_sign, "error terms")):
+    for wrong, message in (
+        (plus_drift, "wrong sign"),
+        (swapped, "swapped"),
+        (no_drift, "missing"),
+        (error_sign, "error terms"),
+    ):
         assert not ex.check_sigma_tilde(wrong)
         out = capsys.readouterr().out
         assert message in out
@@ -113,8 +117,7 @@ def dt_limit(l1, l2):
 
 def test_sigma_tilde_elementwise_gains_named(capsys, fixed_draws):
     def elementwise(J, J_dot, qd, sigma, sigma_d, sigma_d_dot, sigma_d_ddot, K_D, K_P):
-        return (sigma_d_ddot - J_dot @ qd + K_D * (sigma_d_dot - J @ qd)
-                + K_P * (sigma_d - sigma))
+        return sigma_d_ddot - J_dot @ qd + K_D * (sigma_d_dot - J @ qd) + K_P * (sigma_d - sigma)
 
     assert not ex.check_sigma_tilde(elementwise)
     assert "K_D @ v" in capsys.readouterr().out
@@ -129,8 +132,9 @@ def test_dt_limit(capsys, fixed_draws):
         lo, hi = 1e-6, 10.0
         for _ in range(60):
             mid = 0.5 * (lo + hi)
-            M = np.array([[1 - K_P * mid**2 / 2, mid - K_D * mid**2 / 2],
-                          [-K_P * mid, 1 - K_D * mid]])
+            M = np.array(
+                [[1 - K_P * mid**2 / 2, mid - K_D * mid**2 / 2], [-K_P * mid, 1 - K_D * mid]]
+            )
             lo, hi = (mid, hi) if np.abs(np.linalg.eigvals(M)).max() < 1 else (lo, mid)
         return lo
 
@@ -169,10 +173,12 @@ def test_jacobian_dot(capsys, fixed_draws):
     assert not ex.check_jacobian_dot(lambda *a: jdot(*a).T)
     assert "transposed" in capsys.readouterr().out
     assert not ex.check_jacobian_dot(
-        lambda lengths, q, qd: PlanarArm(lengths).planar_jacobian(q)[:2])
+        lambda lengths, q, qd: PlanarArm(lengths).planar_jacobian(q)[:2]
+    )
     assert "J itself" in capsys.readouterr().out
     assert not ex.check_jacobian_dot(
-        lambda lengths, q, qd: PlanarArm(lengths).planar_jacobian_dot(q, qd)[:2])
+        lambda lengths, q, qd: PlanarArm(lengths).planar_jacobian_dot(q, qd)[:2]
+    )
     assert "planar_jacobian_dot" in capsys.readouterr().out
 
     def one_sided(lengths, q, qd, h=0.01):
@@ -233,18 +239,31 @@ def stored_exercise_outputs(name):
 
     path = Path(__file__).resolve().parents[1] / "notebooks" / name
     cells = json.loads(path.read_text(encoding="utf-8"))["cells"]
-    head = max(i for i, c in enumerate(cells) if c["cell_type"] == "markdown"
-               and re.search(r"^#+ .*Exercises", "".join(c["source"]), re.M))
-    return ["".join(o.get("text", "")) for c in cells[head:] for o in c.get("outputs", [])
-            if o.get("output_type") == "stream"]
+    head = max(
+        i
+        for i, c in enumerate(cells)
+        if c["cell_type"] == "markdown"
+        and re.search(r"^#+ .*Exercises", "".join(c["source"]), re.M)
+    )
+    return [
+        "".join(o.get("text", ""))
+        for c in cells[head:]
+        for o in c.get("outputs", [])
+        if o.get("output_type") == "stream"
+    ]
 
 
 def test_stored_stubs_say_only_no_answer_yet(capsys):
     # one finding, "no answer yet", and the text the checker prints today for a stub (a
     # stored output left over from an older checker fails here)
     outputs = stored_exercise_outputs("07_clik_acceleration.ipynb")
-    checks = [ex.check_gains, ex.check_sigma_tilde, ex.check_dt_limit, ex.check_jacobian_dot,
-              ex.check_approach_speed]
+    checks = [
+        ex.check_gains,
+        ex.check_sigma_tilde,
+        ex.check_dt_limit,
+        ex.check_jacobian_dot,
+        ex.check_approach_speed,
+    ]
     assert len(outputs) == len(checks)
     for text, check in zip(outputs, checks, strict=True):
         problems = [line for line in text.splitlines() if line.startswith("  - ")]

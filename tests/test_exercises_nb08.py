@@ -56,8 +56,9 @@ def test_closest_point(capsys, draws):
     _printed_none_of(out, expected)
     assert not ex.check_closest_point(lambda a, b, c: closest_point(a, b, c)[::-1])
     assert "swapped" in capsys.readouterr().out
-    assert not ex.check_closest_point(lambda a, b, c: (closest_point(a, b, c)[0],
-                                                       closest_point(a, b, c)[1] ** 2))
+    assert not ex.check_closest_point(
+        lambda a, b, c: (closest_point(a, b, c)[0], closest_point(a, b, c)[1] ** 2)
+    )
     assert "squared" in capsys.readouterr().out
     assert not ex.check_closest_point(lambda a, b, c: segment_distance(a, b, c)[::-1])
     assert "package's" in capsys.readouterr().out
@@ -133,9 +134,11 @@ def test_cos_jacobian_dot_refuses_the_package(capsys):
 
 
 def test_stubs_say_only_no_answer_yet(capsys):
-    for check, stub in ((ex.check_closest_point, lambda a, b, c: None),
-                        (ex.check_link_obstacle_row, lambda *args: None),
-                        (ex.check_cos_jacobian_dot, lambda q, qd: None)):
+    for check, stub in (
+        (ex.check_closest_point, lambda a, b, c: None),
+        (ex.check_link_obstacle_row, lambda *args: None),
+        (ex.check_cos_jacobian_dot, lambda q, qd: None),
+    ):
         assert not check(stub)
         out = capsys.readouterr().out
         assert "no answer yet" in out and "Correct" not in out

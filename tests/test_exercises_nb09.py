@@ -57,6 +57,7 @@ def test_obstacle_rhs_rejects_copied_number_and_package(capsys, draws):
     def package(s, sd, jq, l1, l2):
         task = PointObstacleAvoidance([1.0, 0.0], 0.5, poles=(l1, l2), frame="platform")
         from lexsdp_teach.robots.kinton import Kinton
+
         robot = Kinton.from_data()
         task.build(State(robot, np.r_[0, 0, 1.0, np.zeros(7)], np.zeros(10)))
         return _right_rhs(s, sd, jq, l1, l2)
@@ -119,10 +120,12 @@ def test_so3_error_prints_no_expected_value(capsys, draws):
 
 
 def test_stubs_say_only_no_answer_yet(capsys):
-    for check, stub in ((ex.check_obstacle_rhs, lambda *a: None),
-                        (ex.check_floor_jacobian, lambda robot, q: None),
-                        (ex.check_so3_error, lambda R, R_d: None),
-                        (ex.check_so3_error, None)):
+    for check, stub in (
+        (ex.check_obstacle_rhs, lambda *a: None),
+        (ex.check_floor_jacobian, lambda robot, q: None),
+        (ex.check_so3_error, lambda R, R_d: None),
+        (ex.check_so3_error, None),
+    ):
         assert not check(stub)
         out = capsys.readouterr().out
         assert "no answer yet" in out and "Correct" not in out

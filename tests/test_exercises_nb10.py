@@ -12,8 +12,7 @@ from lexsdp_teach.rotations import skew, so3_exp
 
 
 # ---------------------------------------------------------------- exercise 1: tilt shift
-def _shift(lever, accel, g, *, sign=1.0, vertical=True, degrees=False, linear=False,
-           rotated=False):
+def _shift(lever, accel, g, *, sign=1.0, vertical=True, degrees=False, linear=False, rotated=False):
     horizontal = np.array([accel[0], accel[1], 0.0])
     size = np.linalg.norm(horizontal)
     if size == 0.0:
@@ -36,13 +35,16 @@ def test_tilt_accepts_the_exact_rotation(capsys):
     assert "Correct" in capsys.readouterr().out
 
 
-@pytest.mark.parametrize(("mistake", "message"), [
-    ({"sign": -1.0}, "tilts the wrong way"),
-    ({"vertical": False}, "ignores the vertical acceleration"),
-    ({"degrees": True}, "in degrees"),
-    ({"rotated": True}, "rotated lever, not its shift"),
-    ({"linear": True}, "small-angle"),
-])
+@pytest.mark.parametrize(
+    ("mistake", "message"),
+    [
+        ({"sign": -1.0}, "tilts the wrong way"),
+        ({"vertical": False}, "ignores the vertical acceleration"),
+        ({"degrees": True}, "in degrees"),
+        ({"rotated": True}, "rotated lever, not its shift"),
+        ({"linear": True}, "small-angle"),
+    ],
+)
 def test_tilt_names_each_mistake(capsys, mistake, message):
     assert not ex.check_tilt_shift(lambda r, a, g: _shift(r, a, g, **mistake))
     out = capsys.readouterr().out
@@ -127,8 +129,15 @@ def test_camera_rejects_world_frame_and_copied_task(capsys):
 
 # ---------------------------------------------------------------- exercise 3: DoF per level
 def _dof(jacobians, n):
-    return [n - (np.linalg.matrix_rank(np.vstack(jacobians[:i + 1])) if any(
-        J.shape[0] for J in jacobians[:i + 1]) else 0) for i in range(len(jacobians))]
+    return [
+        n
+        - (
+            np.linalg.matrix_rank(np.vstack(jacobians[: i + 1]))
+            if any(J.shape[0] for J in jacobians[: i + 1])
+            else 0
+        )
+        for i in range(len(jacobians))
+    ]
 
 
 def test_dof_accepts_the_stacked_rank(capsys):
@@ -140,8 +149,11 @@ def test_dof_names_each_mistake(capsys):
     rows = lambda Js, n: list(np.maximum(n - np.cumsum([J.shape[0] for J in Js]), 0))  # noqa: E731
     alone = lambda Js, n: [n - (np.linalg.matrix_rank(J) if J.shape[0] else 0) for J in Js]  # noqa: E731
     entering = lambda Js, n: [n, *_dof(Js, n)[:-1]]  # noqa: E731
-    for func, message in ((rows, "counted rows"), (alone, "counted alone"),
-                          (entering, "entering each level")):
+    for func, message in (
+        (rows, "counted rows"),
+        (alone, "counted alone"),
+        (entering, "entering each level"),
+    ):
         assert not ex.check_dof_after_levels(func)
         out = capsys.readouterr().out
         assert message in out
@@ -150,8 +162,11 @@ def test_dof_names_each_mistake(capsys):
 
 def test_dof_refuses_the_package_solver_a_copied_list_and_a_stub(capsys):
     def with_solver(jacobians, n):
-        tasks = [Task.equality(f"t{i}", J, np.zeros(J.shape[0]), priority=i + 1)
-                 for i, J in enumerate(jacobians) if J.shape[0]]
+        tasks = [
+            Task.equality(f"t{i}", J, np.zeros(J.shape[0]), priority=i + 1)
+            for i, J in enumerate(jacobians)
+            if J.shape[0]
+        ]
         solution = solve(tasks, method="lexqp")
         return [level.dof_after for level in solution.levels]
 

@@ -68,10 +68,12 @@ def test_epigraph_sizes(capsys, fixed_draws):
 
     assert ex.check_epigraph_sizes(sizes)
     assert "Correct" in capsys.readouterr().out
-    wrong = [(lambda r_e, r_i: (r_e + r_i, 0, 0), "gamma"),
-             (lambda r_e, r_i: (1 + r_e + r_i, (1 + r_e + r_i) ** 2, r_e + r_i), "upper triangle"),
-             (lambda r_e, r_i: (1 + r_e + r_i, (1 + r_e + r_i) * (2 + r_e + r_i) // 2, 1), "arrow"),
-             (lambda r_e, r_i: (7, 28, 6), "Not yet")]  # the numbers of one case, copied
+    wrong = [
+        (lambda r_e, r_i: (r_e + r_i, 0, 0), "gamma"),
+        (lambda r_e, r_i: (1 + r_e + r_i, (1 + r_e + r_i) ** 2, r_e + r_i), "upper triangle"),
+        (lambda r_e, r_i: (1 + r_e + r_i, (1 + r_e + r_i) * (2 + r_e + r_i) // 2, 1), "arrow"),
+        (lambda r_e, r_i: (7, 28, 6), "Not yet"),
+    ]  # the numbers of one case, copied
     rng = fixed_draws(2)
     cases = [(int(rng.integers(1, 40)), 0), (0, int(rng.integers(1, 40)))]
     for func, message in wrong:
@@ -86,8 +88,11 @@ def test_epigraph_sizes(capsys, fixed_draws):
 
 
 def fits(samples_ms, dt, kinematics_ms):
-    return {k for k, t in samples_ms.items()
-            if np.percentile(np.asarray(t) + kinematics_ms, 90) <= 1e3 * dt}
+    return {
+        k
+        for k, t in samples_ms.items()
+        if np.percentile(np.asarray(t) + kinematics_ms, 90) <= 1e3 * dt
+    }
 
 
 def test_fits_budget(capsys, fixed_draws):
@@ -95,13 +100,20 @@ def test_fits_budget(capsys, fixed_draws):
     assert "Correct" in capsys.readouterr().out
 
     def by(statistic, kin=True, scale=1e3):
-        return lambda s, dt, k: {label for label, t in s.items()
-                                 if statistic(np.asarray(t) + (k if kin else 0.0)) <= scale * dt}
+        return lambda s, dt, k: {
+            label
+            for label, t in s.items()
+            if statistic(np.asarray(t) + (k if kin else 0.0)) <= scale * dt
+        }
 
-    cases = [(by(np.median), "median"), (by(np.mean), "mean"), (by(np.max), "slowest step"),
-             (by(lambda t: np.percentile(t, 90), kin=False), "kinematics are missing"),
-             (by(lambda t: np.percentile(t, 90), scale=1.0), "units"),
-             (lambda s, dt, k: set(list(s)[:2]), "Not yet")]  # a set copied from elsewhere
+    cases = [
+        (by(np.median), "median"),
+        (by(np.mean), "mean"),
+        (by(np.max), "slowest step"),
+        (by(lambda t: np.percentile(t, 90), kin=False), "kinematics are missing"),
+        (by(lambda t: np.percentile(t, 90), scale=1.0), "units"),
+        (lambda s, dt, k: set(list(s)[:2]), "Not yet"),
+    ]  # a set copied from elsewhere
     samples, dt, kinematics = ex._budget_case(fixed_draws(3))
     right = fits(samples, dt, kinematics)
     for func, message in cases:
@@ -142,10 +154,18 @@ def stored_exercise_outputs(name):
 
     path = Path(__file__).resolve().parents[1] / "notebooks" / name
     cells = json.loads(path.read_text(encoding="utf-8"))["cells"]
-    head = max(i for i, c in enumerate(cells) if c["cell_type"] == "markdown"
-               and re.search(r"^#+ .*Exercises", "".join(c["source"]), re.M))
-    return ["".join(o.get("text", "")) for c in cells[head:] for o in c.get("outputs", [])
-            if o.get("output_type") == "stream"]
+    head = max(
+        i
+        for i, c in enumerate(cells)
+        if c["cell_type"] == "markdown"
+        and re.search(r"^#+ .*Exercises", "".join(c["source"]), re.M)
+    )
+    return [
+        "".join(o.get("text", ""))
+        for c in cells[head:]
+        for o in c.get("outputs", [])
+        if o.get("output_type") == "stream"
+    ]
 
 
 def test_stored_stubs_say_only_no_answer_yet(capsys):

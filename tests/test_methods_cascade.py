@@ -26,8 +26,10 @@ def test_levels_keep_satisfied_rows_and_lock_violated_rows():
 
 
 def test_bounds_hold_at_every_level():
-    tasks = [Task.equality("far", np.eye(3), [5.0, -5.0, 0.5], priority=1),
-             Task.equality("rest", np.eye(3), np.zeros(3), priority=2)]
+    tasks = [
+        Task.equality("far", np.eye(3), [5.0, -5.0, 0.5], priority=1),
+        Task.equality("rest", np.eye(3), np.zeros(3), priority=2),
+    ]
     for method in ("lexqp", "lexsdp"):
         sol = solve(tasks, method=method, bounds=(-1.0, 1.0))
         np.testing.assert_allclose(sol.x, [1.0, -1.0, 0.5], atol=1e-7)
@@ -45,13 +47,14 @@ def test_literal_algorithm_equals_nullspace_elimination():
 
 def test_dof_accounting():
     rng = np.random.default_rng(0)
-    tasks = [Task.equality("a", rng.normal(size=(2, 5)), rng.normal(size=2), priority=1),
-             Task.equality("b", rng.normal(size=(1, 5)), rng.normal(size=1), priority=2),
-             Task.equality("c", np.eye(5), np.zeros(5), priority=3),
-             Task.equality("d", rng.normal(size=(1, 5)), [1.0], priority=4)]
+    tasks = [
+        Task.equality("a", rng.normal(size=(2, 5)), rng.normal(size=2), priority=1),
+        Task.equality("b", rng.normal(size=(1, 5)), rng.normal(size=1), priority=2),
+        Task.equality("c", np.eye(5), np.zeros(5), priority=3),
+        Task.equality("d", rng.normal(size=(1, 5)), [1.0], priority=4),
+    ]
     sol = solve(tasks, method="lexqp")
-    assert [(lv.dof_before, lv.dof_after) for lv in sol.levels] == [(5, 3), (3, 2), (2, 0),
-                                                                    (0, 0)]
+    assert [(lv.dof_before, lv.dof_after) for lv in sol.levels] == [(5, 3), (3, 2), (2, 0), (0, 0)]
     assert sol.level(4).status == "determined"
 
 
@@ -75,8 +78,7 @@ def test_level_whose_feasible_set_is_a_point(method):
     tasks = [
         Task.inequality("x0 <= 1", [1.0, 0.0, 0.0], [1.0], priority=1),
         Task.inequality("x0 >= 1", [-1.0, 0.0, 0.0], [-1.0], priority=1),
-        Task.equality("x0 = 5, x1 = 2", [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]], [5.0, 2.0],
-                      priority=2),
+        Task.equality("x0 = 5, x1 = 2", [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]], [5.0, 2.0], priority=2),
         Task.equality("rest", np.eye(3), np.zeros(3), priority=3),
     ]
     sol = solve(tasks, method=method, bounds=(-4.0, 4.0))
@@ -102,8 +104,9 @@ def test_an_early_stopped_solver_is_accepted_only_when_certified(monkeypatch):
     assert {lv.status for lv in sol.levels} <= {"certified", "determined"}
 
     def garbage(qp, **kw):
-        return BackendResult(y=np.full(qp.n_y, 0.123), status="inaccurate",
-                             raw_status="MaxIterations")
+        return BackendResult(
+            y=np.full(qp.n_y, 0.123), status="inaccurate", raw_status="MaxIterations"
+        )
 
     from lexsdp_teach.backends import cvxpy_
 
@@ -130,16 +133,19 @@ def test_shortcut_gives_the_same_answer(seed, n, levels):
 
 
 def test_shortcut_skips_levels_whose_free_optimum_is_feasible():
-    tasks = [Task.inequality("far away", [1.0, 0.0], [5.0], priority=1),
-             Task.equality("reach", [[1.0, 1.0]], [1.0], priority=2),
-             Task.inequality("wall", [1.0, 0.0], [0.2], priority=3),
-             Task.equality("rest", np.eye(2), np.zeros(2), priority=4)]
+    tasks = [
+        Task.inequality("far away", [1.0, 0.0], [5.0], priority=1),
+        Task.equality("reach", [[1.0, 1.0]], [1.0], priority=2),
+        Task.inequality("wall", [1.0, 0.0], [0.2], priority=3),
+        Task.equality("rest", np.eye(2), np.zeros(2), priority=4),
+    ]
     sol = solve(tasks, method="lexqp")
     # the wall is violated where level 2 left x: the active set read off that point (the
     # wall on its boundary) solves level 3, and the wall binds the last level the same way
     assert [lv.status for lv in sol.levels] == ["analytic"] * 4
-    assert [lv.attempts[0].split(",")[0] for lv in sol.levels] == \
-        ["unconstrained optimum"] * 2 + ["active set of the unconstrained optimum"] * 2
+    assert [lv.attempts[0].split(",")[0] for lv in sol.levels] == ["unconstrained optimum"] * 2 + [
+        "active set of the unconstrained optimum"
+    ] * 2
     np.testing.assert_allclose(sol.x, [0.2, 0.8], atol=1e-8)
     without = solve(tasks, method="lexqp", shortcut=False)
     assert [lv.status for lv in without.levels] == ["solved"] * 4

@@ -17,11 +17,13 @@ from strategies import degenerate_stacks, equality_stacks
 from lexsdp_teach import LexError, SolverError, Task, available_backends, solve
 from lexsdp_teach.backends import clarabel_, cvxpy_, daqp_
 
-CONFIGS = [("lexqp", "clarabel"), ("lexqp", "cvxpy"), ("lexsdp", "clarabel"),
-           ("lexqp", "daqp")]
+CONFIGS = [("lexqp", "clarabel"), ("lexqp", "cvxpy"), ("lexsdp", "clarabel"), ("lexqp", "daqp")]
 SLOW = [("lexsdp", "sdpa"), ("lexsdp", "cvxpy")]
-BOUNDED = settings(max_examples=20, deadline=None,
-                   suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
+BOUNDED = settings(
+    max_examples=20,
+    deadline=None,
+    suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large],
+)
 
 
 def assert_lexicographic(costs, reference, rtol=1e-6):
@@ -48,6 +50,7 @@ def well_posed_levels(tasks) -> int:
     this package's or the reference's. The comparison includes a level of condition up to
     1e10 and stops below the first one above 1e5.
     """
+
     def condition(rows):
         s = np.linalg.svd(rows, compute_uv=False) if rows.size else np.zeros(0)
         s = s[s > 1e-14 * s.max()] if s.size and s.max() > 0 else s[:0]
@@ -77,8 +80,10 @@ def reference_costs(tasks, bounds):
 def test_repeated_row_minimal_case():
     """The same row at two priorities: the second can only keep the first's value."""
     for make in (Task.equality, Task.inequality):
-        tasks = [Task.equality("high", [[1, 1]], [1], priority=1),
-                 make("low", [[1, 1]], [-1], priority=2)]
+        tasks = [
+            Task.equality("high", [[1, 1]], [1], priority=1),
+            make("low", [[1, 1]], [-1], priority=2),
+        ]
         for method, backend in CONFIGS + [("lexsdp", "sdpa")]:
             for shortcut in (True, False):
                 sol = solve(tasks, method=method, backend=backend, shortcut=shortcut)
@@ -86,8 +91,13 @@ def test_repeated_row_minimal_case():
                 assert abs(sol.x.sum() - 1.0) < 1e-9 and np.max(np.abs(sol.x)) < 10
                 np.testing.assert_allclose(sol.costs, [0.0, 4.0], atol=1e-9)
                 assert sol.level(2).constant_rows["low"].tolist() == [0]
-    ls = solve([Task.equality("high", [[1, 1]], [1], priority=1),
-                Task.equality("low", [[1, 1]], [-1], priority=2)], method="ls")
+    ls = solve(
+        [
+            Task.equality("high", [[1, 1]], [1], priority=1),
+            Task.equality("low", [[1, 1]], [-1], priority=2),
+        ],
+        method="ls",
+    )
     np.testing.assert_allclose(ls.x, [0.5, 0.5], atol=1e-12)
     assert ls.level(2).dof_after == 1
 
@@ -114,8 +124,9 @@ def test_degenerate_stacks_match_the_cvxpy_cascade_or_raise(case):
         except SolverError:
             continue  # an honest failure, never a wrong answer
         assert_lexicographic(sol.costs[:top], reference[:top])
-        assert all(lv.status in ("solved", "certified", "analytic", "determined")
-                   for lv in sol.levels)
+        assert all(
+            lv.status in ("solved", "certified", "analytic", "determined") for lv in sol.levels
+        )
         assert all(lv.certificate is None or lv.certificate.ok for lv in sol.levels)
 
 
@@ -136,8 +147,10 @@ def test_slow_backends_on_degenerate_stacks(case):
 
 
 def test_huge_and_infinite_rhs_do_not_distort_lower_levels():
-    base = [Task.equality("reach", [[1.0, 1.0, 0.0]], [1.0], priority=2),
-            Task.equality("rest", np.eye(3), [0.0, 3.0, 1.0], priority=3)]
+    base = [
+        Task.equality("reach", [[1.0, 1.0, 0.0]], [1.0], priority=2),
+        Task.equality("rest", np.eye(3), [0.0, 3.0, 1.0], priority=3),
+    ]
     ref = solve(base, method="lexqp")
     for big in (1e9, 1e12, 1e20, np.inf):
         tasks = [Task.inequality("never active", [[1.0, -2.0, 0.5]], [big], priority=1)] + base
@@ -151,10 +164,12 @@ def test_huge_and_infinite_rhs_do_not_distort_lower_levels():
 
 def test_no_false_infeasibility_with_soft_levels_only():
     """Contradicting inequality tasks are soft: never InfeasibleError, at any priority."""
-    tasks = [Task.inequality("x <= -1", [1.0, 0.0], [-1.0], priority=1),
-             Task.inequality("x >= 1", [-1.0, 0.0], [-1.0], priority=1),
-             Task.inequality("x >= 2", [-1.0, 0.0], [-2.0], priority=2),
-             Task.equality("rest", np.eye(2), np.zeros(2), priority=3)]
+    tasks = [
+        Task.inequality("x <= -1", [1.0, 0.0], [-1.0], priority=1),
+        Task.inequality("x >= 1", [-1.0, 0.0], [-1.0], priority=1),
+        Task.inequality("x >= 2", [-1.0, 0.0], [-2.0], priority=2),
+        Task.equality("rest", np.eye(2), np.zeros(2), priority=3),
+    ]
     for method, backend in CONFIGS + [("lexsdp", "sdpa")]:
         sol = solve(tasks, method=method, backend=backend, bounds=(-5.0, 5.0))
         np.testing.assert_allclose(sol.x, [0.0, 0.0], atol=1e-8)
@@ -164,10 +179,13 @@ def test_no_false_infeasibility_with_soft_levels_only():
 def test_near_parallel_rows_in_ls_keep_a_valid_hierarchy():
     rng = np.random.default_rng(0)
     row = rng.normal(size=6)
-    tasks = [Task.equality("a", np.vstack([row, row + 1e-6 * rng.normal(size=6)]),
-                           [1.0, 1.0 + 1e-6], priority=1),
-             Task.equality("b", rng.normal(size=(3, 6)), rng.normal(size=3), priority=2),
-             Task.equality("c", rng.normal(size=(1, 6)), [2.0], priority=3)]
+    tasks = [
+        Task.equality(
+            "a", np.vstack([row, row + 1e-6 * rng.normal(size=6)]), [1.0, 1.0 + 1e-6], priority=1
+        ),
+        Task.equality("b", rng.normal(size=(3, 6)), rng.normal(size=3), priority=2),
+        Task.equality("c", rng.normal(size=(1, 6)), [2.0], priority=3),
+    ]
     ls = solve(tasks, method="ls")
     qp = solve(tasks, method="lexqp")
     np.testing.assert_allclose(ls.x, qp.x, rtol=1e-6, atol=1e-6)
@@ -178,9 +196,11 @@ def test_near_parallel_rows_in_ls_keep_a_valid_hierarchy():
 def test_mixed_scales_in_one_task():
     rng = np.random.default_rng(1)
     J = np.vstack([1e6 * rng.normal(size=4), 1e-6 * rng.normal(size=4)])
-    tasks = [Task.equality("mixed", J, [1e6, 1e-6], priority=1),
-             Task.inequality("wall", rng.normal(size=(2, 4)), [0.1, 0.1], priority=2),
-             Task.equality("rest", np.eye(4), np.zeros(4), priority=3)]
+    tasks = [
+        Task.equality("mixed", J, [1e6, 1e-6], priority=1),
+        Task.inequality("wall", rng.normal(size=(2, 4)), [0.1, 0.1], priority=2),
+        Task.equality("rest", np.eye(4), np.zeros(4), priority=3),
+    ]
     ref = cvxpy_cascade_costs(tasks, (-5.0, 5.0))
     for method, backend in CONFIGS:
         sol = solve(tasks, method=method, backend=backend, bounds=(-5.0, 5.0))
@@ -207,8 +227,12 @@ def test_same_answer_cold_or_warm(method, backend):
 
 
 def test_certificate_is_shown_on_the_result():
-    sol = solve(uam_like_stack(np.random.default_rng(2)), method="lexsdp", bounds=(-2.0, 2.0),
-                shortcut=False)
+    sol = solve(
+        uam_like_stack(np.random.default_rng(2)),
+        method="lexsdp",
+        bounds=(-2.0, 2.0),
+        shortcut=False,
+    )
     for lv in sol.levels:
         if lv.status == "determined":
             continue
@@ -218,8 +242,13 @@ def test_certificate_is_shown_on_the_result():
 
 def test_an_uncertified_point_is_reported_with_polish_off():
     tasks = uam_like_stack(np.random.default_rng(2))
-    sol = solve(tasks, method="lexsdp", polish=False, shortcut=False,
-                solver_options={"tol_gap_abs": 1e-3, "tol_gap_rel": 1e-3, "tol_feas": 1e-3})
+    sol = solve(
+        tasks,
+        method="lexsdp",
+        polish=False,
+        shortcut=False,
+        solver_options={"tol_gap_abs": 1e-3, "tol_gap_rel": 1e-3, "tol_feas": 1e-3},
+    )
     assert "uncertified" in {lv.status for lv in sol.levels}
 
 

@@ -48,8 +48,9 @@ def test_slack_example_printed_qp_needs_sign_fixes():
     def qp_of(f, b):
         L = np.linalg.cholesky(H / 2).T  # (1/2) y^T H y = ||L y||^2
         m = np.linalg.solve(L.T, -np.asarray(f) / 2)
-        return QPData(L=L, m=m, C=A, d=np.asarray(b, float), E=np.zeros((0, 3)), g=np.zeros(0),
-                      n_x=1)
+        return QPData(
+            L=L, m=m, C=A, d=np.asarray(b, float), E=np.zeros((0, 3)), g=np.zeros(0), n_x=1
+        )
 
     fixed = clarabel_.solve_qp(qp_of([-2.0, 0, 0], [3.0, -5.0, 3.5]))
     np.testing.assert_allclose(fixed.y, [3.0, 2.0, 0.0], atol=1e-6)

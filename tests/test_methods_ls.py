@@ -16,12 +16,16 @@ def test_two_levels_match_equation_29():
     s1, s2 = rng.normal(size=2), rng.normal(size=1)
     P1 = np.eye(4) - np.linalg.pinv(J1) @ J1
     expected = np.linalg.pinv(J1) @ s1 + P1 @ np.linalg.pinv(J2 @ P1) @ (
-        s2 - J2 @ np.linalg.pinv(J1) @ s1)  # (29)
-    sol = solve([Task.equality("1", J1, s1, priority=1), Task.equality("2", J2, s2, priority=2)],
-                method="ls")
+        s2 - J2 @ np.linalg.pinv(J1) @ s1
+    )  # (29)
+    sol = solve(
+        [Task.equality("1", J1, s1, priority=1), Task.equality("2", J2, s2, priority=2)],
+        method="ls",
+    )
     np.testing.assert_allclose(sol.x, expected, atol=1e-12)
-    np.testing.assert_allclose(sol.info["projector"], P1 - np.linalg.pinv(J2 @ P1) @ J2 @ P1,
-                               atol=1e-12)
+    np.testing.assert_allclose(
+        sol.info["projector"], P1 - np.linalg.pinv(J2 @ P1) @ J2 @ P1, atol=1e-12
+    )
 
 
 @settings(max_examples=30, deadline=None, suppress_health_check=[HealthCheck.too_slow])
@@ -39,16 +43,19 @@ def test_ls_is_minimum_norm_among_lexicographic_optima():
     rng = np.random.default_rng(2)
     tasks = random_stack(rng, 6, 2, inequalities=False, regularise=False)
     ls = solve(tasks, method="ls")
-    with_rest = solve(tasks + [Task.equality("rest", np.eye(6), np.zeros(6), priority=99)],
-                      method="lexqp")
+    with_rest = solve(
+        tasks + [Task.equality("rest", np.eye(6), np.zeros(6), priority=99)], method="lexqp"
+    )
     np.testing.assert_allclose(ls.x, with_rest.x, atol=1e-7)
 
 
 def test_absolute_cutoff_ignores_a_used_up_direction():
     """Two levels asking the same direction: the second projected Jacobian is round-off."""
     J = np.array([[1.0, 1.0, 0.0]])
-    tasks = [Task.equality("a", J, [1.0], priority=1),
-             Task.equality("b", J * (1 + 1e-15), [2.0], priority=2)]
+    tasks = [
+        Task.equality("a", J, [1.0], priority=1),
+        Task.equality("b", J * (1 + 1e-15), [2.0], priority=2),
+    ]
     sol = solve(tasks, method="ls")
     assert np.max(np.abs(sol.x)) < 1.0  # x = [0.5, 0.5, 0]
     # A relative cutoff would invert the round-off singular value (about 1e-16):

@@ -12,11 +12,15 @@ def test_wqp_approaches_lexqp_as_weights_separate(seed):
     """With one task per level. (Within a level, h_i weighs tasks unlike the strict hierarchy,
     which weighs every row alike, so with several tasks per level the limits differ.)"""
     rng = np.random.default_rng(seed)
-    tasks = [Task.equality(f"t{p}", rng.normal(size=(2, 5)), rng.normal(size=2), priority=p)
-             for p in (1, 2, 3)] + [Task.equality("rest", np.eye(5), np.zeros(5), priority=4)]
+    tasks = [
+        Task.equality(f"t{p}", rng.normal(size=(2, 5)), rng.normal(size=2), priority=p)
+        for p in (1, 2, 3)
+    ] + [Task.equality("rest", np.eye(5), np.zeros(5), priority=4)]
     ref = solve(tasks, method="lexqp").x
-    errors = [np.max(np.abs(solve(tasks, method="wqp", weight_ratio=r).x - ref))
-              for r in (1.0, 10.0, 100.0, 1e3)]
+    errors = [
+        np.max(np.abs(solve(tasks, method="wqp", weight_ratio=r).x - ref))
+        for r in (1.0, 10.0, 100.0, 1e3)
+    ]
     assert all(b < a for a, b in zip(errors, errors[1:], strict=False))
     assert errors[-1] < 1e-2 < errors[0]
     # (Past about 1e4, the lowest weight, ratio**-3, sinks below the solver's tolerance and
@@ -35,16 +39,23 @@ def test_normalisation_makes_weights_scale_free():
     """h_i = ||H_i||_2 removes the scale of a task: scaling J_i and b_i changes nothing."""
     J1, J2 = np.array([[1.0, 0.0]]), np.array([[1.0, 1.0]])
     base = [Task.equality("a", J1, [1.0], priority=1), Task.equality("b", J2, [0.0], priority=2)]
-    scaled = [Task.equality("a", 1e3 * J1, [1e3], priority=1),
-              Task.equality("b", J2, [0.0], priority=2)]
-    np.testing.assert_allclose(solve(base, method="wqp", weight_ratio=10).x,
-                               solve(scaled, method="wqp", weight_ratio=10).x, atol=1e-7)
+    scaled = [
+        Task.equality("a", 1e3 * J1, [1e3], priority=1),
+        Task.equality("b", J2, [0.0], priority=2),
+    ]
+    np.testing.assert_allclose(
+        solve(base, method="wqp", weight_ratio=10).x,
+        solve(scaled, method="wqp", weight_ratio=10).x,
+        atol=1e-7,
+    )
 
 
 def test_build_wqp_matrices():
-    tasks = [Task.equality("a", [[2.0, 0.0]], [2.0], priority=1, weight=4.0),
-             Task.inequality("lim", [[0.0, 1.0]], [1.0], priority=1),
-             Task.equality("b", [[0.0, 1.0]], [3.0], priority=2)]
+    tasks = [
+        Task.equality("a", [[2.0, 0.0]], [2.0], priority=1, weight=4.0),
+        Task.inequality("lim", [[0.0, 1.0]], [1.0], priority=1),
+        Task.equality("b", [[0.0, 1.0]], [3.0], priority=2),
+    ]
     qp, weights = build_wqp(group_levels(tasks), 2, weight_ratio=10.0)
     assert weights == {"a": 4.0, "b": 0.1}
     # H = 2 sum (w_i / h_i) J_i^T J_i with h_i = 2 ||J_i||^2
@@ -56,9 +67,11 @@ def test_build_wqp_matrices():
 
 
 def test_weighted_qp_trades_off_where_the_hierarchy_would_not():
-    tasks = [Task.equality("first", [[1.0, 1.0]], [2.0], priority=1),
-             Task.equality("second", [[1.0, -1.0]], [0.0], priority=2),
-             Task.equality("conflict", [[1.0, 0.0]], [3.0], priority=3)]
+    tasks = [
+        Task.equality("first", [[1.0, 1.0]], [2.0], priority=1),
+        Task.equality("second", [[1.0, -1.0]], [0.0], priority=2),
+        Task.equality("conflict", [[1.0, 0.0]], [3.0], priority=3),
+    ]
     lex = solve(tasks, method="lexqp")
     w = solve(tasks, method="wqp", weight_ratio=10.0)
     assert lex.level(1).cost == pytest.approx(0.0, abs=1e-10)

@@ -51,11 +51,19 @@ def notebook(request):
 def test_size_and_no_error_outputs(notebook):
     path, nb = notebook
     assert path.stat().st_size <= MAX_BYTES, "keep stored outputs small (animations on request)"
-    errors = [o.get("ename") for c in nb["cells"] for o in c.get("outputs", [])
-              if o.get("output_type") == "error"]
+    errors = [
+        o.get("ename")
+        for c in nb["cells"]
+        for o in c.get("outputs", [])
+        if o.get("output_type") == "error"
+    ]
     assert not errors, f"stored error outputs: {errors}"
-    streams = [_text(o, "text") for c in nb["cells"] for o in c.get("outputs", [])
-               if o.get("output_type") == "stream" and o.get("name") == "stderr"]
+    streams = [
+        _text(o, "text")
+        for c in nb["cells"]
+        for o in c.get("outputs", [])
+        if o.get("output_type") == "stream" and o.get("name") == "stderr"
+    ]
     assert not [s for s in streams if "Traceback" in s or "Warning" in s], streams
 
 
@@ -77,16 +85,23 @@ def test_no_stray_outputs(notebook):
 
 def test_cells_run_in_order_and_were_executed(notebook):
     _, nb = notebook
-    counts = [c.get("execution_count") for c in nb["cells"] if c["cell_type"] == "code"
-              and _source(c).strip()]
+    counts = [
+        c.get("execution_count")
+        for c in nb["cells"]
+        if c["cell_type"] == "code" and _source(c).strip()
+    ]
     assert all(isinstance(n, int) for n in counts), "store the notebook executed"
     assert counts == sorted(counts), "run the notebook top to bottom before storing it"
 
 
 def test_widgets_have_stored_state_on_their_grid(notebook):
     _, nb = notebook
-    views = [o["data"][WIDGET_VIEW]["model_id"] for c in nb["cells"] for o in c.get("outputs", [])
-             if WIDGET_VIEW in o.get("data", {})]
+    views = [
+        o["data"][WIDGET_VIEW]["model_id"]
+        for c in nb["cells"]
+        for o in c.get("outputs", [])
+        if WIDGET_VIEW in o.get("data", {})
+    ]
     if not views:
         return
     state = nb.get("metadata", {}).get("widgets", {}).get(WIDGET_STATE, {}).get("state", {})
@@ -98,7 +113,7 @@ def test_widgets_have_stored_state_on_their_grid(notebook):
         if name not in ("FloatSliderModel", "IntSliderModel", "FloatLogSliderModel"):
             continue
         value, low, step = attrs["value"], attrs["min"], attrs["step"]
-        if name == "FloatLogSliderModel":               # the grid is on the exponent
+        if name == "FloatLogSliderModel":  # the grid is on the exponent
             value = math.log(value, attrs.get("base", 10.0))
         k = (value - low) / step
         assert abs(k - round(k)) < 1e-6, (
@@ -112,8 +127,10 @@ def test_every_figure_is_checked(notebook):
     _, nb = notebook
     unchecked = []
     for i, cell in enumerate(nb["cells"]):
-        draws = any("image/png" in o.get("data", {}) or WIDGET_VIEW in o.get("data", {})
-                    for o in cell.get("outputs", []))
+        draws = any(
+            "image/png" in o.get("data", {}) or WIDGET_VIEW in o.get("data", {})
+            for o in cell.get("outputs", [])
+        )
         if draws and not any(name in _source(cell) for name in FIGURE_CHECKS):
             unchecked.append(i)
     assert not unchecked, (
@@ -124,10 +141,13 @@ def test_every_figure_is_checked(notebook):
 
 def test_ends_with_checked_exercises(notebook):
     _, nb = notebook
-    heads = [i for i, c in enumerate(nb["cells"]) if c["cell_type"] == "markdown"
-             and re.search(r"^#+ .*Exercises", _source(c), re.M)]
+    heads = [
+        i
+        for i, c in enumerate(nb["cells"])
+        if c["cell_type"] == "markdown" and re.search(r"^#+ .*Exercises", _source(c), re.M)
+    ]
     assert heads, "a notebook ends with exercises"
-    rest = "".join(_source(c) for c in nb["cells"][heads[-1]:] if c["cell_type"] == "code")
+    rest = "".join(_source(c) for c in nb["cells"][heads[-1] :] if c["cell_type"] == "code")
     assert "lexsdp_teach.exercises" in "".join(_source(c) for c in nb["cells"])
     assert re.search(r"\bex\.check_\w+\(", rest) or "check_" in rest, "each exercise has a checker"
 
@@ -135,15 +155,20 @@ def test_ends_with_checked_exercises(notebook):
 def test_stored_exercises_hold_stubs(notebook):
     """A stored exercise cell holds the student's stub: its checker says "no answer yet"."""
     _, nb = notebook
-    heads = [i for i, c in enumerate(nb["cells"]) if c["cell_type"] == "markdown"
-             and re.search(r"^#+ .*Exercises", _source(c), re.M)]
+    heads = [
+        i
+        for i, c in enumerate(nb["cells"])
+        if c["cell_type"] == "markdown" and re.search(r"^#+ .*Exercises", _source(c), re.M)
+    ]
     answered = []
-    for i, cell in enumerate(nb["cells"][heads[-1]:] if heads else [], start=heads[-1] if heads
-                             else 0):
+    for i, cell in enumerate(
+        nb["cells"][heads[-1] :] if heads else [], start=heads[-1] if heads else 0
+    ):
         if cell["cell_type"] != "code" or not re.search(r"\bex\.check_\w+\(", _source(cell)):
             continue
-        text = "".join(_text(o, "text") for o in cell.get("outputs", [])
-                       if o.get("output_type") == "stream")
+        text = "".join(
+            _text(o, "text") for o in cell.get("outputs", []) if o.get("output_type") == "stream"
+        )
         if "no answer yet" not in text or "Correct" in text:
             answered.append(i)
     assert not answered, (

@@ -46,8 +46,9 @@ point_lists = st.lists(st.tuples(st.floats(-2, 2), st.floats(-2, 2)), min_size=2
 def test_profile_bounds_continuity_and_way_points(points, v_max, a_max):
     path = TrapezoidalPath(points, v_max, a_max)
     lengths = np.linalg.norm(np.diff(np.array(points), axis=0), axis=1)
-    expected = np.where(lengths >= v_max**2 / a_max, lengths / v_max + v_max / a_max,
-                        2 * np.sqrt(lengths / a_max))
+    expected = np.where(
+        lengths >= v_max**2 / a_max, lengths / v_max + v_max / a_max, 2 * np.sqrt(lengths / a_max)
+    )
     assert path.duration == pytest.approx(expected.sum())
     for k, point in enumerate(points):
         position, velocity, _ = path.sample(path.segment_starts[k])
@@ -70,8 +71,9 @@ def test_velocity_and_acceleration_are_derivatives():
     position_minus, velocity_minus, _ = path.sample(times - h)
     _, velocity, acceleration = path.sample(times)
     np.testing.assert_allclose((position_plus - position_minus) / (2 * h), velocity, atol=1e-6)
-    smooth = np.all(np.abs((velocity_plus - velocity_minus) / (2 * h) - acceleration) < 1e-6,
-                    axis=1)
+    smooth = np.all(
+        np.abs((velocity_plus - velocity_minus) / (2 * h) - acceleration) < 1e-6, axis=1
+    )
     assert smooth.mean() > 0.9  # only samples on an acceleration switch differ
 
 

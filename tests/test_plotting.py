@@ -82,8 +82,12 @@ def test_animation_frame_holds_the_whole_obstacle_and_path(planar_runs):
 def test_helpers_return_figures_a_reader_can_read(mission, planar_runs):
     scenario, result = mission
     scenarios, runs = planar_runs
-    figures = [plotting.plot_uam_topview(result, scenario), plotting.plot_priorities(result),
-               plotting.plot_task_errors(result), plotting.plot_planar_run(runs[1], scenarios[1])]
+    figures = [
+        plotting.plot_uam_topview(result, scenario),
+        plotting.plot_priorities(result),
+        plotting.plot_task_errors(result),
+        plotting.plot_planar_run(runs[1], scenarios[1]),
+    ]
     for fig in figures:
         assert figure_problems(fig) == []
         plt.close(fig)
@@ -119,7 +123,9 @@ def test_animation_html_checks_the_figure_and_strips_the_cdn():
 
 
 def test_offline_jshtml_removes_only_the_icon_font():
-    html = ('<link rel="stylesheet"\nhref="https://maxcdn.bootstrapcdn.com/font-awesome/4.4.0/css/'
-            'font-awesome.min.css">\n<button><i class="fa fa-play fa-flip-horizontal"></i>'
-            '</button><button><i class="fa fa-play"></i></button>')
+    html = (
+        '<link rel="stylesheet"\nhref="https://maxcdn.bootstrapcdn.com/font-awesome/4.4.0/css/'
+        'font-awesome.min.css">\n<button><i class="fa fa-play fa-flip-horizontal"></i>'
+        '</button><button><i class="fa fa-play"></i></button>'
+    )
     assert plotting.offline_jshtml(html) == "<button>&#x25C0;</button><button>&#x25B6;</button>"

@@ -55,28 +55,44 @@ def kinton_hover_state(rng):
 
 TARGET_R = rpy_to_matrix([2.9, 0.2, 1.4])
 CASES = {
-    "point_obstacle_planar": (planar_state, lambda: PointObstacleAvoidance(
-        [1.3, 0.1], 0.4, poles=(10, 10), frame=3)),
-    "point_obstacle_sphere": (kinton_state, lambda: PointObstacleAvoidance(
-        [0.5, 0.2, 0.7], 0.3, poles=(2, 2), frame="link4", point=[0.01, 0.02, 0.03])),
-    "link_obstacle_planar": (planar_state, lambda: LinkObstacleAvoidance(
-        [0.6, 0.5], 0.2, poles=(10, 10))),
-    "link_obstacle_kinton": (kinton_hover_state, lambda: LinkObstacleAvoidance(
-        [0.03, 0.02, 0.86], 0.2, poles=(2, 2))),
-    "joint_position_limits": (kinton_state, lambda: JointPositionLimits.of(
-        KINTON, poles=(3, 3))),
-    "pose_rpy": (kinton_state, lambda: PoseTracking(
-        position=[1, 0, 1], rotation=TARGET_R, poles=(2, 2.5))),
-    "pose_so3": (kinton_state, lambda: PoseTracking(
-        position=[1, 0, 1], rotation=TARGET_R, orientation="so3", poles=(2, 2.5))),
-    "position_planar": (planar_state, lambda: PoseTracking(
-        position=[1.2, 0.8], axes=(0, 1), poles=(2, 3))),
+    "point_obstacle_planar": (
+        planar_state,
+        lambda: PointObstacleAvoidance([1.3, 0.1], 0.4, poles=(10, 10), frame=3),
+    ),
+    "point_obstacle_sphere": (
+        kinton_state,
+        lambda: PointObstacleAvoidance(
+            [0.5, 0.2, 0.7], 0.3, poles=(2, 2), frame="link4", point=[0.01, 0.02, 0.03]
+        ),
+    ),
+    "link_obstacle_planar": (
+        planar_state,
+        lambda: LinkObstacleAvoidance([0.6, 0.5], 0.2, poles=(10, 10)),
+    ),
+    "link_obstacle_kinton": (
+        kinton_hover_state,
+        lambda: LinkObstacleAvoidance([0.03, 0.02, 0.86], 0.2, poles=(2, 2)),
+    ),
+    "joint_position_limits": (kinton_state, lambda: JointPositionLimits.of(KINTON, poles=(3, 3))),
+    "pose_rpy": (
+        kinton_state,
+        lambda: PoseTracking(position=[1, 0, 1], rotation=TARGET_R, poles=(2, 2.5)),
+    ),
+    "pose_so3": (
+        kinton_state,
+        lambda: PoseTracking(
+            position=[1, 0, 1], rotation=TARGET_R, orientation="so3", poles=(2, 2.5)
+        ),
+    ),
+    "position_planar": (
+        planar_state,
+        lambda: PoseTracking(position=[1.2, 0.8], axes=(0, 1), poles=(2, 3)),
+    ),
     "platform_pose": (kinton_state, lambda: PlatformPoseTracking([1, 2, 1, 0.3], poles=(1, 1))),
     "cog_vector": (kinton_state, lambda: CogAlignment(poles=(2, 2))),
     "cog_squared": (kinton_state, lambda: CogAlignment(poles=(2, 2), form="squared")),
     "planar_angle": (planar_state, lambda: PlanarOrientationTracking(1.5, poles=(5, 5))),
-    "planar_cos": (planar_state, lambda: PlanarOrientationTracking(1.5, poles=(5, 5),
-                                                                   form="cos")),
+    "planar_cos": (planar_state, lambda: PlanarOrientationTracking(1.5, poles=(5, 5), form="cos")),
 }
 
 
@@ -84,17 +100,23 @@ def check_jacobian_finite_diff(task, state, h=1e-6, atol=1e-5):
     """J against central differences of sigma(q), and J-dot against those of J along qd."""
     robot, q, qd = state.robot, state.q, state.qd
     J = task.jacobian(state)
-    if not (isinstance(task, PoseTracking) and task.orientation == "so3"
-            and task.rotation is not None):
+    if not (
+        isinstance(task, PoseTracking) and task.orientation == "so3" and task.rotation is not None
+    ):
         # (the SO(3) value log R has the Jacobian J_omega only at R = I: skipped)
-        numeric = np.array([(task.value(State(robot, q + h * e, qd))
-                             - task.value(State(robot, q - h * e, qd))) / (2 * h)
-                            for e in np.eye(robot.n)]).T
+        numeric = np.array(
+            [
+                (task.value(State(robot, q + h * e, qd)) - task.value(State(robot, q - h * e, qd)))
+                / (2 * h)
+                for e in np.eye(robot.n)
+            ]
+        ).T
         np.testing.assert_allclose(J, numeric, atol=atol, rtol=1e-5, err_msg=task.name)
     plus = task.jacobian(State(robot, q + h * qd, qd))
     minus = task.jacobian(State(robot, q - h * qd, qd))
-    np.testing.assert_allclose(task.jacobian_dot(state), (plus - minus) / (2 * h),
-                               atol=atol, rtol=1e-5, err_msg=task.name)
+    np.testing.assert_allclose(
+        task.jacobian_dot(state), (plus - minus) / (2 * h), atol=atol, rtol=1e-5, err_msg=task.name
+    )
 
 
 @pytest.mark.parametrize("case", sorted(CASES))
@@ -107,8 +129,11 @@ def test_every_task_jacobian_and_jacobian_dot_match_finite_differences(case):
         task = make_task()
         if isinstance(task, LinkObstacleAvoidance):
             # away from the kinks: the closest point switching between an end and the inside
-            raw = [((task.center - a) @ u) / uu for _, _, a, u, uu, *_ in task._geometry(state)
-                   if uu > 0]
+            raw = [
+                ((task.center - a) @ u) / uu
+                for _, _, a, u, uu, *_ in task._geometry(state)
+                if uu > 0
+            ]
             if any(min(abs(r), abs(r - 1.0)) < 1e-3 for r in raw):
                 continue
             interior += sum(0.0 < r < 1.0 for r in raw)
@@ -157,23 +182,39 @@ def test_equality_rows_impose_equation_54_and_inequalities_the_gronwall_rule(cas
 def test_state_caches_equal_uncached_kinematics():
     for robot, make in ((ARM, planar_state), (KINTON, kinton_state)):
         state = make(RNG)
-        queries = [(f, p) for f in range(len(robot.frame_names))
-                   for p in (None, (0.01, -0.02, 0.03))]
+        queries = [
+            (f, p) for f in range(len(robot.frame_names)) for p in (None, (0.01, -0.02, 0.03))
+        ]
         for frame, point in queries + queries[::-1]:  # the second pass reads the caches
             fresh = State(robot, state.q, state.qd)
-            np.testing.assert_array_equal(state.jacobian(frame, point),
-                                          fresh.jacobian(frame, point))
-            np.testing.assert_array_equal(state.jacobian_dot(frame, point),
-                                          fresh.jacobian_dot(frame, point))
-            np.testing.assert_array_equal(state.position(frame, point),
-                                          fresh.position(frame, point))
-            np.testing.assert_allclose(state.velocity(frame, point),
-                                       fresh.jacobian(frame, point)[:3] @ state.qd, atol=1e-12)
+            np.testing.assert_array_equal(
+                state.jacobian(frame, point), fresh.jacobian(frame, point)
+            )
+            np.testing.assert_array_equal(
+                state.jacobian_dot(frame, point), fresh.jacobian_dot(frame, point)
+            )
+            np.testing.assert_array_equal(
+                state.position(frame, point), fresh.position(frame, point)
+            )
+            np.testing.assert_allclose(
+                state.velocity(frame, point),
+                fresh.jacobian(frame, point)[:3] @ state.qd,
+                atol=1e-12,
+            )
     state = kinton_state(RNG)
-    np.testing.assert_allclose(state.cog_jacobian() @ state.qd,
-                               sum(w * state.velocity(f, c) for w, f, c in zip(
-                                   KINTON.link_masses / KINTON.arm_mass, KINTON.com_frames,
-                                   KINTON.link_coms, strict=True)), atol=1e-12)
+    np.testing.assert_allclose(
+        state.cog_jacobian() @ state.qd,
+        sum(
+            w * state.velocity(f, c)
+            for w, f, c in zip(
+                KINTON.link_masses / KINTON.arm_mass,
+                KINTON.com_frames,
+                KINTON.link_coms,
+                strict=True,
+            )
+        ),
+        atol=1e-12,
+    )
     assert state.q.flags.writeable is False
     with pytest.raises(TaskError, match="no link masses"):
         planar_state(RNG).cog()
@@ -243,8 +284,22 @@ def test_bad_input_names_the_task():
         CogAlignment(poles=(1, 1), jdot="numeric")
     with pytest.raises(TaskError, match="singular"):
         PoseTracking(rotation=np.eye(3), poles=(1, 1)).build(
-            State(KINTON, [0, 0, 1, 0, -0.03797468, 0.21441427, 0.52090418, 0.52090418,
-                           0.52090418, 0.0371047]))  # the fingertip at pitch 90 deg
+            State(
+                KINTON,
+                [
+                    0,
+                    0,
+                    1,
+                    0,
+                    -0.03797468,
+                    0.21441427,
+                    0.52090418,
+                    0.52090418,
+                    0.52090418,
+                    0.0371047,
+                ],
+            )
+        )  # the fingertip at pitch 90 deg
 
 
 def test_limits_rows_velocity_rule_and_acceleration_box():
@@ -278,13 +333,13 @@ def test_finite_difference_jdot_uses_the_previous_jacobian():
     s0 = State(ARM, [0.3, 0.5, 0.5, 0.5], [0.2, 0.1, 0.0, -0.1])
     s1 = State(ARM, s0.q + 0.01 * s0.qd, s0.qd)
     first = task.build(s0, dt=0.01)
-    assert first.rhs == pytest.approx(PoseTracking(position=[1.2, 0.8], axes=(0, 1),
-                                                   poles=(2, 2)).build(s0).rhs)
+    assert first.rhs == pytest.approx(
+        PoseTracking(position=[1.2, 0.8], axes=(0, 1), poles=(2, 2)).build(s0).rhs
+    )
     second = task.build(s1, dt=0.01)
     J_dot = (task.jacobian(s1) - task.jacobian(s0)) / 0.01
     e = task.info()["error"]
-    np.testing.assert_allclose(second.rhs, -J_dot @ s1.qd - 4 * (task.jacobian(s1) @ s1.qd)
-                               + 4 * e)
+    np.testing.assert_allclose(second.rhs, -J_dot @ s1.qd - 4 * (task.jacobian(s1) @ s1.qd) + 4 * e)
     with pytest.raises(TaskError, match="sampling time"):
         task.build(s1)
 
@@ -307,11 +362,10 @@ def test_damped_mission_keeps_the_arm_still_in_navigation(mission):
     offset = result.value("arm_cog", "offset")
     converged = int(np.argmax(offset < 1e-4))  # 0.1 mm
     assert 0 < converged < switch
-    speed = np.abs(result.qd[converged:switch + 1][:, arm]).max()
+    speed = np.abs(result.qd[converged : switch + 1][:, arm]).max()
     assert speed < 0.01
-    drifting = uam_mission(damping=0.0).run(progress=False, duration=result.t[switch],
-                                            jdot="fd")
-    assert np.abs(drifting.qd[converged:switch + 1][:, arm]).max() > 5 * 0.01
+    drifting = uam_mission(damping=0.0).run(progress=False, duration=result.t[switch], jdot="fd")
+    assert np.abs(drifting.qd[converged : switch + 1][:, arm]).max() > 5 * 0.01
 
 
 @pytest.mark.slow
@@ -331,60 +385,108 @@ def test_every_link_stays_outside_the_obstacle_with_the_segment_task(simulation,
 # (default backend; the UAM with the thesis's q_ddot = 0, as then). The DAQP backend is left
 # out: its active-set solutions move by about 2e-7 under 1e-15 changes of the data.
 REFERENCE = {
-    'planar1': (360, [60, 120, 180, 240, 300, 360], [
-        [0.39072957307370343, 0.0017453292519943322, 0.0017453292519943318,
-         1.1108458728225508],
-        [-0.09575588115283977, 0.24473441877517857, 1.221466646102297,
-         -0.9462790286973686],
-        [-0.794576787957014, 1.3495172939014792, 0.45315995573394857,
-         -1.0819514209398764],
-        [-0.47715196401079246, 0.005743208506080507, 0.633221028794691,
-         1.3779287901450605],
-        [-0.5035270451798236, 0.0017453656842648132, 0.0018279234105549136,
-         1.7294707018074462],
-        [-0.5664386789289627, 0.0017453292523264927, 0.0017453300050292993,
-         1.5774394541067325],
-    ]),
-    'planar2': (360, [60, 120, 180, 240, 300, 360], [
-        [0.3171263080426362, 0.08886107088703116, 0.07870519220834744,
-         1.0859806846008322],
-        [-0.5649446829734287, 0.9958503217573788, 0.8157802919684903,
-         0.3241103552444342],
-        [-0.8555006973155709, 0.8538194775863639, 1.0281431072327671,
-         0.5443344392778118],
-        [-0.5344927357004011, 0.06754699339128518, 0.6964361003383949,
-         1.3413059687656128],
-        [-0.5092467318810816, 0.0017459853171830435, 0.0019287091861827238,
-         2.0763683641726125],
-        [-0.5890319419783546, 0.0017453292579758279, 0.001745330923937204,
-         2.1563376085913384],
-    ]),
-    'uam_None': (557, [93, 186, 279, 372, 465, 557], [
-        [0.43799017198486795, 0.03754162089052973, 1.0860050254357672,
-         5.389545967155655e-17, 0.3582295632706005, 0.4024224378797688,
-         -0.17032522255958754, 0.5259659326137011, 0.043755513151344363,
-         8.348934464824956e-19],
-        [0.5965876542137519, -0.13315737572121455, 1.1459831933254718,
-         9.86531224717398e-19, 0.4693916106567684, 0.6382602349268561,
-         -0.024661353932716935, 0.6283253877525496, 0.06410089985281413,
-         4.796372444237635e-18],
-        [1.0456087161181884, -0.43999855868552934, 1.1657552671641391,
-         -4.354857044969849e-17, 0.5976901557485607, 0.8585925211116847,
-         0.12002156283945896, 0.7278039035401654, 0.08380226341548513,
-         9.358712317033973e-18],
-        [1.88850893124558, -0.14775200959837512, 1.1712117338720114,
-         -5.083205857977526e-17, 0.7760477013294516, 1.0079472722718226,
-         0.2956644184270634, 0.8333349185272108, 0.10432401409025292,
-         1.5763038512085357e-17],
-        [2.291860894274159, 0.2740016137903441, 1.172609471636304,
-         -4.7664963137703034e-17, 0.8602868137038124, 1.0552160306007026,
-         0.4408328318605917, 0.8941378443081772, 0.0037838634536444594,
-         -0.028279355526655968],
-        [2.4147884328856803, 0.4286541619588021, 1.1729526787772144,
-         -4.427882713840059e-17, 0.023066101624242073, -0.0503040085622946,
-         -0.7815119482318189, 0.8232869360169262, -0.005319355036937986,
-         0.13811173953606437],
-    ]),
+    "planar1": (
+        360,
+        [60, 120, 180, 240, 300, 360],
+        [
+            [0.39072957307370343, 0.0017453292519943322, 0.0017453292519943318, 1.1108458728225508],
+            [-0.09575588115283977, 0.24473441877517857, 1.221466646102297, -0.9462790286973686],
+            [-0.794576787957014, 1.3495172939014792, 0.45315995573394857, -1.0819514209398764],
+            [-0.47715196401079246, 0.005743208506080507, 0.633221028794691, 1.3779287901450605],
+            [-0.5035270451798236, 0.0017453656842648132, 0.0018279234105549136, 1.7294707018074462],
+            [-0.5664386789289627, 0.0017453292523264927, 0.0017453300050292993, 1.5774394541067325],
+        ],
+    ),
+    "planar2": (
+        360,
+        [60, 120, 180, 240, 300, 360],
+        [
+            [0.3171263080426362, 0.08886107088703116, 0.07870519220834744, 1.0859806846008322],
+            [-0.5649446829734287, 0.9958503217573788, 0.8157802919684903, 0.3241103552444342],
+            [-0.8555006973155709, 0.8538194775863639, 1.0281431072327671, 0.5443344392778118],
+            [-0.5344927357004011, 0.06754699339128518, 0.6964361003383949, 1.3413059687656128],
+            [-0.5092467318810816, 0.0017459853171830435, 0.0019287091861827238, 2.0763683641726125],
+            [-0.5890319419783546, 0.0017453292579758279, 0.001745330923937204, 2.1563376085913384],
+        ],
+    ),
+    "uam_None": (
+        557,
+        [93, 186, 279, 372, 465, 557],
+        [
+            [
+                0.43799017198486795,
+                0.03754162089052973,
+                1.0860050254357672,
+                5.389545967155655e-17,
+                0.3582295632706005,
+                0.4024224378797688,
+                -0.17032522255958754,
+                0.5259659326137011,
+                0.043755513151344363,
+                8.348934464824956e-19,
+            ],
+            [
+                0.5965876542137519,
+                -0.13315737572121455,
+                1.1459831933254718,
+                9.86531224717398e-19,
+                0.4693916106567684,
+                0.6382602349268561,
+                -0.024661353932716935,
+                0.6283253877525496,
+                0.06410089985281413,
+                4.796372444237635e-18,
+            ],
+            [
+                1.0456087161181884,
+                -0.43999855868552934,
+                1.1657552671641391,
+                -4.354857044969849e-17,
+                0.5976901557485607,
+                0.8585925211116847,
+                0.12002156283945896,
+                0.7278039035401654,
+                0.08380226341548513,
+                9.358712317033973e-18,
+            ],
+            [
+                1.88850893124558,
+                -0.14775200959837512,
+                1.1712117338720114,
+                -5.083205857977526e-17,
+                0.7760477013294516,
+                1.0079472722718226,
+                0.2956644184270634,
+                0.8333349185272108,
+                0.10432401409025292,
+                1.5763038512085357e-17,
+            ],
+            [
+                2.291860894274159,
+                0.2740016137903441,
+                1.172609471636304,
+                -4.7664963137703034e-17,
+                0.8602868137038124,
+                1.0552160306007026,
+                0.4408328318605917,
+                0.8941378443081772,
+                0.0037838634536444594,
+                -0.028279355526655968,
+            ],
+            [
+                2.4147884328856803,
+                0.4286541619588021,
+                1.1729526787772144,
+                -4.427882713840059e-17,
+                0.023066101624242073,
+                -0.0503040085622946,
+                -0.7815119482318189,
+                0.8232869360169262,
+                -0.005319355036937986,
+                0.13811173953606437,
+            ],
+        ],
+    ),
 }
 
 

@@ -52,8 +52,9 @@ def _fd_position_jacobian(robot, q, frame, point):
     for j in range(robot.n):
         shift = np.zeros(robot.n)
         shift[j] = STEP
-        jac[:, j] = (robot.position(q + shift, frame, point)
-                     - robot.position(q - shift, frame, point)) / (2 * STEP)
+        jac[:, j] = (
+            robot.position(q + shift, frame, point) - robot.position(q - shift, frame, point)
+        ) / (2 * STEP)
     return jac
 
 
@@ -79,10 +80,10 @@ def test_jacobian_matches_finite_differences_on_every_frame(robot_name):
         for frame in range(len(robot.frame_names)):
             jac = robot.jacobian(q, frame, point)
             assert jac.shape == (6, robot.n)
-            np.testing.assert_allclose(jac[:3], _fd_position_jacobian(robot, q, frame, point),
-                                       atol=1e-7)
-            np.testing.assert_allclose(jac[3:], _fd_angular_jacobian(robot, q, frame),
-                                       atol=1e-7)
+            np.testing.assert_allclose(
+                jac[:3], _fd_position_jacobian(robot, q, frame, point), atol=1e-7
+            )
+            np.testing.assert_allclose(jac[3:], _fd_angular_jacobian(robot, q, frame), atol=1e-7)
 
 
 @pytest.mark.parametrize("robot_name", list(ROBOTS))
@@ -95,8 +96,10 @@ def test_jacobian_dot_matches_finite_differences_along_qd(robot_name):
         point = rng.uniform(-0.2, 0.2, 3)
         for frame in (1, len(robot.frame_names) // 2, -1):
             analytic = robot.jacobian_dot(q, qd, frame, point)
-            numeric = (robot.jacobian(q + STEP * qd, frame, point)
-                       - robot.jacobian(q - STEP * qd, frame, point)) / (2 * STEP)
+            numeric = (
+                robot.jacobian(q + STEP * qd, frame, point)
+                - robot.jacobian(q - STEP * qd, frame, point)
+            ) / (2 * STEP)
             np.testing.assert_allclose(analytic, numeric, atol=1e-7)
 
 
@@ -113,8 +116,12 @@ def test_frame_accepts_names_and_negative_indices():
         robot.pose(q, 42)
 
 
-@given(q1=st.floats(-np.pi, np.pi), q2=st.floats(-np.pi, np.pi),
-       l1=st.floats(0.1, 2.0), l2=st.floats(0.1, 2.0))
+@given(
+    q1=st.floats(-np.pi, np.pi),
+    q2=st.floats(-np.pi, np.pi),
+    l1=st.floats(0.1, 2.0),
+    l2=st.floats(0.1, 2.0),
+)
 @settings(max_examples=30, deadline=None)
 def test_two_link_formulas_equal_the_general_planar_arm(q1, q2, l1, l2):
     arm = PlanarArm([l1, l2])
@@ -132,9 +139,14 @@ def test_planar_helpers_shapes_and_joint_positions():
     points = arm.joint_positions(q)
     assert points.shape == (5, 2)
     angles = np.cumsum(q)
-    expected = np.vstack([[0, 0], np.cumsum(arm.lengths[:, None]
-                                            * np.column_stack([np.cos(angles),
-                                                               np.sin(angles)]), axis=0)])
+    expected = np.vstack(
+        [
+            [0, 0],
+            np.cumsum(
+                arm.lengths[:, None] * np.column_stack([np.cos(angles), np.sin(angles)]), axis=0
+            ),
+        ]
+    )
     np.testing.assert_allclose(points, expected, atol=1e-12)
     assert arm.planar_jacobian(q).shape == (3, 4)
     assert arm.planar_jacobian_dot(q, np.ones(4)).shape == (3, 4)
@@ -152,16 +164,18 @@ def test_start_pose_inverse_kinematics():
     arm = ROBOTS["planar4"]
     low, high = arm.joint_limits[1:3, 0], arm.joint_limits[1:3, 1]
     # Reachable angle: the full pose (position and 60 deg) is met exactly.
-    q, info = inverse_kinematics_planar(arm, [1.2, 0.8], np.deg2rad(60), [0.3, 0.5, 0.5, 0.5],
-                                        return_info=True)
+    q, info = inverse_kinematics_planar(
+        arm, [1.2, 0.8], np.deg2rad(60), [0.3, 0.5, 0.5, 0.5], return_info=True
+    )
     assert info["reached"]
     np.testing.assert_allclose(arm.position(q)[:2], [1.2, 0.8], atol=1e-8)
     assert np.isclose(np.cos(np.sum(q) - np.deg2rad(60)), 1.0)
     assert np.all(q[1:3] >= low - 1e-12) and np.all(q[1:3] <= high + 1e-12)
     # The Appendix B start pose (90 deg) is out of reach by 0.05 m: position is kept exactly,
     # the angle is the closest reachable one (about 74.2 deg), joints 2 and 3 stay in limits.
-    q, info = inverse_kinematics_planar(arm, [1.2, 0.8], np.pi / 2, [0.3, 0.5, 0.5, 0.5],
-                                        return_info=True)
+    q, info = inverse_kinematics_planar(
+        arm, [1.2, 0.8], np.pi / 2, [0.3, 0.5, 0.5, 0.5], return_info=True
+    )
     assert not info["reached"]
     np.testing.assert_allclose(arm.position(q)[:2], [1.2, 0.8], atol=1e-8)
     assert np.all(q[1:3] >= low - 1e-12) and np.all(q[1:3] <= high + 1e-12)
@@ -172,6 +186,7 @@ def test_start_pose_inverse_kinematics():
 
 
 # ---------------------------------------------------------------- Table 1 / Kinton
+
 
 def _rz(theta):
     c, s = np.cos(theta), np.sin(theta)
@@ -230,10 +245,14 @@ def test_kinton_arm_forward_kinematics_against_independent_product():
 
 def test_dh_transform_conventions():
     theta, d, alpha, a = 0.3, 0.2, -0.7, 0.4
-    np.testing.assert_allclose(dh_transform(theta, d, alpha, a, "standard"),
-                               _rz(theta) @ _translate(z=d) @ _translate(x=a) @ _rx(alpha))
-    np.testing.assert_allclose(dh_transform(theta, d, alpha, a, "modified"),
-                               _rx(alpha) @ _translate(x=a) @ _rz(theta) @ _translate(z=d))
+    np.testing.assert_allclose(
+        dh_transform(theta, d, alpha, a, "standard"),
+        _rz(theta) @ _translate(z=d) @ _translate(x=a) @ _rx(alpha),
+    )
+    np.testing.assert_allclose(
+        dh_transform(theta, d, alpha, a, "modified"),
+        _rx(alpha) @ _translate(x=a) @ _rz(theta) @ _translate(z=d),
+    )
     with pytest.raises(ValueError, match="convention"):
         dh_transform(theta, d, alpha, a, "craig")
 
@@ -254,8 +273,18 @@ def test_table1_rank_standard_is_deficient_modified_is_full():
 def test_kinton_frames_and_data():
     robot = _kinton()
     assert robot.n == 10
-    assert robot.frame_names == ("world", "platform", "arm_base", "link1", "link2", "link3",
-                                 "link4", "link5", "link6", "ee")
+    assert robot.frame_names == (
+        "world",
+        "platform",
+        "arm_base",
+        "link1",
+        "link2",
+        "link3",
+        "link4",
+        "link5",
+        "link6",
+        "ee",
+    )
     assert robot.link_masses.shape == (6,) and np.all(robot.link_masses > 0)
     assert robot.joint_limits.shape == (10, 2)
     assert np.all(robot.velocity_limits > 0) and np.all(robot.acceleration_limits > 0)
@@ -284,15 +313,17 @@ def test_kinton_cog_jacobians_match_finite_differences():
         np.testing.assert_allclose(
             robot.cog_jacobian_dot(q, qd),
             (robot.cog_jacobian(q + STEP * qd) - robot.cog_jacobian(q - STEP * qd)) / (2 * STEP),
-            atol=1e-7)
+            atol=1e-7,
+        )
         offset_jac = robot.cog_offset_jacobian(q)
         np.testing.assert_allclose(offset_jac, _fd(robot.cog_offset, q, 2), atol=1e-8)
         np.testing.assert_allclose(offset_jac[:, :4], 0.0, atol=1e-12)
         np.testing.assert_allclose(
             robot.cog_offset_jacobian_dot(q, qd),
-            (robot.cog_offset_jacobian(q + STEP * qd)
-             - robot.cog_offset_jacobian(q - STEP * qd)) / (2 * STEP),
-            atol=1e-7)
+            (robot.cog_offset_jacobian(q + STEP * qd) - robot.cog_offset_jacobian(q - STEP * qd))
+            / (2 * STEP),
+            atol=1e-7,
+        )
 
 
 def test_kinton_cog_is_mass_weighted_and_offset_in_yaw_frame():
@@ -309,6 +340,7 @@ def test_kinton_cog_is_mass_weighted_and_offset_in_yaw_frame():
 
 
 # ---------------------------------------------------------------- input validation
+
 
 @pytest.mark.parametrize("robot_name", ["planar4", "kinton"])
 def test_wrong_q_raises_clear_error(robot_name):
@@ -339,9 +371,15 @@ def test_bad_robot_definitions_raise():
 
 
 def test_prismatic_chain_jacobian():
-    robot = Robot("slider", [ChainLink("prismatic", frame_name="carriage"),
-                             ChainLink("revolute", after=_translate(x=0.5), frame_name="tip")])
+    robot = Robot(
+        "slider",
+        [
+            ChainLink("prismatic", frame_name="carriage"),
+            ChainLink("revolute", after=_translate(x=0.5), frame_name="tip"),
+        ],
+    )
     q = np.array([0.3, 0.4])
     np.testing.assert_allclose(robot.position(q), [0.5 * np.cos(0.4), 0.5 * np.sin(0.4), 0.3])
-    np.testing.assert_allclose(robot.jacobian(q)[:3], _fd_position_jacobian(robot, q, -1, None),
-                               atol=1e-8)
+    np.testing.assert_allclose(
+        robot.jacobian(q)[:3], _fd_position_jacobian(robot, q, -1, None), atol=1e-8
+    )

@@ -18,6 +18,8 @@ from lexsdp_teach.rotations import (
 )
 
 STEP = 1e-6
+
+
 @given(st.tuples(st.floats(-3.1, 3.1), st.floats(-1.5, 1.5), st.floats(-3.1, 3.1)))
 @settings(max_examples=40, deadline=None)
 def test_rpy_round_trip(angles):

@@ -27,9 +27,11 @@ GOAL = np.array([1.2, 1.1])
 
 
 def small_tasks(poles=(2.0, 2.0)):
-    return [PoseTracking(position=GOAL, axes=(0, 1), poles=poles, name="position"),
-            PlanarOrientationTracking(1.0, poles=(2.0, 2.0)),
-            AccelerationMinimization()]
+    return [
+        PoseTracking(position=GOAL, axes=(0, 1), poles=poles, name="position"),
+        PlanarOrientationTracking(1.0, poles=(2.0, 2.0)),
+        AccelerationMinimization(),
+    ]
 
 
 PRIORITIES = {"position": 1, "orientation": 2, "acceleration": 3}
@@ -38,8 +40,14 @@ PRIORITIES = {"position": 1, "orientation": 2, "acceleration": 3}
 def run_small(tasks=None, manager=None, **kwargs):
     options = dict(dt=0.05, duration=1.0, progress=False)
     options.update(kwargs)
-    return sim.simulate(ARM, Q0, np.zeros(3), tasks or small_tasks(),
-                        PRIORITIES if manager is None else manager, **options)
+    return sim.simulate(
+        ARM,
+        Q0,
+        np.zeros(3),
+        tasks or small_tasks(),
+        PRIORITIES if manager is None else manager,
+        **options,
+    )
 
 
 class Switch(PriorityManager):
@@ -59,8 +67,9 @@ def test_record_shapes_and_integration():
     np.testing.assert_allclose(result.t, 0.05 * np.arange(n_steps + 1))
     dt = result.dt
     # (63): q_{k+1} = q_k + qd_k dt + qdd_k dt^2/2, qd_{k+1} = qd_k + qdd_k dt
-    np.testing.assert_allclose(result.q[1:], result.q[:-1] + result.qd[:-1] * dt
-                               + 0.5 * result.qdd * dt**2)
+    np.testing.assert_allclose(
+        result.q[1:], result.q[:-1] + result.qd[:-1] * dt + 0.5 * result.qdd * dt**2
+    )
     np.testing.assert_allclose(result.qd[1:], result.qd[:-1] + result.qdd * dt)
     assert result.value("position", "error").shape == (n_steps, 2)
     assert result.residuals["position"].shape == (n_steps, 2)
@@ -72,7 +81,8 @@ def test_record_shapes_and_integration():
     assert "position" in result.summary()
     # the position converges (the first level is feasible)
     assert np.linalg.norm(result.value("position", "error")[-1]) < np.linalg.norm(
-        result.value("position", "error")[0])
+        result.value("position", "error")[0]
+    )
     with pytest.raises(KeyError, match="no task"):
         result.value("nope")
     with pytest.raises(KeyError, match="recorded no"):
@@ -121,13 +131,13 @@ def test_gronwall_initial_condition_is_reported():
     obstacle = PointObstacleAvoidance(tip + [0.0, 0.6], 0.5, poles=(1.0, 1.0))
     tasks = [obstacle, AccelerationMinimization()]
     table = {"obstacle": 1, "acceleration": 2}
-    moving = sim.simulate(ARM, q0, [0.5, 0.0, 0.0], tasks, table, dt=0.05, duration=0.1,
-                          progress=False)
+    moving = sim.simulate(
+        ARM, q0, [0.5, 0.0, 0.0], tasks, table, dt=0.05, duration=0.1, progress=False
+    )
     (event,) = moving.events_of("initial_condition")
     assert "obstacle" in event.message and event.data["rows"].tolist() == [0]
     assert moving.initial_conditions["obstacle"][0] > 0
-    still = sim.simulate(ARM, q0, np.zeros(3), tasks, table, dt=0.05, duration=0.1,
-                         progress=False)
+    still = sim.simulate(ARM, q0, np.zeros(3), tasks, table, dt=0.05, duration=0.1, progress=False)
     assert not still.events_of("initial_condition")
     assert still.initial_conditions["obstacle"][0] < 0
 
@@ -161,8 +171,7 @@ def test_bad_times_state_and_stack():
     with pytest.raises(TaskError, match="duration"):
         run_small(duration=0.0)
     with pytest.raises(TaskError, match="shape"):
-        sim.simulate(ARM, np.zeros(4), np.zeros(3), small_tasks(), PRIORITIES, dt=0.1,
-                     duration=1.0)
+        sim.simulate(ARM, np.zeros(4), np.zeros(3), small_tasks(), PRIORITIES, dt=0.1, duration=1.0)
     with pytest.raises(TaskError, match="shape"):
         sim.simulate(ARM, Q0, np.zeros(2), small_tasks(), PRIORITIES, dt=0.1, duration=1.0)
     with pytest.raises(TaskError, match="jdot"):
@@ -170,8 +179,12 @@ def test_bad_times_state_and_stack():
     with pytest.raises(StackError, match="not a RobotTask"):
         run_small([*small_tasks()[:2], np.eye(3)])
     with pytest.raises(StackError, match="named 'position'"):
-        run_small([*small_tasks(), PoseTracking(position=GOAL, axes=(0, 1), poles=(1, 1),
-                                                name="position")])
+        run_small(
+            [
+                *small_tasks(),
+                PoseTracking(position=GOAL, axes=(0, 1), poles=(1, 1), name="position"),
+            ]
+        )
     with pytest.raises(StackError, match="non-empty list"):
         sim.simulate(ARM, Q0, np.zeros(3), [], {}, dt=0.1, duration=1.0)
 
@@ -183,34 +196,56 @@ def test_bad_poles_reach_the_user():
 
 def test_priority_tables_on_disk():
     table2 = load_priority_table(data_path("table2_priorities.csv"))
-    assert table2["navigation"] == {"obstacle": 1, "joint_position_limits": 2,
-                                    "joint_velocity_limits": 3, "arm_cog": 4,
-                                    "platform_pose": 5, "ee_pose": 6}
-    assert table2["manipulation"] == {"obstacle": 1, "joint_position_limits": 2,
-                                      "joint_velocity_limits": 3, "arm_cog": 6,
-                                      "platform_pose": 5, "ee_pose": 4}
+    assert table2["navigation"] == {
+        "obstacle": 1,
+        "joint_position_limits": 2,
+        "joint_velocity_limits": 3,
+        "arm_cog": 4,
+        "platform_pose": 5,
+        "ee_pose": 6,
+    }
+    assert table2["manipulation"] == {
+        "obstacle": 1,
+        "joint_position_limits": 2,
+        "joint_velocity_limits": 3,
+        "arm_cog": 6,
+        "platform_pose": 5,
+        "ee_pose": 4,
+    }
     table3 = load_priority_table(data_path("table3_priorities.csv"))
-    assert table3["simulation_1"] == {"obstacle": 1, "joint_limits": 1, "position": 2,
-                                      "orientation": 3}
-    assert table3["simulation_2"] == {"obstacle": 1, "joint_limits": 1, "position": 3,
-                                      "orientation": 2}
+    assert table3["simulation_1"] == {
+        "obstacle": 1,
+        "joint_limits": 1,
+        "position": 2,
+        "orientation": 3,
+    }
+    assert table3["simulation_2"] == {
+        "obstacle": 1,
+        "joint_limits": 1,
+        "position": 3,
+        "orientation": 2,
+    }
 
 
 def test_manager_latch_hysteresis_and_columns():
     table = {"navigation": {"a": 1, "b": 2}, "manipulation": {"a": 2, "b": 1}}
     distance = iter([2.0, 0.5, 2.0, 0.5])
-    latched = NavigationManipulationManager(table, lambda state: next(distance), 1.0,
-                                            extra={"c": 3},
-                                            columns={"a": {"navigation": [0],
-                                                           "manipulation": [1, 2]}})
+    latched = NavigationManipulationManager(
+        table,
+        lambda state: next(distance),
+        1.0,
+        extra={"c": 3},
+        columns={"a": {"navigation": [0], "manipulation": [1, 2]}},
+    )
     assert latched.columns()["a"].tolist() == [0]
     modes = [latched(t, None, None) and latched.mode for t in range(4)]
     assert modes == ["navigation", "manipulation", "manipulation", "manipulation"]
     assert latched.columns()["a"].tolist() == [1, 2]
     assert latched.tables["navigation"]["c"] == 3 and len(latched.switches) == 1
     distance = iter([0.5, 1.1, 1.3, 0.9])
-    loose = NavigationManipulationManager(table, lambda state: next(distance), 1.0,
-                                          latch=False, hysteresis=0.2)
+    loose = NavigationManipulationManager(
+        table, lambda state: next(distance), 1.0, latch=False, hysteresis=0.2
+    )
     modes = [loose(t, None, None) and loose.mode for t in range(4)]
     assert modes == ["manipulation", "manipulation", "navigation", "manipulation"]
     loose.reset()
@@ -227,11 +262,25 @@ def test_scenario_builders_check_their_input():
     with pytest.raises(StackError, match="guard"):
         planar4_scenario(1, guard="tip")
     with pytest.raises(StackError, match="unknown task"):
-        planar4_scenario(1, priorities={"obstacle": 1, "joint_limits": 1, "position": 2,
-                                        "orientation": 3, "acceleration": 4, "x": 5})
+        planar4_scenario(
+            1,
+            priorities={
+                "obstacle": 1,
+                "joint_limits": 1,
+                "position": 2,
+                "orientation": 3,
+                "acceleration": 4,
+                "x": 5,
+            },
+        )
     scenario = planar4_scenario(2)
-    assert scenario.priorities == {"obstacle": 1, "joint_limits": 1, "position": 3,
-                                   "orientation": 2, "acceleration": 4}
+    assert scenario.priorities == {
+        "obstacle": 1,
+        "joint_limits": 1,
+        "position": 3,
+        "orientation": 2,
+        "acceleration": 4,
+    }
     with pytest.raises(KeyError, match="no task"):
         scenario.task("ghost")
     angle = PlanarOrientationTracking(0.5, poles=(1, 1))
@@ -343,12 +392,27 @@ def test_uam_mission_switches_once(mission):
     k = events[0].step
     before = {n: result.priorities[n][k - 1] for n in result.task_names}
     after = {n: result.priorities[n][k] for n in result.task_names}
-    assert before == {"obstacle": 1, "joint_position_limits": 2, "joint_velocity_limits": 3,
-                      "arm_cog": 4, "platform_pose": 5, "ee_pose": 6, "acceleration": 7}
-    assert after == {"obstacle": 1, "joint_position_limits": 2, "joint_velocity_limits": 3,
-                     "arm_cog": 6, "platform_pose": 5, "ee_pose": 4, "acceleration": 7}
-    distance = np.linalg.norm(result.value("ee_pose", "value")[:, :3] - scenario.info["ee_target"],
-                              axis=1)
+    assert before == {
+        "obstacle": 1,
+        "joint_position_limits": 2,
+        "joint_velocity_limits": 3,
+        "arm_cog": 4,
+        "platform_pose": 5,
+        "ee_pose": 6,
+        "acceleration": 7,
+    }
+    assert after == {
+        "obstacle": 1,
+        "joint_position_limits": 2,
+        "joint_velocity_limits": 3,
+        "arm_cog": 6,
+        "platform_pose": 5,
+        "ee_pose": 4,
+        "acceleration": 7,
+    }
+    distance = np.linalg.norm(
+        result.value("ee_pose", "value")[:, :3] - scenario.info["ee_target"], axis=1
+    )
     assert distance[k - 1] >= scenario.info["switch_distance"] > distance[k]
 
 
@@ -374,9 +438,9 @@ def test_uam_cog_vector_form_beats_the_squared_form(mission):
     t = result.t_steps
     vector_offset = result.value("arm_cog", "offset")[np.argmin(np.abs(t - 3.0))]
     # DAQP stops on the degenerate levels of the squared form; the interior-point QP copes
-    squared = uam_mission(cog_form="squared").run(progress=False, duration=3.0,
-                                                      backend="clarabel", eliminate=False,
-                                                      jdot="fd")
+    squared = uam_mission(cog_form="squared").run(
+        progress=False, duration=3.0, backend="clarabel", eliminate=False, jdot="fd"
+    )
     squared_offset = squared.value("arm_cog", "offset")[-1]
     assert vector_offset < 1e-3 < 3e-3 < squared_offset
 
@@ -388,11 +452,21 @@ def test_closed_loop_error_follows_equation_54(poles):
     e'' + (l1 + l2) e' + l1 l2 e = 0 with the chosen poles, up to the O(dt) of (63)."""
     from lexsdp_teach.clik import error_response
 
-    tasks = [PoseTracking(position=GOAL, axes=(0, 1), poles=poles, name="position"),
-             AccelerationMinimization()]
+    tasks = [
+        PoseTracking(position=GOAL, axes=(0, 1), poles=poles, name="position"),
+        AccelerationMinimization(),
+    ]
     dt = 0.002
-    result = sim.simulate(ARM, Q0, np.zeros(3), tasks, {"position": 1, "acceleration": 2},
-                          dt=dt, duration=2.0, progress=False)
+    result = sim.simulate(
+        ARM,
+        Q0,
+        np.zeros(3),
+        tasks,
+        {"position": 1, "acceleration": 2},
+        dt=dt,
+        duration=2.0,
+        progress=False,
+    )
     error = np.array([GOAL - ARM.position(q)[:2] for q in result.q])
     expected = error_response(error[0], np.zeros(2), poles[0], poles[1], result.t)
     assert np.max(np.abs(error - expected)) < 5e-3 * np.max(np.abs(error[0]))

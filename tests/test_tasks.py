@@ -81,12 +81,20 @@ def test_stack_errors():
     with pytest.raises(StackError, match="empty"):
         group_levels([])
     with pytest.raises(StackError, match="columns") as err:
-        group_levels([Task.equality("a", np.eye(3), np.zeros(3)),
-                      Task.equality("b", np.eye(2), np.zeros(2), priority=2)])
+        group_levels(
+            [
+                Task.equality("a", np.eye(3), np.zeros(3)),
+                Task.equality("b", np.eye(2), np.zeros(2), priority=2),
+            ]
+        )
     assert err.value.task == "b" and err.value.level == 2
     with pytest.raises(StackError, match="two tasks are named 'a'"):
-        group_levels([Task.equality("a", np.eye(2), np.zeros(2)),
-                      Task.inequality("a", np.eye(2), np.zeros(2), priority=2)])
+        group_levels(
+            [
+                Task.equality("a", np.eye(2), np.zeros(2)),
+                Task.inequality("a", np.eye(2), np.zeros(2), priority=2),
+            ]
+        )
     with pytest.raises(StackError, match="not a Task"):
         group_levels([np.eye(2)])
 
@@ -122,8 +130,9 @@ def test_infinite_rhs():
         Task.equality("eq", [[1.0, 0.0]], [np.inf])
 
 
-@pytest.mark.parametrize("bounds", [5.0, "wide", (1.0, 2.0, 3.0), {"lower": 1}, (None, 1.0),
-                                    (np.array([1j, 0.0]), 1.0)])
+@pytest.mark.parametrize(
+    "bounds", [5.0, "wide", (1.0, 2.0, 3.0), {"lower": 1}, (None, 1.0), (np.array([1j, 0.0]), 1.0)]
+)
 def test_bounds_of_the_wrong_type(bounds):
     with pytest.raises(StackError):
         check_bounds(bounds, 2)

@@ -31,8 +31,15 @@ import numpy as np
 
 from ..errors import BackendNotAvailableError, MethodError
 
-__all__ = ["BackendResult", "HierarchyResult", "BACKENDS", "StructureCache",
-           "available_backends", "get_backend", "default_backend"]
+__all__ = [
+    "BackendResult",
+    "HierarchyResult",
+    "BACKENDS",
+    "StructureCache",
+    "available_backends",
+    "get_backend",
+    "default_backend",
+]
 
 
 @dataclass
@@ -52,8 +59,11 @@ class BackendResult:
     @property
     def usable(self) -> bool:
         """True when ``y`` is worth checking: success, or stopped early with a finite point."""
-        return (self.status in ("solved", "almost_solved", "inaccurate") and self.y is not None
-                and bool(np.all(np.isfinite(self.y))))
+        return (
+            self.status in ("solved", "almost_solved", "inaccurate")
+            and self.y is not None
+            and bool(np.all(np.isfinite(self.y)))
+        )
 
 
 @dataclass
@@ -146,8 +156,7 @@ def get_backend(name: str, method: str) -> ModuleType:
     try:
         return importlib.import_module(f"{__name__}.{module}")
     except ImportError as exc:
-        how = (f"pip install 'lexsdp_teach[{extra}]'" if extra
-               else f"pip install {package}")
+        how = f"pip install 'lexsdp_teach[{extra}]'" if extra else f"pip install {package}"
         raise BackendNotAvailableError(
             f"backend {name!r} needs the Python package {package!r}, which is not installed "
             f"({exc})",

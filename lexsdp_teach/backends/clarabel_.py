@@ -57,10 +57,13 @@ _STATUS = {
     "NumericalError": "inaccurate",
 }
 
-QP_TOLERANCES = {"tol_gap_abs": 1e-10, "tol_gap_rel": 1e-10, "tol_feas": 1e-10,
-                 "tol_ktratio": 1e-8}
-SDP_TOLERANCES = {"tol_gap_abs": 1e-10, "tol_gap_rel": 1e-10, "tol_feas": 1e-10,
-                  "tol_ktratio": 1e-8}
+QP_TOLERANCES = {"tol_gap_abs": 1e-10, "tol_gap_rel": 1e-10, "tol_feas": 1e-10, "tol_ktratio": 1e-8}
+SDP_TOLERANCES = {
+    "tol_gap_abs": 1e-10,
+    "tol_gap_rel": 1e-10,
+    "tol_feas": 1e-10,
+    "tol_ktratio": 1e-8,
+}
 QP_SETTINGS = {**QP_TOLERANCES, "presolve_enable": False}
 """Defaults for QPs: the tolerances, and no presolve (so a kept solver can be updated)."""
 SDP_SETTINGS = {**SDP_TOLERANCES, "chordal_decomposition_merge_method": "none"}
@@ -82,9 +85,11 @@ def check_options(options: dict | None) -> None:
     known = clarabel.DefaultSettings()
     unknown = sorted(k for k in options if not hasattr(known, k))
     if unknown:
-        raise MethodError(f"Clarabel has no setting {', '.join(map(repr, unknown))}",
-                          hint="see clarabel.DefaultSettings() for its settings, e.g. "
-                          "'max_iter', 'tol_gap_abs', 'tol_feas'")
+        raise MethodError(
+            f"Clarabel has no setting {', '.join(map(repr, unknown))}",
+            hint="see clarabel.DefaultSettings() for its settings, e.g. "
+            "'max_iter', 'tol_gap_abs', 'tol_feas'",
+        )
 
 
 def settings(defaults: dict, options: dict | None) -> clarabel.DefaultSettings:
@@ -110,8 +115,12 @@ def _result(sol, n_keep: int | None = None) -> BackendResult:
     y = np.array(sol.x) if status in ("solved", "almost_solved", "inaccurate") else None
     if y is not None and n_keep is not None:
         y = y[:n_keep]
-    return BackendResult(y=y, status=status, raw_status=raw,
-                         info={"iterations": sol.iterations, "solve_time": sol.solve_time})
+    return BackendResult(
+        y=y,
+        status=status,
+        raw_status=raw,
+        info={"iterations": sol.iterations, "solve_time": sol.solve_time},
+    )
 
 
 def _run(P, q, A, b, cones, opts) -> BackendResult:
@@ -213,8 +222,9 @@ def solve_qp(qp: QPData, *, solver_options: dict | None = None) -> BackendResult
         cones.append(clarabel.ZeroConeT(p + t))
     if m:
         cones.append(clarabel.NonnegativeConeT(m))
-    solver = clarabel.DefaultSolver(P, q, A_pat.matrix(A), b, cones,
-                                    settings(QP_SETTINGS, solver_options))
+    solver = clarabel.DefaultSolver(
+        P, q, A_pat.matrix(A), b, cones, settings(QP_SETTINGS, solver_options)
+    )
     res = _result(solver.solve(), ny)
     if res.ok and solver.is_data_update_allowed():
         _cache.put(key, (solver, A_pat))
@@ -248,8 +258,9 @@ def _epigraph_triplets(sdp: SDPData, row0: int, order: int):
     return (np.concatenate([rg, rr]), np.concatenate([cg, cr]), np.concatenate([vg, vr]), b)
 
 
-def solve_sdp(sdp: SDPData, *, single_cone: bool = False,
-              solver_options: dict | None = None) -> BackendResult:
+def solve_sdp(
+    sdp: SDPData, *, single_cone: bool = False, solver_options: dict | None = None
+) -> BackendResult:
     r"""Solve the SDP ``sdp`` of (67).
 
     Minimise :math:`\gamma` subject to :math:`F(\tilde z) \preceq 0` and
@@ -287,8 +298,14 @@ def solve_sdp(sdp: SDPData, *, single_cone: bool = False,
         cones.append(clarabel.PSDTriangleConeT(p + 1))
     b = np.concatenate(rhs)
     rows, cols, vals = (np.concatenate(parts) for parts in zip(*blocks, strict=True))
-    return _run(_empty(nv), sdp.c, _csc(rows, cols, vals, (b.size, nv)), b, cones,
-                settings(SDP_SETTINGS, solver_options))
+    return _run(
+        _empty(nv),
+        sdp.c,
+        _csc(rows, cols, vals, (b.size, nv)),
+        b,
+        cones,
+        settings(SDP_SETTINGS, solver_options),
+    )
 
 
 def _csc(rows: np.ndarray, cols: np.ndarray, vals: np.ndarray, shape) -> sp.csc_matrix:

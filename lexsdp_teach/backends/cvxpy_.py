@@ -26,8 +26,15 @@ from ..errors import MethodError
 from ..problems import QPData, SDPData
 from . import BackendResult, StructureCache
 
-__all__ = ["solve_qp", "solve_sdp", "qp_model", "sdp_model", "check_options", "clear_cache",
-           "cache_info"]
+__all__ = [
+    "solve_qp",
+    "solve_sdp",
+    "qp_model",
+    "sdp_model",
+    "check_options",
+    "clear_cache",
+    "cache_info",
+]
 
 _STATUS = {
     cp.OPTIMAL: "solved",
@@ -58,9 +65,10 @@ def check_options(options: dict | None) -> None:
     known = clarabel.DefaultSettings()
     unknown = sorted(k for k in options if k not in _CVXPY_KEYS and not hasattr(known, k))
     if unknown:
-        raise MethodError(f"cvxpy's Clarabel has no setting {', '.join(map(repr, unknown))}",
-                          hint="pass Clarabel settings such as 'max_iter' or 'tol_gap_abs', "
-                          "or 'verbose'")
+        raise MethodError(
+            f"cvxpy's Clarabel has no setting {', '.join(map(repr, unknown))}",
+            hint="pass Clarabel settings such as 'max_iter' or 'tol_gap_abs', or 'verbose'",
+        )
 
 
 def qp_model(qp: QPData) -> tuple[cp.Problem, cp.Variable]:
@@ -80,10 +88,12 @@ def qp_model(qp: QPData) -> tuple[cp.Problem, cp.Variable]:
 
 def _epigraph(gamma, r, p: int):
     r"""The epigraph block :math:`[[\gamma, r^\top], [r, I_p]]` as a cvxpy expression."""
-    return cp.bmat([
-        [cp.reshape(gamma, (1, 1), order="F"), cp.reshape(r, (1, p), order="F")],
-        [cp.reshape(r, (p, 1), order="F"), np.eye(p)],
-    ])
+    return cp.bmat(
+        [
+            [cp.reshape(gamma, (1, 1), order="F"), cp.reshape(r, (1, p), order="F")],
+            [cp.reshape(r, (p, 1), order="F"), np.eye(p)],
+        ]
+    )
 
 
 def sdp_model(sdp: SDPData) -> tuple[cp.Problem, cp.Variable]:
@@ -110,20 +120,25 @@ class _Matrix:
     def __init__(self, mask: np.ndarray, name: str) -> None:
         self.rows, self.cols = np.nonzero(mask)
         self.shape = mask.shape
-        self.expr = (cp.Parameter(mask.shape, name=name, sparsity=(self.rows, self.cols))
-                     if self.rows.size else np.zeros(mask.shape))
+        self.expr = (
+            cp.Parameter(mask.shape, name=name, sparsity=(self.rows, self.cols))
+            if self.rows.size
+            else np.zeros(mask.shape)
+        )
 
     def set(self, M: np.ndarray) -> None:
         if self.rows.size:
             self.expr.value_sparse = sp.coo_array(
-                (M[self.rows, self.cols], (self.rows, self.cols)), shape=self.shape)
+                (M[self.rows, self.cols], (self.rows, self.cols)), shape=self.shape
+            )
 
 
 class _Template:
     """A parametrised model: the problem, its variable, its matrices and vectors by name."""
 
-    def __init__(self, problem: cp.Problem, var: cp.Variable, matrices: dict,
-                 vectors: dict) -> None:
+    def __init__(
+        self, problem: cp.Problem, var: cp.Variable, matrices: dict, vectors: dict
+    ) -> None:
         self.problem, self.var = problem, var
         self.matrices, self.vectors = matrices, vectors
 
@@ -183,16 +198,18 @@ def _template(kind: str, size: int, masks: dict, build) -> _Template:
     return tpl
 
 
-def _solve(problem: cp.Problem, var: cp.Variable, options: dict | None,
-           defaults: dict | None = None) -> BackendResult:
+def _solve(
+    problem: cp.Problem, var: cp.Variable, options: dict | None, defaults: dict | None = None
+) -> BackendResult:
     try:
         with warnings.catch_warnings():
             # cvxpy itself reads sparse parameters through .value and warns about it; an
             # inaccurate solution is reported by the status ("almost_solved") instead
             warnings.filterwarnings("ignore", message=".*sparse CVXPY expression.*")
             warnings.filterwarnings("ignore", message="Solution may be inaccurate")
-            problem.solve(solver=cp.CLARABEL,
-                          **{**TOLERANCES, **(defaults or {}), **(options or {})})
+            problem.solve(
+                solver=cp.CLARABEL, **{**TOLERANCES, **(defaults or {}), **(options or {})}
+            )
     except cp.error.SolverError as exc:
         return BackendResult(y=None, status="failed", raw_status=f"SolverError: {exc}")
     status = _STATUS.get(problem.status, "failed")
@@ -204,8 +221,7 @@ def solve_qp(qp: QPData, *, solver_options: dict | None = None) -> BackendResult
     """Solve ``qp`` through cvxpy, with a parametrised model kept for its structure."""
     if not np.any(qp.L):  # no cost rows (or only zero ones): a parameter cannot be empty
         return _solve(*qp_model(qp), solver_options)
-    blocks = {"L": qp.L, **({"C": qp.C} if qp.d.size else {}),
-              **({"E": qp.E} if qp.g.size else {})}
+    blocks = {"L": qp.L, **({"C": qp.C} if qp.d.size else {}), **({"E": qp.E} if qp.g.size else {})}
     tpl = _template("qp", qp.n_y, _masks(**blocks), _qp_template)
     tpl.set(**blocks, m=qp.m, d=qp.d, g=qp.g)
     return _solve(tpl.problem, tpl.var, solver_options)
@@ -215,8 +231,11 @@ def solve_sdp(sdp: SDPData, *, solver_options: dict | None = None) -> BackendRes
     """Solve ``sdp`` through cvxpy, with a parametrised model kept for its structure."""
     if not np.any(sdp.R):
         return _solve(*sdp_model(sdp), solver_options, SDP_OPTIONS)
-    blocks = {"R": sdp.R, **({"G": sdp.G} if sdp.h.size else {}),
-              **({"E": sdp.E} if sdp.g.size else {})}
+    blocks = {
+        "R": sdp.R,
+        **({"G": sdp.G} if sdp.h.size else {}),
+        **({"E": sdp.E} if sdp.g.size else {}),
+    }
     tpl = _template("sdp", sdp.n_var, _masks(**blocks), _sdp_template)
     tpl.set(**blocks, c=sdp.c, s=sdp.s, h=sdp.h, g=sdp.g)
     return _solve(tpl.problem, tpl.var, solver_options, SDP_OPTIONS)

@@ -49,8 +49,15 @@ from ..errors import MethodError
 from ..tasks import Level
 from . import HierarchyResult, StructureCache
 
-__all__ = ["solve_hierarchy", "check_options", "RHO", "FALLBACK_RHO", "SETTINGS",
-           "clear_cache", "cache_info"]
+__all__ = [
+    "solve_hierarchy",
+    "check_options",
+    "RHO",
+    "FALLBACK_RHO",
+    "SETTINGS",
+    "clear_cache",
+    "cache_info",
+]
 
 RHO = 1e-7
 r"""Base reciprocal soft weight :math:`\rho_0`: a residual's penalty is
@@ -95,8 +102,9 @@ class _Workspace:
     gives the same point, cold or warm.
     """
 
-    def __init__(self, n: int, ms: int, eq_mask: np.ndarray, break_points: np.ndarray,
-                 options: tuple) -> None:
+    def __init__(
+        self, n: int, ms: int, eq_mask: np.ndarray, break_points: np.ndarray, options: tuple
+    ) -> None:
         self.n, self.ms = n, ms
         self.sense = np.zeros(ms + eq_mask.size, dtype=np.intc)
         self.sense[ms:][eq_mask] = _EQUALITY
@@ -107,8 +115,9 @@ class _Workspace:
 
     def run(self, A, bu, bl, rho) -> tuple[np.ndarray, int, dict]:
         model = daqp.Model()
-        flag, _ = model.setup(self.H, self.f, A, bu, bl, self.sense.copy(),
-                              break_points=self.break_points)
+        flag, _ = model.setup(
+            self.H, self.f, A, bu, bl, self.sense.copy(), break_points=self.break_points
+        )
         if flag < 0:
             return np.full(self.n, np.nan), int(flag), {}
         model.settings = self.options
@@ -128,8 +137,10 @@ def check_options(options: dict | None) -> tuple:
             _KNOWN_SETTINGS = frozenset(daqp.Model().settings)
         unknown = sorted(set(options) - _KNOWN_SETTINGS)
         if unknown:
-            raise MethodError(f"DAQP has no setting {', '.join(map(repr, unknown))}",
-                              hint=f"its settings are {sorted(_KNOWN_SETTINGS)}")
+            raise MethodError(
+                f"DAQP has no setting {', '.join(map(repr, unknown))}",
+                hint=f"its settings are {sorted(_KNOWN_SETTINGS)}",
+            )
     return tuple(sorted({**SETTINGS, **(options or {})}.items()))
 
 
@@ -155,9 +166,14 @@ def _eq_mask(eq: tuple) -> np.ndarray:
     return np.concatenate([np.r_[np.ones(re, bool), np.zeros(ri, bool)] for re, ri in eq])
 
 
-def solve_hierarchy(levels: list[Level], n: int, bounds: tuple[np.ndarray, np.ndarray] | None,
-                    *, slack_weight: float = 1.0,
-                    solver_options: dict | None = None) -> HierarchyResult:
+def solve_hierarchy(
+    levels: list[Level],
+    n: int,
+    bounds: tuple[np.ndarray, np.ndarray] | None,
+    *,
+    slack_weight: float = 1.0,
+    solver_options: dict | None = None,
+) -> HierarchyResult:
     r"""Solve the whole stack with DAQP's hierarchical solver; return its point.
 
     The point is not yet trusted: :func:`lexsdp_teach.solve` certifies it level by level
@@ -229,6 +245,14 @@ def solve_hierarchy(levels: list[Level], n: int, bounds: tuple[np.ndarray, np.nd
     x = np.array(x, dtype=float)
     ok = flag in _OK and bool(np.all(np.isfinite(x)))
     return HierarchyResult(
-        x=x, ok=ok, flag=flag, raw_status=_EXIT_NAMES.get(flag, str(flag)),
-        info={"iterations": info.get("iterations"), "daqp_solve_time": info.get("solve_time"),
-              "rho": rho0, "solve_time": time.perf_counter() - t_start})
+        x=x,
+        ok=ok,
+        flag=flag,
+        raw_status=_EXIT_NAMES.get(flag, str(flag)),
+        info={
+            "iterations": info.get("iterations"),
+            "daqp_solve_time": info.get("solve_time"),
+            "rho": rho0,
+            "solve_time": time.perf_counter() - t_start,
+        },
+    )

@@ -64,24 +64,62 @@ def _quiet():
 PRESETS = (
     {},
     {"lambdaStar": 1.0e4, "betaBar": 0.3, "gammaStar": 0.8, "maxIteration": 300},
-    {"lambdaStar": 1.0e6, "omegaStar": 2.0, "betaStar": 0.1, "betaBar": 0.3,
-     "gammaStar": 0.7, "maxIteration": 1000, "epsilonStar": 1.0e-8, "epsilonDash": 1.0e-8},
+    {
+        "lambdaStar": 1.0e6,
+        "omegaStar": 2.0,
+        "betaStar": 0.1,
+        "betaBar": 0.3,
+        "gammaStar": 0.7,
+        "maxIteration": 1000,
+        "epsilonStar": 1.0e-8,
+        "epsilonDash": 1.0e-8,
+    },
 )
 r"""SDPA's parameter sets tried in turn: the package's defaults, then SDPA's "stable but slow"
 set (manual, section on parameters: larger initial point :math:`\lambda^*`, shorter steps
 :math:`\gamma^*`), then a more cautious one. Each is tried only if the one before failed."""
 
-DEFAULTS = {"print": "no", "epsilonStar": 1e-9, "epsilonDash": 1e-9,
-            "lowerBound": -1.0e20, "upperBound": 1.0e20}
+DEFAULTS = {
+    "print": "no",
+    "epsilonStar": 1e-9,
+    "epsilonDash": 1e-9,
+    "lowerBound": -1.0e20,
+    "upperBound": 1.0e20,
+}
 r"""Always passed (unless ``solver_options`` overrides them). SDPA's own objective bounds,
 :math:`\pm 10^5`, make it report infeasibility (``pdINF``) for any level whose cost exceeds
 :math:`10^5`; the level cost :math:`\gamma` is never negative and may be large."""
 
-_KNOWN = frozenset({
-    "maxIteration", "epsilonStar", "lambdaStar", "omegaStar", "lowerBound", "upperBound",
-    "betaStar", "betaBar", "gammaStar", "epsilonDash", "isSymmetric", "isDimacs", "xPrint",
-    "yPrint", "sPrint", "infPrint", "print", "resultFile", "sdpaResult", "numThreads",
-    "convMethod", "domainMethod", "rangeMethod", "frvMethod", "rho", "zeroPoint"})
+_KNOWN = frozenset(
+    {
+        "maxIteration",
+        "epsilonStar",
+        "lambdaStar",
+        "omegaStar",
+        "lowerBound",
+        "upperBound",
+        "betaStar",
+        "betaBar",
+        "gammaStar",
+        "epsilonDash",
+        "isSymmetric",
+        "isDimacs",
+        "xPrint",
+        "yPrint",
+        "sPrint",
+        "infPrint",
+        "print",
+        "resultFile",
+        "sdpaResult",
+        "numThreads",
+        "convMethod",
+        "domainMethod",
+        "rangeMethod",
+        "frvMethod",
+        "rho",
+        "zeroPoint",
+    }
+)
 
 # SDPA's phase values: only pdOPT is a solution. The others, infeasibility claims included,
 # are failures for the cascade, which certifies or retries (a level with slacks is never
@@ -93,8 +131,10 @@ def check_options(options: dict | None) -> None:
     """Raise :class:`~lexsdp_teach.MethodError` on an option SDPA does not have."""
     unknown = sorted(set(options or {}) - _KNOWN)
     if unknown:
-        raise MethodError(f"SDPA has no option {', '.join(map(repr, unknown))}",
-                          hint=f"its options are {sorted(_KNOWN)}")
+        raise MethodError(
+            f"SDPA has no option {', '.join(map(repr, unknown))}",
+            hint=f"its options are {sorted(_KNOWN)}",
+        )
 
 
 def _solve_once(A, b, c, K, J, option) -> tuple[np.ndarray | None, str, dict]:
@@ -129,5 +169,6 @@ def solve_sdp(sdp: SDPData, *, solver_options: dict | None = None) -> BackendRes
         if status == "solved":
             break
     info["presets_tried"] = tried
-    return BackendResult(y=y if status != "failed" else None, status=status,
-                         raw_status=" -> ".join(tried), info=info)
+    return BackendResult(
+        y=y if status != "failed" else None, status=status, raw_status=" -> ".join(tried), info=info
+    )

@@ -99,8 +99,9 @@ class Verdict:
         """Display nothing: the checker has printed its feedback."""
 
 
-def as_array(fb: Feedback, value: object, shape: tuple[int, ...] | None = None,
-             name: str = "answer") -> np.ndarray | None:
+def as_array(
+    fb: Feedback, value: object, shape: tuple[int, ...] | None = None, name: str = "answer"
+) -> np.ndarray | None:
     """Convert ``value`` to a float array.
 
     Records a problem (and returns None) when the conversion fails, the shape is wrong or the
@@ -109,12 +110,16 @@ def as_array(fb: Feedback, value: object, shape: tuple[int, ...] | None = None,
     try:
         arr = np.asarray(value, dtype=float)
     except (TypeError, ValueError):
-        fb.fail(f"{name} is not a numeric array (got {type(value).__name__})",
-                "return a numpy array or a list of numbers")
+        fb.fail(
+            f"{name} is not a numeric array (got {type(value).__name__})",
+            "return a numpy array or a list of numbers",
+        )
         return None
     if shape is not None and arr.shape != shape:
-        fb.fail(f"{name} has shape {arr.shape}, expected {shape}",
-                "check the number of rows (task coordinates) and columns (joints)")
+        fb.fail(
+            f"{name} has shape {arr.shape}, expected {shape}",
+            "check the number of rows (task coordinates) and columns (joints)",
+        )
         return None
     if not np.all(np.isfinite(arr)):
         fb.fail(f"{name} contains NaN or inf")
@@ -127,8 +132,9 @@ def close(a: ArrayLike, b: ArrayLike, tol: float = 1e-6) -> bool:
     return bool(np.max(np.abs(np.asarray(a, float) - np.asarray(b, float))) <= tol)
 
 
-def missing(fb: Feedback, *values: object,
-            hint: str = "replace None by your answer and run the cell again") -> bool:
+def missing(
+    fb: Feedback, *values: object, hint: str = "replace None by your answer and run the cell again"
+) -> bool:
     r"""Record "no answer yet" when any of ``values`` is still ``None``.
 
     Parameters
@@ -150,8 +156,13 @@ def missing(fb: Feedback, *values: object,
     return False
 
 
-def call(fb: Feedback, func: object, *args: object, what: str = "your function",
-         returns: str | None = None) -> object:
+def call(
+    fb: Feedback,
+    func: object,
+    *args: object,
+    what: str = "your function",
+    returns: str | None = None,
+) -> object:
     r"""Call the student's function, turning every way it can fail into feedback.
 
     Parameters
@@ -176,20 +187,25 @@ def call(fb: Feedback, func: object, *args: object, what: str = "your function",
         fb.fail("no answer yet", "define the function and pass it (without calling it)")
         return None
     if not callable(func):
-        fb.fail(f"the answer is not a function (got {type(func).__name__})",
-                "pass the function itself, without calling it")
+        fb.fail(
+            f"the answer is not a function (got {type(func).__name__})",
+            "pass the function itself, without calling it",
+        )
         return None
     try:
         out = func(*args)
     except Exception as exc:  # noqa: BLE001 - any error of the student's code is feedback
-        fb.fail(f"{what} raised {type(exc).__name__}: {exc}",
-                "run it yourself on a test input and fix the error")
+        fb.fail(
+            f"{what} raised {type(exc).__name__}: {exc}",
+            "run it yourself on a test input and fix the error",
+        )
         return None
     if out is None:
         # a stub (``return None``) is no answer yet, not a mistake
-        fb.fail(f"no answer yet: {what} returned None",
-                "write the body of the function and return "
-                + (returns if returns else "the result"))
+        fb.fail(
+            f"no answer yet: {what} returned None",
+            "write the body of the function and return " + (returns if returns else "the result"),
+        )
     return out
 
 
@@ -201,8 +217,14 @@ def _code(target: Callable) -> CodeType:
     return code
 
 
-def call_own(fb: Feedback, func: object, *args: object, forbidden: Sequence[Callable],
-             what: str = "your function", returns: str | None = None) -> object:
+def call_own(
+    fb: Feedback,
+    func: object,
+    *args: object,
+    forbidden: Sequence[Callable],
+    what: str = "your function",
+    returns: str | None = None,
+) -> object:
     r"""Call the student's function like :func:`call`, and refuse the package's own answer.
 
     The exercise asks the student to write the computation; calling the package function that
@@ -245,16 +267,18 @@ def call_own(fb: Feedback, func: object, *args: object, forbidden: Sequence[Call
     finally:
         sys.setprofile(previous)
     if seen:
-        fb.fail(f"{what} calls the package's {seen[0]}: the exercise asks for your own "
-                "implementation",
-                "write the computation yourself with numpy; the package's function stays yours "
-                "to use outside the exercises")
+        fb.fail(
+            f"{what} calls the package's {seen[0]}: the exercise asks for your own implementation",
+            "write the computation yourself with numpy; the package's function stays yours "
+            "to use outside the exercises",
+        )
         return None
     return out
 
 
-def numbers(fb: Feedback, value: object, count: int, what: str,
-            name: str = "your answer") -> np.ndarray | None:
+def numbers(
+    fb: Feedback, value: object, count: int, what: str, name: str = "your answer"
+) -> np.ndarray | None:
     r"""Return ``value`` as a flat array of ``count`` finite numbers.
 
     Parameters
@@ -287,10 +311,17 @@ def numbers(fb: Feedback, value: object, count: int, what: str,
     return arr.reshape(-1)
 
 
-def compare(fb: Feedback, answer: object, reference: ArrayLike, what: str,
-            mistakes: Iterable[tuple[np.ndarray, str, str | None]] = (),
-            otherwise: tuple[str, str | None] | None = None, *,
-            atol: float = 1e-8, rtol: float = 1e-5) -> bool:
+def compare(
+    fb: Feedback,
+    answer: object,
+    reference: ArrayLike,
+    what: str,
+    mistakes: Iterable[tuple[np.ndarray, str, str | None]] = (),
+    otherwise: tuple[str, str | None] | None = None,
+    *,
+    atol: float = 1e-8,
+    rtol: float = 1e-5,
+) -> bool:
     r"""Compare an array answer with the reference and name the mistake when they differ.
 
     In order: a non-numeric answer, a transposed matrix, a wrong shape, then each of the
@@ -347,8 +378,9 @@ def compare(fb: Feedback, answer: object, reference: ArrayLike, what: str,
     return False
 
 
-def derived(fb: Feedback, answer: np.ndarray, reference: np.ndarray,
-            what: str = "your Jacobian") -> bool:
+def derived(
+    fb: Feedback, answer: np.ndarray, reference: np.ndarray, what: str = "your Jacobian"
+) -> bool:
     r"""Record a problem when ``answer`` matches ``reference`` only to finite-difference accuracy.
 
     A Jacobian written out from its derivatives agrees with the reference to round-off,
@@ -371,9 +403,11 @@ def derived(fb: Feedback, answer: np.ndarray, reference: np.ndarray,
     error = float(np.max(np.abs(answer - reference)))
     if error <= 1e-12 * max(1.0, float(np.max(np.abs(reference)))):
         return True
-    fb.fail(f"{what} agrees only to about {error:.0e}, the accuracy of finite differences",
-            "finite differences are the check, not the answer: write each derivative out "
-            "(the exercise asks for the formula)")
+    fb.fail(
+        f"{what} agrees only to about {error:.0e}, the accuracy of finite differences",
+        "finite differences are the check, not the answer: write each derivative out "
+        "(the exercise asks for the formula)",
+    )
     return False
 
 
@@ -403,8 +437,10 @@ def task_list(fb: Feedback, tasks: object, n: int) -> list[Task] | None:
         fb.fail(f"the answer is a {type(tasks).__name__}, not a list of Task objects")
         return None
     if not tasks or not all(isinstance(t, Task) for t in tasks):
-        fb.fail("the list must hold Task objects only",
-                "build each with Task.equality(name, J, rhs, priority=p)")
+        fb.fail(
+            "the list must hold Task objects only",
+            "build each with Task.equality(name, J, rhs, priority=p)",
+        )
         return None
     bad = [t for t in tasks if t.n != n]
     if bad:
@@ -413,8 +449,9 @@ def task_list(fb: Feedback, tasks: object, n: int) -> list[Task] | None:
     return tasks
 
 
-def priority_table(fb: Feedback, table: object, names: Sequence[str],
-                   optional: Iterable[str] = ()) -> dict[str, int] | None:
+def priority_table(
+    fb: Feedback, table: object, names: Sequence[str], optional: Iterable[str] = ()
+) -> dict[str, int] | None:
     r"""Return the answer as a dict task name -> priority (1 = highest) for ``names``.
 
     Parameters
@@ -437,8 +474,10 @@ def priority_table(fb: Feedback, table: object, names: Sequence[str],
     if missing(fb, table, hint=f"give a dict task name -> priority; {hint}"):
         return None
     if not isinstance(table, dict):
-        fb.fail(f"the answer is a {type(table).__name__}, not a dict",
-                "map each task name to its priority number")
+        fb.fail(
+            f"the answer is a {type(table).__name__}, not a dict",
+            "map each task name to its priority number",
+        )
         return None
     absent = [n for n in names if n not in table]
     extra = sorted(set(table) - set(names) - set(optional))
@@ -448,10 +487,15 @@ def priority_table(fb: Feedback, table: object, names: Sequence[str],
         fb.fail(f"unknown tasks {extra}", hint)
     if absent or extra:
         return None
-    bad = [n for n in names if isinstance(table[n], bool) or not isinstance(table[n], Integral)
-           or table[n] < 1]
+    bad = [
+        n
+        for n in names
+        if isinstance(table[n], bool) or not isinstance(table[n], Integral) or table[n] < 1
+    ]
     if bad:
-        fb.fail(f"priorities of {bad} are not positive integers",
-                "use 1 for the highest level, 2 for the next, ...")
+        fb.fail(
+            f"priorities of {bad} are not positive integers",
+            "use 1 for the highest level, 2 for the next, ...",
+        )
         return None
     return {n: int(table[n]) for n in names}

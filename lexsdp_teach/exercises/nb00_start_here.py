@@ -54,18 +54,26 @@ def rail_arm_tip(q: np.ndarray, l1: float, l2: float) -> np.ndarray:
         :math:`x, y` (m) and :math:`\varphi = q_1 + q_2` (rad), for finite differences.
     """
     d, q1, q2 = np.asarray(q, dtype=float)
-    return np.array([d + l1 * np.cos(q1) + l2 * np.cos(q1 + q2),
-                     l1 * np.sin(q1) + l2 * np.sin(q1 + q2),
-                     q1 + q2])
+    return np.array(
+        [
+            d + l1 * np.cos(q1) + l2 * np.cos(q1 + q2),
+            l1 * np.sin(q1) + l2 * np.sin(q1 + q2),
+            q1 + q2,
+        ]
+    )
 
 
 def _jacobian(q, l1: float, l2: float) -> np.ndarray:
     _, q1, q2 = np.asarray(q, dtype=float)
     s1, c1 = np.sin(q1), np.cos(q1)
     s12, c12 = np.sin(q1 + q2), np.cos(q1 + q2)
-    return np.array([[1.0, -l1 * s1 - l2 * s12, -l2 * s12],
-                     [0.0, l1 * c1 + l2 * c12, l2 * c12],
-                     [0.0, 1.0, 1.0]])
+    return np.array(
+        [
+            [1.0, -l1 * s1 - l2 * s12, -l2 * s12],
+            [0.0, l1 * c1 + l2 * c12, l2 * c12],
+            [0.0, 1.0, 1.0],
+        ]
+    )
 
 
 def check_rail_arm_jacobian(func: Callable) -> Verdict:
@@ -90,17 +98,25 @@ def check_rail_arm_jacobian(func: Callable) -> Verdict:
     cases = [((0.0, 0.0, 0.0), 0.5, 0.4)]
     cases += [(tuple(rng.uniform(-2, 2, 3)), *rng.uniform(0.2, 1.5, 2)) for _ in range(4)]
     for q, l1, l2 in cases:
-        out = call_own(fb, func, np.array(q), float(l1), float(l2),
-                       forbidden=[Robot.jacobian, _jacobian],
-                       returns="a numpy array of shape (3, 3)")
+        out = call_own(
+            fb,
+            func,
+            np.array(q),
+            float(l1),
+            float(l2),
+            forbidden=[Robot.jacobian, _jacobian],
+            returns="a numpy array of shape (3, 3)",
+        )
         if not fb.ok:
             return fb.done()
         J = as_array(fb, out, name="the Jacobian")
         if J is None:
             return fb.done()
         if J.shape == (2, 3):
-            fb.fail("the Jacobian has 2 rows: the rotation row omega_z is missing",
-                    "add the row that maps the joint rates to the tip's angular velocity")
+            fb.fail(
+                "the Jacobian has 2 rows: the rotation row omega_z is missing",
+                "add the row that maps the joint rates to the tip's angular velocity",
+            )
             return fb.done()
         ref = _jacobian(q, l1, l2)
         if compare(fb, J, ref, "the Jacobian"):
@@ -112,28 +128,38 @@ def check_rail_arm_jacobian(func: Callable) -> Verdict:
         where = f"at q = {np.round(q, 3).tolist()}, l1 = {l1:.3f}, l2 = {l2:.3f}"
         if np.allclose(J[:2], ref[:2], atol=1e-8):
             if np.isclose(J[2, 0], 1.0) and np.allclose(J[2, 1:], ref[2, 1:]):
-                fb.fail("the rotation row gives the rail joint an angular rate: sliding on the "
-                        "rail does not turn the tip",
-                        "a prismatic joint adds nothing to the tip's angle")
+                fb.fail(
+                    "the rotation row gives the rail joint an angular rate: sliding on the "
+                    "rail does not turn the tip",
+                    "a prismatic joint adds nothing to the tip's angle",
+                )
             else:
-                fb.fail(f"{where} the rotation row is wrong",
-                        "differentiate phi = q1 + q2 with respect to (d, q1, q2)")
+                fb.fail(
+                    f"{where} the rotation row is wrong",
+                    "differentiate phi = q1 + q2 with respect to (d, q1, q2)",
+                )
             return fb.done()
         wrong_cols = [k for k in range(3) if not np.allclose(J[:2, k], ref[:2, k], atol=1e-8)]
         names = ["d (the rail)", "q1", "q2"]
         if wrong_cols == [0]:
-            fb.fail("the column of the rail joint d is wrong",
-                    "differentiate x and y with respect to d: what does moving the base by a "
-                    "small delta along the rail do to the tip?")
+            fb.fail(
+                "the column of the rail joint d is wrong",
+                "differentiate x and y with respect to d: what does moving the base by a "
+                "small delta along the rail do to the tip?",
+            )
         else:
-            fb.fail(f"{where} the position rows are wrong in the column(s) of "
-                    f"{', '.join(names[k] for k in wrong_cols)}",
-                    "differentiate x = d + l1 cos q1 + l2 cos(q1+q2) and "
-                    "y = l1 sin q1 + l2 sin(q1+q2); compare with finite differences of "
-                    "ex.rail_arm_tip")
+            fb.fail(
+                f"{where} the position rows are wrong in the column(s) of "
+                f"{', '.join(names[k] for k in wrong_cols)}",
+                "differentiate x = d + l1 cos q1 + l2 cos(q1+q2) and "
+                "y = l1 sin q1 + l2 sin(q1+q2); compare with finite differences of "
+                "ex.rail_arm_tip",
+            )
         return fb.done()
-    return fb.done("Correct: the rail translates the tip without turning it; the revolute "
-                   "columns are those of the 2-link arm.")
+    return fb.done(
+        "Correct: the rail translates the tip without turning it; the revolute "
+        "columns are those of the 2-link arm."
+    )
 
 
 def _stack(n: int, rows: list[int], dependent: list[bool], rng) -> list[np.ndarray]:
@@ -151,8 +177,10 @@ def _stack(n: int, rows: list[int], dependent: list[bool], rng) -> list[np.ndarr
 
 def _free_dof(jacobians: list[np.ndarray]) -> list[int]:
     n = jacobians[0].shape[1]
-    return [n - int(np.linalg.matrix_rank(np.vstack(jacobians[: k + 1]), tol=1e-9))
-            for k in range(len(jacobians))]
+    return [
+        n - int(np.linalg.matrix_rank(np.vstack(jacobians[: k + 1]), tol=1e-9))
+        for k in range(len(jacobians))
+    ]
 
 
 def _matches(answer: np.ndarray, counts: np.ndarray) -> bool:
@@ -182,17 +210,25 @@ def check_free_dof(func: Callable) -> Verdict:
     fb = Feedback("nb00, exercise 2: free DoF level by level")
     rng = np.random.default_rng()
     deficient = _stack(7, [2, 3, 1], [False] * 3, rng)
-    deficient[1][2] = deficient[1][0] + deficient[1][1]          # 3 rows of rank 2
-    cases = [("three independent levels", _stack(6, [2, 1, 2], [False] * 3, rng)),
-             ("a level whose own rows are dependent", deficient),
-             ("a level that only repeats directions of the levels above",
-              _stack(5, [2, 2, 1, 1], [False, False, True, False], rng)),
-             ("more rows than joints", _stack(3, [2, 1, 2], [False] * 3, rng))]
+    deficient[1][2] = deficient[1][0] + deficient[1][1]  # 3 rows of rank 2
+    cases = [
+        ("three independent levels", _stack(6, [2, 1, 2], [False] * 3, rng)),
+        ("a level whose own rows are dependent", deficient),
+        (
+            "a level that only repeats directions of the levels above",
+            _stack(5, [2, 2, 1, 1], [False, False, True, False], rng),
+        ),
+        ("more rows than joints", _stack(3, [2, 1, 2], [False] * 3, rng)),
+    ]
     for label, jacobians in cases:
         ref = _free_dof(jacobians)
-        out = call_own(fb, func, [J.copy() for J in jacobians],
-                       forbidden=[*_PACKAGE_SOLVERS, _free_dof],
-                       returns="a list with one integer per level")
+        out = call_own(
+            fb,
+            func,
+            [J.copy() for J in jacobians],
+            forbidden=[*_PACKAGE_SOLVERS, _free_dof],
+            returns="a list with one integer per level",
+        )
         if not fb.ok:
             return fb.done()
         arr = as_array(fb, out, name="your counts")
@@ -200,8 +236,10 @@ def check_free_dof(func: Callable) -> Verdict:
             return fb.done()
         arr = arr.reshape(-1)
         if arr.size != len(jacobians):
-            fb.fail(f"for {len(jacobians)} levels you return {arr.size} numbers",
-                    "return one count per level, after that level")
+            fb.fail(
+                f"for {len(jacobians)} levels you return {arr.size} numbers",
+                "return one count per level, after that level",
+            )
             return fb.done()
         if np.array_equal(arr, ref):
             continue
@@ -210,38 +248,52 @@ def check_free_dof(func: Callable) -> Verdict:
         by_ranks = n - np.cumsum([np.linalg.matrix_rank(J) for J in jacobians])
 
         if _matches(arr, by_ranks):
-            fb.fail(f"on a stack with {label}, a repeated direction still uses up freedom "
-                    "in your counts: either you subtract the ranks of the "
-                    "levels one by one, or you project each level (J_k P) and measure its rank "
-                    "with a tolerance relative to that projected matrix, whose entries are all "
-                    "round-off there",
-                    "take the rank of the stacked Jacobians [J_1; ...; J_k], or measure the "
-                    "projected rank with an absolute tolerance such as 1e-9")
+            fb.fail(
+                f"on a stack with {label}, a repeated direction still uses up freedom "
+                "in your counts: either you subtract the ranks of the "
+                "levels one by one, or you project each level (J_k P) and measure its rank "
+                "with a tolerance relative to that projected matrix, whose entries are all "
+                "round-off there",
+                "take the rank of the stacked Jacobians [J_1; ...; J_k], or measure the "
+                "projected rank with an absolute tolerance such as 1e-9",
+            )
         elif _matches(arr, by_rows):
-            fb.fail(f"on a stack with {label}, you subtract the number of rows",
-                    "a row that repeats a direction already fixed takes no freedom: count "
-                    "independent rows, the rank of all the Jacobians so far, stacked")
+            fb.fail(
+                f"on a stack with {label}, you subtract the number of rows",
+                "a row that repeats a direction already fixed takes no freedom: count "
+                "independent rows, the rank of all the Jacobians so far, stacked",
+            )
         elif np.any(arr < 0):
-            fb.fail(f"on a stack with {label}, a count is negative",
-                    "once no freedom is left, a lower level gets none: its count stays 0")
+            fb.fail(
+                f"on a stack with {label}, a count is negative",
+                "once no freedom is left, a lower level gets none: its count stays 0",
+            )
         elif np.any(np.diff(arr) > 0):
-            fb.fail(f"on a stack with {label}, a count grows from one level to the next",
-                    "a level can only use up freedom, never give it back")
+            fb.fail(
+                f"on a stack with {label}, a count grows from one level to the next",
+                "a level can only use up freedom, never give it back",
+            )
         else:
-            fb.fail(f"on a stack with {label}, your counts are wrong at level(s) "
-                    f"{[int(k) + 1 for k in np.flatnonzero(arr != ref)]}",
-                    "free DoF after level k = number of joints - rank of [J_1; ...; J_k]")
+            fb.fail(
+                f"on a stack with {label}, your counts are wrong at level(s) "
+                f"{[int(k) + 1 for k in np.flatnonzero(arr != ref)]}",
+                "free DoF after level k = number of joints - rank of [J_1; ...; J_k]",
+            )
         return fb.done()
-    return fb.done("Correct: the freedom left is the number of joints minus the rank of "
-                   "everything above, so a repeated direction costs nothing and a level "
-                   "that finds no freedom gets none.")
+    return fb.done(
+        "Correct: the freedom left is the number of joints minus the rank of "
+        "everything above, so a repeated direction costs nothing and a level "
+        "that finds no freedom gets none."
+    )
 
 
 def _reference_stack(q, lengths, v_des, rail_speed) -> list[Task]:
     J = _jacobian(q, *lengths)
-    return [Task.equality("tip", J[:2], v_des, priority=1),
-            Task.equality("rail", [[1.0, 0.0, 0.0]], [rail_speed], priority=2),
-            Task.equality("elbow", [[0.0, 0.0, 1.0]], [0.0], priority=3)]
+    return [
+        Task.equality("tip", J[:2], v_des, priority=1),
+        Task.equality("rail", [[1.0, 0.0, 0.0]], [rail_speed], priority=2),
+        Task.equality("elbow", [[0.0, 0.0, 1.0]], [0.0], priority=3),
+    ]
 
 
 def _is_row(task: Task, k: int) -> bool:
@@ -261,8 +313,10 @@ def _asked_rate(task: Task, k: int) -> float:
 def _stack_problems(fb: Feedback, tasks: list[Task], q, lengths, v_des, rail_speed) -> None:
     """Record what is wrong with one stack built for these inputs (nothing when it is right)."""
     if any(t.kind is Kind.INEQUALITY for t in tasks):
-        fb.fail("one of your tasks is an inequality; all three tasks here are equalities",
-                "use Task.equality(...)")
+        fb.fail(
+            "one of your tasks is an inequality; all three tasks here are equalities",
+            "use Task.equality(...)",
+        )
         return
     if len(tasks) != 3:
         fb.fail(f"the stack has {len(tasks)} task(s), expected 3 (tip, rail, elbow)")
@@ -273,8 +327,10 @@ def _stack_problems(fb: Feedback, tasks: list[Task], q, lengths, v_des, rail_spe
     rail = [t for t in tasks if _is_row(t, 0)]
     elbow = [t for t in tasks if _is_row(t, 2)]
     if len(tip) != 1:
-        fb.fail("no task has the two rows (vx, vy) of the tip velocity",
-                "the tip task is Task.equality('tip', J_position, v_des, priority=...)")
+        fb.fail(
+            "no task has the two rows (vx, vy) of the tip velocity",
+            "the tip task is Task.equality('tip', J_position, v_des, priority=...)",
+        )
         return
     tip = tip[0]
     if not np.allclose(tip.J, J[:2], atol=1e-6):
@@ -286,38 +342,54 @@ def _stack_problems(fb: Feedback, tasks: list[Task], q, lengths, v_des, rail_spe
             hint = "use the rows vx, vy of your rail-arm Jacobian, evaluated at q and lengths"
         fb.fail(f"{where} the tip task's J is not the rail arm's position Jacobian", hint)
     elif not np.allclose(tip.rhs, v_des, atol=1e-9):
-        fb.fail("the tip task's right-hand side is not the desired tip velocity v_des",
-                "pass v_des itself as the right-hand side")
+        fb.fail(
+            "the tip task's right-hand side is not the desired tip velocity v_des",
+            "pass v_des itself as the right-hand side",
+        )
     if len(rail) != 1:
-        fb.fail("no task acts on the rail joint alone",
-                "the rail task has one row that selects d_dot")
+        fb.fail(
+            "no task acts on the rail joint alone", "the rail task has one row that selects d_dot"
+        )
     elif not np.isclose(_asked_rate(rail[0], 0), rail_speed, atol=1e-9):
-        fb.fail("the rail task does not ask d_dot = rail_speed",
-                "its right-hand side, divided by the row's entry, must be rail_speed")
+        fb.fail(
+            "the rail task does not ask d_dot = rail_speed",
+            "its right-hand side, divided by the row's entry, must be rail_speed",
+        )
     if len(elbow) != 1:
-        fb.fail("no task acts on the elbow joint q2 alone",
-                "the elbow task has one row that selects q2_dot")
+        fb.fail(
+            "no task acts on the elbow joint q2 alone",
+            "the elbow task has one row that selects q2_dot",
+        )
     elif not np.isclose(_asked_rate(elbow[0], 2), 0.0, atol=1e-12):
         fb.fail("the elbow task asks the elbow to move; keeping it still asks q2_dot = 0")
     if not fb.ok:
         return
     p_tip, p_rail, p_elbow = tip.priority, rail[0].priority, elbow[0].priority
     if len({p_tip, p_rail, p_elbow}) < 3:
-        fb.fail("two or more tasks share a priority, so they form one level and are traded "
-                "against each other", "give the three tasks three different priorities")
+        fb.fail(
+            "two or more tasks share a priority, so they form one level and are traded "
+            "against each other",
+            "give the three tasks three different priorities",
+        )
     elif p_tip > min(p_rail, p_elbow):
-        fb.fail("the tip task is not on top",
-                "priority 1 is the highest; the tip velocity must have the smallest number")
+        fb.fail(
+            "the tip task is not on top",
+            "priority 1 is the highest; the tip velocity must have the smallest number",
+        )
     elif p_rail > p_elbow:
-        fb.fail("the rail and elbow tasks are swapped: the elbow task is above the rail task",
-                "the rail speed comes before keeping the elbow still")
+        fb.fail(
+            "the rail and elbow tasks are swapped: the elbow task is above the rail task",
+            "the rail speed comes before keeping the elbow still",
+        )
     if not fb.ok:
         return
     x = solve(tasks, method="ls").x
     x_ref = solve(_reference_stack(q, lengths, v_des, rail_speed), method="ls").x
     if not np.allclose(x, x_ref, atol=1e-8):
-        fb.fail(f"{where} your stack asks for something else than the statement",
-                "compare each task's J and rhs with the statement")
+        fb.fail(
+            f"{where} your stack asks for something else than the statement",
+            "compare each task's J and rhs with the statement",
+        )
 
 
 def check_rail_stack(func: Callable) -> Verdict:
@@ -343,12 +415,19 @@ def check_rail_stack(func: Callable) -> Verdict:
     rng = np.random.default_rng()
     for _ in range(4):
         q = rng.uniform(-1.5, 1.5, 3)
-        q[2] = rng.choice([-1, 1]) * rng.uniform(0.4, 2.5)      # away from the singularity
+        q[2] = rng.choice([-1, 1]) * rng.uniform(0.4, 2.5)  # away from the singularity
         lengths = rng.uniform(0.3, 1.0, 2)
         v_des, rail_speed = rng.uniform(-0.3, 0.3, 2), float(rng.uniform(-0.3, 0.3))
-        out = call_own(fb, func, q.copy(), lengths.copy(), v_des.copy(), rail_speed,
-                       forbidden=[_reference_stack, _jacobian],
-                       returns="a list of three Task objects")
+        out = call_own(
+            fb,
+            func,
+            q.copy(),
+            lengths.copy(),
+            v_des.copy(),
+            rail_speed,
+            forbidden=[_reference_stack, _jacobian],
+            returns="a list of three Task objects",
+        )
         if not fb.ok:
             return fb.done()
         tasks = task_list(fb, out, 3)
@@ -357,5 +436,7 @@ def check_rail_stack(func: Callable) -> Verdict:
         _stack_problems(fb, tasks, q, lengths, v_des, rail_speed)
         if not fb.ok:
             return fb.done()
-    return fb.done("Correct: the tip and the rail get what they ask; the elbow finds no "
-                   "freedom left, so q2 moves whatever level 3 asks.")
+    return fb.done(
+        "Correct: the tip and the rail get what they ask; the elbow finds no "
+        "freedom left, so q2 moves whatever level 3 asks."
+    )

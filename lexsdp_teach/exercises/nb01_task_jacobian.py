@@ -53,8 +53,10 @@ def check_dimensions(answer: tuple[int, int, int] | None) -> Verdict:
         return fb.done()
     m, j, r = arr
     if m != 6:
-        hint = ("m counts the numbers that fix a rigid body's pose (where it is and how it is "
-                "turned) in the space the robot moves in")
+        hint = (
+            "m counts the numbers that fix a rigid body's pose (where it is and how it is "
+            "turned) in the space the robot moves in"
+        )
         if m == 3:
             hint = "3 is the planar case; " + hint
         fb.fail(f"m = {m:g} is not the operational-space dimension", hint)
@@ -65,8 +67,9 @@ def check_dimensions(answer: tuple[int, int, int] | None) -> Verdict:
         if r == m:
             hint = "r = m would prescribe the whole pose; " + hint
         fb.fail(f"r = {r:g} is not the task dimension", hint)
-    return fb.done("Correct: j > m (kinematic redundancy) and j > r (freedom left for other "
-                   "tasks).")
+    return fb.done(
+        "Correct: j > m (kinematic redundancy) and j > r (freedom left for other tasks)."
+    )
 
 
 def _jacobian3(q, lengths) -> np.ndarray:
@@ -103,17 +106,24 @@ def check_jacobian3(func: Callable) -> Verdict:
     """
     fb = Feedback("nb01, exercise 2: the 3-link Jacobian")
     for q, lengths in _random_cases(np.random.default_rng(), 5):
-        out = call_own(fb, func, q.copy(), lengths.copy(),
-                       forbidden=[*_PACKAGE_JACOBIANS, _jacobian3],
-                       returns="a numpy array of shape (3, 3)")
+        out = call_own(
+            fb,
+            func,
+            q.copy(),
+            lengths.copy(),
+            forbidden=[*_PACKAGE_JACOBIANS, _jacobian3],
+            returns="a numpy array of shape (3, 3)",
+        )
         if not fb.ok:
             return fb.done()
         J = as_array(fb, out, name="the Jacobian")
         if J is None:
             return fb.done()
         if J.shape == (2, 3):
-            fb.fail("the Jacobian has 2 rows: the rotation row omega_z is missing",
-                    "the tip's angle is q1 + q2 + q3; add its row of derivatives")
+            fb.fail(
+                "the Jacobian has 2 rows: the rotation row omega_z is missing",
+                "the tip's angle is q1 + q2 + q3; add its row of derivatives",
+            )
             return fb.done()
         ref = _jacobian3(q, lengths)
         if compare(fb, J, ref, "the Jacobian"):
@@ -123,19 +133,29 @@ def check_jacobian3(func: Callable) -> Verdict:
         if not fb.ok:
             return fb.done()
         if np.allclose(J[:2], -ref[:2], atol=1e-8):
-            fb.fail("the position rows have the wrong sign",
-                    "d/dq cos(q) = -sin(q), d/dq sin(q) = +cos(q)")
+            fb.fail(
+                "the position rows have the wrong sign",
+                "d/dq cos(q) = -sin(q), d/dq sin(q) = +cos(q)",
+            )
             return fb.done()
-        wrong_rows = [name for k, name in enumerate(("vx", "vy", "omega_z"))
-                      if not np.allclose(J[k], ref[k], atol=1e-8)]
+        wrong_rows = [
+            name
+            for k, name in enumerate(("vx", "vy", "omega_z"))
+            if not np.allclose(J[k], ref[k], atol=1e-8)
+        ]
         wrong_cols = [k + 1 for k in range(3) if not np.allclose(J[:, k], ref[:, k], atol=1e-8)]
-        hint = ("joint k turns every link from k on: its column sums the terms of links k..3; "
-                "compare with finite differences of your forward kinematics")
+        hint = (
+            "joint k turns every link from k on: its column sums the terms of links k..3; "
+            "compare with finite differences of your forward kinematics"
+        )
         if wrong_rows == ["omega_z"]:
             hint = "each revolute joint adds its own rate to the tip's angle"
-        fb.fail(f"at q = {np.round(q, 3).tolist()}, lengths = {np.round(lengths, 3).tolist()}: "
-                f"row(s) {', '.join(wrong_rows)} and column(s) of joint(s) "
-                f"{', '.join(map(str, wrong_cols))} are wrong", hint)
+        fb.fail(
+            f"at q = {np.round(q, 3).tolist()}, lengths = {np.round(lengths, 3).tolist()}: "
+            f"row(s) {', '.join(wrong_rows)} and column(s) of joint(s) "
+            f"{', '.join(map(str, wrong_cols))} are wrong",
+            hint,
+        )
         return fb.done()
     return fb.done("Correct: your Jacobian is right at five random configurations.")
 
@@ -159,9 +179,14 @@ def check_manipulability(func: Callable) -> Verdict:
     """
     fb = Feedback("nb01, exercise 3: the manipulability of a 3-link arm")
     for q, lengths in _random_cases(np.random.default_rng(), 5):
-        out = call_own(fb, func, q.copy(), lengths.copy(),
-                       forbidden=[*_PACKAGE_JACOBIANS, _jacobian3],
-                       returns="one number")
+        out = call_own(
+            fb,
+            func,
+            q.copy(),
+            lengths.copy(),
+            forbidden=[*_PACKAGE_JACOBIANS, _jacobian3],
+            returns="one number",
+        )
         if not fb.ok:
             return fb.done()
         arr = numbers(fb, out, 1, "one scalar (one number per configuration)", "your value")
@@ -176,19 +201,26 @@ def check_manipulability(func: Callable) -> Verdict:
         if np.isclose(value, ref**2, rtol=1e-8, atol=1e-10):
             fb.fail("your value is det(J_v J_v^T), without the square root")
         elif np.isclose(abs(value), abs(np.linalg.det(J)), rtol=1e-8, atol=1e-10):
-            fb.fail("your value is |det J| of the full 3 x 3 Jacobian",
-                    "the task is the position only: use the rows vx, vy, a 2 x 3 matrix J_v")
+            fb.fail(
+                "your value is |det J| of the full 3 x 3 Jacobian",
+                "the task is the position only: use the rows vx, vy, a 2 x 3 matrix J_v",
+            )
         elif abs(value) < 1e-5 and ref > 1e-2:
-            fb.fail("your value is 0 at a regular configuration",
-                    "J_v^T J_v is 3 x 3 of rank 2, so its determinant is always 0: take "
-                    "J_v J_v^T (2 x 2) instead")
+            fb.fail(
+                "your value is 0 at a regular configuration",
+                "J_v^T J_v is 3 x 3 of rank 2, so its determinant is always 0: take "
+                "J_v J_v^T (2 x 2) instead",
+            )
         else:
-            fb.fail(f"at q = {np.round(q, 3).tolist()}, lengths = "
-                    f"{np.round(lengths, 3).tolist()} your value is wrong",
-                    "build J_v (the two position rows) and take sqrt(det(J_v @ J_v.T))")
+            fb.fail(
+                f"at q = {np.round(q, 3).tolist()}, lengths = "
+                f"{np.round(lengths, 3).tolist()} your value is wrong",
+                "build J_v (the two position rows) and take sqrt(det(J_v @ J_v.T))",
+            )
         return fb.done()
-    return fb.done("Correct. For a wide J_v, sqrt(det(J_v J_v^T)) is the product of its two "
-                   "singular values.")
+    return fb.done(
+        "Correct. For a wide J_v, sqrt(det(J_v J_v^T)) is the product of its two singular values."
+    )
 
 
 WHY_NOT_DET = {
@@ -200,13 +232,21 @@ WHY_NOT_DET = {
 """The choices of :func:`check_why_not_det`: why :math:`|\\det J_v|` does not apply."""
 
 _WHY_NOT_DET_WRONG = {
-    "a": ("a determinant that is 'always zero' would have to exist first: J_v has 2 rows and "
-          "3 columns", "which matrices have a determinant?"),
-    "b": ("|det J_v| is not another number: it is not defined for this J_v",
-          "which matrices have a determinant? For the square J_v of the 2-link arm the two "
-          "formulas agree"),
-    "d": ("the 3-link arm has singular configurations (exercise 5 finds them), and the "
-          "manipulability still measures how far it is from them", None),
+    "a": (
+        "a determinant that is 'always zero' would have to exist first: J_v has 2 rows and "
+        "3 columns",
+        "which matrices have a determinant?",
+    ),
+    "b": (
+        "|det J_v| is not another number: it is not defined for this J_v",
+        "which matrices have a determinant? For the square J_v of the 2-link arm the two "
+        "formulas agree",
+    ),
+    "d": (
+        "the 3-link arm has singular configurations (exercise 5 finds them), and the "
+        "manipulability still measures how far it is from them",
+        None,
+    ),
 }
 
 
@@ -231,36 +271,61 @@ def check_why_not_det(choice: str | None) -> Verdict:
         fb.fail(f"{choice!r} is not one of the choices {sorted(WHY_NOT_DET)}")
     elif key in _WHY_NOT_DET_WRONG:
         fb.fail(*_WHY_NOT_DET_WRONG[key])
-    return fb.done("Correct: det needs a square matrix. sqrt(det(J_v J_v^T)) works for any "
-                   "full-row-rank J_v and equals |det J_v| when J_v is square.")
+    return fb.done(
+        "Correct: det needs a square matrix. sqrt(det(J_v J_v^T)) works for any "
+        "full-row-rank J_v and equals |det J_v| when J_v is square."
+    )
 
 
 def _singular_cases(rng) -> list[tuple[str, np.ndarray, np.ndarray, bool]]:
     """(kind, q, lengths, singular) for the 3-link positioning task, one of each kind."""
     lengths = [rng.uniform(0.3, 1.5, 3) for _ in range(7)]
-    lengths[2][:2] = rng.uniform(0.3, 0.6), rng.uniform(0.9, 1.5)   # folded: joint 3 off the base
+    lengths[2][:2] = rng.uniform(0.3, 0.6), rng.uniform(0.9, 1.5)  # folded: joint 3 off the base
     q1 = rng.uniform(-np.pi, np.pi, 7)
     bend = rng.choice([-1, 1], 7) * rng.uniform(0.4, 2.6, 7)
     flips = [(0.0, 0.0), (0.0, np.pi), (np.pi, 0.0), (np.pi, np.pi)]
     f2, f3 = flips[rng.integers(4)]
     return [
         ("a generic configuration", np.array([q1[0], bend[0], bend[1]]), lengths[0], False),
-        ("a configuration with every link on one line through the base",
-         np.array([q1[1], f2, f3]), lengths[1], True),
-        ("a configuration where only links 1 and 2 are aligned",
-         np.array([q1[2], f2, bend[2]]), lengths[2], False),
-        ("a configuration where only links 2 and 3 are aligned",
-         np.array([q1[3], bend[3], f3]), lengths[3], False),
-        ("a configuration 0.01 rad away from every link lined up",
-         np.array([q1[4], 0.0, 0.01]), lengths[4], False),
-        ("another configuration with every link on one line", np.array([q1[5], np.pi, np.pi]),
-         lengths[5], True),
+        (
+            "a configuration with every link on one line through the base",
+            np.array([q1[1], f2, f3]),
+            lengths[1],
+            True,
+        ),
+        (
+            "a configuration where only links 1 and 2 are aligned",
+            np.array([q1[2], f2, bend[2]]),
+            lengths[2],
+            False,
+        ),
+        (
+            "a configuration where only links 2 and 3 are aligned",
+            np.array([q1[3], bend[3], f3]),
+            lengths[3],
+            False,
+        ),
+        (
+            "a configuration 0.01 rad away from every link lined up",
+            np.array([q1[4], 0.0, 0.01]),
+            lengths[4],
+            False,
+        ),
+        (
+            "another configuration with every link on one line",
+            np.array([q1[5], np.pi, np.pi]),
+            lengths[5],
+            True,
+        ),
         ("a stretched-out arm", np.array([q1[6], 0.0, 0.0]), lengths[6], True),
     ] + [
         # more lined-up arms: round-off makes each look exactly singular only now and then
-        ("another configuration with every link on one line",
-         np.array([rng.uniform(-np.pi, np.pi), *flips[rng.integers(4)]]),
-         rng.uniform(0.3, 1.5, 3), True)
+        (
+            "another configuration with every link on one line",
+            np.array([rng.uniform(-np.pi, np.pi), *flips[rng.integers(4)]]),
+            rng.uniform(0.3, 1.5, 3),
+            True,
+        )
         for _ in range(7)
     ]
 
@@ -285,36 +350,51 @@ def check_is_singular(func: Callable) -> Verdict:
     fb = Feedback("nb01, exercise 5: singular configurations")
     for kind, q, lengths, _ in _singular_cases(np.random.default_rng()):
         singular = bool(np.linalg.svd(_jacobian3(q, lengths)[:2], compute_uv=False)[-1] < 1e-9)
-        out = call_own(fb, func, q.copy(), lengths.copy(),
-                       forbidden=[*_PACKAGE_JACOBIANS, _jacobian3],
-                       returns="True or False")
+        out = call_own(
+            fb,
+            func,
+            q.copy(),
+            lengths.copy(),
+            forbidden=[*_PACKAGE_JACOBIANS, _jacobian3],
+            returns="True or False",
+        )
         if not fb.ok:
             return fb.done()
         if not isinstance(out, bool | np.bool_):
-            fb.fail(f"your function returns a {type(out).__name__}, not True or False",
-                    "return a comparison, e.g. smallest_singular_value < tol")
+            fb.fail(
+                f"your function returns a {type(out).__name__}, not True or False",
+                "return a comparison, e.g. smallest_singular_value < tol",
+            )
             return fb.done()
         if bool(out) == singular:
             continue
         if singular:
-            fb.fail(f"it calls {kind} regular",
-                    "in floating point the rank loss shows as a singular value of about 1e-16, "
-                    "not an exact 0: compare with a small tolerance such as 1e-9 "
-                    "(np.linalg.matrix_rank's default tolerance is at round-off level itself: "
-                    "pass tol=1e-9). A test on sqrt(det(J_v J_v^T)) needs a looser one: the "
-                    "square root turns a round-off of about 1e-16 into about 1e-8 or more, "
-                    "so test the singular values of J_v instead")
+            fb.fail(
+                f"it calls {kind} regular",
+                "in floating point the rank loss shows as a singular value of about 1e-16, "
+                "not an exact 0: compare with a small tolerance such as 1e-9 "
+                "(np.linalg.matrix_rank's default tolerance is at round-off level itself: "
+                "pass tol=1e-9). A test on sqrt(det(J_v J_v^T)) needs a looser one: the "
+                "square root turns a round-off of about 1e-16 into about 1e-8 or more, "
+                "so test the singular values of J_v instead",
+            )
         elif "two" in kind or "only" in kind:
-            fb.fail(f"it calls {kind} singular",
-                    "is the full 3 x 3 Jacobian used? The task is the position only: with "
-                    "three joints for two coordinates, one aligned pair still leaves a joint "
-                    "that moves the tip across the line")
+            fb.fail(
+                f"it calls {kind} singular",
+                "is the full 3 x 3 Jacobian used? The task is the position only: with "
+                "three joints for two coordinates, one aligned pair still leaves a joint "
+                "that moves the tip across the line",
+            )
         elif "0.01" in kind:
-            fb.fail(f"it calls {kind} singular: your tolerance is too loose",
-                    "near a singularity the smallest singular value is small but not round-off;"
-                    " use a tolerance near 1e-9, as the package does")
+            fb.fail(
+                f"it calls {kind} singular: your tolerance is too loose",
+                "near a singularity the smallest singular value is small but not round-off;"
+                " use a tolerance near 1e-9, as the package does",
+            )
         else:
             fb.fail(f"it calls {kind} singular", "compute the singular values of J_v")
         return fb.done()
-    return fb.done("Correct: with three joints for two coordinates, the tip loses a direction "
-                   "only when every link lies on one line through the base.")
+    return fb.done(
+        "Correct: with three joints for two coordinates, the tip loses a direction "
+        "only when every link lies on one line through the base."
+    )

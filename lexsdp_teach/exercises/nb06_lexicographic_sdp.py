@@ -30,10 +30,18 @@ __all__ = ["check_lock_or_keep", "check_free_directions", "check_hard_rows", "ch
 _EPS = np.finfo(float).eps
 # the package's solvers and its rank and least-squares helpers (whichever this version has)
 _FORBIDDEN = [solve, build_level_sdp, build_level_qp] + [
-    getattr(linalg, name) for name in ("pinv", "rank", "null_space", "lstsq_min_norm",
-                                       "constrained_lstsq", "reduce_rows", "complement")
-    if callable(getattr(linalg, name, None))]
-
+    getattr(linalg, name)
+    for name in (
+        "pinv",
+        "rank",
+        "null_space",
+        "lstsq_min_norm",
+        "constrained_lstsq",
+        "reduce_rows",
+        "complement",
+    )
+    if callable(getattr(linalg, name, None))
+]
 
 
 def _index_set(fb: Feedback, value: object, n_rows: int, what: str) -> set[int] | None:
@@ -42,7 +50,7 @@ def _index_set(fb: Feedback, value: object, n_rows: int, what: str) -> set[int] 
         value = sorted(value)
     try:
         arr = np.atleast_1d(np.asarray(value))
-        if arr.dtype == bool and arr.size == n_rows:   # a mask says the same as its indices
+        if arr.dtype == bool and arr.size == n_rows:  # a mask says the same as its indices
             arr = np.flatnonzero(arr)
         vals = [int(v) for v in arr.reshape(-1)]
     except (TypeError, ValueError):
@@ -62,7 +70,7 @@ def _lock_cases(rng: np.random.Generator) -> list[tuple[np.ndarray, np.ndarray, 
         x = rng.normal(size=n)
         margin = np.array([0.8, -0.5, 0.0, 3e-9, 0.0, -2.0, 1.5, 0.0][:m])
         rng.shuffle(margin)
-        d = C @ x - margin                     # margin > 0: violated, 0: on the boundary
+        d = C @ x - margin  # margin > 0: violated, 0: on the boundary
         d[margin == 0.0] = C[margin == 0.0] @ x
         cases.append((C, d, x))
     return cases
@@ -90,8 +98,16 @@ def check_lock_or_keep(func: Callable) -> Verdict:
     fb = Feedback("nb06, exercise 1: lock or keep")
     tol = 1e-7
     for C, d, x in _lock_cases(np.random.default_rng(61)):
-        out = call_own(fb, func, C.copy(), d.copy(), x.copy(), tol, forbidden=_FORBIDDEN,
-                         returns="two lists of row indices (locked, kept)")
+        out = call_own(
+            fb,
+            func,
+            C.copy(),
+            d.copy(),
+            x.copy(),
+            tol,
+            forbidden=_FORBIDDEN,
+            returns="two lists of row indices (locked, kept)",
+        )
         if out is None:
             return fb.done()
         try:
@@ -111,24 +127,34 @@ def check_lock_or_keep(func: Callable) -> Verdict:
         boundary = {k for k in range(m) if violation[k] == 0.0}
         tiny = {k for k in range(m) if 0.0 < violation[k] <= tol}
         if locked & kept or (locked | kept) != set(range(m)):
-            fb.fail("every row is either locked or kept, exactly once",
-                    "the two lists must split the row indices 0..m-1")
+            fb.fail(
+                "every row is either locked or kept, exactly once",
+                "the two lists must split the row indices 0..m-1",
+            )
         elif locked == ref_kept and kept == ref_locked:
-            fb.fail("locked and kept are swapped",
-                    "a row is locked when it is violated at the level's optimum")
+            fb.fail(
+                "locked and kept are swapped",
+                "a row is locked when it is violated at the level's optimum",
+            )
         elif boundary and boundary <= locked:
-            fb.fail("rows exactly on their boundary were locked",
-                    "Algorithm 1 line 12 as printed tests C x < d strictly; a row with zero "
-                    "slack is satisfied and is kept (2.4.2 locks only violated rows)")
+            fb.fail(
+                "rows exactly on their boundary were locked",
+                "Algorithm 1 line 12 as printed tests C x < d strictly; a row with zero "
+                "slack is satisfied and is kept (2.4.2 locks only violated rows)",
+            )
         elif tiny and locked >= ref_locked | tiny:
-            fb.fail("rows violated by less than tol were locked",
-                    "compare the violation c_k x - d_k with tol, not with zero: a violation of "
-                    "round-off size is no violation")
+            fb.fail(
+                "rows violated by less than tol were locked",
+                "compare the violation c_k x - d_k with tol, not with zero: a violation of "
+                "round-off size is no violation",
+            )
         elif locked < ref_locked:
             fb.fail("some violated rows were kept", "test c_k x - d_k > tol for each row k")
         else:
-            fb.fail("the split into locked and kept rows is wrong",
-                    "violation c_k x - d_k > tol: locked; otherwise: kept")
+            fb.fail(
+                "the split into locked and kept rows is wrong",
+                "violation c_k x - d_k > tol: locked; otherwise: kept",
+            )
         return fb.done()
     return fb.done("Correct: violated rows are locked, satisfied ones (boundary included) kept.")
 
@@ -136,7 +162,7 @@ def check_lock_or_keep(func: Callable) -> Verdict:
 def _direction_cases(rng: np.random.Generator) -> list[tuple[str, np.ndarray]]:
     """Locked rows with repeats across levels, combinations in floating point and bad scaling."""
     a = rng.normal(size=(2, 4))
-    combo = 0.1 * a[0] + 0.7 * a[1]             # depends on the others up to round-off
+    combo = 0.1 * a[0] + 0.7 * a[1]  # depends on the others up to round-off
     b = rng.normal(size=(3, 5))
     return [
         ("independent rows", rng.normal(size=(3, 5))),
@@ -187,22 +213,28 @@ def check_free_directions(func: Callable) -> Verdict:
     if not wrong:
         return fb.done("Correct: n - rank(E), with a cutoff relative to the data.")
     name = wrong[0][0]
-    if all(got == rows for _, got, rows, _ in wrong) and any("zero row" in w[0] or
-                                                             "independent" in w[0]
-                                                             for w in wrong):
-        fb.fail(f"for {name} you counted rows, not independent rows",
-                "a locked row that depends on rows locked before removes no freedom: the count "
-                "is n minus the rank")
+    if all(got == rows for _, got, rows, _ in wrong) and any(
+        "zero row" in w[0] or "independent" in w[0] for w in wrong
+    ):
+        fb.fail(
+            f"for {name} you counted rows, not independent rows",
+            "a locked row that depends on rows locked before removes no freedom: the count "
+            "is n minus the rank",
+        )
     elif any(got < 0 for _, got, _, _ in wrong):
         fb.fail(f"for {name} the count is negative", "it is n minus the rank of E")
     elif all("scaled" in w[0] for w in wrong):
-        fb.fail(f"for {name} the rank decision goes wrong",
-                "an absolute cutoff (like 1e-9) cannot fit data of every scale: compare each "
-                "singular value with the largest one")
+        fb.fail(
+            f"for {name} the rank decision goes wrong",
+            "an absolute cutoff (like 1e-9) cannot fit data of every scale: compare each "
+            "singular value with the largest one",
+        )
     elif all(w[3] for w in wrong):
-        fb.fail(f"for {name} a round-off singular value was counted as an independent row",
-                "a dependent row's singular value is about 1e-16 times the largest, not "
-                "exactly 0: use a cutoff relative to the largest singular value")
+        fb.fail(
+            f"for {name} a round-off singular value was counted as an independent row",
+            "a dependent row's singular value is about 1e-16 times the largest, not "
+            "exactly 0: use a cutoff relative to the largest singular value",
+        )
     else:
         fb.fail(f"for {name} the count is wrong", "n minus the rank of E (via the SVD)")
     return fb.done()
@@ -230,8 +262,7 @@ def check_hard_rows(func: Callable) -> Verdict:
     rng = np.random.default_rng(63)
     for s_rows, n, r_i in [(2, 3, 1), (3, 4, 0), (1, 2, 3), (0, 3, 2)]:
         C, d = rng.normal(size=(s_rows, n)), rng.normal(size=s_rows)
-        out = call_own(fb, func, C.copy(), d.copy(), r_i, forbidden=_FORBIDDEN,
-                         returns="G and h")
+        out = call_own(fb, func, C.copy(), d.copy(), r_i, forbidden=_FORBIDDEN, returns="G and h")
         if out is None:
             return fb.done()
         try:
@@ -250,31 +281,44 @@ def check_hard_rows(func: Callable) -> Verdict:
             G = G[None, :]
         if G.shape != (s_rows, width):
             if G.shape == (s_rows, n):
-                fb.fail("G has one column per unknown x only",
-                        "(86) pads with zeros over the level's slacks w and over gamma")
+                fb.fail(
+                    "G has one column per unknown x only",
+                    "(86) pads with zeros over the level's slacks w and over gamma",
+                )
             elif G.shape == (s_rows, n + r_i):
-                fb.fail("G has no column for gamma",
-                        "z = [x; w; gamma]: the zero block is s x (r_i + 1)")
+                fb.fail(
+                    "G has no column for gamma",
+                    "z = [x; w; gamma]: the zero block is s x (r_i + 1)",
+                )
             elif G.shape == (s_rows, n + 1) and r_i:
-                fb.fail("G has no columns for the level's slacks",
-                        "z = [x; w; gamma]: the zero block is s x (r_i + 1)")
+                fb.fail(
+                    "G has no columns for the level's slacks",
+                    "z = [x; w; gamma]: the zero block is s x (r_i + 1)",
+                )
             else:
-                fb.fail(f"G has shape {G.shape} for s = {s_rows} kept rows, n = {n}, "
-                        f"r_i = {r_i}", "one row per kept row, n + r_i + 1 columns")
+                fb.fail(
+                    f"G has shape {G.shape} for s = {s_rows} kept rows, n = {n}, r_i = {r_i}",
+                    "one row per kept row, n + r_i + 1 columns",
+                )
             return fb.done()
         if h.reshape(-1).shape != (s_rows,):
             fb.fail(f"h has {h.size} entries for {s_rows} kept rows")
             return fb.done()
         if np.any(G[:, n:] != 0):
-            fb.fail("a hard row has a nonzero coefficient on w or gamma",
-                    "hard rows carry no slack: the block over w and gamma is zero")
-        elif not np.allclose(G[:, :n], C, atol=1e-12) or not np.allclose(h.reshape(-1), d,
-                                                                          atol=1e-12):
+            fb.fail(
+                "a hard row has a nonzero coefficient on w or gamma",
+                "hard rows carry no slack: the block over w and gamma is zero",
+            )
+        elif not np.allclose(G[:, :n], C, atol=1e-12) or not np.allclose(
+            h.reshape(-1), d, atol=1e-12
+        ):
             if np.allclose(G[:, :n], -C, atol=1e-12):
                 fb.fail("the rows have the wrong sign", "the rows read G z <= h with G = [C, 0]")
             else:
-                fb.fail("the x block of G or h is not the kept rows C, d",
-                        "copy C into the first n columns and d into h")
+                fb.fail(
+                    "the x block of G or h is not the kept rows C, d",
+                    "copy C into the first n columns and d into h",
+                )
         if not fb.ok:
             return fb.done()
     return fb.done("Correct: [C, 0] z <= d, zero over the slacks and gamma.")
@@ -285,18 +329,43 @@ def _two_level_cases(rng: np.random.Generator):
     E1 = rng.normal(size=(2, 4))
     E2 = np.vstack([0.3 * E1[0] - 1.2 * E1[1], rng.normal(size=(1, 4))])
     F1 = rng.normal(size=(2, 3))
-    F1 = np.vstack([F1, F1[0] + F1[1]])         # level 1 itself rank deficient
+    F1 = np.vstack([F1, F1[0] + F1[1]])  # level 1 itself rank deficient
     return [
-        ("a random stack", rng.normal(size=(2, 5)), rng.normal(size=2),
-         rng.normal(size=(2, 5)), rng.normal(size=2)),
-        ("the row [1, 1] repeated at level 2", np.array([[1.0, 1.0]]), np.array([1.0]),
-         np.array([[1.0, 1.0]]), np.array([-1.0])),
-        ("a level-2 row that combines level-1 rows", E1, rng.normal(size=2), E2,
-         rng.normal(size=2)),
-        ("a rank-deficient level 1", F1, rng.normal(size=3), rng.normal(size=(2, 3)),
-         rng.normal(size=2)),
-        ("a repeated row scaled by 1e6", 1e6 * E1, 1e6 * rng.normal(size=2), 1e6 * E2,
-         1e6 * rng.normal(size=2)),
+        (
+            "a random stack",
+            rng.normal(size=(2, 5)),
+            rng.normal(size=2),
+            rng.normal(size=(2, 5)),
+            rng.normal(size=2),
+        ),
+        (
+            "the row [1, 1] repeated at level 2",
+            np.array([[1.0, 1.0]]),
+            np.array([1.0]),
+            np.array([[1.0, 1.0]]),
+            np.array([-1.0]),
+        ),
+        (
+            "a level-2 row that combines level-1 rows",
+            E1,
+            rng.normal(size=2),
+            E2,
+            rng.normal(size=2),
+        ),
+        (
+            "a rank-deficient level 1",
+            F1,
+            rng.normal(size=3),
+            rng.normal(size=(2, 3)),
+            rng.normal(size=2),
+        ),
+        (
+            "a repeated row scaled by 1e6",
+            1e6 * E1,
+            1e6 * rng.normal(size=2),
+            1e6 * E2,
+            1e6 * rng.normal(size=2),
+        ),
     ]
 
 
@@ -334,8 +403,16 @@ def check_two_levels(func: Callable) -> Verdict:
         return [float(np.sum((E1 @ x - g1) ** 2)), float(np.sum((E2 @ x - g2) ** 2))], x
 
     for name, E1, g1, E2, g2 in _two_level_cases(np.random.default_rng(64)):
-        out = call_own(fb, func, E1.copy(), g1.copy(), E2.copy(), g2.copy(),
-                         forbidden=_FORBIDDEN, returns="x, an array of shape (n,)")
+        out = call_own(
+            fb,
+            func,
+            E1.copy(),
+            g1.copy(),
+            E2.copy(),
+            g2.copy(),
+            forbidden=_FORBIDDEN,
+            returns="x, an array of shape (n,)",
+        )
         if out is None:
             return fb.done()
         x = as_array(fb, out, None, "x")
@@ -352,17 +429,23 @@ def check_two_levels(func: Callable) -> Verdict:
         if own1 <= c1 + slack1 and own2 <= c2 + slack2:
             continue
         if np.linalg.norm(x) > 1e6 * max(np.linalg.norm(x_ref), 1.0):
-            fb.fail(f"for {name} x is enormous: a reduced row of round-off size was treated "
-                    "as a real row and inverted",
-                    "after projecting level 2 onto the null space of level 1, drop the "
-                    "directions whose singular value is round-off relative to the original "
-                    "rows; their residual is a constant no x can change")
+            fb.fail(
+                f"for {name} x is enormous: a reduced row of round-off size was treated "
+                "as a real row and inverted",
+                "after projecting level 2 onto the null space of level 1, drop the "
+                "directions whose singular value is round-off relative to the original "
+                "rows; their residual is a constant no x can change",
+            )
         elif own1 > c1 + slack1:
-            fb.fail(f"for {name} your x makes level 1 worse than it must be",
-                    "strict priority: first reach level 1's best cost, then use only the "
-                    "freedom left (x = x1 + N z); weights only approximate this")
+            fb.fail(
+                f"for {name} your x makes level 1 worse than it must be",
+                "strict priority: first reach level 1's best cost, then use only the "
+                "freedom left (x = x1 + N z); weights only approximate this",
+            )
         else:
-            fb.fail(f"for {name} level 1 is optimal but level 2 is not",
-                    "minimise ||E2 (x1 + N z) - g2|| over z by least squares")
+            fb.fail(
+                f"for {name} level 1 is optimal but level 2 is not",
+                "minimise ||E2 (x1 + N z) - g2|| over z by least squares",
+            )
         return fb.done()
     return fb.done("Correct: both level costs optimal, level 1 first, repeated rows included.")

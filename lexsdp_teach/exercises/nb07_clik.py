@@ -38,7 +38,6 @@ def _poles(rng: np.random.Generator, count: int) -> list[tuple[float, float]]:
     return [*pairs, (double, double)]
 
 
-
 # ---------------------------------------------------------------------------- exercise 1
 def check_gains(func: Callable) -> Verdict:
     r"""Check ``func(l1, l2) -> (K_D, K_P)``, the gains (57) of the poles :math:`-\lambda_{1,2}`.
@@ -65,8 +64,7 @@ def check_gains(func: Callable) -> Verdict:
         # scalar poles are handed over as Python floats (np.copy would make 0-d arrays, which
         # np.isscalar and isinstance(l1, float) reject), per-coordinate poles as fresh arrays
         args = (np.copy(l1), np.copy(l2)) if np.ndim(l1) else (float(l1), float(l2))
-        out = call_own(fb, func, *args, forbidden=[gains_from_poles],
-                       returns="the pair (K_D, K_P)")
+        out = call_own(fb, func, *args, forbidden=[gains_from_poles], returns="the pair (K_D, K_P)")
         if not fb.ok:
             return fb.done()
         try:
@@ -77,32 +75,43 @@ def check_gains(func: Callable) -> Verdict:
         ref_d, ref_p = (np.atleast_2d(g) for g in gains_from_poles(l1, l2))
         k_d, k_p = (np.asarray(g, dtype=float) for g in (k_d, k_p))
         if np.ndim(l1) and (k_d.shape != ref_d.shape or k_p.shape != ref_p.shape):
-            fb.fail(f"with {np.size(l1)} poles per coordinate, K_D has shape {k_d.shape} and "
-                    f"K_P {k_p.shape}; (54) needs ({np.size(l1)}, {np.size(l1)}) gain matrices",
-                    "one pair of poles per task coordinate: put the gains on a diagonal "
-                    "(np.diag)")
+            fb.fail(
+                f"with {np.size(l1)} poles per coordinate, K_D has shape {k_d.shape} and "
+                f"K_P {k_p.shape}; (54) needs ({np.size(l1)}, {np.size(l1)}) gain matrices",
+                "one pair of poles per task coordinate: put the gains on a diagonal (np.diag)",
+            )
             return fb.done()
         k_d, k_p = np.atleast_2d(k_d), np.atleast_2d(k_p)
         where = "per-coordinate poles" if np.ndim(l1) else "scalar poles"
         if k_d.shape != ref_d.shape or k_p.shape != ref_p.shape:
-            fb.fail(f"with {where}, K_D and K_P have shapes {k_d.shape} and {k_p.shape}",
-                    "scalar poles give two numbers")
+            fb.fail(
+                f"with {where}, K_D and K_P have shapes {k_d.shape} and {k_p.shape}",
+                "scalar poles give two numbers",
+            )
         elif close(k_d, ref_d) and close(k_p, ref_p):
             continue
         elif close(k_d, ref_p) and close(k_p, ref_d):
-            fb.fail(f"with {where}, K_D and K_P are swapped",
-                    "expand (s + l1)(s + l2): the coefficient of s is the damping K_D, the "
-                    "constant term is the stiffness K_P")
+            fb.fail(
+                f"with {where}, K_D and K_P are swapped",
+                "expand (s + l1)(s + l2): the coefficient of s is the damping K_D, the "
+                "constant term is the stiffness K_P",
+            )
         elif close(np.abs(k_d), ref_d) and close(np.abs(k_p), ref_p):
-            fb.fail(f"with {where}, a sign is wrong",
-                    "the poles are at -l1 and -l2; (s + l1)(s + l2) has positive "
-                    "coefficients, which is what makes the error converge")
+            fb.fail(
+                f"with {where}, a sign is wrong",
+                "the poles are at -l1 and -l2; (s + l1)(s + l2) has positive "
+                "coefficients, which is what makes the error converge",
+            )
         elif not close(k_d, ref_d):
-            fb.fail(f"with {where}, K_D is not right",
-                    "(57): the coefficient of e_dot collects both poles")
+            fb.fail(
+                f"with {where}, K_D is not right",
+                "(57): the coefficient of e_dot collects both poles",
+            )
         else:
-            fb.fail(f"with {where}, K_P is not right",
-                    "(57): the coefficient of e is what (55) and (56) multiply together")
+            fb.fail(
+                f"with {where}, K_P is not right",
+                "(57): the coefficient of e is what (55) and (56) multiply together",
+            )
         return fb.done()
     return fb.done("Correct: each pair of poles fixes one coordinate's damping and stiffness.")
 
@@ -143,14 +152,21 @@ def check_sigma_tilde(func: Callable) -> Verdict:
     for case in _sigma_tilde_cases(_rng(2)):
         J, J_dot, qd, sigma, sigma_d, sigma_d_dot, sigma_d_ddot, K_D, K_P = case
         r = J.shape[0]
-        out = call_own(fb, func, *(np.array(a, copy=True) for a in case),
-                       forbidden=[reference_acceleration],
-                       returns="the vector sigma-tilde, shape (r,)")
+        out = call_own(
+            fb,
+            func,
+            *(np.array(a, copy=True) for a in case),
+            forbidden=[reference_acceleration],
+            returns="the vector sigma-tilde, shape (r,)",
+        )
         if not fb.ok:
             return fb.done()
         if r > 1 and np.shape(out) == (r, r):
-            fb.fail("your result is an (r, r) array: K_D * v with a gain matrix K_D multiplies "
-                    "entry by entry and broadcasts", "use K_D @ v and K_P @ e")
+            fb.fail(
+                "your result is an (r, r) array: K_D * v with a gain matrix K_D multiplies "
+                "entry by entry and broadcasts",
+                "use K_D @ v and K_P @ e",
+            )
             return fb.done()
         out = numbers(fb, out, r, f"{r} numbers, one per task row", "your result")
         if out is None:
@@ -158,22 +174,47 @@ def check_sigma_tilde(func: Callable) -> Verdict:
         ref = reference_acceleration(*case)
         drift = J_dot @ qd
         e, e_rate = sigma_d - sigma, sigma_d_dot - J @ qd
-        if compare(fb, out, ref, "your result", [
-                (ref + 2 * drift, "the J_dot q_dot term has the wrong sign",
-                 "from (59), sigma_ddot = J_dot q_dot + J q_ddot: the drift J_dot q_dot is "
-                 "already there, so it is subtracted from the desired acceleration"),
-                (ref + drift, "the J_dot q_dot term is missing",
-                 "(59): the task acceleration has a part J_dot q_dot that q_ddot does not "
-                 "control; subtract it"),
-                (sigma_d_ddot - drift + K_P @ e_rate + K_D @ e, "K_D and K_P are swapped",
-                 "K_D multiplies the rate error (sigma_d_dot - J q_dot), K_P the error"),
-                (ref - 2 * (K_D @ e_rate + K_P @ e), "the error terms have the wrong sign",
-                 "the error is e = sigma_d - sigma (48), not sigma - sigma_d"),
-                (ref - K_D @ e_rate + K_D @ sigma_d_dot, "the rate error uses sigma_d_dot only",
-                 "the rate error is sigma_d_dot - J q_dot: the measured task velocity counts")],
-                ("the result does not match (61) on a random test state",
-                 "sigma_tilde = sigma_d_ddot - J_dot qd + K_D (sigma_d_dot - J qd) + "
-                 "K_P (sigma_d - sigma); use @ for the matrix products"), rtol=0):
+        if compare(
+            fb,
+            out,
+            ref,
+            "your result",
+            [
+                (
+                    ref + 2 * drift,
+                    "the J_dot q_dot term has the wrong sign",
+                    "from (59), sigma_ddot = J_dot q_dot + J q_ddot: the drift J_dot q_dot is "
+                    "already there, so it is subtracted from the desired acceleration",
+                ),
+                (
+                    ref + drift,
+                    "the J_dot q_dot term is missing",
+                    "(59): the task acceleration has a part J_dot q_dot that q_ddot does not "
+                    "control; subtract it",
+                ),
+                (
+                    sigma_d_ddot - drift + K_P @ e_rate + K_D @ e,
+                    "K_D and K_P are swapped",
+                    "K_D multiplies the rate error (sigma_d_dot - J q_dot), K_P the error",
+                ),
+                (
+                    ref - 2 * (K_D @ e_rate + K_P @ e),
+                    "the error terms have the wrong sign",
+                    "the error is e = sigma_d - sigma (48), not sigma - sigma_d",
+                ),
+                (
+                    ref - K_D @ e_rate + K_D @ sigma_d_dot,
+                    "the rate error uses sigma_d_dot only",
+                    "the rate error is sigma_d_dot - J q_dot: the measured task velocity counts",
+                ),
+            ],
+            (
+                "the result does not match (61) on a random test state",
+                "sigma_tilde = sigma_d_ddot - J_dot qd + K_D (sigma_d_dot - J qd) + "
+                "K_P (sigma_d - sigma); use @ for the matrix products",
+            ),
+            rtol=0,
+        ):
             continue
         return fb.done()
     return fb.done("Correct: any q_ddot with J q_ddot = sigma_tilde makes the error obey (54).")
@@ -205,8 +246,9 @@ def check_dt_limit(func: Callable) -> Verdict:
     """
     fb = Feedback("nb07, exercise 3: largest stable time step")
     for l1, l2 in _poles(_rng(3), 4):
-        out = call_own(fb, func, float(l1), float(l2), forbidden=[],
-                       returns="one number, the step in seconds")
+        out = call_own(
+            fb, func, float(l1), float(l2), forbidden=[], returns="one number, the step in seconds"
+        )
         if not fb.ok:
             return fb.done()
         arr = numbers(fb, out, 1, "one number, the step in seconds", "your result")
@@ -221,23 +263,31 @@ def check_dt_limit(func: Callable) -> Verdict:
         elif abs(dt - ref) <= 0.01 * ref:
             continue
         elif abs(dt - 2.0 * k_d / k_p) <= 0.01 * 2.0 * k_d / k_p:
-            fb.fail(f"for {poles}: that is the limit of the condition |det| < 1 alone",
-                    "the roots must also stay away from -1: check p(-1) > 0 as well, and take "
-                    "the tighter of the conditions")
+            fb.fail(
+                f"for {poles}: that is the limit of the condition |det| < 1 alone",
+                "the roots must also stay away from -1: check p(-1) > 0 as well, and take "
+                "the tighter of the conditions",
+            )
         elif min(abs(dt - 2.0 / lam) for lam in (l1, l2)) <= 0.01 * 2.0 / max(l1, l2):
-            fb.fail(f"for {poles}: the limit of a single first-order pole does not carry over",
-                    "the step matrix couples q and q_dot; write its characteristic polynomial "
-                    "z^2 - tr z + det and apply Jury's conditions")
+            fb.fail(
+                f"for {poles}: the limit of a single first-order pole does not carry over",
+                "the step matrix couples q and q_dot; write its characteristic polynomial "
+                "z^2 - tr z + det and apply Jury's conditions",
+            )
         elif abs(dt - ref / 2) <= 0.01 * ref / 2:
             fb.fail(f"for {poles}: a factor of 2 is missing", "look at p(-1) = 1 + tr + det > 0")
         else:
-            fb.fail(f"for {poles}: at your step the loop is "
-                    + ("still stable, and a larger step is too" if dt < ref else "unstable"),
-                    "compute the trace and determinant of the step matrix in terms of K_D, K_P "
-                    "and dt, then require p(1) > 0, p(-1) > 0 and |det| < 1")
+            fb.fail(
+                f"for {poles}: at your step the loop is "
+                + ("still stable, and a larger step is too" if dt < ref else "unstable"),
+                "compute the trace and determinant of the step matrix in terms of K_D, K_P "
+                "and dt, then require p(1) > 0, p(-1) > 0 and |det| < 1",
+            )
         return fb.done()
-    return fb.done("Correct: the limit depends on the sum of the poles only; an eigenvalue "
-                   "leaves the unit circle through -1.")
+    return fb.done(
+        "Correct: the limit depends on the sum of the poles only; an eigenvalue "
+        "leaves the unit circle through -1."
+    )
 
 
 # ---------------------------------------------------------------------------- exercise 4
@@ -263,36 +313,60 @@ def check_jacobian_dot(func: Callable) -> Verdict:
     for n in (2, 3, 5):
         lengths = np.round(rng.uniform(0.2, 0.6, n), 3)
         q, qd = rng.uniform(-np.pi, np.pi, n), rng.normal(size=n)
-        out = call_own(fb, func, lengths.copy(), q.copy(), qd.copy(),
-                       forbidden=[PlanarArm.planar_jacobian_dot, PlanarArm.jacobian_dot],
-                       returns="a (2, n) array, n the number of joints")
+        out = call_own(
+            fb,
+            func,
+            lengths.copy(),
+            q.copy(),
+            qd.copy(),
+            forbidden=[PlanarArm.planar_jacobian_dot, PlanarArm.jacobian_dot],
+            returns="a (2, n) array, n the number of joints",
+        )
         if not fb.ok:
             return fb.done()
         arm = PlanarArm(lengths)
         ref = arm.planar_jacobian_dot(q, qd)[:2]
         arr = np.asarray(out, dtype=float) if np.ndim(out) else None
         if arr is not None and arr.shape == (3, n) and close(arr[:2], ref, 1e-6):
-            fb.fail("you gave the full planar Jacobian derivative (3 rows)",
-                    "the task is the tip position: keep the x and y rows")
+            fb.fail(
+                "you gave the full planar Jacobian derivative (3 rows)",
+                "the task is the tip position: keep the x and y rows",
+            )
             return fb.done()
         J = arm.planar_jacobian(q)[:2]
-        if compare(fb, out, ref, f"your J_dot for {n} links", [
-                (-ref, "the sign is wrong",
-                 "d/dt of -l sin(phi) is -l cos(phi) phi_dot, and of l cos(phi) is "
-                 "-l sin(phi) phi_dot"),
-                (J, "that is J itself, not its time derivative", None)], atol=1e-6, rtol=0):
+        if compare(
+            fb,
+            out,
+            ref,
+            f"your J_dot for {n} links",
+            [
+                (
+                    -ref,
+                    "the sign is wrong",
+                    "d/dt of -l sin(phi) is -l cos(phi) phi_dot, and of l cos(phi) is "
+                    "-l sin(phi) phi_dot",
+                ),
+                (J, "that is J itself, not its time derivative", None),
+            ],
+            atol=1e-6,
+            rtol=0,
+        ):
             continue
         if not fb.ok:
             return fb.done()
         lagging = (J - arm.planar_jacobian(q - qd * 0.01)[:2]) / 0.01
         if close(out, lagging, 0.05 * max(1.0, np.abs(ref).max())):
-            fb.fail("that looks like a one-sided difference with a large step (like (65))",
-                    "use the analytic derivative, or a central difference with a small step")
+            fb.fail(
+                "that looks like a one-sided difference with a large step (like (65))",
+                "use the analytic derivative, or a central difference with a small step",
+            )
         else:
-            fb.fail(f"your J_dot does not match on a random {n}-link arm",
-                    "entry (row, j) differentiates J[row, j] along q_dot: for the x row, "
-                    "-sum over links i >= j of l_i cos(phi_i) phi_i_dot, with phi_i = "
-                    "q_1 + ... + q_i")
+            fb.fail(
+                f"your J_dot does not match on a random {n}-link arm",
+                "entry (row, j) differentiates J[row, j] along q_dot: for the x row, "
+                "-sum over links i >= j of l_i cos(phi_i) phi_i_dot, with phi_i = "
+                "q_1 + ... + q_i",
+            )
         return fb.done()
     return fb.done("Correct: J_dot q_dot is the tip acceleration you get with q_ddot = 0.")
 
@@ -320,8 +394,9 @@ def check_approach_speed(func: Callable) -> Verdict:
     rng = _rng(5)
     for l1, l2 in _poles(rng, 4):
         distance = round(float(rng.uniform(0.05, 0.5)), 3)
-        out = call_own(fb, func, distance, float(l1), float(l2), forbidden=[],
-                       returns="one number, a speed")
+        out = call_own(
+            fb, func, distance, float(l1), float(l2), forbidden=[], returns="one number, a speed"
+        )
         if not fb.ok:
             return fb.done()
         arr = numbers(fb, out, 1, "one number, the speed", "your result")
@@ -333,18 +408,25 @@ def check_approach_speed(func: Callable) -> Verdict:
         if abs(v - ref) <= 0.01 * ref:
             continue
         if abs(v - min(l1, l2) * distance) <= 0.01 * ref:
-            fb.fail(f"for {case}: that speed is safe, but a faster one is too",
-                    "sigma_dot(0) + lambda_1 sigma(0) <= 0 is sufficient for either order of "
-                    "the poles: which order gives the weaker requirement? Then check that "
-                    "nothing faster stays below the limit")
+            fb.fail(
+                f"for {case}: that speed is safe, but a faster one is too",
+                "sigma_dot(0) + lambda_1 sigma(0) <= 0 is sufficient for either order of "
+                "the poles: which order gives the weaker requirement? Then check that "
+                "nothing faster stays below the limit",
+            )
         elif min(abs(v - (l1 + l2) * distance), abs(v - l1 * l2 * distance)) <= 0.01 * ref:
-            fb.fail(f"for {case}: that mixes the gains K_D, K_P with the poles",
-                    "write sigma(t) as a sum of two exponentials and ask when it changes sign")
+            fb.fail(
+                f"for {case}: that mixes the gains K_D, K_P with the poles",
+                "write sigma(t) as a sum of two exponentials and ask when it changes sign",
+            )
         elif v < 0:
             fb.fail(f"for {case}: give the speed towards the limit as a positive number")
         else:
-            fb.fail(f"for {case}: at your speed the joint {'stays below' if v < ref else 'crosses'}"
-                    " the limit", "write sigma(t) = c1 exp(-l1 t) + c2 exp(-l2 t) and ask when "
-                    "the slow mode's coefficient changes sign")
+            fb.fail(
+                f"for {case}: at your speed the joint {'stays below' if v < ref else 'crosses'}"
+                " the limit",
+                "write sigma(t) = c1 exp(-l1 t) + c2 exp(-l2 t) and ask when "
+                "the slow mode's coefficient changes sign",
+            )
         return fb.done()
     return fb.done("Correct: Gronwall's initial condition with the faster pole is exact.")

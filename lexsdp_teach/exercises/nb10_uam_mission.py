@@ -23,8 +23,9 @@ __all__ = ["check_tilt_shift", "check_camera_task", "check_dof_after_levels"]
 GRAVITY = 9.81
 
 
-def _tilt_rotation(a: np.ndarray, g: float, sign: float = 1.0, vertical: bool = True,
-                   degrees: bool = False) -> np.ndarray:
+def _tilt_rotation(
+    a: np.ndarray, g: float, sign: float = 1.0, vertical: bool = True, degrees: bool = False
+) -> np.ndarray:
     # the rotation taking the body's z axis onto the thrust direction a + g e_z (and variants)
     horizontal = np.array([a[0], a[1], 0.0])
     size = np.linalg.norm(horizontal)
@@ -75,28 +76,58 @@ def check_tilt_shift(func: Callable) -> Verdict:
         return (_tilt_rotation(accel, g) - np.eye(3)) @ lever
 
     for lever, accel, g in _tilt_cases(rng):
-        out = call_own(fb, func, lever.copy(), accel.copy(), g, forbidden=[reference],
-                       returns="the (3,) shift of the fingertip in metres")
+        out = call_own(
+            fb,
+            func,
+            lever.copy(),
+            accel.copy(),
+            g,
+            forbidden=[reference],
+            returns="the (3,) shift of the fingertip in metres",
+        )
         if not fb.ok:
             return fb.done()
         expected = reference(lever, accel, g)
         linear = np.cross(_axis_angle(accel, g), lever)
-        if not compare(fb, out, expected, "the shift", [
-                ((_tilt_rotation(accel, g, sign=-1.0) - np.eye(3)) @ lever,
-                 "the body tilts the wrong way",
-                 "the thrust leans towards the horizontal acceleration it produces"),
-                ((_tilt_rotation(accel, g, vertical=False) - np.eye(3)) @ lever,
-                 "your angle ignores the vertical acceleration",
-                 "the thrust carries g + a_z vertically and a_h horizontally"),
-                ((_tilt_rotation(accel, g, degrees=True) - np.eye(3)) @ lever,
-                 "the angle is in degrees", "rotations take radians"),
-                (_tilt_rotation(accel, g) @ lever, "this is the rotated lever, not its shift",
-                 "subtract the lever before the tilt"),
-                (linear, "this is the small-angle (linearised) shift",
-                 "use the exact rotation: the tilt reaches several degrees")],
-                ("the shift is not (R - I) r for the tilt of the thrust axis",
-                 "find the axis (horizontal, perpendicular to a_h), the angle, then rotate"),
-                atol=1e-9, rtol=1e-6):
+        if not compare(
+            fb,
+            out,
+            expected,
+            "the shift",
+            [
+                (
+                    (_tilt_rotation(accel, g, sign=-1.0) - np.eye(3)) @ lever,
+                    "the body tilts the wrong way",
+                    "the thrust leans towards the horizontal acceleration it produces",
+                ),
+                (
+                    (_tilt_rotation(accel, g, vertical=False) - np.eye(3)) @ lever,
+                    "your angle ignores the vertical acceleration",
+                    "the thrust carries g + a_z vertically and a_h horizontally",
+                ),
+                (
+                    (_tilt_rotation(accel, g, degrees=True) - np.eye(3)) @ lever,
+                    "the angle is in degrees",
+                    "rotations take radians",
+                ),
+                (
+                    _tilt_rotation(accel, g) @ lever,
+                    "this is the rotated lever, not its shift",
+                    "subtract the lever before the tilt",
+                ),
+                (
+                    linear,
+                    "this is the small-angle (linearised) shift",
+                    "use the exact rotation: the tilt reaches several degrees",
+                ),
+            ],
+            (
+                "the shift is not (R - I) r for the tilt of the thrust axis",
+                "find the axis (horizontal, perpendicular to a_h), the angle, then rotate",
+            ),
+            atol=1e-9,
+            rtol=1e-6,
+        ):
             return fb.done()
     return fb.done("Correct: the shift grows with the lever and the commanded acceleration.")
 
@@ -144,8 +175,9 @@ def check_camera_task(builder: Callable) -> Verdict:
     robot = Kinton.from_data()
     rng = np.random.default_rng()
 
-    def reference(q: np.ndarray, qd: np.ndarray, target: np.ndarray,
-                  poles: tuple[float, float]) -> tuple[np.ndarray, np.ndarray]:
+    def reference(
+        q: np.ndarray, qd: np.ndarray, target: np.ndarray, poles: tuple[float, float]
+    ) -> tuple[np.ndarray, np.ndarray]:
         l1, l2 = poles
         sigma = _camera_sigma(robot, q, target)
 
@@ -162,51 +194,96 @@ def check_camera_task(builder: Callable) -> Verdict:
         qd = rng.uniform(-0.3, 0.3, 10)
         target = q[:3] + np.r_[rng.uniform(-0.3, 0.3, 2), -rng.uniform(0.3, 0.8)]
         poles = (float(rng.uniform(1.0, 3.0)), float(rng.uniform(1.0, 3.0)))
-        task = call_own(fb, builder, robot, q.copy(), qd.copy(), target.copy(), poles,
-                        forbidden=[reference], what="your builder",
-                        returns="Task.equality(name, J, rhs)")
+        task = call_own(
+            fb,
+            builder,
+            robot,
+            q.copy(),
+            qd.copy(),
+            target.copy(),
+            poles,
+            forbidden=[reference],
+            what="your builder",
+            returns="Task.equality(name, J, rhs)",
+        )
         if not fb.ok:
             return fb.done()
         if isinstance(task, tuple):
             task = task[0]
         if not isinstance(task, Task):
-            fb.fail(f"your builder returned {type(task).__name__}, not a Task",
-                    "build it with Task.equality(name, J, rhs)")
+            fb.fail(
+                f"your builder returned {type(task).__name__}, not a Task",
+                "build it with Task.equality(name, J, rhs)",
+            )
             return fb.done()
         if task.kind != Kind.EQUALITY:
             fb.fail("the task is an inequality", "pointing is a goal, sigma = 0: an equality")
             return fb.done()
         J_ref, rhs_ref = reference(q, qd, target, poles)
         J_world = _fd_jacobian(lambda y, p=target: (p - robot.position(y))[:2], q)
-        if not compare(fb, task.J, J_ref, "the Jacobian", [
-                (-J_ref, "the Jacobian has the wrong sign",
-                 "sigma is target minus camera; moving the camera towards the target "
-                 "decreases it"),
-                (J_world, "your Jacobian ignores the camera's rotation (world-frame difference)",
-                 "sigma uses R_ee^T: turning the camera moves the target in the image")],
-                atol=1e-5):
+        if not compare(
+            fb,
+            task.J,
+            J_ref,
+            "the Jacobian",
+            [
+                (
+                    -J_ref,
+                    "the Jacobian has the wrong sign",
+                    "sigma is target minus camera; moving the camera towards the target "
+                    "decreases it",
+                ),
+                (
+                    J_world,
+                    "your Jacobian ignores the camera's rotation (world-frame difference)",
+                    "sigma uses R_ee^T: turning the camera moves the target in the image",
+                ),
+            ],
+            atol=1e-5,
+        ):
             if not fb.ok:
                 return fb.done()
             if np.allclose(task.J[:, :4], J_ref[:, :4], atol=1e-5):
-                fb.fail("the platform columns are right, the arm columns are not",
-                        "d/dt R^T v = R^T([v]x J_w - J_v) q_dot, v = p_t - p_ee")
+                fb.fail(
+                    "the platform columns are right, the arm columns are not",
+                    "d/dt R^T v = R^T([v]x J_w - J_v) q_dot, v = p_t - p_ee",
+                )
             else:
-                fb.fail("the Jacobian does not match the derivative of sigma",
-                        "check it against finite differences of sigma(q)")
+                fb.fail(
+                    "the Jacobian does not match the derivative of sigma",
+                    "check it against finite differences of sigma(q)",
+                )
             return fb.done()
         l1, l2 = poles
         sigma = _camera_sigma(robot, q, target)
-        if not compare(fb, task.rhs, rhs_ref, "the rhs", [
-                (rhs_ref + 2 * l1 * l2 * sigma, "the K_P term has the wrong sign",
-                 "(61) with sigma_d = 0 gives K_P (0 - sigma)"),
-                (-(l1 + l2) * (J_ref @ qd) - l1 * l2 * sigma,
-                 "the drift term -J_dot q_dot is missing from the rhs",
-                 "use a finite difference of J along q_dot, or the analytic J_dot")],
-                ("the Jacobian is right but the rhs is not (61)",
-                 "rhs = -J_dot q_dot - (l1 + l2) J q_dot - l1 l2 sigma"), atol=1e-4):
+        if not compare(
+            fb,
+            task.rhs,
+            rhs_ref,
+            "the rhs",
+            [
+                (
+                    rhs_ref + 2 * l1 * l2 * sigma,
+                    "the K_P term has the wrong sign",
+                    "(61) with sigma_d = 0 gives K_P (0 - sigma)",
+                ),
+                (
+                    -(l1 + l2) * (J_ref @ qd) - l1 * l2 * sigma,
+                    "the drift term -J_dot q_dot is missing from the rhs",
+                    "use a finite difference of J along q_dot, or the analytic J_dot",
+                ),
+            ],
+            (
+                "the Jacobian is right but the rhs is not (61)",
+                "rhs = -J_dot q_dot - (l1 + l2) J q_dot - l1 l2 sigma",
+            ),
+            atol=1e-4,
+        ):
             return fb.done()
-    return fb.done("Correct: add it to the mission's tasks and give it a priority in both "
-                   "rows of the manager's table.")
+    return fb.done(
+        "Correct: add it to the mission's tasks and give it a priority in both "
+        "rows of the manager's table."
+    )
 
 
 def _random_levels(rng: np.random.Generator, n: int) -> list[np.ndarray]:
@@ -240,22 +317,47 @@ def check_dof_after_levels(func: Callable) -> Verdict:
     rng = np.random.default_rng()
     for n in (6, 10):
         levels = _random_levels(rng, n)
-        out = call_own(fb, func, [J.copy() for J in levels], n, forbidden=[solve],
-                       returns="a list of whole numbers, one per level")
+        out = call_own(
+            fb,
+            func,
+            [J.copy() for J in levels],
+            n,
+            forbidden=[solve],
+            returns="a list of whole numbers, one per level",
+        )
         if not fb.ok:
             return fb.done()
-        stacked = [np.vstack(levels[:i + 1]) for i in range(len(levels))]
+        stacked = [np.vstack(levels[: i + 1]) for i in range(len(levels))]
         expected = np.array([n - rank(J) for J in stacked], dtype=float)
         rows = np.cumsum([J.shape[0] for J in levels])
-        if not compare(fb, out, expected, "your list", [
-                (np.maximum(n - rows, 0), "you counted rows, not independent directions",
-                 "rows that repeat directions the levels above took take nothing more"),
-                (np.array([n - rank(J) for J in levels], dtype=float),
-                 "each level is counted alone",
-                 "a level only gets what the levels above left: stack their rows"),
-                (np.r_[n, expected[:-1]], "these are the directions entering each level",
-                 "give what is left after the level")],
-                ("the counts are not those of the stacked levels",
-                 "dof after level i = n - rank of the rows of levels 1..i"), atol=0.0, rtol=0.0):
+        if not compare(
+            fb,
+            out,
+            expected,
+            "your list",
+            [
+                (
+                    np.maximum(n - rows, 0),
+                    "you counted rows, not independent directions",
+                    "rows that repeat directions the levels above took take nothing more",
+                ),
+                (
+                    np.array([n - rank(J) for J in levels], dtype=float),
+                    "each level is counted alone",
+                    "a level only gets what the levels above left: stack their rows",
+                ),
+                (
+                    np.r_[n, expected[:-1]],
+                    "these are the directions entering each level",
+                    "give what is left after the level",
+                ),
+            ],
+            (
+                "the counts are not those of the stacked levels",
+                "dof after level i = n - rank of the rows of levels 1..i",
+            ),
+            atol=0.0,
+            rtol=0.0,
+        ):
             return fb.done()
     return fb.done("Correct: compare with dof_after of the solver's LevelResult in section 7.")

@@ -15,8 +15,13 @@ import numpy as np
 
 from ._feedback import Feedback, Verdict, call_own
 
-__all__ = ["RESULTS", "load_results", "check_merge_copies", "check_epigraph_sizes",
-           "check_fits_budget"]
+__all__ = [
+    "RESULTS",
+    "load_results",
+    "check_merge_copies",
+    "check_epigraph_sizes",
+    "check_fits_budget",
+]
 
 RESULTS = Path(__file__).resolve().parents[2] / "benchmarks" / "results" / "bench_step.json"
 """Where ``benchmarks/bench_step.py`` writes its results."""
@@ -40,12 +45,16 @@ def _as_system(out, n_cols, fb):
         C = np.atleast_2d(np.asarray(C, dtype=float))
         d = np.asarray(d, dtype=float).reshape(-1)
     except (TypeError, ValueError):
-        fb.fail("merge_copies must return a pair (C_merged, d_merged)",
-                "return two arrays: the distinct rows and one bound per row")
+        fb.fail(
+            "merge_copies must return a pair (C_merged, d_merged)",
+            "return two arrays: the distinct rows and one bound per row",
+        )
         return None
     if C.shape[1:] != (n_cols,) or C.shape[0] != d.size:
-        fb.fail(f"the result has shapes {C.shape} and {d.shape}",
-                f"C_merged needs {n_cols} columns and one row per entry of d_merged")
+        fb.fail(
+            f"the result has shapes {C.shape} and {d.shape}",
+            f"C_merged needs {n_cols} columns and one row per entry of d_merged",
+        )
         return None
     return C, d
 
@@ -87,15 +96,27 @@ def check_merge_copies(merge_copies: Callable) -> Verdict:
     box = np.vstack([eye[joints], -eye[joints]])
     limits = np.vstack([box, box, eye[joints[:1]]])
     cases = [
-        ("the box, limit and velocity rows of three joints",
-         limits[rng.permutation(len(limits))], rng.uniform(0.5, 3.0, len(limits))),
+        (
+            "the box, limit and velocity rows of three joints",
+            limits[rng.permutation(len(limits))],
+            rng.uniform(0.5, 3.0, len(limits)),
+        ),
         ("rows that are all different", rng.normal(size=(4, n)), rng.normal(size=4)),
-        ("a row written once with 0.0 and once with -0.0",
-         np.vstack([eye[0], eye[0] * np.r_[1.0, -np.ones(n - 1)]]), rng.uniform(0.5, 3.0, 2)),
+        (
+            "a row written once with 0.0 and once with -0.0",
+            np.vstack([eye[0], eye[0] * np.r_[1.0, -np.ones(n - 1)]]),
+            rng.uniform(0.5, 3.0, 2),
+        ),
     ]
     for what, C, d in cases:
-        out = call_own(fb, merge_copies, C.copy(), d.copy(), forbidden=[],
-                   returns="the pair (C_merged, d_merged)")
+        out = call_own(
+            fb,
+            merge_copies,
+            C.copy(),
+            d.copy(),
+            forbidden=[],
+            returns="the pair (C_merged, d_merged)",
+        )
         if not fb.ok:
             return fb.done()
         system = _as_system(out, n, fb)
@@ -104,13 +125,17 @@ def check_merge_copies(merge_copies: Callable) -> Verdict:
         want, got = _bounds_by_row(C, d), _bounds_by_row(*system)
         if len(system[0]) != len(want):
             if len(system[0]) > len(want):
-                fb.fail(f"on {what}: copies of a row remain",
-                        "copies remain: compare whole rows (np.unique(..., axis=0) or the "
-                        "rows' bytes); 0.0 and -0.0 are the same number but not the same "
-                        "bytes, so add 0.0 first")
+                fb.fail(
+                    f"on {what}: copies of a row remain",
+                    "copies remain: compare whole rows (np.unique(..., axis=0) or the "
+                    "rows' bytes); 0.0 and -0.0 are the same number but not the same "
+                    "bytes, so add 0.0 first",
+                )
             else:
-                fb.fail(f"on {what}: rows that are not copies of each other were merged",
-                        "rows that differ in any entry must all stay")
+                fb.fail(
+                    f"on {what}: rows that are not copies of each other were merged",
+                    "rows that differ in any entry must all stay",
+                )
             continue
         if set(got) != set(want):
             fb.fail(f"on {what}: the rows are not those of C", "keep the rows themselves")
@@ -118,10 +143,13 @@ def check_merge_copies(merge_copies: Callable) -> Verdict:
         wrong = [k for k in want if not np.isclose(got[k], want[k])]
         if wrong:
             larger = all(got[k] > want[k] for k in wrong)
-            fb.fail(f"on {what}: some bounds are not the tightest among the copies",
-                    "keep the smallest right-hand side: the largest one would let y violate "
-                    "the other copies" if larger else "each bound is the minimum over the "
-                    "row's copies")
+            fb.fail(
+                f"on {what}: some bounds are not the tightest among the copies",
+                "keep the smallest right-hand side: the largest one would let y violate "
+                "the other copies"
+                if larger
+                else "each bound is the minimum over the row's copies",
+            )
     return fb.done("Correct: the same feasible set with fewer rows, so a smaller KKT system.")
 
 
@@ -146,8 +174,12 @@ def check_epigraph_sizes(sizes: Callable) -> Verdict:
     """
     fb = Feedback("nb11, exercise 2: size of the epigraph LMI")
     rng = _rng(2)
-    cases = [(int(rng.integers(1, 40)), 0), (0, int(rng.integers(1, 40))),
-             (int(rng.integers(1, 9)), int(rng.integers(1, 9))), (int(rng.integers(50, 200)), 0)]
+    cases = [
+        (int(rng.integers(1, 40)), 0),
+        (0, int(rng.integers(1, 40))),
+        (int(rng.integers(1, 9)), int(rng.integers(1, 9))),
+        (int(rng.integers(50, 200)), 0),
+    ]
     for r_e, r_i in cases:
         out = call_own(fb, sizes, r_e, r_i, forbidden=[], returns="three integers")
         if not fb.ok:
@@ -163,26 +195,33 @@ def check_epigraph_sizes(sizes: Callable) -> Verdict:
         order, svec, blocks = got
         want = 1 + r_e + r_i
         if order != want:
-            hint = ("the block also has the row and column of gamma"
-                    if order == r_e + r_i else
-                    "each equality row and each slack is one residual r_k: M = [[gamma, "
-                    "r^T], [r, I]]")
+            hint = (
+                "the block also has the row and column of gamma"
+                if order == r_e + r_i
+                else "each equality row and each slack is one residual r_k: M = [[gamma, "
+                "r^T], [r, I]]"
+            )
             fb.fail(f"sizes({r_e}, {r_i}): the order is not right", hint)
         elif svec != want * (want + 1) // 2:
-            hint = ("a symmetric matrix is stored by its upper triangle, not all "
-                    "order^2 entries" if svec == order * order else
-                    "count the entries on and above the diagonal of an order-m matrix")
+            hint = (
+                "a symmetric matrix is stored by its upper triangle, not all order^2 entries"
+                if svec == order * order
+                else "count the entries on and above the diagonal of an order-m matrix"
+            )
             fb.fail(f"sizes({r_e}, {r_i}): the number of triangle entries is not right", hint)
         elif blocks != r_e + r_i:
-            hint = ("M is an arrow: gamma is linked to every r_k, the r_k not to each "
-                    "other, so its cliques are the pairs {gamma, r_k}"
-                    if blocks in (0, 1) else "one 2x2 block [[gamma_k, r_k], [r_k, 1]] per "
-                    "residual r_k")
+            hint = (
+                "M is an arrow: gamma is linked to every r_k, the r_k not to each "
+                "other, so its cliques are the pairs {gamma, r_k}"
+                if blocks in (0, 1)
+                else "one 2x2 block [[gamma_k, r_k], [r_k, 1]] per residual r_k"
+            )
             fb.fail(f"sizes({r_e}, {r_i}): the number of blocks is not right", hint)
         if not fb.ok:
             return fb.done()
-    return fb.done("Correct: the blocks grow linearly with the rows, the single cone "
-                   "quadratically.")
+    return fb.done(
+        "Correct: the blocks grow linearly with the rows, the single cone quadratically."
+    )
 
 
 # ---------------------------------------------------------------------------- exercise 3
@@ -201,8 +240,9 @@ def _budget_case(rng: np.random.Generator):
     samples = {
         "comfortable": mix(size, [(1.0, 0.1 * room, 0.5 * room)]),
         "slow tail": mix(size, [(0.75, 0.3 * room, 0.8 * room), (0.25, 1.2 * room, 2.0 * room)]),
-        "rare outliers": mix(size, [(0.95, 0.3 * room, 0.8 * room),
-                                    (0.05, 1.5 * room, 3.0 * room)]),
+        "rare outliers": mix(
+            size, [(0.95, 0.3 * room, 0.8 * room), (0.05, 1.5 * room, 3.0 * room)]
+        ),
         "one stall": mix(size, [(0.98, 0.3 * room, 0.8 * room), (0.02, 40 * room, 60 * room)]),
         "no room for kinematics": mix(size, [(1.0, 1.07 * room, 1.3 * room)]),
         "too slow": mix(size, [(1.0, 1.6 * step_ms, 2.5 * step_ms)]),
@@ -214,8 +254,11 @@ def _budget_case(rng: np.random.Generator):
 
 
 def _fits(samples: dict, budget_ms: float, kinematics_ms: float, statistic) -> set[str]:
-    return {label for label, t in samples.items()
-            if statistic(np.asarray(t) + kinematics_ms) <= budget_ms}
+    return {
+        label
+        for label, t in samples.items()
+        if statistic(np.asarray(t) + kinematics_ms) <= budget_ms
+    }
 
 
 def check_fits_budget(func: Callable) -> Verdict:
@@ -241,8 +284,15 @@ def check_fits_budget(func: Callable) -> Verdict:
     rng = _rng(3)
     for _ in range(3):
         samples, dt, kinematics = _budget_case(rng)
-        out = call_own(fb, func, {k: v.copy() for k, v in samples.items()}, dt, kinematics,
-                   forbidden=[], returns="a set of labels")
+        out = call_own(
+            fb,
+            func,
+            {k: v.copy() for k, v in samples.items()},
+            dt,
+            kinematics,
+            forbidden=[],
+            returns="a set of labels",
+        )
         if not fb.ok:
             return fb.done()
         if isinstance(out, str) or not hasattr(out, "__iter__"):
@@ -251,8 +301,10 @@ def check_fits_budget(func: Callable) -> Verdict:
         got = set(out)
         unknown = got - set(samples)
         if unknown:
-            fb.fail("your set holds labels that are not keys of samples_ms",
-                    "return the keys of the configurations that fit")
+            fb.fail(
+                "your set holds labels that are not keys of samples_ms",
+                "return the keys of the configurations that fit",
+            )
             return fb.done()
         budget = 1e3 * dt
 
@@ -262,30 +314,42 @@ def check_fits_budget(func: Callable) -> Verdict:
         if got == _fits(samples, budget, kinematics, p90):
             continue
         mistakes = [
-            (_fits(samples, budget, kinematics, np.median),
-             "you judged by the median: a loop that is late on one step in five is late",
-             "the requirement is about 90 % of the steps: take the 90th percentile"),
-            (_fits(samples, budget, kinematics, np.mean),
-             "you judged by the mean: a single very long step moves it, and a steady "
-             "fraction of late steps hides in it",
-             "the requirement is about 90 % of the steps: take the 90th percentile"),
-            (_fits(samples, budget, kinematics, np.max),
-             "you judged by the slowest step: that asks for every step, stricter than 90 %",
-             "take the 90th percentile"),
-            (_fits(samples, budget, 0.0, p90),
-             "the kinematics are missing: the solver shares the step with them",
-             "add kinematics_ms to each sample (or subtract it from the budget)"),
-            (_fits(samples, dt, kinematics, p90),
-             "the units are mixed: dt is in seconds, the samples in milliseconds",
-             "compare 1000 * dt with the times in ms"),
+            (
+                _fits(samples, budget, kinematics, np.median),
+                "you judged by the median: a loop that is late on one step in five is late",
+                "the requirement is about 90 % of the steps: take the 90th percentile",
+            ),
+            (
+                _fits(samples, budget, kinematics, np.mean),
+                "you judged by the mean: a single very long step moves it, and a steady "
+                "fraction of late steps hides in it",
+                "the requirement is about 90 % of the steps: take the 90th percentile",
+            ),
+            (
+                _fits(samples, budget, kinematics, np.max),
+                "you judged by the slowest step: that asks for every step, stricter than 90 %",
+                "take the 90th percentile",
+            ),
+            (
+                _fits(samples, budget, 0.0, p90),
+                "the kinematics are missing: the solver shares the step with them",
+                "add kinematics_ms to each sample (or subtract it from the budget)",
+            ),
+            (
+                _fits(samples, dt, kinematics, p90),
+                "the units are mixed: dt is in seconds, the samples in milliseconds",
+                "compare 1000 * dt with the times in ms",
+            ),
         ]
         for wrong, message, hint in mistakes:
             if got == wrong:
                 fb.fail(message, hint)
                 break
         else:
-            fb.fail("your set is not the configurations whose 90th percentile, kinematics "
-                    "included, fits in the step",
-                    "for each label: np.percentile(samples + kinematics_ms, 90) <= 1000 * dt")
+            fb.fail(
+                "your set is not the configurations whose 90th percentile, kinematics "
+                "included, fits in the step",
+                "for each label: np.percentile(samples + kinematics_ms, 90) <= 1000 * dt",
+            )
         return fb.done()
     return fb.done("Correct: the spread decides, not the typical step.")

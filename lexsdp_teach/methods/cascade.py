@@ -65,15 +65,26 @@ from typing import NamedTuple
 
 import numpy as np
 
-from ..certify import STAT_RTOL, Certificate, certify_level
+from ..certify import (
+    STAT_RTOL,
+    Certificate,
+    certify_level,
+)
 from ..errors import SolverError
 from ..linalg import complement, constrained_lstsq, lstsq_min_norm, rank_svd, reduce_rows, row_norms
 from ..problems import LevelProblem
 from ..solution import LevelResult, Solution
 from ..tasks import Level
 
-__all__ = ["run_cascade", "bound_rows", "polish_level", "analytic_level", "LOCK_TOL",
-           "FAR_RATIO", "LevelSolver"]
+__all__ = [
+    "run_cascade",
+    "bound_rows",
+    "polish_level",
+    "analytic_level",
+    "LOCK_TOL",
+    "FAR_RATIO",
+    "LevelSolver",
+]
 
 LOCK_TOL = 1e-7
 r"""Default: an inequality row violated by more than this (times :math:`\max(1, \|c_k\|)`) is
@@ -98,8 +109,9 @@ LevelSolver = Callable[[LevelProblem], tuple]
 active-set solver's point (tried as it is before polishing)."""
 
 
-def bound_rows(bounds: tuple[np.ndarray, np.ndarray] | None,
-               n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def bound_rows(
+    bounds: tuple[np.ndarray, np.ndarray] | None, n: int
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     r"""Return the box :math:`l \le x \le u` as rows :math:`[I; -I] x \le [u; -l]`.
 
     Only finite entries give rows; each row comes with a label (an object array of str).
@@ -121,8 +133,10 @@ def _box_parts(n: int) -> tuple[np.ndarray, np.ndarray]:
     """The rows :math:`[I; -I]` and their labels for ``n`` unknowns, made once (read only)."""
     eye = np.eye(n)
     rows = np.vstack([eye, -eye])
-    labels = np.array([f"upper bound on x[{i}]" for i in range(n)]
-                      + [f"lower bound on x[{i}]" for i in range(n)], dtype=object)
+    labels = np.array(
+        [f"upper bound on x[{i}]" for i in range(n)] + [f"lower bound on x[{i}]" for i in range(n)],
+        dtype=object,
+    )
     rows.setflags(write=False)
     labels.setflags(write=False)
     return rows, labels
@@ -131,8 +145,10 @@ def _box_parts(n: int) -> tuple[np.ndarray, np.ndarray]:
 @functools.lru_cache(maxsize=256)
 def _level_labels(priority: int, names: tuple[str, ...]) -> np.ndarray:
     """Labels of the inequality rows of a level, ``names`` being each row's task (read only)."""
-    labels = np.array([f"row {i} of inequality level {priority} ({name})"
-                       for i, name in enumerate(names)], dtype=object)
+    labels = np.array(
+        [f"row {i} of inequality level {priority} ({name})" for i, name in enumerate(names)],
+        dtype=object,
+    )
     labels.setflags(write=False)
     return labels
 
@@ -150,8 +166,14 @@ def _row_scale(M: np.ndarray, rhs: np.ndarray, x0: np.ndarray) -> np.ndarray:
     return row_norms(M) * (1.0 + np.linalg.norm(x0)) + np.abs(rhs)
 
 
-def _kkt_point(problem: LevelProblem, z: np.ndarray, active_tol: float,
-               sweeps: int = 4, grow: bool = False) -> tuple[np.ndarray, Certificate] | None:
+def _kkt_point(
+    problem: LevelProblem,
+    z: np.ndarray,
+    active_tol: float,
+    sweeps: int = 4,
+    grow: bool = False,
+    guessed: bool = False,
+) -> tuple[np.ndarray, Certificate] | None:
     r"""Solve the level's KKT system on the active set read off ``z``; certify the result.
 
     Rows of :math:`Cz \le d` more than ``active_tol`` (relative) violated enter the cost, rows
@@ -181,8 +203,9 @@ def _kkt_point(problem: LevelProblem, z: np.ndarray, active_tol: float,
         # and lower levels then lose precision), the one nearest to where the levels above
         # left x (z = 0) instead.
         free = ~violated & ~boundary
-        starts = ((np.zeros_like(z),) if not z.any() or _wandered(problem, z)
-                  else (z, np.zeros_like(z)))
+        starts = (
+            (np.zeros_like(z),) if not z.any() or _wandered(problem, z) else (z, np.zeros_like(z))
+        )
         grown = False
         for start in starts:
             z_new, consistent = constrained_lstsq(A_bar, b_bar, G, h, start)
@@ -199,7 +222,7 @@ def _kkt_point(problem: LevelProblem, z: np.ndarray, active_tol: float,
             # cheap test first: rows assumed inactive must not be violated at the candidate
             if np.any(problem.C[free] @ z_new - problem.d[free] > active_tol * scale[free]):
                 continue
-            cert = certify_level(problem, z_new)
+            cert = certify_level(problem, z_new, guessed)
             if cert.ok:
                 return z_new, cert
         if grown:
@@ -236,21 +259,23 @@ class Polished(NamedTuple):
     certificate: Certificate
 
 
-def polish_level(problem: LevelProblem, z: np.ndarray) -> Polished:
+def polish_level(problem: LevelProblem, z: np.ndarray, guessed: bool = False) -> Polished:
     r"""Return a certified optimum of ``problem`` near the solver's answer ``z``, if one is found.
 
     For each relative threshold of :data:`POLISH_TOLERANCES` the active set is read off ``z``
     and the KKT system solved on it (:func:`_kkt_point`); the first candidate that passes
     :func:`~lexsdp_teach.certify.certify_level` is returned. If none does, ``z`` itself is
-    certified and returned with its (possibly failing) certificate.
+    certified and returned with its (possibly failing) certificate. ``guessed``: ``z`` comes
+    from a solver that stopped before its optimum, so it vouches for nothing and the strict
+    certificate applies (see :func:`~lexsdp_teach.certify.certify_level`).
     """
     if problem.k == 0:
-        return Polished(z, certify_level(problem, z))
+        return Polished(z, certify_level(problem, z, guessed))
     for active_tol in POLISH_TOLERANCES:
-        found = _kkt_point(problem, z, active_tol)
+        found = _kkt_point(problem, z, active_tol, guessed=guessed)
         if found is not None:
             return Polished(*found)
-    return Polished(z, certify_level(problem, z))
+    return Polished(z, certify_level(problem, z, guessed))
 
 
 def analytic_level(problem: LevelProblem) -> Polished | None:
@@ -296,7 +321,14 @@ def _shortcut(problem: LevelProblem) -> tuple[Polished | None, str]:
             return Polished(z, cert), "unconstrained optimum, certified"
     if not 0 < problem.k < GUESS_MAX_UNKNOWNS:
         return None, ""
-    found = _kkt_point(problem, z, POLISH_TOLERANCES[0], sweeps=GUESS_SWEEPS, grow=True)
+    found = _kkt_point(
+        problem,
+        z,
+        POLISH_TOLERANCES[0],
+        sweeps=GUESS_SWEEPS,
+        grow=True,
+        guessed=True,
+    )
     if found is None or _wandered(problem, found[0]):
         return None, ""
     return Polished(*found), "active set of the unconstrained optimum, certified"
@@ -328,8 +360,9 @@ def _normalise(out) -> tuple:
     return z, status, raw
 
 
-def _solve_level(problem: LevelProblem, solvers: Sequence[tuple[str, LevelSolver]],
-                 polish: bool, shortcut: bool) -> tuple[np.ndarray, str, Certificate, list[str]]:
+def _solve_level(
+    problem: LevelProblem, solvers: Sequence[tuple[str, LevelSolver]], polish: bool, shortcut: bool
+) -> tuple[np.ndarray, str, Certificate, list[str]]:
     attempts: list[str] = []
     if shortcut:
         found, how = _shortcut(problem)
@@ -352,22 +385,29 @@ def _solve_level(problem: LevelProblem, solvers: Sequence[tuple[str, LevelSolver
         note = ""
         if status == "exact":  # an active-set solver's point (DAQP): exact unless wrong
             raw_cert = certify_level(problem, z)
-            if (raw_cert.ok and raw_cert.stationarity <= ACCEPT_RAW
-                    and not _wandered(problem, z)):
+            if raw_cert.ok and raw_cert.stationarity <= ACCEPT_RAW and not _wandered(problem, z):
                 attempts.append(f"{name}: {raw}, certified")
                 return z, "solved", raw_cert, attempts
-            note = ("its point not optimal to round-off ("
-                    + (raw_cert.reason or f"KKT residual {raw_cert.stationarity:.1e}")
-                    + "), polished and ")
-        found = polish_level(problem, z)
+            note = (
+                "its point not optimal to round-off ("
+                + (raw_cert.reason or f"KKT residual {raw_cert.stationarity:.1e}")
+                + "), polished and "
+            )
+        found = polish_level(problem, z, guessed=status == "inaccurate")
         if found.certificate.ok and not _wandered(problem, found.z):
             attempts.append(f"{name}: {raw}, {note}certified")
-            return found.z, ("certified" if status == "inaccurate" else "solved"), \
-                found.certificate, attempts
+            return (
+                found.z,
+                ("certified" if status == "inaccurate" else "solved"),
+                found.certificate,
+                attempts,
+            )
         attempts.append(f"{name}: {raw}, not certified ({found.certificate.reason})")
     raise SolverError(
         f"no solver's point could be certified optimal ({'; '.join(attempts)})",
-        status=attempts[-1] if attempts else None, level=problem.priority, problem=problem,
+        status=attempts[-1] if attempts else None,
+        level=problem.priority,
+        problem=problem,
         hint=f"tasks {', '.join(problem.task_names)}: check the scales of their rows, try "
         "another backend, or pass looser solver_options=",
     )
@@ -465,8 +505,9 @@ def run_cascade(
     results = []
     for lv, (e_norms, c_norms) in zip(levels, norms_of, strict=True):
         t0 = time.perf_counter()
-        record = LevelResult(lv.priority, lv.names, tasks=lv.tasks, slack_weight=slack_weight,
-                             dof_before=N.shape[1])
+        record = LevelResult(
+            lv.priority, lv.names, tasks=lv.tasks, slack_weight=slack_weight, dof_before=N.shape[1]
+        )
         finite_d = np.isfinite(lv.d)
         omitted = np.zeros(lv.C.shape[0], dtype=bool)
         binding_rows = None
@@ -488,13 +529,21 @@ def run_cascade(
             scale = base_scale + float(np.linalg.norm(x_current))
             hard_slack = d_hard - C_hard_x @ x_current
             if h_const.any():
-                _check_constant_hard(hard_slack[h_const], hard_norms[h_const], x_current,
-                                     hard_labels[h_const].tolist(), lv)
+                _check_constant_hard(
+                    hard_slack[h_const],
+                    hard_norms[h_const],
+                    x_current,
+                    hard_labels[h_const].tolist(),
+                    lv,
+                )
             own_slack = lv.d - lv.C @ x_current  # +inf where rhs is +inf
             far_own = _far(own_slack, c_norms, scale) | ~finite_d
             far_hard = _far(hard_slack, hard_norms, scale)
-            E_lock, g_lock_p = ((E_lock_x @ P, g_lock - E_lock_x @ x0) if g_lock.size
-                                else (np.zeros((0, P.shape[1])), g_lock))
+            E_lock, g_lock_p = (
+                (E_lock_x @ P, g_lock - E_lock_x @ x0)
+                if g_lock.size
+                else (np.zeros((0, P.shape[1])), g_lock)
+            )
             b = lv.g - lv.E @ x0 if x0.any() else lv.g
             for _ in range(3):
                 use_c = ~c_const & ~far_own
@@ -506,10 +555,21 @@ def run_cascade(
                     d_use = d_use - (lv.C if all_c else lv.C[use_c]) @ x0
                     dh_use = dh_use - (C_hard_x if all_h else C_hard_x[live]) @ x0
                 problem = LevelProblem(
-                    priority=lv.priority, task_names=lv.names, A=A, b=b, C=C_use, d=d_use,
-                    C_hard=CH_use, d_hard=dh_use, E_lock=E_lock, g_lock=g_lock_p,
-                    x0=x0, N=P, slack_weight=slack_weight,
-                    hard_labels=(hard_labels if all_h else hard_labels[live]).tolist())
+                    priority=lv.priority,
+                    task_names=lv.names,
+                    A=A,
+                    b=b,
+                    C=C_use,
+                    d=d_use,
+                    C_hard=CH_use,
+                    d_hard=dh_use,
+                    E_lock=E_lock,
+                    g_lock=g_lock_p,
+                    x0=x0,
+                    N=P,
+                    slack_weight=slack_weight,
+                    hard_labels=(hard_labels if all_h else hard_labels[live]).tolist(),
+                )
                 z, status, cert, attempts = _solve_level(problem, solvers, polish, shortcut)
                 x_star = problem.x_of(z)
                 wake_own = far_own & finite_d
@@ -578,12 +638,18 @@ def run_cascade(
     for record in results:
         record._source = (record._source[0], x, slack_weight)
     _check_final(x, bounds)
-    return Solution(x=x, levels=results, method=method, backend=backend,
-                    solve_time=time.perf_counter() - t_start)
+    return Solution(
+        x=x,
+        levels=results,
+        method=method,
+        backend=backend,
+        solve_time=time.perf_counter() - t_start,
+    )
 
 
-def _check_constant_hard(slack: np.ndarray, norms: np.ndarray, x: np.ndarray, labels: list[str],
-                         lv: Level) -> None:
+def _check_constant_hard(
+    slack: np.ndarray, norms: np.ndarray, x: np.ndarray, labels: list[str], lv: Level
+) -> None:
     """Hard rows the levels above fixed must hold where they left ``x`` (up to round-off)."""
     if slack.size == 0:
         return
@@ -592,9 +658,11 @@ def _check_constant_hard(slack: np.ndarray, norms: np.ndarray, x: np.ndarray, la
         i = int(np.argmax(excess))
         raise SolverError(
             f"{labels[i]} is violated by {-slack[i]:.3g} where the levels above left x, and no "
-            "freedom is left to fix it", level=lv.priority,
+            "freedom is left to fix it",
+            level=lv.priority,
             hint=f"tasks {', '.join(lv.names)}: a level above was solved inaccurately; try "
-            "another backend")
+            "another backend",
+        )
 
 
 def _check_final(x: np.ndarray, bounds) -> None:
@@ -607,5 +675,5 @@ def _check_final(x: np.ndarray, bounds) -> None:
         i = int(np.argmax(over - scale))
         raise SolverError(
             f"the solution violates the hard bound on x[{i}] by {over[i]:.3g}",
-            hint="a level was solved inaccurately; try another backend")
-
+            hint="a level was solved inaccurately; try another backend",
+        )

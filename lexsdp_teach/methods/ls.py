@@ -63,8 +63,9 @@ def _rank(EN: np.ndarray, norms: np.ndarray, sv_cutoff: float) -> int:
     return int(min(np.sum(rel > RANK_RTOL), np.sum(s > sv_cutoff)))
 
 
-def solve_ls(levels: list[Level], n: int, bounds=None, *, sv_cutoff: float = SV_CUTOFF,
-             damping: float = 0.0) -> Solution:
+def solve_ls(
+    levels: list[Level], n: int, bounds=None, *, sv_cutoff: float = SV_CUTOFF, damping: float = 0.0
+) -> Solution:
     r"""Solve an equality-only stack by the null-space projection hierarchy (32).
 
     Parameters
@@ -118,13 +119,19 @@ def solve_ls(levels: list[Level], n: int, bounds=None, *, sv_cutoff: float = SV_
             x = x + N @ (Vt[:r].T @ (inv * (U[:, :r].T @ (lv.g - lv.E @ x))))
             N = N @ Vt[r:].T
         info.append((time.perf_counter() - t0, dof_before, N.shape[1]))
-        constant.append({t.name: np.flatnonzero(fixed[lv.eq_owner == i])
-                         for i, t in enumerate(lv.tasks)})
+        constant.append(
+            {t.name: np.flatnonzero(fixed[lv.eq_owner == i]) for i, t in enumerate(lv.tasks)}
+        )
     results = level_results(levels, x, 1.0)
     for res, (dt, before, after), fixed in zip(results, info, constant, strict=True):
         res.status, res.solve_time = "analytic", dt
         res.dof_before, res.dof_after = before, after
         res.constant_rows = fixed
-    return Solution(x=x, levels=results, method="ls", backend=None,
-                    solve_time=time.perf_counter() - t_start,
-                    info={"projector": N @ N.T})
+    return Solution(
+        x=x,
+        levels=results,
+        method="ls",
+        backend=None,
+        solve_time=time.perf_counter() - t_start,
+        info={"projector": N @ N.T},
+    )

@@ -54,11 +54,15 @@ def _warn_tiny(levels: list[Level], weights: dict[str, float]) -> None:
         warnings.warn(
             f"weighted QP: the weights of {', '.join(map(repr, tiny))} are below "
             f"{TINY_WEIGHT:g} of the largest: the solver's tolerance hides these tasks (use a "
-            "smaller weight_ratio, fewer levels, or method='lexqp')", UserWarning, stacklevel=4)
+            "smaller weight_ratio, fewer levels, or method='lexqp')",
+            UserWarning,
+            stacklevel=4,
+        )
 
 
-def build_wqp(levels: list[Level], n: int, bounds=None, *,
-              weight_ratio: float = 100.0) -> tuple[QPData, dict[str, float]]:
+def build_wqp(
+    levels: list[Level], n: int, bounds=None, *, weight_ratio: float = 100.0
+) -> tuple[QPData, dict[str, float]]:
     r"""Return the QP data of (36) and the weights used.
 
     Returns
@@ -88,6 +92,13 @@ def build_wqp(levels: list[Level], n: int, bounds=None, *,
     d_rows.append(db)
     L = np.vstack(L_rows) if L_rows else np.zeros((0, n))
     m = np.concatenate(m_rows) if m_rows else np.zeros(0)
-    qp = QPData(L=L, m=m, C=np.vstack(C_rows), d=np.concatenate(d_rows),
-                E=np.zeros((0, n)), g=np.zeros(0), n_x=n)
+    qp = QPData(
+        L=L,
+        m=m,
+        C=np.vstack(C_rows),
+        d=np.concatenate(d_rows),
+        E=np.zeros((0, n)),
+        g=np.zeros(0),
+        n_x=n,
+    )
     return qp, weights

@@ -75,8 +75,9 @@ def wrap_angle(angle: ArrayLike) -> np.ndarray | float:
     return wrapped if wrapped.ndim else float(wrapped)
 
 
-def gains(poles: Sequence, rows: int = 1, *, name: str | None = None
-          ) -> tuple[np.ndarray, np.ndarray]:
+def gains(
+    poles: Sequence, rows: int = 1, *, name: str | None = None
+) -> tuple[np.ndarray, np.ndarray]:
     r"""CLIK gains from two poles per row, (57).
 
     :math:`K_D = \lambda_1 + \lambda_2`, :math:`K_P = \lambda_1\lambda_2`.
@@ -99,8 +100,11 @@ def gains(poles: Sequence, rows: int = 1, *, name: str | None = None
     try:
         lambda_1, lambda_2 = poles
     except (TypeError, ValueError) as exc:
-        raise TaskError(f"poles must be a pair (lambda_1, lambda_2), got {poles!r}", task=name,
-                        hint="e.g. poles=(2.5, 2.5) for a double pole at -2.5") from exc
+        raise TaskError(
+            f"poles must be a pair (lambda_1, lambda_2), got {poles!r}",
+            task=name,
+            hint="e.g. poles=(2.5, 2.5) for a double pole at -2.5",
+        ) from exc
     try:
         k_d, k_p = gains_from_poles(lambda_1, lambda_2)
     except TaskError as exc:
@@ -108,11 +112,16 @@ def gains(poles: Sequence, rows: int = 1, *, name: str | None = None
     k_d = np.diag(k_d) if np.ndim(k_d) == 2 else np.asarray(k_d, dtype=float)
     k_p = np.diag(k_p) if np.ndim(k_p) == 2 else np.asarray(k_p, dtype=float)
     try:
-        return (np.broadcast_to(k_d, (rows,)).astype(float),
-                np.broadcast_to(k_p, (rows,)).astype(float))
+        return (
+            np.broadcast_to(k_d, (rows,)).astype(float),
+            np.broadcast_to(k_p, (rows,)).astype(float),
+        )
     except ValueError as exc:
-        raise TaskError(f"poles give {k_d.size} gains but the task has {rows} rows", task=name,
-                        hint="give scalar poles or one pole per task row") from exc
+        raise TaskError(
+            f"poles give {k_d.size} gains but the task has {rows} rows",
+            task=name,
+            hint="give scalar poles or one pole per task row",
+        ) from exc
 
 
 def check_vector_of(value: ArrayLike | None, size: int, what: str, name: str) -> np.ndarray:
@@ -131,8 +140,12 @@ def check_vector_of(value: ArrayLike | None, size: int, what: str, name: str) ->
 
 
 def _positive(value: Real, what: str, name: str) -> float:
-    if isinstance(value, bool) or not isinstance(value, Real) or not np.isfinite(value) \
-            or value <= 0:
+    if (
+        isinstance(value, bool)
+        or not isinstance(value, Real)
+        or not np.isfinite(value)
+        or value <= 0
+    ):
         raise TaskError(f"{what} must be a positive number, got {value!r}", task=name)
     return float(value)
 
@@ -167,9 +180,15 @@ class RobotTask:
 
     kind: ClassVar[str] = "equality"
 
-    def __init__(self, name: str, *, poles: Sequence | None = None,
-                 columns: ArrayLike | None = None, weight: float | None = None,
-                 jdot: str = "analytic") -> None:
+    def __init__(
+        self,
+        name: str,
+        *,
+        poles: Sequence | None = None,
+        columns: ArrayLike | None = None,
+        weight: float | None = None,
+        jdot: str = "analytic",
+    ) -> None:
         if not isinstance(name, str) or not name:
             raise TaskError(f"a robot task needs a non-empty name, got {name!r}")
         self.name = name
@@ -215,16 +234,19 @@ class RobotTask:
             columns = self._columns
             if columns.dtype == bool:
                 if columns.size != n:
-                    raise TaskError(f"columns mask has {columns.size} entries, expected {n}",
-                                    task=self.name)
+                    raise TaskError(
+                        f"columns mask has {columns.size} entries, expected {n}", task=self.name
+                    )
                 mask = columns.reshape(-1).copy()
             else:
                 mask = np.zeros(n, dtype=bool)
                 try:
                     mask[columns.astype(int).reshape(-1)] = True
                 except IndexError as exc:
-                    raise TaskError(f"columns {columns.tolist()} are not all joint indices in "
-                                    f"[0, {n - 1}]", task=self.name) from exc
+                    raise TaskError(
+                        f"columns {columns.tolist()} are not all joint indices in [0, {n - 1}]",
+                        task=self.name,
+                    ) from exc
             self._mask = mask
         return self._mask
 
@@ -248,15 +270,15 @@ class RobotTask:
 
     def jacobian_dot(self, state: State) -> np.ndarray:
         r"""Analytic :math:`\dot J(q, \dot q)`, shape (r, n) (needed unless ``jdot="fd"``)."""
-        raise NotImplementedError(f"{type(self).__name__} gives no analytic J-dot; use "
-                                  "jdot='fd' or override jacobian_dot")
+        raise NotImplementedError(
+            f"{type(self).__name__} gives no analytic J-dot; use jdot='fd' or override jacobian_dot"
+        )
 
     def reference(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         r"""Reference :math:`(\sigma_d, \dot\sigma_d, \ddot\sigma_d)` at time ``t`` (equalities)."""
         raise NotImplementedError
 
-    def error(self, state: State, t: float, sigma: np.ndarray, sigma_d: np.ndarray
-              ) -> np.ndarray:
+    def error(self, state: State, t: float, sigma: np.ndarray, sigma_d: np.ndarray) -> np.ndarray:
         r"""Task error :math:`e = \sigma_d - \sigma` (48); override to wrap angles."""
         return sigma_d - sigma
 
@@ -279,12 +301,18 @@ class RobotTask:
         previous, dt = self._finite_difference
         if self._jdot == "fd" and previous is not None:
             if dt is None:
-                raise TaskError("the finite-difference J-dot (65) needs the sampling time",
-                                task=self.name, hint="pass dt= to build()")
+                raise TaskError(
+                    "the finite-difference J-dot (65) needs the sampling time",
+                    task=self.name,
+                    hint="pass dt= to build()",
+                )
             if previous.shape != J.shape:
-                raise TaskError(f"the Jacobian changed shape from {previous.shape} to "
-                                f"{J.shape} between two steps", task=self.name,
-                                hint="call reset() when the task changes")
+                raise TaskError(
+                    f"the Jacobian changed shape from {previous.shape} to "
+                    f"{J.shape} between two steps",
+                    task=self.name,
+                    hint="call reset() when the task changes",
+                )
             return (J - previous) / dt
         return self.jacobian_dot(state)
 
@@ -318,14 +346,16 @@ class RobotTask:
         :math:`\sigma(0) \le 0`); positive entries are rows that may be violated for a while.
         """
         if self.kind != "inequality" or self.poles is None:
-            raise TaskError("the Gronwall initial condition is for inequality tasks with poles",
-                            task=self.name)
+            raise TaskError(
+                "the Gronwall initial condition is for inequality tasks with poles", task=self.name
+            )
         sigma = self.value(state)
         lambda_1 = np.broadcast_to(np.asarray(self.poles[0], dtype=float), sigma.shape)
         return self.jacobian(state) @ state.qd + lambda_1 * sigma
 
-    def build(self, state: State, t: float = 0.0, *, priority: int = 1,
-              dt: float | None = None) -> Task:
+    def build(
+        self, state: State, t: float = 0.0, *, priority: int = 1, dt: float | None = None
+    ) -> Task:
         r"""The :class:`Task` of this robot task at ``state`` and time ``t``.
 
         Parameters

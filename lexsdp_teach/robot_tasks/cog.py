@@ -58,9 +58,15 @@ class CogAlignment(RobotTask):
     The robot needs link masses and a platform frame (:class:`~lexsdp_teach.robots.Kinton`).
     """
 
-    def __init__(self, *, poles: Sequence, form: str = "vector",
-                 columns: ArrayLike | None = None, name: str = "arm_cog",
-                 jdot: str = "analytic") -> None:
+    def __init__(
+        self,
+        *,
+        poles: Sequence,
+        form: str = "vector",
+        columns: ArrayLike | None = None,
+        name: str = "arm_cog",
+        jdot: str = "analytic",
+    ) -> None:
         if form not in ("vector", "squared"):
             raise TaskError(f"form must be 'vector' or 'squared', got {form!r}", task=name)
         self.form = form

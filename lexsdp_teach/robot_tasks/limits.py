@@ -41,39 +41,54 @@ from .base import RobotTask
 __all__ = ["JointPositionLimits", "JointVelocityLimits", "acceleration_bounds"]
 
 
-def _limit_rows(lower: ArrayLike, upper: ArrayLike, joints: ArrayLike | None, name: str
-                ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+def _limit_rows(
+    lower: ArrayLike, upper: ArrayLike, joints: ArrayLike | None, name: str
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     lower = np.asarray(lower, dtype=float).reshape(-1)
     upper = np.asarray(upper, dtype=float).reshape(-1)
     n = lower.size
     if upper.size != n:
-        raise TaskError(f"lower and upper limits have {lower.size} and {upper.size} entries",
-                        task=name, hint="give one bound per joint; -inf/inf (None in data "
-                                        "files) for no limit")
+        raise TaskError(
+            f"lower and upper limits have {lower.size} and {upper.size} entries",
+            task=name,
+            hint="give one bound per joint; -inf/inf (None in data files) for no limit",
+        )
     if np.any(np.isnan(lower)) or np.any(np.isnan(upper)):
         raise TaskError("limits contain NaN", task=name, hint="use -inf/inf for no limit")
     if np.any(lower > upper):
         i = int(np.argmax(lower > upper))
-        raise TaskError(f"joint {i}: lower limit {lower[i]} is above upper limit {upper[i]}",
-                        task=name)
+        raise TaskError(
+            f"joint {i}: lower limit {lower[i]} is above upper limit {upper[i]}", task=name
+        )
     selected = np.arange(n) if joints is None else np.asarray(joints, dtype=int).reshape(-1)
     if np.any(selected < 0) or np.any(selected >= n):
         raise TaskError(f"joints {selected.tolist()} are not all in [0, {n - 1}]", task=name)
     low = np.array([j for j in selected if np.isfinite(lower[j])], dtype=int)
     up = np.array([j for j in selected if np.isfinite(upper[j])], dtype=int)
     if not low.size and not up.size:
-        raise TaskError("no selected joint has a finite limit, so the task has no rows",
-                        task=name, hint="select limited joints, or leave the task out")
+        raise TaskError(
+            "no selected joint has a finite limit, so the task has no rows",
+            task=name,
+            hint="select limited joints, or leave the task out",
+        )
     return lower, upper, low, up
 
 
 class _JointLimits(RobotTask):
     kind = "inequality"
 
-    def __init__(self, lower: ArrayLike, upper: ArrayLike, *, poles: Sequence,
-                 joints: ArrayLike | None, name: str) -> None:
+    def __init__(
+        self,
+        lower: ArrayLike,
+        upper: ArrayLike,
+        *,
+        poles: Sequence,
+        joints: ArrayLike | None,
+        name: str,
+    ) -> None:
         self.lower, self.upper, self.lower_joints, self.upper_joints = _limit_rows(
-            lower, upper, joints, name)
+            lower, upper, joints, name
+        )
         n = self.lower.size
         eye = np.eye(n)
         self._J = np.vstack([-eye[self.lower_joints], eye[self.upper_joints]])
@@ -89,8 +104,12 @@ class _JointLimits(RobotTask):
         return self._row_gains
 
     def _sides(self, x: np.ndarray) -> np.ndarray:
-        return np.concatenate([self.lower[self.lower_joints] - x[self.lower_joints],
-                               x[self.upper_joints] - self.upper[self.upper_joints]])
+        return np.concatenate(
+            [
+                self.lower[self.lower_joints] - x[self.lower_joints],
+                x[self.upper_joints] - self.upper[self.upper_joints],
+            ]
+        )
 
     def jacobian(self, state: State) -> np.ndarray:
         r""":math:`J = [-I_{low};\ I_{up}]`, shape (r_l + r_u, n)."""
@@ -124,13 +143,26 @@ class JointPositionLimits(_JointLimits):
     ``"lower_joints"`` and ``"upper_joints"``. :meth:`of` reads the limits from a robot.
     """
 
-    def __init__(self, lower: ArrayLike, upper: ArrayLike, *, poles: Sequence,
-                 joints: ArrayLike | None = None, name: str = "joint_position_limits") -> None:
+    def __init__(
+        self,
+        lower: ArrayLike,
+        upper: ArrayLike,
+        *,
+        poles: Sequence,
+        joints: ArrayLike | None = None,
+        name: str = "joint_position_limits",
+    ) -> None:
         super().__init__(lower, upper, poles=poles, joints=joints, name=name)
 
     @classmethod
-    def of(cls, robot: Robot, *, poles: Sequence, joints: ArrayLike | None = None,
-           name: str = "joint_position_limits") -> JointPositionLimits:
+    def of(
+        cls,
+        robot: Robot,
+        *,
+        poles: Sequence,
+        joints: ArrayLike | None = None,
+        name: str = "joint_position_limits",
+    ) -> JointPositionLimits:
         """The task for ``robot.joint_limits``."""
         limits = robot.joint_limits
         return cls(limits[:, 0], limits[:, 1], poles=poles, joints=joints, name=name)
@@ -157,8 +189,15 @@ class JointVelocityLimits(_JointLimits):
     Rows as :class:`JointPositionLimits`. :meth:`of` reads :math:`\mp` ``robot.velocity_limits``.
     """
 
-    def __init__(self, lower: ArrayLike, upper: ArrayLike, *, pole: float | ArrayLike,
-                 joints: ArrayLike | None = None, name: str = "joint_velocity_limits") -> None:
+    def __init__(
+        self,
+        lower: ArrayLike,
+        upper: ArrayLike,
+        *,
+        pole: float | ArrayLike,
+        joints: ArrayLike | None = None,
+        name: str = "joint_velocity_limits",
+    ) -> None:
         if isinstance(pole, (tuple, list)) and len(pole) == 1:
             pole = pole[0]
         # (pole, pole) only to validate and broadcast lambda_1 through the shared gains code
@@ -166,8 +205,14 @@ class JointVelocityLimits(_JointLimits):
         self.pole = pole
 
     @classmethod
-    def of(cls, robot: Robot, *, pole: float | ArrayLike, joints: ArrayLike | None = None,
-           name: str = "joint_velocity_limits") -> JointVelocityLimits:
+    def of(
+        cls,
+        robot: Robot,
+        *,
+        pole: float | ArrayLike,
+        joints: ArrayLike | None = None,
+        name: str = "joint_velocity_limits",
+    ) -> JointVelocityLimits:
         """The task for ``robot.velocity_limits``."""
         vmax = np.asarray(robot.velocity_limits, dtype=float)
         return cls(-vmax, vmax, pole=pole, joints=joints, name=name)
@@ -188,8 +233,9 @@ class JointVelocityLimits(_JointLimits):
         return self.value(state)
 
 
-def acceleration_bounds(a_max: float | ArrayLike, n: int | None = None
-                        ) -> tuple[np.ndarray, np.ndarray]:
+def acceleration_bounds(
+    a_max: float | ArrayLike, n: int | None = None
+) -> tuple[np.ndarray, np.ndarray]:
     r"""Hard box :math:`-\bar a \le \ddot q \le \bar a` for ``solve(..., bounds=...)``.
 
     Parameters
@@ -208,9 +254,13 @@ def acceleration_bounds(a_max: float | ArrayLike, n: int | None = None
         if a_max.size == 1:
             a_max = np.full(n, a_max[0])
         elif a_max.size != n:
-            raise TaskError(f"a_max has {a_max.size} entries but the robot has {n} joints",
-                            hint="give one bound per joint, or a scalar")
+            raise TaskError(
+                f"a_max has {a_max.size} entries but the robot has {n} joints",
+                hint="give one bound per joint, or a scalar",
+            )
     if a_max.size == 0 or np.any(np.isnan(a_max)) or np.any(a_max <= 0):
-        raise TaskError(f"acceleration bounds must be positive, got {a_max}",
-                        hint="use inf for an unbounded joint")
+        raise TaskError(
+            f"acceleration bounds must be positive, got {a_max}",
+            hint="use inf for an unbounded joint",
+        )
     return -a_max.copy(), a_max.copy()

@@ -57,9 +57,14 @@ from ..robots.base import Robot
 from ..state import State
 from .base import RobotTask
 
-__all__ = ["PointObstacleAvoidance", "LinkObstacleAvoidance", "segment_distance",
-           "segment_distances",
-           "link_segments", "check_obstacle"]
+__all__ = [
+    "PointObstacleAvoidance",
+    "LinkObstacleAvoidance",
+    "segment_distance",
+    "segment_distances",
+    "link_segments",
+    "check_obstacle",
+]
 
 Frame = int | str
 
@@ -70,11 +75,19 @@ def check_obstacle(center: ArrayLike, d_min: float, name: str) -> tuple[np.ndarr
     if center.size not in (2, 3) or not np.all(np.isfinite(center)):
         raise TaskError(
             f"center must have 2 (cylinder) or 3 (sphere) finite coordinates, got {center}",
-            task=name)
-    if isinstance(d_min, bool) or not isinstance(d_min, Real) or not np.isfinite(d_min) \
-            or d_min <= 0:
-        raise TaskError(f"d_min must be a positive distance, got {d_min!r}", task=name,
-                        hint="d_min = obstacle radius + robot radius (+ safety margin)")
+            task=name,
+        )
+    if (
+        isinstance(d_min, bool)
+        or not isinstance(d_min, Real)
+        or not np.isfinite(d_min)
+        or d_min <= 0
+    ):
+        raise TaskError(
+            f"d_min must be a positive distance, got {d_min!r}",
+            task=name,
+            hint="d_min = obstacle radius + robot radius (+ safety margin)",
+        )
     return center, float(d_min)
 
 
@@ -149,16 +162,24 @@ class PointObstacleAvoidance(RobotTask):
 
     kind = "inequality"
 
-    def __init__(self, center: ArrayLike, d_min: float, *, poles: Sequence,
-                 frame: Frame = -1, point: ArrayLike | None = None, name: str = "obstacle",
-                 jdot: str = "analytic") -> None:
+    def __init__(
+        self,
+        center: ArrayLike,
+        d_min: float,
+        *,
+        poles: Sequence,
+        frame: Frame = -1,
+        point: ArrayLike | None = None,
+        name: str = "obstacle",
+        jdot: str = "analytic",
+    ) -> None:
         self.center, self.d_min = check_obstacle(center, d_min, name)
         self.frame = frame
         self.point = None if point is None else tuple(np.asarray(point, dtype=float).ravel())
         super().__init__(name, poles=poles, jdot=jdot)
 
     def _offset(self, state: State) -> np.ndarray:
-        return state.position(self.frame, self.point)[:self.center.size] - self.center
+        return state.position(self.frame, self.point)[: self.center.size] - self.center
 
     def value(self, state: State) -> np.ndarray:
         r""":math:`\sigma_o = d_{min}^2 - \|e_o\|^2`, shape (1,)."""
@@ -167,7 +188,7 @@ class PointObstacleAvoidance(RobotTask):
 
     def jacobian(self, state: State) -> np.ndarray:
         r""":math:`J_o = -2 e_o^\top J_p`, shape (1, n)."""
-        J_p = state.jacobian(self.frame, self.point)[:self.center.size]
+        J_p = state.jacobian(self.frame, self.point)[: self.center.size]
         return (-2.0 * self._offset(state) @ J_p)[None, :]
 
     def jacobian_dot(self, state: State) -> np.ndarray:
@@ -209,9 +230,16 @@ class LinkObstacleAvoidance(RobotTask):
 
     kind = "inequality"
 
-    def __init__(self, center: ArrayLike, d_min: float, *, poles: Sequence,
-                 links: Sequence[tuple[Frame, Frame]] | None = None,
-                 name: str = "obstacle", jdot: str = "analytic") -> None:
+    def __init__(
+        self,
+        center: ArrayLike,
+        d_min: float,
+        *,
+        poles: Sequence,
+        links: Sequence[tuple[Frame, Frame]] | None = None,
+        name: str = "obstacle",
+        jdot: str = "analytic",
+    ) -> None:
         self.center, self.d_min = check_obstacle(center, d_min, name)
         self.links = None if links is None else tuple(tuple(pair) for pair in links)
         super().__init__(name, poles=poles, jdot=jdot)
@@ -231,8 +259,18 @@ class LinkObstacleAvoidance(RobotTask):
             uu = float(u @ u)
             raw = 0.0 if uu == 0.0 else float((self.center - a) @ u) / uu
             s = min(max(raw, 0.0), 1.0)
-            rows.append((frame_a, frame_b, a, u, uu, s, 0.0 < raw < 1.0 and uu > 0.0,
-                         a + s * u - self.center))
+            rows.append(
+                (
+                    frame_a,
+                    frame_b,
+                    a,
+                    u,
+                    uu,
+                    s,
+                    0.0 < raw < 1.0 and uu > 0.0,
+                    a + s * u - self.center,
+                )
+            )
         return rows
 
     def value(self, state: State) -> np.ndarray:
@@ -271,5 +309,8 @@ class LinkObstacleAvoidance(RobotTask):
         """``"distance"`` per link, the smallest ``"clearance"`` and ``"closest"`` (:math:`s^*`)."""
         geometry = self._geometry(state)
         distance = np.array([np.linalg.norm(e) for *_, e in geometry])
-        return {"distance": distance, "clearance": float(distance.min()) - self.d_min,
-                "closest": np.array([g[5] for g in geometry])}
+        return {
+            "distance": distance,
+            "clearance": float(distance.min()) - self.d_min,
+            "closest": np.array([g[5] for g in geometry]),
+        }

@@ -38,8 +38,13 @@ from ..rotations import rpy, rpy_rate_matrix, rpy_to_matrix, so3_log
 from ..state import State
 from .base import RobotTask, check_vector_of, wrap_angle
 
-__all__ = ["PoseTracking", "PlatformPoseTracking", "PlanarOrientationTracking",
-           "platform_target_from_ee", "planar_angle"]
+__all__ = [
+    "PoseTracking",
+    "PlatformPoseTracking",
+    "PlanarOrientationTracking",
+    "platform_target_from_ee",
+    "planar_angle",
+]
 
 Frame = int | str
 
@@ -60,13 +65,18 @@ def _as_rotation(target: ArrayLike, name: str) -> np.ndarray:
         target = target[:3, :3]
     if target.shape == (3, 3):
         if not np.allclose(target @ target.T, np.eye(3), atol=1e-6) or np.linalg.det(target) < 0:
-            raise TaskError("the target rotation is not a rotation matrix", task=name,
-                            hint="pass an orthonormal 3x3 matrix with det +1, or RPY angles")
+            raise TaskError(
+                "the target rotation is not a rotation matrix",
+                task=name,
+                hint="pass an orthonormal 3x3 matrix with det +1, or RPY angles",
+            )
         return target
     if target.size == 3:
         return rpy_to_matrix(target.reshape(3))
-    raise TaskError(f"rotation target must be a (3, 3) matrix or 3 RPY angles, got shape "
-                    f"{target.shape}", task=name)
+    raise TaskError(
+        f"rotation target must be a (3, 3) matrix or 3 RPY angles, got shape {target.shape}",
+        task=name,
+    )
 
 
 def _planar_yaw(rotation: np.ndarray) -> float:
@@ -116,14 +126,25 @@ class PoseTracking(RobotTask):
     whatever the error used. :meth:`set_target` changes the target.
     """
 
-    def __init__(self, *, poles: Sequence, position: ArrayLike | None = None,
-                 velocity: ArrayLike | None = None, acceleration: ArrayLike | None = None,
-                 rotation: ArrayLike | None = None, rotation_rate: ArrayLike | None = None,
-                 rotation_acceleration: ArrayLike | None = None, orientation: str = "rpy",
-                 axes: Sequence[int] | None = None, frame: Frame = -1,
-                 point: ArrayLike | None = None, columns: ArrayLike | None = None,
-                 name: str = "pose", weight: float | None = None,
-                 jdot: str = "analytic") -> None:
+    def __init__(
+        self,
+        *,
+        poles: Sequence,
+        position: ArrayLike | None = None,
+        velocity: ArrayLike | None = None,
+        acceleration: ArrayLike | None = None,
+        rotation: ArrayLike | None = None,
+        rotation_rate: ArrayLike | None = None,
+        rotation_acceleration: ArrayLike | None = None,
+        orientation: str = "rpy",
+        axes: Sequence[int] | None = None,
+        frame: Frame = -1,
+        point: ArrayLike | None = None,
+        columns: ArrayLike | None = None,
+        name: str = "pose",
+        weight: float | None = None,
+        jdot: str = "analytic",
+    ) -> None:
         if orientation not in ("rpy", "so3"):
             raise TaskError(f"orientation must be 'rpy' or 'so3', got {orientation!r}", task=name)
         self.orientation = orientation
@@ -131,14 +152,25 @@ class PoseTracking(RobotTask):
         self.frame = frame
         self.point = None if point is None else tuple(np.asarray(point, dtype=float).ravel())
         super().__init__(name, poles=poles, columns=columns, weight=weight, jdot=jdot)
-        self.set_target(position=position, velocity=velocity, acceleration=acceleration,
-                        rotation=rotation, rotation_rate=rotation_rate,
-                        rotation_acceleration=rotation_acceleration)
+        self.set_target(
+            position=position,
+            velocity=velocity,
+            acceleration=acceleration,
+            rotation=rotation,
+            rotation_rate=rotation_rate,
+            rotation_acceleration=rotation_acceleration,
+        )
 
-    def set_target(self, *, position: ArrayLike | None = None,
-                   velocity: ArrayLike | None = None, acceleration: ArrayLike | None = None,
-                   rotation: ArrayLike | None = None, rotation_rate: ArrayLike | None = None,
-                   rotation_acceleration: ArrayLike | None = None) -> None:
+    def set_target(
+        self,
+        *,
+        position: ArrayLike | None = None,
+        velocity: ArrayLike | None = None,
+        acceleration: ArrayLike | None = None,
+        rotation: ArrayLike | None = None,
+        rotation_rate: ArrayLike | None = None,
+        rotation_acceleration: ArrayLike | None = None,
+    ) -> None:
         """Set the position and/or orientation target (the parts given; see the class)."""
         name, size = self.name, self.axes.size
         if position is None and rotation is None:
@@ -152,8 +184,9 @@ class PoseTracking(RobotTask):
         self.has_position = position is not None
         self.rotation = None if rotation is None else _as_rotation(rotation, name)
         self.rotation_rate = check_vector_of(rotation_rate, 3, "rotation rate", name)
-        self.rotation_acceleration = check_vector_of(rotation_acceleration, 3,
-                                                     "rotation acceleration", name)
+        self.rotation_acceleration = check_vector_of(
+            rotation_acceleration, 3, "rotation acceleration", name
+        )
         self._gain_rows = -1
 
     def _parts(self, state: State) -> dict:
@@ -171,9 +204,11 @@ class PoseTracking(RobotTask):
                 if abs(np.linalg.det(T)) < 1e-6:
                     raise TaskError(
                         f"the RPY rate map T(theta) is singular at pitch "
-                        f"{np.degrees(theta[1]):.1f} deg", task=self.name,
+                        f"{np.degrees(theta[1]):.1f} deg",
+                        task=self.name,
                         hint="RPY angles cannot represent this orientation's rates; use "
-                             "orientation='so3'")
+                        "orientation='so3'",
+                    )
                 parts.update(theta=theta, T_inv=np.linalg.inv(T))
         return parts
 
@@ -239,8 +274,7 @@ class PoseTracking(RobotTask):
             acc.append(self.rotation_acceleration)
         return np.concatenate(sigma_d), np.concatenate(rate), np.concatenate(acc)
 
-    def error(self, state: State, t: float, sigma: np.ndarray, sigma_d: np.ndarray
-              ) -> np.ndarray:
+    def error(self, state: State, t: float, sigma: np.ndarray, sigma_d: np.ndarray) -> np.ndarray:
         r"""Position :math:`p_d - p`, then the orientation error.
 
         :math:`\mathrm{wrap}(\theta_d - \theta)` (RPY) or :math:`\log(R_d R^\top)^\vee` (SO(3)).
@@ -303,10 +337,18 @@ class PlatformPoseTracking(RobotTask):
 
     ROWS = [0, 1, 2, 5]
 
-    def __init__(self, target: ArrayLike, *, poles: Sequence, velocity: ArrayLike | None = None,
-                 acceleration: ArrayLike | None = None, frame: Frame = "platform",
-                 columns: ArrayLike | None = None, name: str = "platform_pose",
-                 jdot: str = "analytic") -> None:
+    def __init__(
+        self,
+        target: ArrayLike,
+        *,
+        poles: Sequence,
+        velocity: ArrayLike | None = None,
+        acceleration: ArrayLike | None = None,
+        frame: Frame = "platform",
+        columns: ArrayLike | None = None,
+        name: str = "platform_pose",
+        jdot: str = "analytic",
+    ) -> None:
         super().__init__(name, poles=poles, columns=columns, jdot=jdot)
         self.target = check_vector_of(target, 4, "platform target", name)
         self.velocity = check_vector_of(velocity, 4, "velocity", name)
@@ -330,8 +372,7 @@ class PlatformPoseTracking(RobotTask):
         """The fixed target with its derivatives."""
         return self.target, self.velocity, self.acceleration
 
-    def error(self, state: State, t: float, sigma: np.ndarray, sigma_d: np.ndarray
-              ) -> np.ndarray:
+    def error(self, state: State, t: float, sigma: np.ndarray, sigma_d: np.ndarray) -> np.ndarray:
         """Position difference and the wrapped yaw difference."""
         error = sigma_d - sigma
         error[3] = wrap_angle(error[3])
@@ -340,13 +381,22 @@ class PlatformPoseTracking(RobotTask):
     def describe(self, state: State, sigma: np.ndarray) -> dict:
         """``"position_error"`` (m) and ``"orientation_error"`` (rad)."""
         error = self._info["error"]
-        return {"position_error": float(np.linalg.norm(error[:3])),
-                "orientation_error": abs(float(error[3]))}
+        return {
+            "position_error": float(np.linalg.norm(error[:3])),
+            "orientation_error": abs(float(error[3])),
+        }
 
 
-def platform_target_from_ee(robot: Robot, ee_position: ArrayLike, q_arm: ArrayLike, *,
-                            yaw: float = 0.0, platform_frame: Frame = "platform",
-                            frame: Frame = -1, point: ArrayLike | None = None) -> np.ndarray:
+def platform_target_from_ee(
+    robot: Robot,
+    ee_position: ArrayLike,
+    q_arm: ArrayLike,
+    *,
+    yaw: float = 0.0,
+    platform_frame: Frame = "platform",
+    frame: Frame = -1,
+    point: ArrayLike | None = None,
+) -> np.ndarray:
     r"""Platform target :math:`\sigma_p^d = (x, y, z, \psi)` for an end-effector target, (102).
 
     The thesis offsets the desired platform pose from the end-effector target by "the distance
@@ -399,13 +449,25 @@ class PlanarOrientationTracking(RobotTask):
     ``"angle_error"`` (wrapped :math:`\phi_d - \phi`).
     """
 
-    def __init__(self, angle: float, *, poles: Sequence, angle_rate: float = 0.0,
-                 angle_acceleration: float = 0.0, form: str = "angle", frame: Frame = -1,
-                 name: str = "orientation", jdot: str = "analytic") -> None:
+    def __init__(
+        self,
+        angle: float,
+        *,
+        poles: Sequence,
+        angle_rate: float = 0.0,
+        angle_acceleration: float = 0.0,
+        form: str = "angle",
+        frame: Frame = -1,
+        name: str = "orientation",
+        jdot: str = "analytic",
+    ) -> None:
         if form not in ("angle", "cos"):
             raise TaskError(f"form must be 'angle' or 'cos', got {form!r}", task=name)
-        for label, v in (("angle", angle), ("angle_rate", angle_rate),
-                         ("angle_acceleration", angle_acceleration)):
+        for label, v in (
+            ("angle", angle),
+            ("angle_rate", angle_rate),
+            ("angle_acceleration", angle_acceleration),
+        ):
             if isinstance(v, bool) or not isinstance(v, Real) or not np.isfinite(v):
                 raise TaskError(f"{label} must be a finite number (rad), got {v!r}", task=name)
         super().__init__(name, poles=poles, jdot=jdot)
@@ -439,11 +501,13 @@ class PlanarOrientationTracking(RobotTask):
         a, rate, acc = self.angle, self.angle_rate, self.angle_acceleration
         if self.form == "angle":
             return np.array([a]), np.array([rate]), np.array([acc])
-        return (np.array([np.cos(a)]), np.array([-np.sin(a) * rate]),
-                np.array([-np.cos(a) * rate**2 - np.sin(a) * acc]))
+        return (
+            np.array([np.cos(a)]),
+            np.array([-np.sin(a) * rate]),
+            np.array([-np.cos(a) * rate**2 - np.sin(a) * acc]),
+        )
 
-    def error(self, state: State, t: float, sigma: np.ndarray, sigma_d: np.ndarray
-              ) -> np.ndarray:
+    def error(self, state: State, t: float, sigma: np.ndarray, sigma_d: np.ndarray) -> np.ndarray:
         """Wrapped for the angle form."""
         if self.form == "angle":
             return np.array([wrap_angle(sigma_d[0] - sigma[0])])

@@ -49,13 +49,22 @@ class AccelerationMinimization(RobotTask):
     damped form imposes).
     """
 
-    def __init__(self, *, damping: float | ArrayLike = 0.0, joints: ArrayLike | None = None,
-                 name: str = "acceleration", weight: float | None = None) -> None:
+    def __init__(
+        self,
+        *,
+        damping: float | ArrayLike = 0.0,
+        joints: ArrayLike | None = None,
+        name: str = "acceleration",
+        weight: float | None = None,
+    ) -> None:
         damping = np.asarray(damping, dtype=float)
         if np.any(~np.isfinite(damping)) or np.any(damping < 0):
-            raise TaskError(f"damping K_v must be finite and >= 0, got {damping}", task=name,
-                            hint="0 gives the thesis's q_ddot = 0; e.g. 2.0 brings the "
-                                 "null-space velocity to rest in about 1.5 s")
+            raise TaskError(
+                f"damping K_v must be finite and >= 0, got {damping}",
+                task=name,
+                hint="0 gives the thesis's q_ddot = 0; e.g. 2.0 brings the "
+                "null-space velocity to rest in about 1.5 s",
+            )
         self.damping = damping
         self.joints = None if joints is None else np.asarray(joints, dtype=int).reshape(-1)
         super().__init__(name, weight=weight)

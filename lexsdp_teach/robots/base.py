@@ -105,9 +105,7 @@ class ChainLink:
 
     def __post_init__(self) -> None:
         if self.kind not in JOINT_KINDS:
-            raise ValueError(
-                f"chain link kind must be one of {JOINT_KINDS}, got {self.kind!r}"
-            )
+            raise ValueError(f"chain link kind must be one of {JOINT_KINDS}, got {self.kind!r}")
         object.__setattr__(self, "before", _as_transform(self.before, "before"))
         object.__setattr__(self, "after", _as_transform(self.after, "after"))
         object.__setattr__(self, "offset", float(self.offset))
@@ -191,8 +189,10 @@ class Robot:
         self.frame_names = tuple(names)
         count = len(names)
         # bool is an int: keep True/False out of the lookup (hash(True) == hash(1))
-        self._frame_lookup = {**{name: i for i, name in enumerate(names)},
-                              **{i: i % count for i in range(-count, count)}}
+        self._frame_lookup = {
+            **{name: i for i, name in enumerate(names)},
+            **{i: i % count for i in range(-count, count)},
+        }
         self.frame_elements = tuple(self._frame_element)
         self.frame_joints = tuple(self._frame_joints)
         self.revolute_mask = np.array([link.kind == "revolute" for link in joint_links])
@@ -322,8 +322,9 @@ class Robot:
         """World pose (4, 4) of ``frame`` (index or name; default the end effector)."""
         return State(self, q).pose(frame)
 
-    def position(self, q: ArrayLike, frame: int | str = -1,
-                 point: ArrayLike | None = None) -> np.ndarray:
+    def position(
+        self, q: ArrayLike, frame: int | str = -1, point: ArrayLike | None = None
+    ) -> np.ndarray:
         r"""World position (3,) of a point fixed in ``frame``.
 
         Parameters
@@ -340,8 +341,9 @@ class Robot:
         """
         return State(self, q).position(frame, point)
 
-    def jacobian(self, q: ArrayLike, frame: int | str = -1,
-                 point: ArrayLike | None = None) -> np.ndarray:
+    def jacobian(
+        self, q: ArrayLike, frame: int | str = -1, point: ArrayLike | None = None
+    ) -> np.ndarray:
         r"""Geometric Jacobian (6, n) of a point fixed in ``frame``.
 
         Rows 0-2: :math:`\partial v_p / \partial \dot q` (linear velocity of the point), rows
@@ -350,8 +352,9 @@ class Robot:
         """
         return State(self, q).jacobian(frame, point)
 
-    def jacobian_dot(self, q: ArrayLike, qd: ArrayLike, frame: int | str = -1,
-                     point: ArrayLike | None = None) -> np.ndarray:
+    def jacobian_dot(
+        self, q: ArrayLike, qd: ArrayLike, frame: int | str = -1, point: ArrayLike | None = None
+    ) -> np.ndarray:
         r"""Analytic time derivative :math:`\dot J(q, \dot q)` (6, n) of :meth:`jacobian`.
 
         Uses :math:`\dot z_j = \omega_j \times z_j`, :math:`\dot o_j = v_{o_j}` (module

@@ -53,8 +53,9 @@ def _trans(x: float = 0.0, z: float = 0.0) -> np.ndarray:
     return transform(translation=[x, 0.0, z])
 
 
-def dh_transform(theta: float, d: float, alpha: float, a: float,
-                 convention: str = "standard") -> np.ndarray:
+def dh_transform(
+    theta: float, d: float, alpha: float, a: float, convention: str = "standard"
+) -> np.ndarray:
     r"""(4, 4) transform :math:`{}^{i-1}T_i` of one DH row.
 
     Parameters
@@ -85,8 +86,9 @@ def _check_rows(rows: ArrayLike) -> np.ndarray:
     return rows
 
 
-def dh_links(rows: ArrayLike, convention: str = "standard",
-             frame_names: Sequence[str] | None = None) -> list[ChainLink]:
+def dh_links(
+    rows: ArrayLike, convention: str = "standard", frame_names: Sequence[str] | None = None
+) -> list[ChainLink]:
     r"""Chain elements of the revolute DH rows (see the module docstring).
 
     Parameters
@@ -110,8 +112,16 @@ def dh_links(rows: ArrayLike, convention: str = "standard",
             before, after = np.eye(4), _trans(z=d) @ _trans(x=a) @ twist
         else:
             before, after = twist @ _trans(x=a), _trans(z=d)
-        links.append(ChainLink("revolute", before=before, after=after, offset=offset,
-                               frame_name=frame_names[i], joint_name=f"q{i + 1}"))
+        links.append(
+            ChainLink(
+                "revolute",
+                before=before,
+                after=after,
+                offset=offset,
+                frame_name=frame_names[i],
+                joint_name=f"q{i + 1}",
+            )
+        )
     return links
 
 
@@ -137,19 +147,32 @@ class DHChain(Robot):
     Frames are ``("base", "link1", ..., "link<n>"[, "ee"])``.
     """
 
-    def __init__(self, rows: ArrayLike, convention: str = "standard", *, name: str = "dh_arm",
-                 base: ArrayLike | None = None, tool: ArrayLike | None = None,
-                 frame_names: Sequence[str] | None = None, joint_limits: ArrayLike | None = None,
-                 velocity_limits: ArrayLike | None = None,
-                 acceleration_limits: ArrayLike | None = None) -> None:
+    def __init__(
+        self,
+        rows: ArrayLike,
+        convention: str = "standard",
+        *,
+        name: str = "dh_arm",
+        base: ArrayLike | None = None,
+        tool: ArrayLike | None = None,
+        frame_names: Sequence[str] | None = None,
+        joint_limits: ArrayLike | None = None,
+        velocity_limits: ArrayLike | None = None,
+        acceleration_limits: ArrayLike | None = None,
+    ) -> None:
         self.rows = _check_rows(rows)
         self.convention = _check_convention(convention)
         chain = dh_links(self.rows, self.convention, frame_names)
         if tool is not None:
             chain.append(ChainLink("fixed", after=tool, frame_name="ee"))
-        super().__init__(name, chain, base=base, joint_limits=joint_limits,
-                         velocity_limits=velocity_limits,
-                         acceleration_limits=acceleration_limits)
+        super().__init__(
+            name,
+            chain,
+            base=base,
+            joint_limits=joint_limits,
+            velocity_limits=velocity_limits,
+            acceleration_limits=acceleration_limits,
+        )
 
 
 # One signed term: [sign] [number [*]] [pi] [/ divisor].
@@ -199,10 +222,12 @@ def read_dh_csv(path: str | PathLike) -> np.ndarray:
     with open(path, encoding="utf-8", newline="") as handle:
         for record in csv.DictReader(handle):
             symbol = f"q{int(record['joint'])}"
-            rows.append([
-                parse_dh_entry(record["theta_rad"], symbol),
-                parse_dh_entry(record["d_m"]),
-                parse_dh_entry(record["alpha_rad"]),
-                parse_dh_entry(record["a_m"]),
-            ])
+            rows.append(
+                [
+                    parse_dh_entry(record["theta_rad"], symbol),
+                    parse_dh_entry(record["d_m"]),
+                    parse_dh_entry(record["alpha_rad"]),
+                    parse_dh_entry(record["a_m"]),
+                ]
+            )
     return _check_rows(rows)

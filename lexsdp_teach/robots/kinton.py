@@ -79,8 +79,18 @@ from .dh import dh_links, read_dh_csv
 
 __all__ = ["Kinton", "load_kinton_data", "KINTON_FRAMES"]
 
-KINTON_FRAMES = ("world", "platform", "arm_base", "link1", "link2", "link3", "link4", "link5",
-                 "link6", "ee")
+KINTON_FRAMES = (
+    "world",
+    "platform",
+    "arm_base",
+    "link1",
+    "link2",
+    "link3",
+    "link4",
+    "link5",
+    "link6",
+    "ee",
+)
 PLATFORM_JOINTS = slice(0, 4)
 ARM_JOINTS = slice(4, 10)
 YAW_INDEX = 3
@@ -130,18 +140,33 @@ class Kinton(Robot):
     Use :meth:`from_data` to build it from ``data/kinton.json``.
     """
 
-    def __init__(self, dh_rows: ArrayLike, mount: ArrayLike, tool: ArrayLike,
-                 link_masses: ArrayLike, link_coms: ArrayLike, *, convention: str = "modified",
-                 platform_mass: float = 1.5, joint_limits: ArrayLike | None = None,
-                 velocity_limits: ArrayLike | None = None,
-                 acceleration_limits: ArrayLike | None = None, name: str = "kinton") -> None:
+    def __init__(
+        self,
+        dh_rows: ArrayLike,
+        mount: ArrayLike,
+        tool: ArrayLike,
+        link_masses: ArrayLike,
+        link_coms: ArrayLike,
+        *,
+        convention: str = "modified",
+        platform_mass: float = 1.5,
+        joint_limits: ArrayLike | None = None,
+        velocity_limits: ArrayLike | None = None,
+        acceleration_limits: ArrayLike | None = None,
+        name: str = "kinton",
+    ) -> None:
         chain = _platform_chain()
         chain.append(ChainLink("fixed", after=mount, frame_name="arm_base"))
         chain.extend(dh_links(dh_rows, convention))
         chain.append(ChainLink("fixed", after=tool, frame_name="ee"))
-        super().__init__(name, chain, base_name="world", joint_limits=joint_limits,
-                         velocity_limits=velocity_limits,
-                         acceleration_limits=acceleration_limits)
+        super().__init__(
+            name,
+            chain,
+            base_name="world",
+            joint_limits=joint_limits,
+            velocity_limits=velocity_limits,
+            acceleration_limits=acceleration_limits,
+        )
         self.convention = convention
         self.dh_rows = np.array(dh_rows, dtype=float)
         self.mount = np.array(mount, dtype=float)
@@ -170,8 +195,7 @@ class Kinton(Robot):
         data = load_kinton_data(path)
         folder = data_file("kinton.json").parent if path is None else Path(path).parent
         rows = read_dh_csv(folder / data["dh_table"])
-        mount = transform(rpy_to_matrix(np.deg2rad(data["mount"]["rpy_deg"])),
-                          data["mount"]["xyz"])
+        mount = transform(rpy_to_matrix(np.deg2rad(data["mount"]["rpy_deg"])), data["mount"]["xyz"])
         tool = transform(translation=data["tool"]["xyz"])
         joints = data["joints"]
         expected = ("x", "y", "z", "yaw", "q1", "q2", "q3", "q4", "q5", "q6")
@@ -179,8 +203,13 @@ class Kinton(Robot):
         if names != expected:
             raise ValueError(f"kinton.json: joints must be listed as {expected}, got {names}")
         limits = np.array(
-            [[-np.inf if j["lower"] is None else j["lower"],
-              np.inf if j["upper"] is None else j["upper"]] for j in joints]
+            [
+                [
+                    -np.inf if j["lower"] is None else j["lower"],
+                    np.inf if j["upper"] is None else j["upper"],
+                ]
+                for j in joints
+            ]
         )
         return cls(
             rows,
@@ -220,8 +249,12 @@ class Kinton(Robot):
     def link_com_positions(self, q: ArrayLike) -> np.ndarray:
         """World positions (6, 3) of the six link CoMs."""
         state = State(self, q)
-        return np.array([state.position(frame, com)
-                         for frame, com in zip(self.com_frames, self.link_coms, strict=True)])
+        return np.array(
+            [
+                state.position(frame, com)
+                for frame, com in zip(self.com_frames, self.link_coms, strict=True)
+            ]
+        )
 
     def cog(self, q: ArrayLike) -> np.ndarray:
         r"""Arm centre of gravity :math:`c = \frac{1}{M}\sum_i m_i p_i` (3,), world coordinates."""

@@ -125,20 +125,30 @@ class PlanarArm(DHChain):
     :math:`\varphi = \sum_i q_i`.
     """
 
-    def __init__(self, lengths: Sequence[float], *, name: str = "planar_arm",
-                 joint_limits: ArrayLike | None = None, velocity_limits: ArrayLike | None = None,
-                 acceleration_limits: ArrayLike | None = None) -> None:
+    def __init__(
+        self,
+        lengths: Sequence[float],
+        *,
+        name: str = "planar_arm",
+        joint_limits: ArrayLike | None = None,
+        velocity_limits: ArrayLike | None = None,
+        acceleration_limits: ArrayLike | None = None,
+    ) -> None:
         lengths = np.array(lengths, dtype=float).reshape(-1)
         if lengths.size == 0 or not np.all(np.isfinite(lengths)) or np.any(lengths <= 0):
-            raise ValueError(
-                f"{name}: link lengths must be positive finite numbers, got {lengths}"
-            )
+            raise ValueError(f"{name}: link lengths must be positive finite numbers, got {lengths}")
         self.lengths = lengths
-        rows = np.column_stack([np.zeros_like(lengths), np.zeros_like(lengths),
-                                np.zeros_like(lengths), lengths])
-        super().__init__(rows, "standard", name=name, joint_limits=joint_limits,
-                         velocity_limits=velocity_limits,
-                         acceleration_limits=acceleration_limits)
+        rows = np.column_stack(
+            [np.zeros_like(lengths), np.zeros_like(lengths), np.zeros_like(lengths), lengths]
+        )
+        super().__init__(
+            rows,
+            "standard",
+            name=name,
+            joint_limits=joint_limits,
+            velocity_limits=velocity_limits,
+            acceleration_limits=acceleration_limits,
+        )
 
     @classmethod
     def from_scenario(cls, path: str | PathLike | None = None) -> PlanarArm:
@@ -148,21 +158,28 @@ class PlanarArm(DHChain):
         """
         robot = load_planar4_scenario(path)["robot"]
         limits = np.array(
-            [[-np.inf if lo is None else np.deg2rad(lo), np.inf if hi is None else np.deg2rad(hi)]
-             for lo, hi in robot["joint_limits_deg"]]
+            [
+                [
+                    -np.inf if lo is None else np.deg2rad(lo),
+                    np.inf if hi is None else np.deg2rad(hi),
+                ]
+                for lo, hi in robot["joint_limits_deg"]
+            ]
         )
         return cls(robot["link_lengths"], name="planar4", joint_limits=limits)
 
-    def planar_jacobian(self, q: ArrayLike, frame: int | str = -1,
-                        point: ArrayLike | None = None) -> np.ndarray:
+    def planar_jacobian(
+        self, q: ArrayLike, frame: int | str = -1, point: ArrayLike | None = None
+    ) -> np.ndarray:
         r"""Planar Jacobian (3, n), rows :math:`[v_x, v_y, \omega_z]` of :meth:`jacobian`.
 
         For the 2-link arm this is (10).
         """
         return self.jacobian(q, frame, point)[PLANAR_ROWS]
 
-    def planar_jacobian_dot(self, q: ArrayLike, qd: ArrayLike, frame: int | str = -1,
-                            point: ArrayLike | None = None) -> np.ndarray:
+    def planar_jacobian_dot(
+        self, q: ArrayLike, qd: ArrayLike, frame: int | str = -1, point: ArrayLike | None = None
+    ) -> np.ndarray:
         r"""Time derivative (3, n) of :meth:`planar_jacobian` along :math:`\dot q`."""
         return self.jacobian_dot(q, qd, frame, point)[PLANAR_ROWS]
 
@@ -183,10 +200,16 @@ def _wrap(angle: ArrayLike) -> np.ndarray:
     return np.arctan2(np.sin(angle), np.cos(angle))
 
 
-def inverse_kinematics_planar(arm: PlanarArm, position: ArrayLike, angle: float,
-                              q_guess: ArrayLike | None = None, *, priority: str = "position",
-                              tol: float = 1e-9,
-                              return_info: bool = False) -> np.ndarray | tuple[np.ndarray, dict]:
+def inverse_kinematics_planar(
+    arm: PlanarArm,
+    position: ArrayLike,
+    angle: float,
+    q_guess: ArrayLike | None = None,
+    *,
+    priority: str = "position",
+    tol: float = 1e-9,
+    return_info: bool = False,
+) -> np.ndarray | tuple[np.ndarray, dict]:
     r"""Joint angles that put the tip of ``arm`` at ``position`` with absolute angle ``angle``.
 
     Stage 1 solves :math:`\min_q \|p(q) - p_d\|^2 + \operatorname{wrap}(\textstyle\sum_i q_i -
@@ -236,8 +259,11 @@ def inverse_kinematics_planar(arm: PlanarArm, position: ArrayLike, angle: float,
         q_guess = np.full(arm.n, 0.3)
     q0 = arm.check_q(q_guess)
     margin = 1e-6
-    q0 = np.clip(q0, np.where(np.isfinite(lower), lower + margin, -np.inf),
-                 np.where(np.isfinite(upper), upper - margin, np.inf))
+    q0 = np.clip(
+        q0,
+        np.where(np.isfinite(lower), lower + margin, -np.inf),
+        np.where(np.isfinite(upper), upper - margin, np.inf),
+    )
 
     def position_error(q: ArrayLike) -> np.ndarray:
         return arm.frames(q)[-1, :2, 3] - target
@@ -248,23 +274,41 @@ def inverse_kinematics_planar(arm: PlanarArm, position: ArrayLike, angle: float,
     def pose_jacobian(q: ArrayLike) -> np.ndarray:
         return np.vstack([arm.planar_jacobian(q)[:2], np.ones(arm.n)])
 
-    stage1 = least_squares(pose_residual, q0, jac=pose_jacobian, bounds=(lower, upper),
-                           xtol=1e-15, ftol=1e-15, gtol=1e-15, max_nfev=2000)
+    stage1 = least_squares(
+        pose_residual,
+        q0,
+        jac=pose_jacobian,
+        bounds=(lower, upper),
+        xtol=1e-15,
+        ftol=1e-15,
+        gtol=1e-15,
+        max_nfev=2000,
+    )
     q = stage1.x
     if np.linalg.norm(pose_residual(q)) > tol and priority == "position":
-        bounds = [(None if np.isinf(lo) else lo, None if np.isinf(hi) else hi)
-                  for lo, hi in zip(lower, upper, strict=True)]
+        bounds = [
+            (None if np.isinf(lo) else lo, None if np.isinf(hi) else hi)
+            for lo, hi in zip(lower, upper, strict=True)
+        ]
         # The position solve first, so SLSQP starts on (or near) the constraint manifold.
-        on_target = least_squares(position_error, q, jac=lambda x: arm.planar_jacobian(x)[:2],
-                                  bounds=(lower, upper), xtol=1e-15, ftol=1e-15, gtol=1e-15)
+        on_target = least_squares(
+            position_error,
+            q,
+            jac=lambda x: arm.planar_jacobian(x)[:2],
+            bounds=(lower, upper),
+            xtol=1e-15,
+            ftol=1e-15,
+            gtol=1e-15,
+        )
         stage2 = minimize(
             lambda x: 1.0 - np.cos(np.sum(x) - angle),
             on_target.x,
             jac=lambda x: np.full(arm.n, np.sin(np.sum(x) - angle)),
             method="SLSQP",
             bounds=bounds,
-            constraints=[{"type": "eq", "fun": position_error,
-                          "jac": lambda x: arm.planar_jacobian(x)[:2]}],
+            constraints=[
+                {"type": "eq", "fun": position_error, "jac": lambda x: arm.planar_jacobian(x)[:2]}
+            ],
             options={"ftol": 1e-14, "maxiter": 500},
         )
         q = stage2.x

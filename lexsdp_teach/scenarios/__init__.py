@@ -19,8 +19,14 @@ from ..recording import Obstacle, SimResult
 from ..robot_tasks.base import RobotTask
 from ..sim import simulate
 
-__all__ = ["Scenario", "planar4_scenario", "run_planar4", "uam_mission", "run_uam_mission",
-           "read_json"]
+__all__ = [
+    "Scenario",
+    "planar4_scenario",
+    "run_planar4",
+    "uam_mission",
+    "run_uam_mission",
+    "read_json",
+]
 
 
 def read_json(name: str) -> dict:
@@ -73,18 +79,38 @@ class Scenario:
         table = getattr(self.manager, "table", self.manager)
         return dict(table) if isinstance(table, dict) else None
 
-    def run(self, *, method: str = "lexqp", backend: str | None = None,
-            progress: bool | None = None, **options: Any) -> SimResult:
+    def run(
+        self,
+        *,
+        method: str = "lexqp",
+        backend: str | None = None,
+        progress: bool | None = None,
+        **options: Any,
+    ) -> SimResult:
         """Simulate the scenario with :func:`~lexsdp_teach.sim.simulate`.
 
         ``options`` (``duration``, ``bounds``, ``jdot``, solver options) override or extend the
         stored settings.
         """
-        settings = dict(dt=self.dt, duration=self.duration, bounds=self.bounds,
-                        stop=self.stop, obstacles=self.obstacles)
+        settings = dict(
+            dt=self.dt,
+            duration=self.duration,
+            bounds=self.bounds,
+            stop=self.stop,
+            obstacles=self.obstacles,
+        )
         settings.update(options)
-        return simulate(self.robot, self.q0, self.qd0, self.tasks, self.manager,
-                        method=method, backend=backend, progress=progress, **settings)
+        return simulate(
+            self.robot,
+            self.q0,
+            self.qd0,
+            self.tasks,
+            self.manager,
+            method=method,
+            backend=backend,
+            progress=progress,
+            **settings,
+        )
 
 
 from .planar4 import planar4_scenario, run_planar4  # noqa: E402

@@ -41,9 +41,14 @@ def _start_joints(lengths: tuple, limits: tuple, position: tuple, angle: float) 
     return q0
 
 
-def planar4_scenario(simulation: int = 1, *, orientation: str = "cos",
-                     a_max: float | None | str = "data", guard: str | None = None,
-                     priorities: Mapping | None = None) -> Scenario:
+def planar4_scenario(
+    simulation: int = 1,
+    *,
+    orientation: str = "cos",
+    a_max: float | None | str = "data",
+    guard: str | None = None,
+    priorities: Mapping | None = None,
+) -> Scenario:
     r"""The 4-link planar arm of Appendix B (Figures 24-25).
 
     Data from ``data/planar4.json`` (robot, path, obstacle, gains) and the priorities of
@@ -103,28 +108,42 @@ def planar4_scenario(simulation: int = 1, *, orientation: str = "cos",
     path_data = data["path"]
     path = TrapezoidalPath(path_data["points"], path_data["v_max"], path_data["a_max"])
     start = data["start"]
-    q0 = _start_joints(tuple(arm.lengths), tuple(map(tuple, arm.joint_limits)),
-                       tuple(start["position"]), float(np.deg2rad(start["angle_deg"]))).copy()
+    q0 = _start_joints(
+        tuple(arm.lengths),
+        tuple(map(tuple, arm.joint_limits)),
+        tuple(start["position"]),
+        float(np.deg2rad(start["angle_deg"])),
+    ).copy()
     gains = data["gains"]
     obstacle_poles = (gains["obstacle"]["lambda_1"], gains["obstacle"]["lambda_2"])
     d_min = obstacle["radius"] + obstacle["safety_margin"]
     if guard == "point":
-        obstacle_task: Any = PointObstacleAvoidance(obstacle["centre"], d_min,
-                                                    poles=obstacle_poles,
-                                                    frame=obstacle["frame"])
+        obstacle_task: Any = PointObstacleAvoidance(
+            obstacle["centre"], d_min, poles=obstacle_poles, frame=obstacle["frame"]
+        )
     else:
         obstacle_task = LinkObstacleAvoidance(obstacle["centre"], d_min, poles=obstacle_poles)
     limited = [j for j in range(arm.n) if np.isfinite(arm.joint_limits[j]).any()]
     angle = float(np.deg2rad(data["orientation_reference"]["angle_deg"]))
     tasks = [
         obstacle_task,
-        JointPositionLimits.of(arm, poles=(gains["joint_limits"]["lambda_1"],
-                                           gains["joint_limits"]["lambda_2"]),
-                               joints=limited, name="joint_limits"),
-        PoseTracking(position=path, axes=(0, 1), name="position",
-                     poles=poles_from_gains(gains["position"]["K_D"], gains["position"]["K_P"])),
-        PlanarOrientationTracking(angle, form=orientation, poles=poles_from_gains(
-            gains["orientation"]["K_D"], gains["orientation"]["K_P"])),
+        JointPositionLimits.of(
+            arm,
+            poles=(gains["joint_limits"]["lambda_1"], gains["joint_limits"]["lambda_2"]),
+            joints=limited,
+            name="joint_limits",
+        ),
+        PoseTracking(
+            position=path,
+            axes=(0, 1),
+            name="position",
+            poles=poles_from_gains(gains["position"]["K_D"], gains["position"]["K_P"]),
+        ),
+        PlanarOrientationTracking(
+            angle,
+            form=orientation,
+            poles=poles_from_gains(gains["orientation"]["K_D"], gains["orientation"]["K_P"]),
+        ),
         AccelerationMinimization(weight=data["regularisation"]["weight"]),
     ]
     names = tuple(task.name for task in tasks)
@@ -133,21 +152,40 @@ def planar4_scenario(simulation: int = 1, *, orientation: str = "cos",
         priorities = {**row, "acceleration": max(p for p in row.values() if p) + 1}
     priorities = check_table(priorities, names, "the planar4 priority table")
     return Scenario(
-        name=f"planar4 simulation {simulation}", robot=arm, q0=q0, qd0=np.zeros(arm.n),
-        tasks=tasks, manager=priorities, dt=path_data["dt"], duration=path.duration,
+        name=f"planar4 simulation {simulation}",
+        robot=arm,
+        q0=q0,
+        qd0=np.zeros(arm.n),
+        tasks=tasks,
+        manager=priorities,
+        dt=path_data["dt"],
+        duration=path.duration,
         bounds=None if a_max is None else acceleration_bounds(a_max, arm.n),
         obstacles=(Obstacle("obstacle", tuple(obstacle["centre"]), obstacle["radius"]),),
-        info={"path": path, "obstacle_center": np.array(obstacle["centre"], dtype=float),
-              "obstacle_radius": obstacle["radius"], "d_min": d_min,
-              "obstacle_frame": obstacle["frame"], "angle": angle, "simulation": simulation,
-              "guard": guard},
+        info={
+            "path": path,
+            "obstacle_center": np.array(obstacle["centre"], dtype=float),
+            "obstacle_radius": obstacle["radius"],
+            "d_min": d_min,
+            "obstacle_frame": obstacle["frame"],
+            "angle": angle,
+            "simulation": simulation,
+            "guard": guard,
+        },
     )
 
 
-def run_planar4(simulation: int = 1, *, orientation: str = "cos",
-                a_max: float | None | str = "data", guard: str | None = None,
-                method: str = "lexqp", backend: str | None = None,
-                progress: bool | None = None, **options: Any) -> SimResult:
+def run_planar4(
+    simulation: int = 1,
+    *,
+    orientation: str = "cos",
+    a_max: float | None | str = "data",
+    guard: str | None = None,
+    method: str = "lexqp",
+    backend: str | None = None,
+    progress: bool | None = None,
+    **options: Any,
+) -> SimResult:
     """Build :func:`planar4_scenario` and run it; ``options`` go to :meth:`Scenario.run`."""
     scenario = planar4_scenario(simulation, orientation=orientation, a_max=a_max, guard=guard)
     return scenario.run(method=method, backend=backend, progress=progress, **options)

@@ -31,8 +31,13 @@ from . import Scenario, read_json
 __all__ = ["uam_mission", "run_uam_mission"]
 
 
-def uam_mission(*, orientation: str | None = None, cog_form: str = "vector",
-                damping: float | None = None, path: str | PathLike | None = None) -> Scenario:
+def uam_mission(
+    *,
+    orientation: str | None = None,
+    cog_form: str = "vector",
+    damping: float | None = None,
+    path: str | PathLike | None = None,
+) -> Scenario:
     r"""The Kinton mission of thesis 4.2.2-4.3: navigation past an obstacle, then manipulation.
 
     Data: the robot from ``data/kinton.json``, the mission from ``data/uam_mission.json``
@@ -75,8 +80,11 @@ def uam_mission(*, orientation: str | None = None, cog_form: str = "vector",
     -------
     Scenario
     """
-    data = read_json("uam_mission.json") if path is None else json.loads(
-        Path(path).read_text(encoding="utf-8"))
+    data = (
+        read_json("uam_mission.json")
+        if path is None
+        else json.loads(Path(path).read_text(encoding="utf-8"))
+    )
     robot = Kinton.from_data()
     orientation = orientation or data["orientation_error"]
     damping = data["acceleration_damping"] if damping is None else damping
@@ -101,8 +109,13 @@ def uam_mission(*, orientation: str | None = None, cog_form: str = "vector",
         JointVelocityLimits.of(robot, pole=poles["joint_velocity_limits"]),
         CogAlignment(poles=poles["arm_cog"], form=cog_form, columns=arm),
         PlatformPoseTracking(platform_target, poles=poles["platform_pose"]),
-        PoseTracking(position=ee_target, rotation=R_target, orientation=orientation,
-                     poles=poles["ee_pose"], name="ee_pose"),
+        PoseTracking(
+            position=ee_target,
+            rotation=R_target,
+            orientation=orientation,
+            poles=poles["ee_pose"],
+            name="ee_pose",
+        ),
         AccelerationMinimization(damping=damping),
     ]
     names = tuple(task.name for task in tasks)
@@ -115,39 +128,71 @@ def uam_mission(*, orientation: str | None = None, cog_form: str = "vector",
         return float(np.linalg.norm(state.position() - ee_target))
 
     manager = NavigationManipulationManager(
-        table, ee_distance, data["switch_distance"], extra={"acceleration": last},
+        table,
+        ee_distance,
+        data["switch_distance"],
+        extra={"acceleration": last},
         latch=data["latch"],
-        columns={"ee_pose": {mode: joint_sets[which]
-                             for mode, which in data["ee_pose_joints"].items()}})
+        columns={
+            "ee_pose": {mode: joint_sets[which] for mode, which in data["ee_pose_joints"].items()}
+        },
+    )
 
     def reached(t: float, state: State, history: History) -> str | bool:
         position_error = ee_distance(state)
         angle = float(np.linalg.norm(so3_log(R_target @ state.pose()[:3, :3].T)))
         speed = float(np.linalg.norm(state.velocity(robot.platform_frame)))
-        if (position_error < thresholds["position"] and angle < thresholds["orientation"]
-                and speed < thresholds["platform_speed"]):
-            return (f"target reached: position error {position_error:.4f} m, orientation "
-                    f"error {angle:.4f} rad, platform hovering at {speed:.3f} m/s")
+        if (
+            position_error < thresholds["position"]
+            and angle < thresholds["orientation"]
+            and speed < thresholds["platform_speed"]
+        ):
+            return (
+                f"target reached: position error {position_error:.4f} m, orientation "
+                f"error {angle:.4f} rad, platform hovering at {speed:.3f} m/s"
+            )
         return False
 
     return Scenario(
-        name="Kinton UAM mission", robot=robot, q0=q0, qd0=qd0, tasks=tasks, manager=manager,
-        dt=data["dt"], duration=data["duration"],
-        bounds=acceleration_bounds(robot.acceleration_limits), stop=reached,
+        name="Kinton UAM mission",
+        robot=robot,
+        q0=q0,
+        qd0=qd0,
+        tasks=tasks,
+        manager=manager,
+        dt=data["dt"],
+        duration=data["duration"],
+        bounds=acceleration_bounds(robot.acceleration_limits),
+        stop=reached,
         obstacles=(Obstacle("obstacle", tuple(center), obstacle["radius"]),),
-        info={"ee_target": ee_target, "R_target": R_target, "platform_target": platform_target,
-              "obstacle_center": center, "obstacle_radius": obstacle["radius"],
-              "inflation_radius": obstacle["inflation_radius"],
-              "uam_footprint_radius": data["uam_footprint_radius"], "d_min": d_min,
-              "thresholds": thresholds, "switch_distance": data["switch_distance"],
-              "orientation": orientation, "damping": damping, "arm_joints": arm},
+        info={
+            "ee_target": ee_target,
+            "R_target": R_target,
+            "platform_target": platform_target,
+            "obstacle_center": center,
+            "obstacle_radius": obstacle["radius"],
+            "inflation_radius": obstacle["inflation_radius"],
+            "uam_footprint_radius": data["uam_footprint_radius"],
+            "d_min": d_min,
+            "thresholds": thresholds,
+            "switch_distance": data["switch_distance"],
+            "orientation": orientation,
+            "damping": damping,
+            "arm_joints": arm,
+        },
     )
 
 
-def run_uam_mission(*, method: str = "lexqp", backend: str | None = None,
-                    progress: bool | None = None, orientation: str | None = None,
-                    cog_form: str = "vector", damping: float | None = None,
-                    **options: Any) -> SimResult:
+def run_uam_mission(
+    *,
+    method: str = "lexqp",
+    backend: str | None = None,
+    progress: bool | None = None,
+    orientation: str | None = None,
+    cog_form: str = "vector",
+    damping: float | None = None,
+    **options: Any,
+) -> SimResult:
     """Build :func:`uam_mission` and run it; ``options`` go to :meth:`Scenario.run`."""
     scenario = uam_mission(orientation=orientation, cog_form=cog_form, damping=damping)
     return scenario.run(method=method, backend=backend, progress=progress, **options)
