@@ -5,6 +5,7 @@ expected value."""
 import re
 
 import numpy as np
+from stored_stubs import assert_stubs_say_only_no_answer_yet
 
 from lexsdp_teach import linalg, solve
 from lexsdp_teach.exercises import nb06_lexicographic_sdp as ex
@@ -196,40 +197,11 @@ def test_feedback_never_prints_the_expected_value(capsys):
     assert not re.search(r"\d\.\d", out), out
 
 
-def _stored_exercise_outputs(name):
-    """The printed outputs of the stored notebook's exercise cells (after the last heading)."""
-    import json
-    from pathlib import Path
-
-    path = Path(__file__).resolve().parents[1] / "notebooks" / name
-    cells = json.loads(path.read_text(encoding="utf-8"))["cells"]
-    head = max(
-        i
-        for i, c in enumerate(cells)
-        if c["cell_type"] == "markdown"
-        and re.search(r"^#+ .*Exercises", "".join(c["source"]), re.M)
-    )
-    return [
-        "".join(o.get("text", ""))
-        for c in cells[head:]
-        for o in c.get("outputs", [])
-        if o.get("output_type") == "stream"
-    ]
-
-
 def test_stored_stubs_say_only_no_answer_yet(capsys):
-    # one finding, "no answer yet", and the text the checker prints today for a stub (a
-    # stored output left over from an older checker fails here)
-    outputs = _stored_exercise_outputs("06_lexicographic_sdp.ipynb")
     checks = [
         ex.check_lock_or_keep,
         ex.check_free_directions,
         ex.check_hard_rows,
         ex.check_two_levels,
     ]
-    assert len(outputs) == len(checks)
-    for text, check in zip(outputs, checks, strict=True):
-        problems = [line for line in text.splitlines() if line.startswith("  - ")]
-        assert len(problems) == 1 and problems[0].startswith("  - no answer yet"), text
-        check(lambda *args: None)
-        assert text == capsys.readouterr().out, text
+    assert_stubs_say_only_no_answer_yet("06_lexicographic_sdp.ipynb", checks, capsys)

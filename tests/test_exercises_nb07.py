@@ -3,6 +3,7 @@ package's own functions and copied numbers are refused, and no expected value is
 
 import numpy as np
 import pytest
+from stored_stubs import assert_stubs_say_only_no_answer_yet
 
 from lexsdp_teach import clik
 from lexsdp_teach.exercises import nb07_clik as ex
@@ -231,32 +232,7 @@ def test_approach_speed_is_the_crossing_speed():
             assert (sigma.max() > 0) == crosses
 
 
-def stored_exercise_outputs(name):
-    """The printed outputs of the stored notebook's exercise cells (after the last heading)."""
-    import json
-    import re
-    from pathlib import Path
-
-    path = Path(__file__).resolve().parents[1] / "notebooks" / name
-    cells = json.loads(path.read_text(encoding="utf-8"))["cells"]
-    head = max(
-        i
-        for i, c in enumerate(cells)
-        if c["cell_type"] == "markdown"
-        and re.search(r"^#+ .*Exercises", "".join(c["source"]), re.M)
-    )
-    return [
-        "".join(o.get("text", ""))
-        for c in cells[head:]
-        for o in c.get("outputs", [])
-        if o.get("output_type") == "stream"
-    ]
-
-
 def test_stored_stubs_say_only_no_answer_yet(capsys):
-    # one finding, "no answer yet", and the text the checker prints today for a stub (a
-    # stored output left over from an older checker fails here)
-    outputs = stored_exercise_outputs("07_clik_acceleration.ipynb")
     checks = [
         ex.check_gains,
         ex.check_sigma_tilde,
@@ -264,9 +240,4 @@ def test_stored_stubs_say_only_no_answer_yet(capsys):
         ex.check_jacobian_dot,
         ex.check_approach_speed,
     ]
-    assert len(outputs) == len(checks)
-    for text, check in zip(outputs, checks, strict=True):
-        problems = [line for line in text.splitlines() if line.startswith("  - ")]
-        assert len(problems) == 1 and problems[0].startswith("  - no answer yet"), text
-        check(lambda *args: None)
-        assert text == capsys.readouterr().out, text
+    assert_stubs_say_only_no_answer_yet("07_clik_acceleration.ipynb", checks, capsys)
