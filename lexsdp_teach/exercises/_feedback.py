@@ -27,6 +27,7 @@ __all__ = [
     "as_array",
     "call",
     "call_own",
+    "multiple_choice",
     "close",
     "compare",
     "derived",
@@ -274,6 +275,31 @@ def call_own(
         )
         return None
     return out
+
+
+def multiple_choice(
+    fb: Feedback, choice: str | None, choices: dict[str, str], wrong: dict[str, tuple[str, str]]
+) -> None:
+    r"""Record what is wrong with the answer ``choice`` to a multiple-choice question.
+
+    Parameters
+    ----------
+    fb : Feedback
+    choice : str or None
+        The student's letter, as given ("b", "(b)", " B " all read as ``"b"``).
+    choices : dict of str -> str
+        Every choice, letter -> text.
+    wrong : dict of str -> (str, str)
+        The wrong letters, each with the message and the hint it deserves; a letter of
+        ``choices`` not in ``wrong`` is right.
+    """
+    if missing(fb, choice, hint=f"give one letter of {sorted(choices)}"):
+        return
+    key = str(choice).strip().lower().strip("()")
+    if key not in choices:
+        fb.fail(f"{choice!r} is not one of the choices {sorted(choices)}")
+    elif key in wrong:
+        fb.fail(*wrong[key])
 
 
 def numbers(

@@ -20,7 +20,16 @@ import numpy as np
 
 from ..robots.base import Robot
 from ..robots.planar import two_link_jacobian
-from ._feedback import Feedback, Verdict, as_array, call_own, compare, derived, missing, numbers
+from ._feedback import (
+    Feedback,
+    Verdict,
+    as_array,
+    call_own,
+    compare,
+    derived,
+    multiple_choice,
+    numbers,
+)
 
 __all__ = [
     "WHY_NOT_DET",
@@ -264,13 +273,7 @@ def check_why_not_det(choice: str | None) -> Verdict:
         True for the right choice.
     """
     fb = Feedback("nb01, exercise 4: why not |det J_v|")
-    if missing(fb, choice, hint=f"give one letter of {sorted(WHY_NOT_DET)}"):
-        return fb.done()
-    key = str(choice).strip().lower().strip("()")
-    if key not in WHY_NOT_DET:
-        fb.fail(f"{choice!r} is not one of the choices {sorted(WHY_NOT_DET)}")
-    elif key in _WHY_NOT_DET_WRONG:
-        fb.fail(*_WHY_NOT_DET_WRONG[key])
+    multiple_choice(fb, choice, WHY_NOT_DET, _WHY_NOT_DET_WRONG)
     return fb.done(
         "Correct: det needs a square matrix. sqrt(det(J_v J_v^T)) works for any "
         "full-row-rank J_v and equals |det J_v| when J_v is square."

@@ -22,7 +22,16 @@ from ..api import solve
 from ..errors import LexError
 from ..methods.wqp import build_wqp
 from ..tasks import Kind, Task
-from ._feedback import Feedback, Verdict, call, call_own, compare, missing, numbers, task_list
+from ._feedback import (
+    Feedback,
+    Verdict,
+    call,
+    call_own,
+    compare,
+    multiple_choice,
+    numbers,
+    task_list,
+)
 
 __all__ = [
     "SLACK_CHOICES",
@@ -416,13 +425,7 @@ def check_slack_prediction(choice: str | None) -> Verdict:
         True for the right choice.
     """
     fb = Feedback("nb03, exercise 4: what the slacks do")
-    if missing(fb, choice, hint=f"give one letter of {sorted(SLACK_CHOICES)}"):
-        return fb.done()
-    key = str(choice).strip().lower().strip("()")
-    if key not in SLACK_CHOICES:
-        fb.fail(f"{choice!r} is not one of the choices {sorted(SLACK_CHOICES)}")
-    elif key in _SLACK_WRONG:
-        fb.fail(*_SLACK_WRONG[key])
+    multiple_choice(fb, choice, SLACK_CHOICES, _SLACK_WRONG)
     return fb.done(
         "Correct: on the line the two rows pull in opposite directions; the sum of "
         "squares is smallest when they share the violation equally. Check it with "
