@@ -160,15 +160,15 @@ def _face_decrement(
     w: np.ndarray,
     G_hard: np.ndarray,
     G_lock: np.ndarray,
-    cross: bool = False,
 ) -> float:
-    r"""How much the best step that keeps the active rows active lowers the level's cost.
+    r"""How much the best step that keeps the active hard rows and locks lowers the level's cost.
 
-    The model of the cost near :math:`z` (the level's rows and its violated inequality rows; with
-    ``cross``, its rows on their boundary too, as two-sided squares: a bound of the true cost from
-    above, exact at :math:`z` to first order) is the least squares
-    :math:`\|\bar A z - \bar b\|^2`; over steps :math:`Z u` in the null space of the active
-    hard rows and the locks (without ``cross``, also of the boundary rows) its decrease is
+    The model of the cost near :math:`z` holds the level's rows and its own inequality rows that
+    are violated or on their boundary, as two-sided squares: it is at least the true cost (a soft
+    row's slack is :math:`\max(0, r)`) and equal to it at :math:`z` to first order, so a step it
+    finds downhill is downhill for the level too, whichever side of a boundary it goes. It is the
+    least squares :math:`\|\bar A z - \bar b\|^2`; over steps :math:`Z u` in the null space of
+    the active hard rows and the locks its decrease is
     :math:`\|r\|^2 - \min_u \|r + \bar A Z u\|^2`, computed by SVDs with the relative rank of
     :mod:`lexsdp_teach.linalg`. It is zero at an optimum; unlike the gradient, it is measured in
     units of the cost, so rows nearly parallel to one another (a small gradient, a large
@@ -176,15 +176,10 @@ def _face_decrement(
     """
     rho = np.sqrt(problem.slack_weight)
     res = Cz - problem.d
-    # With ``cross``, violated rows and rows on their boundary enter the model as two-sided
-    # squares: the model is then at least the true cost (a soft row's slack is max(0, r)),
-    # equal to it at z with the same gradient, so a step the model finds downhill is downhill
-    # for the level too, whichever side of a boundary it goes. Without it, own rows on their
-    # boundary are held there (the steps that cross them are left to the gradient test).
     sc = _scales(problem)
     scale = sc.C_rows * (1.0 + _norm(z) + sc.nx0) + np.abs(problem.d)
     boundary = np.abs(res) <= ACTIVE_RTOL * scale
-    v = ((w > 0) | boundary) if cross else ((w > 0) & ~boundary)
+    v = (w > 0) | boundary
     if v.any():
         A_bar = np.vstack([problem.A, rho * problem.C[v]])
         r = np.concatenate([Az - problem.b, rho * res[v]])
@@ -192,8 +187,7 @@ def _face_decrement(
         A_bar, r = problem.A, Az - problem.b
     if A_bar.shape[0] == 0:
         return 0.0
-    held = [G_hard, G_lock] if cross else [G_hard, G_lock, problem.C[boundary]]
-    G = np.vstack(held)
+    G = np.vstack([G_hard, G_lock])
     AZ = A_bar
     if G.shape[0]:
         norms = row_norms(G)
@@ -243,9 +237,9 @@ def certify_level(problem: LevelProblem, z: np.ndarray, guessed: bool = False) -
     z
         The candidate, shape ``(k,)``.
     guessed
-        True for a point no solver produced (the shortcut's active-set try): the decrement test
-        then also takes the steps that cross the level's own boundary rows, and forgives only
-        round-off (:data:`GUESS_FLOOR_RTOL` instead of :data:`COST_FLOOR_RTOL`).
+        True for a point no converged solver vouches for (the shortcut's active-set try, a
+        solver that stopped early): the decrement test then forgives only round-off
+        (:data:`GUESS_FLOOR_RTOL` instead of :data:`COST_FLOOR_RTOL`).
 
     Returns
     -------
@@ -281,7 +275,7 @@ def certify_level(problem: LevelProblem, z: np.ndarray, guessed: bool = False) -
     nA, nC = sc.nA, sc.nC
     gscale = 2.0 * nA * (nA * zn + sc.nb) + 2.0 * rho * nC * (nC * zn + sc.nd)
     n_act = int(active.sum())
-    decrement = _face_decrement(problem, z, Az, Cz, w, Ch[active], El, cross=guessed)
+    decrement = _face_decrement(problem, z, Az, Cz, w, Ch[active], El)
     floor_rtol = GUESS_FLOOR_RTOL if guessed else COST_FLOOR_RTOL
     cost = float((Az - problem.b) @ (Az - problem.b)) + rho * float(w @ w)
     floor = (floor_rtol * (sc.nb + nA * zn + math.sqrt(rho) * (sc.nd + nC * zn))) ** 2

@@ -1,8 +1,17 @@
 """Shared test configuration: a non-interactive plotting backend, and the long closed-loop
 runs that several test modules read (run once per session)."""
 
+import os
+
 import matplotlib
 import pytest
+from hypothesis import settings
+
+# CI runs the property tests on the same examples every time, so that a red CI names a change,
+# not a draw; a developer's run explores new examples (HYPOTHESIS_PROFILE=ci to reproduce CI).
+settings.register_profile("ci", derandomize=True)
+if os.environ.get("CI") or os.environ.get("HYPOTHESIS_PROFILE") == "ci":
+    settings.load_profile("ci")
 
 matplotlib.use("Agg")
 

@@ -30,9 +30,9 @@ def test_a_boundary_row_of_the_level_is_not_a_constraint(method, options):
     assert sol.level(2).certificate.ok
 
 
-def test_a_guessed_point_on_the_boundary_is_refused():
-    # the shortcut's active-set try and a solver that stopped early vouch for nothing: their
-    # points are checked against the steps that cross the level's own boundary rows too
+def test_a_point_held_on_a_soft_boundary_is_refused():
+    # the certificate also takes the steps that cross the level's own boundary rows, whoever
+    # produced the point
     from lexsdp_teach.certify import certify_level
     from lexsdp_teach.problems import LevelProblem
 
@@ -41,5 +41,6 @@ def test_a_guessed_point_on_the_boundary_is_refused():
     assert isinstance(problem, LevelProblem)
     x_wrong = np.array([1.0, 0.0])
     z = np.linalg.lstsq(problem.N, x_wrong - problem.x0, rcond=None)[0]
-    cert = certify_level(problem, z, guessed=True)
-    assert not cert.ok and cert.reason
+    for guessed in (False, True):
+        cert = certify_level(problem, z, guessed=guessed)
+        assert not cert.ok and cert.reason
