@@ -244,7 +244,13 @@ def widget_errors(interact) -> str:
         """(el) => Array.from(el.querySelectorAll(
                  '.widget-output [data-mime-type="application/vnd.jupyter.stderr"]'))
              .map((e) => e.innerText).filter((t) => /Traceback|Error/.test(t))
-             .join(' | ').slice(0, 300)"""
+             .map((t) => {
+                 // The frames that name a file and the exception's own line say what broke.
+                 const lines = t.split('\\n').map((l) => l.trimEnd()).filter((l) => l.trim());
+                 const frames = lines.filter((l) => /^(File |Cell In)/.test(l.trim()));
+                 return [...frames.slice(-4), lines[lines.length - 1]].join(' / ');
+             })
+             .join(' | ').slice(0, 900)"""
     )
 
 
