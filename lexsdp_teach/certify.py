@@ -77,6 +77,9 @@ class Certificate:
         Why the point failed, empty when ``ok``.
     binding
         Hard rows with a clearly positive multiplier, boolean ``(s,)``.
+    release
+        An active hard row that the point should let go (its multiplier has the wrong sign in
+        units of the cost), or -1.
     """
 
     ok: bool
@@ -85,6 +88,7 @@ class Certificate:
     active: int = 0
     reason: str = ""
     binding: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=bool), repr=False)
+    release: int = -1
 
     def describe(self) -> str:
         """Return a one-line account of what was checked."""
@@ -118,19 +122,19 @@ def _norm(v: np.ndarray) -> float:
 
 
 def _scales(problem: LevelProblem) -> _Scales:
-    # kept on the problem, and valid while it holds the same arrays
-    key = (
-        id(problem.A),
-        id(problem.b),
-        id(problem.C),
-        id(problem.d),
-        id(problem.C_hard),
-        id(problem.E_lock),
-        id(problem.x0),
+    # kept on the problem while it holds the same arrays (held here, so no id is reused)
+    arrays = (
+        problem.A,
+        problem.b,
+        problem.C,
+        problem.d,
+        problem.C_hard,
+        problem.E_lock,
+        problem.x0,
     )
     found = problem.__dict__.get("_scales")
-    if found is None or found[0] != key:
-        found = problem.__dict__["_scales"] = (key, _Scales(problem))
+    if found is None or any(a is not b for a, b in zip(found[0], arrays, strict=True)):
+        found = problem.__dict__["_scales"] = (arrays, _Scales(problem))
     return found[1]
 
 
@@ -160,7 +164,8 @@ def _face_decrement(
     w: np.ndarray,
     G_hard: np.ndarray,
     G_lock: np.ndarray,
-) -> float:
+    drop: np.ndarray | int = -1,
+) -> tuple[float, np.ndarray | None]:
     r"""How much the best step that keeps the active hard rows and locks lowers the level's cost.
 
     The model of the cost near :math:`z` holds the level's rows and its own inequality rows that
@@ -173,22 +178,27 @@ def _face_decrement(
     :mod:`lexsdp_teach.linalg`. It is zero at an optimum; unlike the gradient, it is measured in
     units of the cost, so rows nearly parallel to one another (a small gradient, a large
     suboptimality) cannot hide a wrong point.
+
+    ``drop``: the level's inequality rows left out of the model (an index or a mask; see
+    :func:`_release_gain`). Returns the decrease and that best step, shape ``(k,)`` (None when
+    there is no step).
     """
     rho = np.sqrt(problem.slack_weight)
     res = Cz - problem.d
-    sc = _scales(problem)
-    scale = sc.C_rows * (1.0 + _norm(z) + sc.nx0) + np.abs(problem.d)
-    boundary = np.abs(res) <= ACTIVE_RTOL * scale
-    v = (w > 0) | boundary
+    v = (w > 0) | _soft_boundary(problem, z, res)
+    if not isinstance(drop, int) or drop >= 0:
+        v = v & ~drop if isinstance(drop, np.ndarray) else v.copy()
+        if isinstance(drop, int):
+            v[drop] = False
     if v.any():
         A_bar = np.vstack([problem.A, rho * problem.C[v]])
         r = np.concatenate([Az - problem.b, rho * res[v]])
     else:
         A_bar, r = problem.A, Az - problem.b
     if A_bar.shape[0] == 0:
-        return 0.0
+        return 0.0, None
     G = np.vstack([G_hard, G_lock])
-    AZ = A_bar
+    AZ, Z = A_bar, None
     if G.shape[0]:
         norms = row_norms(G)
         live = norms > 0
@@ -196,10 +206,10 @@ def _face_decrement(
             _, sv, Vt = np.linalg.svd(G[live] / norms[live, None], full_matrices=True)
             Z = Vt[int(np.sum(sv > RANK_RTOL)) :].T
             if Z.shape[1] == 0:
-                return 0.0
+                return 0.0, None
             AZ = A_bar @ Z
     if AZ.shape[1] == 0:
-        return 0.0
+        return 0.0, None
     # the decrease is the part of r in the range of A Z: |U_k^T r|^2 over its rank k, decided
     # on the rows scaled to unit norm as every rank decision (the polish's included); with
     # A Z = A the factorisation of the shortcut's least squares, if it made one, is this one
@@ -207,15 +217,86 @@ def _face_decrement(
     if found is None or found[0] is not AZ:
         found = (AZ, rank_svd(AZ, row_norms(A_bar)))
     if found[1] is None:
-        return 0.0
-    rank, U = found[1][0], found[1][1]
+        return 0.0, None
+    rank, U, s, Vt = found[1]
     if rank == 0:
-        return 0.0
+        return 0.0, None
+    proj = U[:, :rank].T @ r
+    step = -(Vt[:rank].T @ (proj / s[:rank]))
+    if Z is not None:
+        step = Z @ step
     if rank == AZ.shape[0]:  # the rows are independent: their range is everything
-        return float(r @ r)
-    U = U[:, :rank]
-    proj = U.T @ r
-    return float(proj @ proj)
+        return float(r @ r), step
+    return float(proj @ proj), step
+
+
+def _soft_boundary(problem: LevelProblem, z: np.ndarray, res: np.ndarray) -> np.ndarray:
+    """The level's own inequality rows on their boundary at ``z``, boolean ``(q,)``."""
+    sc = _scales(problem)
+    scale = sc.C_rows * (1.0 + _norm(z) + sc.nx0) + np.abs(problem.d)
+    return np.abs(res) <= ACTIVE_RTOL * scale
+
+
+def _release_gain(
+    problem: LevelProblem,
+    z: np.ndarray,
+    Az: np.ndarray,
+    Cz: np.ndarray,
+    w: np.ndarray,
+    active: np.ndarray,
+    weak: np.ndarray,
+    tol: float,
+) -> tuple[float, str, int]:
+    r"""The largest cost decrease from letting one row on its boundary go inwards.
+
+    A multiplier is in units of the gradient; where a level's rows are nearly parallel the
+    gradient is tiny while the cost it hides is not, so a sign within the stationarity
+    tolerance may still hold the point on a face that is not optimal. Two kinds of rows hold
+    it there: an active hard row in ``weak`` (multiplier not clearly positive), and one of the
+    level's own inequality rows on its boundary, which the model of :func:`_face_decrement`
+    counts as a two-sided square. For each, the best step :math:`u` of the model without that
+    hold (the hard row out of the face, the own row out of the cost) is computed; if it moves
+    the row inwards (:math:`c_j^\top u < 0`) the model without the hold is an upper bound of
+    the cost along :math:`t u`, and convexity gives a decrease of at least
+    :math:`t\,\delta_j`, with :math:`t \le 1` the largest step that keeps the inactive hard
+    rows and the level's satisfied rows satisfied. Returns that decrease, the kind of row
+    (``"hard"``, ``"own"``) and its index; ``(0.0, "", -1)`` if no row gains.
+
+    First every hold is let go at once: that model is below each one-hold model and its face
+    holds theirs, so if its decrease is within ``tol`` so is every one's, and the rows need
+    not be tried one by one (the common case, at the price of one least squares).
+    """
+    Ch, dh, El, C = problem.C_hard, problem.d_hard, problem.E_lock, problem.C
+    slack_h, slack_c = dh - Ch @ z, problem.d - Cz
+    in_model = (w > 0) | _soft_boundary(problem, z, -slack_c)
+    best: tuple[float, str, int] = (0.0, "", -1)
+    own = in_model & (slack_c >= 0)
+    if not (weak.any() or own.any()):
+        return best
+    if _face_decrement(problem, z, Az, Cz, w, Ch[active & ~weak], El, drop=own)[0] <= tol:
+        return best
+    holds = [("hard", int(j)) for j in np.flatnonzero(weak)]
+    holds += [("own", int(j)) for j in np.flatnonzero(own)]
+    for kind, j in holds:
+        if kind == "hard":
+            keep = active.copy()
+            keep[j] = False
+            dec, u = _face_decrement(problem, z, Az, Cz, w, Ch[keep], El)
+            row = Ch[j]
+        else:
+            dec, u = _face_decrement(problem, z, Az, Cz, w, Ch[active], El, drop=j)
+            row = C[j]
+        if u is None or dec <= best[0] or row @ u >= 0:
+            continue
+        t = 1.0
+        for M, slack, rows in ((Ch, slack_h, ~active), (C, slack_c, ~in_model)):
+            rate = M[rows] @ u
+            out = rate > 0
+            if out.any():
+                t = min(t, float(np.min(np.maximum(slack[rows][out], 0.0) / rate[out])))
+        if t * dec > best[0]:
+            best = (t * dec, kind, j)
+    return best
 
 
 COST_FLOOR_RTOL = 1e-10
@@ -275,7 +356,7 @@ def certify_level(problem: LevelProblem, z: np.ndarray, guessed: bool = False) -
     nA, nC = sc.nA, sc.nC
     gscale = 2.0 * nA * (nA * zn + sc.nb) + 2.0 * rho * nC * (nC * zn + sc.nd)
     n_act = int(active.sum())
-    decrement = _face_decrement(problem, z, Az, Cz, w, Ch[active], El)
+    decrement, _ = _face_decrement(problem, z, Az, Cz, w, Ch[active], El)
     floor_rtol = GUESS_FLOOR_RTOL if guessed else COST_FLOOR_RTOL
     cost = float((Az - problem.b) @ (Az - problem.b)) + rho * float(w @ w)
     floor = (floor_rtol * (sc.nb + nA * zn + math.sqrt(rho) * (sc.nd + nC * zn))) ** 2
@@ -291,29 +372,39 @@ def certify_level(problem: LevelProblem, z: np.ndarray, guessed: bool = False) -
             binding=np.zeros(s, dtype=bool),
         )
     gnorm = float(np.sqrt(grad @ grad))
+    binding = np.zeros(s, dtype=bool)
     if gnorm <= 1e-3 * STAT_RTOL * gscale or (n_act == 0 and El.shape[0] == 0):
-        # No multiplier needed, or none available: then the decrement above, taken over every
-        # direction, has already certified stationarity (in units of the cost).
+        # No multiplier needed, or none available: the decrement above, taken over every
+        # direction, has certified stationarity (in units of the cost) but for the holds that
+        # the release test below looks at.
         stat = gnorm / gscale if gscale > 0 else gnorm
         ok = stat <= STAT_RTOL or n_act + El.shape[0] == 0
-        return Certificate(
-            bool(ok),
-            feas,
-            stat,
-            n_act,
-            reason="" if ok else "the KKT conditions do not hold",
-            binding=np.zeros(s, dtype=bool),
-        )
-    G = np.vstack([Ch[active], El])
-    norms = row_norms(G)
-    norms[norms == 0] = 1.0
-    mult = _nonneg_fit((G / norms[:, None]).T, -grad, n_act)
-    resid = grad + (G / norms[:, None]).T @ mult if G.shape[0] else grad
-    stat = float(np.linalg.norm(resid)) / gscale if gscale > 0 else float(np.linalg.norm(resid))
-    binding = np.zeros(s, dtype=bool)
-    if n_act:
-        binding[np.flatnonzero(active)[mult[:n_act] > 1e3 * STAT_RTOL * gscale]] = True
-    ok = stat <= STAT_RTOL
+    else:
+        G = np.vstack([Ch[active], El])
+        norms = row_norms(G)
+        norms[norms == 0] = 1.0
+        mult = _nonneg_fit((G / norms[:, None]).T, -grad, n_act)
+        resid = grad + (G / norms[:, None]).T @ mult if G.shape[0] else grad
+        stat = float(np.linalg.norm(resid)) / gscale if gscale > 0 else float(np.linalg.norm(resid))
+        if n_act:
+            binding[np.flatnonzero(active)[mult[:n_act] > 1e3 * STAT_RTOL * gscale]] = True
+        ok = stat <= STAT_RTOL
+    if ok:
+        tol = COST_RTOL * cost + floor
+        gain, kind, row = _release_gain(problem, z, Az, Cz, w, active, active & ~binding, tol)
+        if gain > tol:
+            what = "active hard row" if kind == "hard" else "the level's inequality row"
+            return Certificate(
+                False,
+                feas,
+                stat,
+                n_act,
+                reason=(
+                    f"letting {what} {row} go inwards lowers the cost by {gain:.3g} (of {cost:.3g})"
+                ),
+                binding=binding,
+                release=row if kind == "hard" else -1,
+            )
     return Certificate(
         bool(ok),
         feas,

@@ -94,15 +94,16 @@ def figure_problems(fig: Figure | SubFigure) -> list[str]:
     legends = _legends(fig)
     if not legends:
         return problems
+    # no renderer from the canvas: a figure closed meanwhile (the inline backend closes every
+    # figure it shows, a widget callback's included) has a canvas that cannot make one
     fig.draw_without_rendering()
-    renderer = fig.canvas.get_renderer()
     for what, leg in legends:
         sizes = [text.get_fontsize() for text in leg.get_texts()]
         if sizes and min(sizes) < MIN_LEGEND_FONTSIZE:
             problems.append(
                 f"{what}: font size {min(sizes):g} pt is below {MIN_LEGEND_FONTSIZE:g} pt"
             )
-        box = leg.get_window_extent(renderer)
+        box = leg.get_window_extent()
         for j, ax in enumerate(fig.axes):
             if not _axes_drawn(ax):
                 continue
@@ -112,7 +113,7 @@ def figure_problems(fig: Figure | SubFigure) -> list[str]:
                 if (
                     text.get_visible()
                     and text.get_text()
-                    and box.overlaps(text.get_window_extent(renderer))
+                    and box.overlaps(text.get_window_extent())
                 ):
                     problems.append(f"{what} lies over {text.get_text()!r} of {_name(ax, j)}")
                     break

@@ -72,6 +72,125 @@ def random_stack(
 
 
 # ---------------------------------------------------------------------------- references
+def found_by_property_search() -> dict[str, tuple[list[Task], tuple | None]]:
+    """Stacks the property tests once answered wrongly, ``name -> (tasks, bounds)``.
+
+    * ``far optimum``: a level of two rows parallel to 1e-6 whose optimum lies 1e7 away,
+      below a level whose inequality rows the shortcut held active (their multipliers, in units
+      of the gradient, were within tolerance of zero, the cost they hid was 1.66);
+    * ``soft boundary``: nearly parallel equality and inequality rows in one level and a box
+      written with 1e30 and 1e12; the shortcut's point sat 5e5 away with an inequality row on
+      its boundary, counted as a two-sided square, and cost 0.16 instead of 0.106;
+    * ``drifting SDP``: a contradictory pair of inequalities leaves a line free; SDPA wanders
+      1e10 along it, and a hard row of the level above, far from that point, was left out of
+      the level below.
+    """
+    far = [
+        Task.inequality(
+            "in1.0",
+            [
+                [-0.627728644247594, 0.08647052174491614, 0.3821043873164103, 1.0205438168286733],
+                [-0.48593310762999503, 0.7488463756835706, 0.540403467104568, 0.455732244917692],
+            ],
+            [1.5461832365110653, 0.24713142869449606],
+            priority=1,
+        ),
+        Task.equality(
+            "eq1.1",
+            [
+                [-0.1463422783582497, -0.8438531662791834, -0.6352033706465166, 0.8131959320795333],
+                [-0.4390268350747491, -2.53155949883755, -1.9056101119395497, 2.4395877962386],
+            ],
+            [-1.4069120351612538, 0.48338936739628635],
+            priority=1,
+        ),
+        Task.equality(
+            "eq2.0",
+            [
+                [
+                    -0.08411049990083701,
+                    -0.7876229390650775,
+                    -0.20606833263309582,
+                    0.16474651678149943,
+                ],
+                [
+                    -0.08411000605969045,
+                    -0.7876224052081305,
+                    -0.20606988045738603,
+                    0.16474806438792164,
+                ],
+            ],
+            [1.3873486101712367, -0.4326981961687602],
+            priority=2,
+        ),
+    ]
+    boundary = [
+        Task.equality(
+            "eq1.0",
+            [
+                [
+                    -0.7753995221728587,
+                    -0.4775921087524595,
+                    -0.5696269100584991,
+                    0.6103757082321899,
+                    -1.8311644316073648,
+                ],
+                [
+                    -0.7754001761822636,
+                    -0.4775909626340992,
+                    -0.5696270878102647,
+                    0.6103753315664934,
+                    -1.831163000127751,
+                ],
+            ],
+            [0.5261723590436129, 0.9864076476936535],
+            priority=1,
+        ),
+        Task.inequality(
+            "in1.1",
+            [
+                [
+                    0.5488329089163277,
+                    2.7418254814548444,
+                    -0.4979478312299644,
+                    -2.0931451155530225,
+                    0.20066338883070067,
+                ],
+                [
+                    0.5488335484449339,
+                    2.7418250783028633,
+                    -0.4979479456166155,
+                    -2.093144237042078,
+                    0.20066365257300126,
+                ],
+            ],
+            [1.514927263645441, 0.9264467543009105],
+            priority=1,
+        ),
+    ]
+    box = (np.full(5, -1e30), np.array([2.0, 1e12, 2.0, 1e12, 2.0]))
+    drifting = [
+        Task.inequality(
+            "in1.0",
+            [[0.0, 0.0], [-0.56776961, -0.45264929]],
+            [-0.21559716, -2.01998613],
+            priority=1,
+        ),
+        Task.inequality(
+            "in2.0",
+            [[-0.23193238, -0.86521308], [0.23193238, 0.86521308]],
+            [-1.0, -1.0],
+            priority=2,
+        ),
+        Task.equality("eq3.0", [[-0.35263079, -0.28128742]], [-0.66804635], priority=3),
+    ]
+    return {
+        "far optimum": (far, None),
+        "soft boundary": (boundary, box),
+        "drifting SDP": (drifting, None),
+    }
+
+
 def exact_equality_costs(tasks: list[Task]) -> list[Fraction]:
     r"""Level costs of the strict hierarchy of an equality stack, in exact rational arithmetic.
 

@@ -3,6 +3,8 @@ degenerate stacks real robots produce (repeated rows, zero and low-rank rows, co
 huge or infinite right-hand sides, nearly parallel rows, mixed scales), or the package's error;
 never a wrong "solved"."""
 
+import os
+
 import numpy as np
 import pytest
 from hypothesis import HealthCheck, assume, given, settings
@@ -10,6 +12,7 @@ from reference_problems import (
     ReferenceFailed,
     cvxpy_cascade_costs,
     exact_equality_costs,
+    found_by_property_search,
     uam_like_stack,
 )
 from strategies import degenerate_stacks, equality_stacks
@@ -19,8 +22,10 @@ from lexsdp_teach.backends import clarabel_, cvxpy_, daqp_
 
 CONFIGS = [("lexqp", "clarabel"), ("lexqp", "cvxpy"), ("lexsdp", "clarabel"), ("lexqp", "daqp")]
 SLOW = [("lexsdp", "sdpa"), ("lexsdp", "cvxpy")]
+# LEXSDP_EXAMPLES=1000 searches deeper than a test run can afford
+EXAMPLES = int(os.environ.get("LEXSDP_EXAMPLES", "20"))
 BOUNDED = settings(
-    max_examples=20,
+    max_examples=EXAMPLES,
     deadline=None,
     suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large],
 )
@@ -77,6 +82,24 @@ def reference_costs(tasks, bounds):
         assume(False)
 
 
+@pytest.mark.parametrize("name", list(found_by_property_search()))
+def test_stacks_once_answered_wrongly(name):
+    tasks, bounds = found_by_property_search()[name]
+    reference = cvxpy_cascade_costs(tasks, bounds)
+    answered = 0
+    for method, backend in CONFIGS + SLOW:
+        for shortcut in (True, False):
+            try:
+                sol = solve(tasks, method=method, backend=backend, bounds=bounds, shortcut=shortcut)
+            except SolverError:
+                continue
+            answered += 1
+            assert_lexicographic(sol.costs, reference)
+            assert all(lv.certificate is None or lv.certificate.ok for lv in sol.levels)
+    assert answered >= len(CONFIGS)  # the default path among them
+    assert_lexicographic(solve(tasks, bounds=bounds).costs, reference)
+
+
 def test_repeated_row_minimal_case():
     """The same row at two priorities: the second can only keep the first's value."""
     for make in (Task.equality, Task.inequality):
@@ -130,7 +153,9 @@ def test_degenerate_stacks_match_the_cvxpy_cascade_or_raise(case):
         assert all(lv.certificate is None or lv.certificate.ok for lv in sol.levels)
 
 
-@settings(max_examples=6, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(
+    max_examples=max(6, EXAMPLES // 3), deadline=None, suppress_health_check=[HealthCheck.too_slow]
+)
 @given(case=degenerate_stacks(max_n=4, max_levels=3))
 def test_slow_backends_on_degenerate_stacks(case):
     tasks, bounds = case

@@ -66,6 +66,7 @@ from typing import NamedTuple
 import numpy as np
 
 from ..certify import (
+    ACTIVE_RTOL,
     STAT_RTOL,
     Certificate,
     certify_level,
@@ -223,8 +224,14 @@ def _kkt_point(
             if np.any(problem.C[free] @ z_new - problem.d[free] > active_tol * scale[free]):
                 continue
             cert = certify_level(problem, z_new, guessed)
-            if cert.ok:
+            if cert.ok and not (start is z and _wandered(problem, z_new)):
                 return z_new, cert
+            if cert.ok:  # optimal, but far along free directions: the nearer one instead
+                continue
+            if cert.release >= 0:  # held on a face it should leave: let that row go
+                hard[cert.release] = False
+                grown = True
+                break
         if grown:
             continue
         # multipliers of the held rows: a boundary row pushing outwards wants to be violated,
@@ -329,7 +336,7 @@ def _shortcut(problem: LevelProblem) -> tuple[Polished | None, str]:
         grow=True,
         guessed=True,
     )
-    if found is None or _wandered(problem, found[0]):
+    if found is None:
         return None, ""
     return Polished(*found), "active set of the unconstrained optimum, certified"
 
@@ -337,15 +344,21 @@ def _shortcut(problem: LevelProblem) -> tuple[Polished | None, str]:
 def _wandered(problem: LevelProblem, z: np.ndarray) -> bool:
     r"""True if ``z`` is a million times beyond the level's own distances.
 
-    The distances are :math:`|b_i|/\|a_i\|` of every row and :math:`\|x_0\|`: a point beyond
-    them comes from a solver that drifted along directions the level leaves free. Such a point
-    is optimal but ruins the precision of the levels below.
+    The distances are :math:`|b_i|/\|a_i\|` of the level's own rows and of the hard rows
+    active at ``z``, and :math:`\|x_0\|`: a point beyond them comes from a solver that drifted
+    along directions the level leaves free (a far hard row it does not touch, say a bound of
+    1e10 that stands for "no bound", is no reason to be far). Such a point is optimal but ruins
+    the precision of the levels below.
     """
     scale = 1.0 + float(np.linalg.norm(problem.x0))
     size = float(np.linalg.norm(z))
     if size <= 1e6 * scale:  # the common case, without looking at the rows
         return False
-    for M, v in ((problem.A, problem.b), (problem.C, problem.d), (problem.C_hard, problem.d_hard)):
+    Ch, dh = problem.C_hard, problem.d_hard
+    if Ch.shape[0]:
+        touched = dh - Ch @ z <= ACTIVE_RTOL * (row_norms(Ch) * size + np.abs(dh))
+        Ch, dh = Ch[touched], dh[touched]
+    for M, v in ((problem.A, problem.b), (problem.C, problem.d), (Ch, dh)):
         if M.shape[0]:
             norms = row_norms(M)
             live = norms > 0
@@ -394,7 +407,10 @@ def _solve_level(
                 + "), polished and "
             )
         found = polish_level(problem, z, guessed=status == "inaccurate")
-        if found.certificate.ok and not _wandered(problem, found.z):
+        # the solver's own point, if no KKT point was found, must not have drifted far along
+        # directions the level leaves free (a KKT point is the nearest one of its face)
+        drifted = found.z is z and _wandered(problem, z)
+        if found.certificate.ok and not drifted:
             attempts.append(f"{name}: {raw}, {note}certified")
             return (
                 found.z,
@@ -402,7 +418,12 @@ def _solve_level(
                 found.certificate,
                 attempts,
             )
-        attempts.append(f"{name}: {raw}, not certified ({found.certificate.reason})")
+        why = (
+            f"optimal, but {np.linalg.norm(z):.2g} away along directions the level leaves free"
+            if drifted and found.certificate.ok
+            else found.certificate.reason
+        )
+        attempts.append(f"{name}: {raw}, not certified ({why})")
     raise SolverError(
         f"no solver's point could be certified optimal ({'; '.join(attempts)})",
         status=attempts[-1] if attempts else None,
