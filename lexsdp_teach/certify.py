@@ -296,7 +296,82 @@ def _release_gain(
                 t = min(t, float(np.min(np.maximum(slack[rows][out], 0.0) / rate[out])))
         if t * dec > best[0]:
             best = (t * dec, kind, j)
+    if best[0] <= tol:  # no one hold gains alone: all of them together, if the step can
+        found = _inward_step(problem, z, Az, Cz, w, Ch[active & ~weak], own, Ch[weak])
+        if found is not None:
+            dec, u = found
+            t = 1.0
+            for M, slack, rows in ((Ch, slack_h, ~active), (C, slack_c, ~in_model)):
+                rate = M[rows] @ u
+                out = rate > 0
+                if out.any():
+                    t = min(t, float(np.min(np.maximum(slack[rows][out], 0.0) / rate[out])))
+            best = max(best, (t * dec, "holds", -1))
     return best
+
+
+def _inward_step(
+    problem: LevelProblem,
+    z: np.ndarray,
+    Az: np.ndarray,
+    Cz: np.ndarray,
+    w: np.ndarray,
+    G_face: np.ndarray,
+    own: np.ndarray,
+    released: np.ndarray,
+) -> tuple[float, np.ndarray] | None:
+    r"""The decrease of the model with every hold let go, if one of its best steps goes inwards.
+
+    The best steps of the relaxed model (the hard rows ``released`` out of the face, the own
+    rows ``own`` out of the cost) form :math:`u_0 + N w` with :math:`N` the null space of the
+    model's rows on the face; a small linear programme looks for one that moves every released
+    row inwards (:math:`c_j^\top u \le 0`). Returns ``(decrease, step)`` or None.
+    """
+    rho = np.sqrt(problem.slack_weight)
+    res = Cz - problem.d
+    v = ((w > 0) | _soft_boundary(problem, z, res)) & ~own
+    A_bar = np.vstack([problem.A, rho * problem.C[v]])
+    r = np.concatenate([Az - problem.b, rho * res[v]])
+    G = np.vstack([G_face, problem.E_lock])
+    Z = np.eye(problem.k)
+    if G.shape[0]:
+        norms = row_norms(G)
+        live = norms > 0
+        if live.any():
+            _, sv, Vt = np.linalg.svd(G[live] / norms[live, None], full_matrices=True)
+            Z = Vt[int(np.sum(sv > RANK_RTOL)) :].T
+    if A_bar.shape[0] == 0 or Z.shape[1] == 0:
+        return None
+    AZ = A_bar @ Z
+    found = rank_svd(AZ, row_norms(A_bar))
+    if found is None or found[0] == 0:
+        return None
+    rank = found[0]
+    U, s, Vt = np.linalg.svd(AZ, full_matrices=True)
+    proj = U[:, :rank].T @ r
+    u0 = Z @ (-(Vt[:rank].T @ (proj / s[:rank])))
+    N = Z @ Vt[rank:].T
+    R = np.vstack([released, problem.C[own]])
+    norms = row_norms(R)
+    norms[norms == 0] = 1.0
+    R = R / norms[:, None]
+    lead = R @ u0
+    if N.shape[1] == 0 or np.all(lead <= 0):
+        return (float(proj @ proj), u0) if np.all(lead <= 0) else None
+    # min t  s.t.  R u0 + R N y <= t,  |y| <= a generous multiple of the step's size
+    RN = R @ N
+    m = N.shape[1]
+    span = 1e3 * (1.0 + float(np.linalg.norm(u0)))
+    lp = scipy.optimize.linprog(
+        np.r_[np.zeros(m), 1.0],
+        A_ub=np.hstack([RN, -np.ones((R.shape[0], 1))]),
+        b_ub=-lead,
+        bounds=[(-span, span)] * m + [(-1.0, None)],
+        method="highs",
+    )
+    if lp.status != 0 or lp.x[-1] > 0:
+        return None
+    return float(proj @ proj), u0 + N @ lp.x[:m]
 
 
 COST_FLOOR_RTOL = 1e-10
@@ -393,15 +468,17 @@ def certify_level(problem: LevelProblem, z: np.ndarray, guessed: bool = False) -
         tol = COST_RTOL * cost + floor
         gain, kind, row = _release_gain(problem, z, Az, Cz, w, active, active & ~binding, tol)
         if gain > tol:
-            what = "active hard row" if kind == "hard" else "the level's inequality row"
+            what = {
+                "hard": f"active hard row {row}",
+                "own": f"the level's inequality row {row}",
+                "holds": "the rows held on their boundary",
+            }[kind]
             return Certificate(
                 False,
                 feas,
                 stat,
                 n_act,
-                reason=(
-                    f"letting {what} {row} go inwards lowers the cost by {gain:.3g} (of {cost:.3g})"
-                ),
+                reason=(f"letting {what} go inwards lowers the cost by {gain:.3g} (of {cost:.3g})"),
                 binding=binding,
                 release=row if kind == "hard" else -1,
             )

@@ -81,6 +81,9 @@ def found_by_property_search() -> dict[str, tuple[list[Task], tuple | None]]:
     * ``soft boundary``: nearly parallel equality and inequality rows in one level and a box
       written with 1e30 and 1e12; the shortcut's point sat 5e5 away with an inequality row on
       its boundary, counted as a two-sided square, and cost 0.16 instead of 0.106;
+    * ``two holds together``: rows parallel to 3e-7 whose optimum lies 1e9 away, beyond two
+      upper bounds that every solver held active; letting either go alone moves it outwards,
+      only both together go inwards (the point cost 0.31 where 0 is reached);
     * ``drifting SDP``: a contradictory pair of inequalities leaves a line free; SDPA wanders
       1e10 along it, and a hard row of the level above, far from that point, was left out of
       the level below.
@@ -184,8 +187,18 @@ def found_by_property_search() -> dict[str, tuple[list[Task], tuple | None]]:
         ),
         Task.equality("eq3.0", [[-0.35263079, -0.28128742]], [-0.66804635], priority=3),
     ]
+    parallel = [
+        [-0.22049669871786245, 1.920238744661098, -1.1884796569073488, 1.3333368577473992],
+        [-0.22049575677272215, 1.9202394600799535, -1.1884795233118588, 1.3333373513575195],
+    ]
+    together = [
+        Task.equality("eq1.0", parallel, [-0.13676581623119285, 0.6564570179090767], priority=1),
+        Task.equality("eq2.0", parallel[1:], [0.2994721207963002], priority=2),
+    ]
+    half_box = (np.full(4, -1e30), np.array([2.0, 1e12, 2.0, 1e12]))
     return {
         "far optimum": (far, None),
+        "two holds together": (together, half_box),
         "soft boundary": (boundary, box),
         "drifting SDP": (drifting, None),
     }

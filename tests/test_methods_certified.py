@@ -96,6 +96,10 @@ def test_stacks_once_answered_wrongly(name):
             answered += 1
             assert_lexicographic(sol.costs, reference)
             assert all(lv.certificate is None or lv.certificate.ok for lv in sol.levels)
+    if name == "two holds together":  # its optimum lies 1e9 away: an honest error, naming it
+        with pytest.raises(SolverError, match="priority level 1"):
+            solve(tasks, bounds=bounds)
+        return
     assert answered >= len(CONFIGS)  # the default path among them
     assert_lexicographic(solve(tasks, bounds=bounds).costs, reference)
 

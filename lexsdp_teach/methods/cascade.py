@@ -419,7 +419,8 @@ def _solve_level(
                 attempts,
             )
         why = (
-            f"optimal, but {np.linalg.norm(z):.2g} away along directions the level leaves free"
+            f"optimal, but {np.linalg.norm(z):.2g} from where the levels above left x, and no "
+            "optimum nearer to it was found"
             if drifted and found.certificate.ok
             else found.certificate.reason
         )
