@@ -288,26 +288,27 @@ def _release_gain(
             row = C[j]
         if u is None or dec <= best[0] or row @ u >= 0:
             continue
-        t = 1.0
-        for M, slack, rows in ((Ch, slack_h, ~active), (C, slack_c, ~in_model)):
-            rate = M[rows] @ u
-            out = rate > 0
-            if out.any():
-                t = min(t, float(np.min(np.maximum(slack[rows][out], 0.0) / rate[out])))
+        t = _step_limit(u, ((Ch, slack_h, ~active), (C, slack_c, ~in_model)))
         if t * dec > best[0]:
             best = (t * dec, kind, j)
     if best[0] <= tol:  # no one hold gains alone: all of them together, if the step can
         found = _inward_step(problem, z, Az, Cz, w, Ch[active & ~weak], own, Ch[weak])
         if found is not None:
             dec, u = found
-            t = 1.0
-            for M, slack, rows in ((Ch, slack_h, ~active), (C, slack_c, ~in_model)):
-                rate = M[rows] @ u
-                out = rate > 0
-                if out.any():
-                    t = min(t, float(np.min(np.maximum(slack[rows][out], 0.0) / rate[out])))
+            t = _step_limit(u, ((Ch, slack_h, ~active), (C, slack_c, ~in_model)))
             best = max(best, (t * dec, "holds", -1))
     return best
+
+
+def _step_limit(u: np.ndarray, groups) -> float:
+    """The largest ``t <= 1`` keeping every ``(M, slack, mask)`` row satisfied along ``t u``."""
+    t = 1.0
+    for M, slack, rows in groups:
+        rate = M[rows] @ u
+        out = rate > 0
+        if out.any():
+            t = min(t, float(np.min(np.maximum(slack[rows][out], 0.0) / rate[out])))
+    return t
 
 
 def _inward_step(
