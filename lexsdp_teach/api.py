@@ -13,9 +13,10 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from .backends import BackendResult, available_backends, default_backend, get_backend
+from .certify import FEAS_RTOL, certify_level
 from .errors import InfeasibleError, MethodError, SolverError, StackError, TaskError
 from .lmi import build_level_sdp
-from .methods.cascade import LOCK_TOL, LevelSolver, run_cascade
+from .methods.cascade import LOCK_TOL, LevelSolver, polish_level, run_cascade
 from .methods.lexqp import build_level_qp
 from .methods.ls import solve_ls
 from .methods.wqp import build_wqp
@@ -206,10 +207,10 @@ def _wqp(levels, n, bounds, method, backend, *, weight_ratio=100.0, solver_optio
     res = module.solve_qp(qp, solver_options=solver_options)
     if not (res.ok and np.all(np.isfinite(res.y))):
         _explain_wqp_failure(levels, n, bounds, res, backend, qp)
-    x = res.y[:n]
+    x, cert = _certified_wqp_point(levels, n, qp, res)
     results = level_results(levels, x, 1.0)
     for r in results:
-        r.status = res.status
+        r.status, r.certificate = res.status, cert
     return Solution(
         x=x,
         levels=results,
@@ -218,6 +219,45 @@ def _wqp(levels, n, bounds, method, backend, *, weight_ratio=100.0, solver_optio
         solve_time=time.perf_counter() - t0,
         info={"weights": weights, "qp": qp},
     )
+
+
+def _certified_wqp_point(levels, n, qp: QPData, res: BackendResult):
+    """The solver's point of the weighted QP, with its hard rows checked.
+
+    :func:`~lexsdp_teach.certify.certify_level` checks the point against every inequality task
+    and the box, which the weighted QP makes hard; a point that breaks one is polished on its
+    active set, and if that fails too the solve fails. Its optimality is reported in the
+    certificate but not enforced: how far the solver's tolerance lets a weighted QP fall short
+    of its own optimum (weights beyond what it resolves) is what the course shows of it.
+    """
+    problem = LevelProblem(
+        priority=levels[0].priority,
+        task_names=tuple(t.name for lv in levels for t in lv.tasks),
+        A=qp.L,
+        b=qp.m,
+        C=np.zeros((0, n)),
+        d=np.zeros(0),
+        C_hard=qp.C,
+        d_hard=qp.d,
+        E_lock=np.zeros((0, n)),
+        g_lock=np.zeros(0),
+        x0=np.zeros(n),
+        N=np.eye(n),
+    )
+    x = res.y[:n]
+    cert = certify_level(problem, x)
+    if cert.feasibility > FEAS_RTOL:
+        found = polish_level(problem, x)
+        x, cert = found.z, found.certificate
+    if cert.feasibility > FEAS_RTOL:
+        raise SolverError(
+            f"the weighted QP's point breaks a hard row (relative violation "
+            f"{cert.feasibility:.1e}) and could not be mended ({cert.reason})",
+            status=res.status,
+            problem=qp,
+            hint="pass other solver_options= or another backend, or use method='lexqp'",
+        )
+    return x, cert
 
 
 def _explain_wqp_failure(levels, n, bounds, res, backend, qp) -> None:

@@ -36,7 +36,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import scipy.optimize
 
-from .linalg import RANK_RTOL, rank_svd, row_norms
+from .linalg import complement, rank_svd, row_norms
 from .problems import LevelProblem
 
 __all__ = ["Certificate", "certify_level", "FEAS_RTOL", "STAT_RTOL", "COST_RTOL", "ACTIVE_RTOL"]
@@ -156,6 +156,31 @@ def _nonneg_fit(M: np.ndarray, rhs: np.ndarray, n_sign: int) -> np.ndarray:
     )
 
 
+def _model(
+    problem: LevelProblem,
+    z: np.ndarray,
+    Az: np.ndarray,
+    Cz: np.ndarray,
+    w: np.ndarray,
+    drop: np.ndarray | None = None,
+) -> tuple[np.ndarray, np.ndarray]:
+    r"""The least-squares model of the level cost near ``z``: :math:`(\bar A, r)`.
+
+    The level's rows, and its own inequality rows violated or on their boundary (scaled by
+    :math:`\sqrt\rho`) as two-sided squares, less the rows ``drop``.
+    """
+    rho = np.sqrt(problem.slack_weight)
+    res = Cz - problem.d
+    v = (w > 0) | _soft_boundary(problem, z, res)
+    if drop is not None:
+        v &= ~drop
+    if not v.any():
+        return problem.A, Az - problem.b
+    return np.vstack([problem.A, rho * problem.C[v]]), np.concatenate(
+        [Az - problem.b, rho * res[v]]
+    )
+
+
 def _face_decrement(
     problem: LevelProblem,
     z: np.ndarray,
@@ -164,7 +189,7 @@ def _face_decrement(
     w: np.ndarray,
     G_hard: np.ndarray,
     G_lock: np.ndarray,
-    drop: np.ndarray | int = -1,
+    drop: np.ndarray | None = None,
 ) -> tuple[float, np.ndarray | None]:
     r"""How much the best step that keeps the active hard rows and locks lowers the level's cost.
 
@@ -179,35 +204,20 @@ def _face_decrement(
     units of the cost, so rows nearly parallel to one another (a small gradient, a large
     suboptimality) cannot hide a wrong point.
 
-    ``drop``: the level's inequality rows left out of the model (an index or a mask; see
+    ``drop``: the level's inequality rows left out of the model, boolean ``(q,)`` (see
     :func:`_release_gain`). Returns the decrease and that best step, shape ``(k,)`` (None when
     there is no step).
     """
-    rho = np.sqrt(problem.slack_weight)
-    res = Cz - problem.d
-    v = (w > 0) | _soft_boundary(problem, z, res)
-    if not isinstance(drop, int) or drop >= 0:
-        v = v & ~drop if isinstance(drop, np.ndarray) else v.copy()
-        if isinstance(drop, int):
-            v[drop] = False
-    if v.any():
-        A_bar = np.vstack([problem.A, rho * problem.C[v]])
-        r = np.concatenate([Az - problem.b, rho * res[v]])
-    else:
-        A_bar, r = problem.A, Az - problem.b
+    A_bar, r = _model(problem, z, Az, Cz, w, drop)
     if A_bar.shape[0] == 0:
         return 0.0, None
     G = np.vstack([G_hard, G_lock])
     AZ, Z = A_bar, None
     if G.shape[0]:
-        norms = row_norms(G)
-        live = norms > 0
-        if live.any():
-            _, sv, Vt = np.linalg.svd(G[live] / norms[live, None], full_matrices=True)
-            Z = Vt[int(np.sum(sv > RANK_RTOL)) :].T
-            if Z.shape[1] == 0:
-                return 0.0, None
-            AZ = A_bar @ Z
+        Z, _ = complement(G, row_norms(G))
+        if Z.shape[1] == 0:
+            return 0.0, None
+        AZ = A_bar @ Z
     if AZ.shape[1] == 0:
         return 0.0, None
     # the decrease is the part of r in the range of A Z: |U_k^T r|^2 over its rank k, decided
@@ -284,7 +294,9 @@ def _release_gain(
             dec, u = _face_decrement(problem, z, Az, Cz, w, Ch[keep], El)
             row = Ch[j]
         else:
-            dec, u = _face_decrement(problem, z, Az, Cz, w, Ch[active], El, drop=j)
+            alone = np.zeros(C.shape[0], dtype=bool)
+            alone[j] = True
+            dec, u = _face_decrement(problem, z, Az, Cz, w, Ch[active], El, drop=alone)
             row = C[j]
         if u is None or dec <= best[0] or row @ u >= 0:
             continue
@@ -328,30 +340,20 @@ def _inward_step(
     model's rows on the face; a small linear programme looks for one that moves every released
     row inwards (:math:`c_j^\top u \le 0`). Returns ``(decrease, step)`` or None.
     """
-    rho = np.sqrt(problem.slack_weight)
-    res = Cz - problem.d
-    v = ((w > 0) | _soft_boundary(problem, z, res)) & ~own
-    A_bar = np.vstack([problem.A, rho * problem.C[v]])
-    r = np.concatenate([Az - problem.b, rho * res[v]])
+    A_bar, r = _model(problem, z, Az, Cz, w, own)
     G = np.vstack([G_face, problem.E_lock])
-    Z = np.eye(problem.k)
-    if G.shape[0]:
-        norms = row_norms(G)
-        live = norms > 0
-        if live.any():
-            _, sv, Vt = np.linalg.svd(G[live] / norms[live, None], full_matrices=True)
-            Z = Vt[int(np.sum(sv > RANK_RTOL)) :].T
+    Z, _ = complement(G, row_norms(G))
     if A_bar.shape[0] == 0 or Z.shape[1] == 0:
         return None
     AZ = A_bar @ Z
-    found = rank_svd(AZ, row_norms(A_bar))
+    model_norms = row_norms(A_bar)
+    found = rank_svd(AZ, model_norms)
     if found is None or found[0] == 0:
         return None
-    rank = found[0]
-    U, s, Vt = np.linalg.svd(AZ, full_matrices=True)
+    rank, U, s, Vt = found
     proj = U[:, :rank].T @ r
     u0 = Z @ (-(Vt[:rank].T @ (proj / s[:rank])))
-    N = Z @ Vt[rank:].T
+    N = Z @ complement(AZ, model_norms)[0]
     R = np.vstack([released, problem.C[own]])
     norms = row_norms(R)
     norms[norms == 0] = 1.0

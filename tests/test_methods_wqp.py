@@ -81,3 +81,48 @@ def test_weighted_qp_trades_off_where_the_hierarchy_would_not():
 def test_bad_weight_ratio():
     with pytest.raises(MethodError):
         solve([Task.equality("a", [1.0], [0.0])], method="wqp", weight_ratio=0.0)
+
+
+def _stack_against_a_wall():
+    return [
+        Task.inequality("wall", [[1.0, 0.0]], [0.5], priority=1),
+        Task.equality("target", np.eye(2), [2.0, 1.0], priority=2),
+    ]
+
+
+def test_a_solver_point_through_a_hard_row_is_mended_not_returned(monkeypatch):
+    from lexsdp_teach.backends import clarabel_
+
+    honest = clarabel_.solve_qp
+
+    def through_the_wall(qp, **kw):
+        res = honest(qp, **kw)
+        res.y = res.y + np.array([0.3, 0.0])  # "solved", 0.3 beyond the wall
+        return res
+
+    monkeypatch.setattr(clarabel_, "solve_qp", through_the_wall)
+    sol = solve(_stack_against_a_wall(), method="wqp", backend="clarabel")
+    assert sol.x[0] <= 0.5 + 1e-9
+    assert np.allclose(sol.x, [0.5, 1.0], atol=1e-8)
+    assert sol.levels[0].certificate.feasibility <= 1e-9
+
+
+def test_a_solver_point_that_cannot_be_mended_raises(monkeypatch):
+    from lexsdp_teach import SolverError
+    from lexsdp_teach.backends import clarabel_
+    from lexsdp_teach.methods import cascade
+
+    honest = clarabel_.solve_qp
+
+    def through_the_wall(qp, **kw):
+        res = honest(qp, **kw)
+        res.y = res.y + np.array([0.3, 0.0])
+        return res
+
+    monkeypatch.setattr(clarabel_, "solve_qp", through_the_wall)
+    monkeypatch.setattr(
+        "lexsdp_teach.api.polish_level",
+        lambda problem, z: cascade.Polished(z, cascade.certify_level(problem, z)),
+    )
+    with pytest.raises(SolverError, match="breaks a hard row"):
+        solve(_stack_against_a_wall(), method="wqp", backend="clarabel")
