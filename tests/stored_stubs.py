@@ -1,8 +1,11 @@
-"""What the stored notebooks' exercise cells print: shared by the checker tests."""
+"""Shared by the checker tests: what the stored notebooks' exercise cells print, and the tests
+that no feedback shows an expected number."""
 
 import json
 import re
 from pathlib import Path
+
+import numpy as np
 
 NOTEBOOKS = Path(__file__).resolve().parents[1] / "notebooks"
 
@@ -34,3 +37,16 @@ def assert_stubs_say_only_no_answer_yet(name: str, checks: list, capsys) -> None
         assert len(problems) == 1 and problems[0].startswith("  - no answer yet"), text
         check(lambda *args: None)
         assert text == capsys.readouterr().out, text
+
+
+def shown(number: str, text: str) -> bool:
+    """True when ``number`` appears in ``text`` as a whole number, not inside a longer one."""
+    return re.search(rf"(?<![\d.]){re.escape(number)}(?!\d)", text) is not None
+
+
+def printed_none_of(text: str, values) -> None:
+    """Fail when ``text`` shows any of ``values`` in a usual format (3 significant digits on)."""
+    for v in np.ravel(values):
+        for form in (f"{v:.3f}", f"{v:.4g}", f"{v:g}"):
+            if len(form.strip("-0.")) >= 3:
+                assert form not in text, f"the feedback shows the expected value {form}"

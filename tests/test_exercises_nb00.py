@@ -7,6 +7,7 @@ import re
 
 import numpy as np
 import pytest
+from stored_stubs import shown
 
 from lexsdp_teach import Task, solve
 from lexsdp_teach.exercises import nb00_start_here as ex
@@ -182,11 +183,6 @@ def test_stack_feedback_never_shows_the_expected_tasks(capsys):
     ex.check_rail_stack(lambda q, L, v, s: right_stack(q, L, v, 2 * s + 0.1))
     out = capsys.readouterr().out
     assert "Not yet" in out and "[[" not in out and "q_dot =" not in out
-
-
-def shown(number: str, text: str) -> bool:
-    """True when ``number`` appears in ``text`` as a whole number, not inside a longer one."""
-    return re.search(rf"(?<![\d.]){re.escape(number)}(?!\d)", text) is not None
 
 
 def test_no_reference_number_in_any_feedback(monkeypatch, capsys):

@@ -3,10 +3,9 @@ the package's own Jacobians are refused and no message gives the answer away."""
 
 from __future__ import annotations
 
-import re
-
 import numpy as np
 import pytest
+from stored_stubs import shown
 
 from lexsdp_teach.exercises import nb01_task_jacobian as ex
 from lexsdp_teach.robots.planar import PlanarArm
@@ -171,11 +170,6 @@ def test_is_singular_refuses_the_package(capsys):
 
     assert not ex.check_is_singular(package)
     assert "package's" in capsys.readouterr().out
-
-
-def shown(number: str, text: str) -> bool:
-    """True when ``number`` appears in ``text`` as a whole number, not inside a longer one."""
-    return re.search(rf"(?<![\d.]){re.escape(number)}(?!\d)", text) is not None
 
 
 def test_no_reference_number_in_any_feedback(monkeypatch, capsys):

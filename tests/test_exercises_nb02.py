@@ -2,10 +2,9 @@
 
 from __future__ import annotations
 
-import re
-
 import numpy as np
 import pytest
+from stored_stubs import shown
 
 from lexsdp_teach import Task, solve
 from lexsdp_teach.exercises import nb02_least_squares as ex
@@ -166,11 +165,6 @@ def test_feedback_never_prints_the_reference(capsys):
     assert not ex.check_damped_hierarchy(lambda p, lam: hierarchy(p, lam) + 0.01)
     out = capsys.readouterr().out
     assert "Not yet" in out and "[" not in out.split("\n", 1)[1]
-
-
-def shown(number: str, text: str) -> bool:
-    """True when ``number`` appears in ``text`` as a whole number, not inside a longer one."""
-    return re.search(rf"(?<![\d.]){re.escape(number)}(?!\d)", text) is not None
 
 
 def test_no_reference_number_in_any_feedback(monkeypatch, capsys):

@@ -3,7 +3,7 @@ package's own functions and copied numbers are refused, and no expected value is
 
 import numpy as np
 import pytest
-from stored_stubs import assert_stubs_say_only_no_answer_yet
+from stored_stubs import assert_stubs_say_only_no_answer_yet, printed_none_of
 
 from lexsdp_teach import clik
 from lexsdp_teach.exercises import nb07_clik as ex
@@ -15,13 +15,6 @@ def fixed_draws(monkeypatch):
     """Make the checkers' draws reproducible, so that the test knows the expected values."""
     monkeypatch.setattr(ex, "_rng", lambda k: np.random.default_rng(100 + k))
     return lambda k: np.random.default_rng(100 + k)
-
-
-def _printed_none_of(text, values):
-    for v in np.ravel(values):
-        for form in (f"{v:.3f}", f"{v:.4g}", f"{v:g}"):
-            if len(form.strip("-0.")) >= 3:
-                assert form not in text, f"the feedback shows the expected value {form}"
 
 
 def gains(l1, l2):
@@ -53,7 +46,7 @@ def test_gains(capsys, fixed_draws):
     out = capsys.readouterr().out
     assert "no answer yet" in out
     refs = [gains(a, b) for a, b in ex._poles(fixed_draws(1), 3)]
-    _printed_none_of(out, refs)
+    printed_none_of(out, refs)
 
 
 def sigma_tilde(J, J_dot, qd, s, sd, sdd, sddd, K_D, K_P):
@@ -103,7 +96,7 @@ def test_sigma_tilde(capsys, fixed_draws):
         out = capsys.readouterr().out
         assert message in out
         case = ex._sigma_tilde_cases(fixed_draws(2))[0]
-        _printed_none_of(out, clik.reference_acceleration(*case))
+        printed_none_of(out, clik.reference_acceleration(*case))
     assert not ex.check_sigma_tilde(clik.reference_acceleration)
     assert "reference_acceleration" in capsys.readouterr().out
     assert not ex.check_sigma_tilde(lambda *a: np.array([0.3, -1.2]))
@@ -150,7 +143,7 @@ def test_dt_limit(capsys, fixed_draws):
     assert not ex.check_dt_limit(lambda a, b: 2.0 / 12.0)  # the number of one case, copied
     out = capsys.readouterr().out
     assert "Not yet" in out
-    _printed_none_of(out, [dt_limit(a, b) for a, b in ex._poles(fixed_draws(3), 4)])
+    printed_none_of(out, [dt_limit(a, b) for a, b in ex._poles(fixed_draws(3), 4)])
     assert not ex.check_dt_limit(None)
     assert "no answer yet" in capsys.readouterr().out
 
@@ -218,7 +211,7 @@ def test_approach_speed(capsys, fixed_draws):
     assert "Not yet" in out
     rng = fixed_draws(5)
     refs = [max(a, b) * round(float(rng.uniform(0.05, 0.5)), 3) for a, b in ex._poles(rng, 4)]
-    _printed_none_of(out, refs)
+    printed_none_of(out, refs)
 
 
 def test_approach_speed_is_the_crossing_speed():

@@ -5,6 +5,7 @@ import re
 
 import numpy as np
 import pytest
+from stored_stubs import printed_none_of
 
 from lexsdp_teach.exercises import nb08_planar_4link as ex
 from lexsdp_teach.robot_tasks.obstacle import segment_distance
@@ -15,13 +16,6 @@ def draws(monkeypatch):
     """Make the checkers' draws reproducible, so that the test knows the expected values."""
     monkeypatch.setattr(ex, "_rng", lambda k: np.random.default_rng(200 + k))
     return lambda k: np.random.default_rng(200 + k)
-
-
-def _printed_none_of(text, values):
-    for v in np.ravel(values):
-        for form in (f"{v:.3f}", f"{v:.4g}", f"{v:g}"):
-            if len(form.strip("-0.")) >= 3:
-                assert form not in text, f"the feedback shows the expected value {form}"
 
 
 def closest_point(a, b, c):
@@ -53,7 +47,7 @@ def test_closest_point(capsys, draws):
     out = capsys.readouterr().out
     assert "not clipped" in out
     expected = [closest_point(a, b, c) for a, b, c in ex._segment_cases(draws(1))]
-    _printed_none_of(out, expected)
+    printed_none_of(out, expected)
     assert not ex.check_closest_point(lambda a, b, c: closest_point(a, b, c)[::-1])
     assert "swapped" in capsys.readouterr().out
     assert not ex.check_closest_point(
@@ -109,7 +103,7 @@ def test_cos_jacobian_dot(capsys, draws):
     out = capsys.readouterr().out
     assert "sign" in out
     rng = draws(3)
-    _printed_none_of(out, cos_jdot(rng.uniform(-1.5, 1.5, 4), rng.uniform(-1, 1, 4)))
+    printed_none_of(out, cos_jdot(rng.uniform(-1.5, 1.5, 4), rng.uniform(-1, 1, 4)))
     assert not ex.check_cos_jacobian_dot(lambda q, qd: -np.cos(q.sum()) * np.ones((1, q.size)))
     assert "chain rule" in capsys.readouterr().out
     assert not ex.check_cos_jacobian_dot(lambda q, qd: -np.cos(q.sum()) * qd[None, :])

@@ -3,6 +3,7 @@ package's own functions and copied numbers are refused, and no expected value is
 
 import numpy as np
 import pytest
+from stored_stubs import printed_none_of
 
 from lexsdp_teach.exercises import nb09_uam_tasks as ex
 from lexsdp_teach.robot_tasks import PointObstacleAvoidance
@@ -15,13 +16,6 @@ def draws(monkeypatch):
     """Make the checkers' draws reproducible, so that the test knows the expected values."""
     monkeypatch.setattr(ex, "_rng", lambda k: np.random.default_rng(300 + k))
     return lambda k: np.random.default_rng(300 + k)
-
-
-def _printed_none_of(text, values):
-    for v in np.ravel(values):
-        for form in (f"{v:.3f}", f"{v:.4g}", f"{v:g}"):
-            if len(form.strip("-0.")) >= 3:
-                assert form not in text, f"the feedback shows the expected value {form}"
 
 
 def _own_log(R, R_d):
@@ -44,7 +38,7 @@ def test_obstacle_rhs_rejects_printed_sign(capsys, draws):
     assert not ex.check_obstacle_rhs(lambda s, sd, jq, l1, l2: -jq - (l1 + l2) * sd + l1 * l2 * s)
     out = capsys.readouterr().out
     assert "as printed in (89)" in out
-    _printed_none_of(out, [_right_rhs(*case) for case in ex._obstacle_cases(draws(1))])
+    printed_none_of(out, [_right_rhs(*case) for case in ex._obstacle_cases(draws(1))])
 
 
 def test_obstacle_rhs_rejects_copied_number_and_package(capsys, draws):
@@ -52,7 +46,7 @@ def test_obstacle_rhs_rejects_copied_number_and_package(capsys, draws):
     assert not ex.check_obstacle_rhs(lambda *a: _right_rhs(*first))  # one case's answer, copied
     out = capsys.readouterr().out
     assert "your rhs is" in out
-    _printed_none_of(out, [_right_rhs(*case) for case in ex._obstacle_cases(draws(1))[1:]])
+    printed_none_of(out, [_right_rhs(*case) for case in ex._obstacle_cases(draws(1))[1:]])
 
     def package(s, sd, jq, l1, l2):
         task = PointObstacleAvoidance([1.0, 0.0], 0.5, poles=(l1, l2), frame="platform")
