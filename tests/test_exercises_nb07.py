@@ -146,6 +146,8 @@ def test_dt_limit(capsys, fixed_draws):
     printed_none_of(out, [dt_limit(a, b) for a, b in ex._poles(fixed_draws(3), 4)])
     assert not ex.check_dt_limit(None)
     assert "no answer yet" in capsys.readouterr().out
+    assert not ex.check_dt_limit(ex._dt_limit)  # the checker's own reference
+    assert "_dt_limit" in capsys.readouterr().out
 
 
 def jdot(lengths, q, qd):
@@ -191,6 +193,8 @@ def test_jacobian_dot(capsys, fixed_draws):
     capsys.readouterr()
     assert not ex.check_jacobian_dot(lambda *a: np.zeros((2, 3)))  # a copied (2, 3) array
     assert "shape" in capsys.readouterr().out
+    assert not ex.check_jacobian_dot(lambda *a: [[0.0, 1.0], [2.0]])  # ragged: named, no crash
+    assert "not a numeric array" in capsys.readouterr().out
 
 
 def v_max(distance, l1, l2):

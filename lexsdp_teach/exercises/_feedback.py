@@ -31,6 +31,7 @@ __all__ = [
     "close",
     "compare",
     "derived",
+    "fresh_rng",
     "missing",
     "numbers",
     "priority_table",
@@ -98,6 +99,25 @@ class Verdict:
 
     def _ipython_display_(self) -> None:
         """Display nothing: the checker has printed its feedback."""
+
+
+def fresh_rng(exercise: int) -> np.random.Generator:  # noqa: ARG001 - the seam tests replace
+    r"""Return a generator with fresh entropy, for the draws of one exercise.
+
+    Every call draws anew, so a number copied from an earlier run fits no later one. A module
+    binds it as ``_rng`` and calls ``_rng(k)`` for exercise ``k``, so that a test can make the
+    draws of each exercise reproducible with ``monkeypatch.setattr(ex, "_rng", ...)``.
+
+    Parameters
+    ----------
+    exercise : int
+        The exercise's number in its notebook (for a test's replacement only).
+
+    Returns
+    -------
+    numpy.random.Generator
+    """
+    return np.random.default_rng()
 
 
 def as_array(
@@ -190,7 +210,7 @@ def call(
     if not callable(func):
         fb.fail(
             f"the answer is not a function (got {type(func).__name__})",
-            "pass the function itself, without calling it",
+            "pass your function itself, without calling it",
         )
         return None
     try:

@@ -21,7 +21,7 @@ import numpy as np
 
 from ..lmi import SDPData, build_level_sdp, qp_to_sdp, smat, svec
 from ..problems import QPData
-from ._feedback import Feedback, Verdict, as_array, call_own
+from ._feedback import Feedback, Verdict, as_array, call, call_own
 
 __all__ = ["check_epigraph_F", "check_schur_complement", "check_svec"]
 
@@ -148,16 +148,10 @@ def check_epigraph_F(func: Callable) -> Verdict:
                 "F_0's border holds +m (from -r), F_i's border holds minus column i of L; "
                 "the constant u = m^T m is not dropped here",
             )
-        elif (
-            s
-            and all(
-                _same(F[epi, epi], R[epi, epi]) or _same(F[epi, epi], (flip @ R @ flip)[epi, epi])
-                for F, R in zip(arrays, ref, strict=True)
-            )
-            and all(
-                _same(F[1 + p :, 1 + p :], -R[1 + p :, 1 + p :])
-                for F, R in zip(arrays, ref, strict=True)
-            )
+        # from here on the epigraph block is right (the branch above tested it)
+        elif s and all(
+            _same(F[1 + p :, 1 + p :], -R[1 + p :, 1 + p :])
+            for F, R in zip(arrays, ref, strict=True)
         ):
             fb.fail(
                 "the inequality block has the wrong sign",
@@ -268,9 +262,7 @@ def check_schur_complement(func: Callable) -> Verdict:
     for singular in _singular_cases(A, B, rng):
         cases.insert(1, singular)
     for A, B, C in cases:
-        out = call_own(
-            fb, func, A.copy(), B.copy(), C.copy(), forbidden=[], returns="S and True/False"
-        )
+        out = call(fb, func, A.copy(), B.copy(), C.copy(), returns="S and True/False")
         if out is None:
             return fb.done()
         try:

@@ -15,7 +15,8 @@ import numpy as np
 
 from ..clik import gains_from_poles, reference_acceleration
 from ..robots.planar import PlanarArm
-from ._feedback import Feedback, Verdict, call_own, close, compare, numbers
+from ._feedback import Feedback, Verdict, call, call_own, close, compare, numbers
+from ._feedback import fresh_rng as _rng
 
 __all__ = [
     "check_approach_speed",
@@ -24,11 +25,6 @@ __all__ = [
     "check_jacobian_dot",
     "check_sigma_tilde",
 ]
-
-
-def _rng(exercise: int) -> np.random.Generator:
-    # fresh draws on every call: a number copied from an earlier run does not fit the next one
-    return np.random.default_rng([7, exercise, int(np.random.SeedSequence().entropy % 2**32)])
 
 
 def _poles(rng: np.random.Generator, count: int) -> list[tuple[float, float]]:
@@ -247,7 +243,12 @@ def check_dt_limit(func: Callable) -> Verdict:
     fb = Feedback("nb07, exercise 3: largest stable time step")
     for l1, l2 in _poles(_rng(3), 4):
         out = call_own(
-            fb, func, float(l1), float(l2), forbidden=[], returns="one number, the step in seconds"
+            fb,
+            func,
+            float(l1),
+            float(l2),
+            forbidden=[_dt_limit],
+            returns="one number, the step in seconds",
         )
         if not fb.ok:
             return fb.done()
@@ -326,7 +327,10 @@ def check_jacobian_dot(func: Callable) -> Verdict:
             return fb.done()
         arm = PlanarArm(lengths)
         ref = arm.planar_jacobian_dot(q, qd)[:2]
-        arr = np.asarray(out, dtype=float) if np.ndim(out) else None
+        try:  # a ragged or non-numeric answer is named by compare() below
+            arr = np.asarray(out, dtype=float)
+        except (TypeError, ValueError):
+            arr = None
         if arr is not None and arr.shape == (3, n) and close(arr[:2], ref, 1e-6):
             fb.fail(
                 "you gave the full planar Jacobian derivative (3 rows)",
@@ -394,9 +398,7 @@ def check_approach_speed(func: Callable) -> Verdict:
     rng = _rng(5)
     for l1, l2 in _poles(rng, 4):
         distance = round(float(rng.uniform(0.05, 0.5)), 3)
-        out = call_own(
-            fb, func, distance, float(l1), float(l2), forbidden=[], returns="one number, a speed"
-        )
+        out = call(fb, func, distance, float(l1), float(l2), returns="one number, a speed")
         if not fb.ok:
             return fb.done()
         arr = numbers(fb, out, 1, "one number, the speed", "your result")

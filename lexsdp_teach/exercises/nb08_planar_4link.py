@@ -15,6 +15,7 @@ import numpy as np
 from ..robot_tasks.obstacle import LinkObstacleAvoidance, segment_distance, segment_distances
 from ..robot_tasks.pose import PlanarOrientationTracking
 from ._feedback import Feedback, Verdict, as_array, call_own, compare, numbers
+from ._feedback import fresh_rng as _rng
 
 __all__ = ["check_closest_point", "check_link_obstacle_row", "check_cos_jacobian_dot"]
 
@@ -24,11 +25,6 @@ _PACKAGE_SEGMENT = [
     LinkObstacleAvoidance._closest_points,
     LinkObstacleAvoidance.jacobian,
 ]
-
-
-def _rng(exercise: int) -> np.random.Generator:
-    # fresh draws on every call: a number copied from an earlier run does not fit the next one
-    return np.random.default_rng([8, exercise, int(np.random.SeedSequence().entropy % 2**32)])
 
 
 def _segment_cases(rng: np.random.Generator) -> list[tuple[np.ndarray, np.ndarray, np.ndarray]]:

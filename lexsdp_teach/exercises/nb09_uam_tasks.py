@@ -17,15 +17,11 @@ from ..robot_tasks.obstacle import PointObstacleAvoidance
 from ..robots.kinton import Kinton
 from ..rotations import rpy, so3_exp, so3_log
 from ._feedback import Feedback, Verdict, as_array, call_own, compare, numbers
+from ._feedback import fresh_rng as _rng
 
 __all__ = ["check_obstacle_rhs", "check_floor_jacobian", "check_so3_error"]
 
 _PACKAGE_RHS = [RobotTask.right_hand_side, PointObstacleAvoidance.jacobian_dot]
-
-
-def _rng(exercise: int) -> np.random.Generator:
-    # fresh draws on every call: a number copied from an earlier run does not fit the next one
-    return np.random.default_rng([9, exercise, int(np.random.SeedSequence().entropy % 2**32)])
 
 
 def _obstacle_cases(rng: np.random.Generator) -> list[tuple[float, ...]]:

@@ -13,7 +13,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ._feedback import Feedback, Verdict, call_own
+from ._feedback import Feedback, Verdict, call
+from ._feedback import fresh_rng as _rng
 
 __all__ = [
     "RESULTS",
@@ -31,11 +32,6 @@ def load_results(path: str | Path | None = None) -> dict:
     """Return the stored benchmark results (a dict with ``meta``, ``stacks``, ``results``)."""
     with open(RESULTS if path is None else path, encoding="utf-8") as handle:
         return json.load(handle)
-
-
-def _rng(exercise: int) -> np.random.Generator:
-    # fresh draws on every call: an answer copied from an earlier run does not fit the next one
-    return np.random.default_rng([11, exercise, int(np.random.SeedSequence().entropy % 2**32)])
 
 
 # ---------------------------------------------------------------------------- exercise 1
@@ -86,9 +82,6 @@ def check_merge_copies(merge_copies: Callable) -> Verdict:
         True when every system is merged right.
     """
     fb = Feedback("nb11, exercise 1: merging copies of a row")
-    if merge_copies is not None and not callable(merge_copies):
-        fb.fail("pass your function, not its result", "check_merge_copies(merge_copies)")
-        return fb.done()
     rng = _rng(1)
     n = int(rng.integers(3, 6))
     eye = np.eye(n)
@@ -109,14 +102,7 @@ def check_merge_copies(merge_copies: Callable) -> Verdict:
         ),
     ]
     for what, C, d in cases:
-        out = call_own(
-            fb,
-            merge_copies,
-            C.copy(),
-            d.copy(),
-            forbidden=[],
-            returns="the pair (C_merged, d_merged)",
-        )
+        out = call(fb, merge_copies, C.copy(), d.copy(), returns="the pair (C_merged, d_merged)")
         if not fb.ok:
             return fb.done()
         system = _as_system(out, n, fb)
@@ -181,7 +167,7 @@ def check_epigraph_sizes(sizes: Callable) -> Verdict:
         (int(rng.integers(50, 200)), 0),
     ]
     for r_e, r_i in cases:
-        out = call_own(fb, sizes, r_e, r_i, forbidden=[], returns="three integers")
+        out = call(fb, sizes, r_e, r_i, returns="three integers")
         if not fb.ok:
             return fb.done()
         try:
@@ -284,13 +270,12 @@ def check_fits_budget(func: Callable) -> Verdict:
     rng = _rng(3)
     for _ in range(3):
         samples, dt, kinematics = _budget_case(rng)
-        out = call_own(
+        out = call(
             fb,
             func,
             {k: v.copy() for k, v in samples.items()},
             dt,
             kinematics,
-            forbidden=[],
             returns="a set of labels",
         )
         if not fb.ok:
