@@ -182,6 +182,16 @@ def test_package_calls_rejected(capsys):
     assert _out(capsys).count("the exercise asks for your own") == 2
 
 
+def test_every_rank_helper_of_linalg_is_rejected(capsys):
+    """rank_svd decides the rank on unit rows, which passes every case of exercise 2."""
+
+    def via_rank_svd(E):
+        return E.shape[1] if E.shape[0] == 0 else E.shape[1] - linalg.rank_svd(E)[0]
+
+    assert not ex.check_free_directions(via_rank_svd)
+    assert "rank_svd" in _out(capsys)
+
+
 def test_feedback_never_prints_the_expected_value(capsys):
     def off_by_one(E):
         return free_directions(E) + 1

@@ -20,7 +20,17 @@ from collections.abc import Callable
 
 import numpy as np
 
-from .. import linalg, solve
+from .. import solve
+from ..linalg import (
+    complement,
+    constrained_lstsq,
+    lstsq_min_norm,
+    null_space,
+    pinv,
+    rank,
+    rank_svd,
+    reduce_rows,
+)
 from ..lmi import build_level_sdp
 from ..methods.lexqp import build_level_qp
 from ._feedback import Feedback, Verdict, as_array, call_own
@@ -28,19 +38,19 @@ from ._feedback import Feedback, Verdict, as_array, call_own
 __all__ = ["check_lock_or_keep", "check_free_directions", "check_hard_rows", "check_two_levels"]
 
 _EPS = np.finfo(float).eps
-# the package's solvers and its rank and least-squares helpers (whichever this version has)
-_FORBIDDEN = [solve, build_level_sdp, build_level_qp] + [
-    getattr(linalg, name)
-    for name in (
-        "pinv",
-        "rank",
-        "null_space",
-        "lstsq_min_norm",
-        "constrained_lstsq",
-        "reduce_rows",
-        "complement",
-    )
-    if callable(getattr(linalg, name, None))
+# the package's solvers and every rank and least-squares helper of lexsdp_teach.linalg
+_FORBIDDEN = [
+    solve,
+    build_level_sdp,
+    build_level_qp,
+    pinv,
+    rank,
+    rank_svd,
+    null_space,
+    lstsq_min_norm,
+    constrained_lstsq,
+    reduce_rows,
+    complement,
 ]
 
 
