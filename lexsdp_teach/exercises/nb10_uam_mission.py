@@ -23,19 +23,27 @@ __all__ = ["check_tilt_shift", "check_camera_task", "check_dof_after_levels"]
 GRAVITY = 9.81
 
 
-def _tilt_rotation(
-    a: np.ndarray, g: float, sign: float = 1.0, vertical: bool = True, degrees: bool = False
+def _tilt_vector(
+    a: np.ndarray, g: float, vertical: bool = True, degrees: bool = False
 ) -> np.ndarray:
-    # the rotation taking the body's z axis onto the thrust direction a + g e_z (and variants)
+    # angle * axis of the turn taking the body's z axis onto the thrust direction a + g e_z;
+    # the keywords build the typical wrong variants
     horizontal = np.array([a[0], a[1], 0.0])
     size = np.linalg.norm(horizontal)
     if size == 0.0:
-        return np.eye(3)
+        return np.zeros(3)
     angle = np.arctan2(size, g + (a[2] if vertical else 0.0))
     if degrees:
         angle = np.degrees(angle)
-    axis = np.cross([0.0, 0.0, 1.0], horizontal / size)
-    return so3_exp(sign * angle * axis)
+    return angle * np.cross([0.0, 0.0, 1.0], horizontal / size)
+
+
+def _tilt_rotation(a: np.ndarray, g: float, sign: float = 1.0, **variant: bool) -> np.ndarray:
+    return so3_exp(sign * _tilt_vector(a, g, **variant))
+
+
+def _tilt_shift(lever: np.ndarray, accel: np.ndarray, g: float) -> np.ndarray:
+    return (_tilt_rotation(accel, g) - np.eye(3)) @ lever
 
 
 def _tilt_cases(rng: np.random.Generator) -> list[tuple[np.ndarray, np.ndarray, float]]:
@@ -70,29 +78,22 @@ def check_tilt_shift(func: Callable) -> Verdict:
     Verdict
     """
     fb = Feedback("fingertip shift from the platform tilt")
-    rng = np.random.default_rng()
-
-    def reference(lever: np.ndarray, accel: np.ndarray, g: float) -> np.ndarray:
-        return (_tilt_rotation(accel, g) - np.eye(3)) @ lever
-
-    for lever, accel, g in _tilt_cases(rng):
+    for lever, accel, g in _tilt_cases(np.random.default_rng()):
         out = call_own(
             fb,
             func,
             lever.copy(),
             accel.copy(),
             g,
-            forbidden=[reference],
+            forbidden=[_tilt_shift],
             returns="the (3,) shift of the fingertip in metres",
         )
         if not fb.ok:
             return fb.done()
-        expected = reference(lever, accel, g)
-        linear = np.cross(_axis_angle(accel, g), lever)
         if not compare(
             fb,
             out,
-            expected,
+            _tilt_shift(lever, accel, g),
             "the shift",
             [
                 (
@@ -116,7 +117,7 @@ def check_tilt_shift(func: Callable) -> Verdict:
                     "subtract the lever before the tilt",
                 ),
                 (
-                    linear,
+                    np.cross(_tilt_vector(accel, g), lever),
                     "this is the small-angle (linearised) shift",
                     "use the exact rotation: the tilt reaches several degrees",
                 ),
@@ -132,14 +133,6 @@ def check_tilt_shift(func: Callable) -> Verdict:
     return fb.done("Correct: the shift grows with the lever and the commanded acceleration.")
 
 
-def _axis_angle(accel: np.ndarray, g: float) -> np.ndarray:
-    horizontal = np.array([accel[0], accel[1], 0.0])
-    size = np.linalg.norm(horizontal)
-    if size == 0.0:
-        return np.zeros(3)
-    return np.arctan2(size, g + accel[2]) * np.cross([0.0, 0.0, 1.0], horizontal / size)
-
-
 def _camera_sigma(robot: Kinton, q: np.ndarray, target: np.ndarray) -> np.ndarray:
     T = robot.pose(q)
     return (T[:3, :3].T @ (target - T[:3, 3]))[:2]
@@ -152,6 +145,22 @@ def _fd_jacobian(f: Callable, q: np.ndarray, h: float = 1e-6) -> np.ndarray:
         dq[j] = h
         cols.append((f(q + dq) - f(q - dq)) / (2 * h))
     return np.array(cols).T
+
+
+def _camera_task(
+    robot: Kinton, q: np.ndarray, qd: np.ndarray, target: np.ndarray, poles: tuple[float, float]
+) -> tuple[np.ndarray, np.ndarray]:
+    """The camera task's J and rhs (61), J and J_dot q_dot by central differences."""
+    l1, l2 = poles
+    sigma = _camera_sigma(robot, q, target)
+
+    def jac(x: np.ndarray) -> np.ndarray:
+        return _fd_jacobian(lambda y: _camera_sigma(robot, y, target), x)
+
+    J = jac(q)
+    h = 1e-5
+    jdot_qd = (jac(q + h * qd) - jac(q - h * qd)) / (2 * h) @ qd
+    return J, -jdot_qd - (l1 + l2) * (J @ qd) - l1 * l2 * sigma
 
 
 def check_camera_task(builder: Callable) -> Verdict:
@@ -174,21 +183,6 @@ def check_camera_task(builder: Callable) -> Verdict:
     fb = Feedback("camera-pointing task")
     robot = Kinton.from_data()
     rng = np.random.default_rng()
-
-    def reference(
-        q: np.ndarray, qd: np.ndarray, target: np.ndarray, poles: tuple[float, float]
-    ) -> tuple[np.ndarray, np.ndarray]:
-        l1, l2 = poles
-        sigma = _camera_sigma(robot, q, target)
-
-        def jac(x: np.ndarray) -> np.ndarray:
-            return _fd_jacobian(lambda y: _camera_sigma(robot, y, target), x)
-
-        J = jac(q)
-        h = 1e-5
-        jdot_qd = (jac(q + h * qd) - jac(q - h * qd)) / (2 * h) @ qd
-        return J, -jdot_qd - (l1 + l2) * (J @ qd) - l1 * l2 * sigma
-
     for _ in range(3):
         q = np.concatenate([rng.uniform(-1, 1, 2), [1.0], rng.uniform(-1.5, 1.5, 7)])
         qd = rng.uniform(-0.3, 0.3, 10)
@@ -202,7 +196,7 @@ def check_camera_task(builder: Callable) -> Verdict:
             qd.copy(),
             target.copy(),
             poles,
-            forbidden=[reference],
+            forbidden=[_camera_task],
             what="your builder",
             returns="Task.equality(name, J, rhs)",
         )
@@ -219,7 +213,7 @@ def check_camera_task(builder: Callable) -> Verdict:
         if task.kind != Kind.EQUALITY:
             fb.fail("the task is an inequality", "pointing is a goal, sigma = 0: an equality")
             return fb.done()
-        J_ref, rhs_ref = reference(q, qd, target, poles)
+        J_ref, rhs_ref = _camera_task(robot, q, qd, target, poles)
         J_world = _fd_jacobian(lambda y, p=target: (p - robot.position(y))[:2], q)
         if not compare(
             fb,
