@@ -19,7 +19,7 @@ from collections.abc import Callable
 import numpy as np
 
 from ..robots.base import Robot
-from ..robots.planar import two_link_jacobian
+from ..robots.planar import PlanarArm, two_link_jacobian
 from ._feedback import (
     Feedback,
     Verdict,
@@ -82,19 +82,24 @@ def check_dimensions(answer: tuple[int, int, int] | None) -> Verdict:
 
 
 def _jacobian3(q, lengths) -> np.ndarray:
-    """The planar Jacobian of an n-link revolute arm, written out."""
-    angles = np.cumsum(np.asarray(q, dtype=float))
-    lengths = np.asarray(lengths, dtype=float)
-    n = angles.size
-    J = np.ones((3, n))
-    for k in range(n):
-        J[0, k] = -np.sum(lengths[k:] * np.sin(angles[k:]))
-        J[1, k] = np.sum(lengths[k:] * np.cos(angles[k:]))
-    return J
+    """The checkers' reference: the planar Jacobian (3, n) of the package's arm model."""
+    return PlanarArm(lengths).planar_jacobian(q)
 
 
 def _random_cases(rng, count: int) -> list[tuple[np.ndarray, np.ndarray]]:
     return [(rng.uniform(-np.pi, np.pi, 3), rng.uniform(0.2, 1.5, 3)) for _ in range(count)]
+
+
+def _call(fb: Feedback, func: object, q: np.ndarray, lengths: np.ndarray, returns: str) -> object:
+    """Call ``func(q, lengths)`` on copies, refusing every Jacobian the package or checker has."""
+    return call_own(
+        fb,
+        func,
+        q.copy(),
+        lengths.copy(),
+        forbidden=[*_PACKAGE_JACOBIANS, _jacobian3],
+        returns=returns,
+    )
 
 
 def check_jacobian3(func: Callable) -> Verdict:
@@ -115,14 +120,7 @@ def check_jacobian3(func: Callable) -> Verdict:
     """
     fb = Feedback("nb01, exercise 2: the 3-link Jacobian")
     for q, lengths in _random_cases(np.random.default_rng(), 5):
-        out = call_own(
-            fb,
-            func,
-            q.copy(),
-            lengths.copy(),
-            forbidden=[*_PACKAGE_JACOBIANS, _jacobian3],
-            returns="a numpy array of shape (3, 3)",
-        )
+        out = _call(fb, func, q, lengths, "a numpy array of shape (3, 3)")
         if not fb.ok:
             return fb.done()
         J = as_array(fb, out, name="the Jacobian")
@@ -188,14 +186,7 @@ def check_manipulability(func: Callable) -> Verdict:
     """
     fb = Feedback("nb01, exercise 3: the manipulability of a 3-link arm")
     for q, lengths in _random_cases(np.random.default_rng(), 5):
-        out = call_own(
-            fb,
-            func,
-            q.copy(),
-            lengths.copy(),
-            forbidden=[*_PACKAGE_JACOBIANS, _jacobian3],
-            returns="one number",
-        )
+        out = _call(fb, func, q, lengths, "one number")
         if not fb.ok:
             return fb.done()
         arr = numbers(fb, out, 1, "one scalar (one number per configuration)", "your value")
@@ -280,8 +271,12 @@ def check_why_not_det(choice: str | None) -> Verdict:
     )
 
 
-def _singular_cases(rng) -> list[tuple[str, np.ndarray, np.ndarray, bool]]:
-    """(kind, q, lengths, singular) for the 3-link positioning task, one of each kind."""
+def _singular_cases(rng) -> list[tuple[str, np.ndarray, np.ndarray]]:
+    """(kind, q, lengths) for the 3-link positioning task, one of each kind.
+
+    Whether each is singular is decided on the reference Jacobian with the tolerance the hints
+    name, not by its kind: that is the decision the student's function is asked to make.
+    """
     lengths = [rng.uniform(0.3, 1.5, 3) for _ in range(7)]
     lengths[2][:2] = rng.uniform(0.3, 0.6), rng.uniform(0.9, 1.5)  # folded: joint 3 off the base
     q1 = rng.uniform(-np.pi, np.pi, 7)
@@ -289,45 +284,39 @@ def _singular_cases(rng) -> list[tuple[str, np.ndarray, np.ndarray, bool]]:
     flips = [(0.0, 0.0), (0.0, np.pi), (np.pi, 0.0), (np.pi, np.pi)]
     f2, f3 = flips[rng.integers(4)]
     return [
-        ("a generic configuration", np.array([q1[0], bend[0], bend[1]]), lengths[0], False),
+        ("a generic configuration", np.array([q1[0], bend[0], bend[1]]), lengths[0]),
         (
             "a configuration with every link on one line through the base",
             np.array([q1[1], f2, f3]),
             lengths[1],
-            True,
         ),
         (
             "a configuration where only links 1 and 2 are aligned",
             np.array([q1[2], f2, bend[2]]),
             lengths[2],
-            False,
         ),
         (
             "a configuration where only links 2 and 3 are aligned",
             np.array([q1[3], bend[3], f3]),
             lengths[3],
-            False,
         ),
         (
             "a configuration 0.01 rad away from every link lined up",
             np.array([q1[4], 0.0, 0.01]),
             lengths[4],
-            False,
         ),
         (
             "another configuration with every link on one line",
             np.array([q1[5], np.pi, np.pi]),
             lengths[5],
-            True,
         ),
-        ("a stretched-out arm", np.array([q1[6], 0.0, 0.0]), lengths[6], True),
+        ("a stretched-out arm", np.array([q1[6], 0.0, 0.0]), lengths[6]),
     ] + [
         # more lined-up arms: round-off makes each look exactly singular only now and then
         (
             "another configuration with every link on one line",
             np.array([rng.uniform(-np.pi, np.pi), *flips[rng.integers(4)]]),
             rng.uniform(0.3, 1.5, 3),
-            True,
         )
         for _ in range(7)
     ]
@@ -351,16 +340,9 @@ def check_is_singular(func: Callable) -> Verdict:
         True when every configuration is classified right.
     """
     fb = Feedback("nb01, exercise 5: singular configurations")
-    for kind, q, lengths, _ in _singular_cases(np.random.default_rng()):
+    for kind, q, lengths in _singular_cases(np.random.default_rng()):
         singular = bool(np.linalg.svd(_jacobian3(q, lengths)[:2], compute_uv=False)[-1] < 1e-9)
-        out = call_own(
-            fb,
-            func,
-            q.copy(),
-            lengths.copy(),
-            forbidden=[*_PACKAGE_JACOBIANS, _jacobian3],
-            returns="True or False",
-        )
+        out = _call(fb, func, q, lengths, "True or False")
         if not fb.ok:
             return fb.done()
         if not isinstance(out, bool | np.bool_):
