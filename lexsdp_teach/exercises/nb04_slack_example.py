@@ -54,6 +54,14 @@ def _random_levels(rng: np.random.Generator, count: int = 5):
     return levels
 
 
+def _call(fb: Feedback, func: object, level: tuple, returns: str) -> object:
+    """Call ``func(a, b, C, d, u, rho)`` on a copy of ``level``, refusing the package's solvers."""
+    a, b, C, d, u, rho = level
+    return call_own(
+        fb, func, a, b, C.copy(), d.copy(), u, rho, forbidden=_FORBIDDEN, returns=returns
+    )
+
+
 def _level_tasks(a: float, b: float, C: np.ndarray, d: np.ndarray, u: float) -> list[Task]:
     return [
         Task.inequality("hard", [1.0], u, priority=1),
@@ -85,18 +93,7 @@ def check_level_optimum(func: Callable) -> Verdict:
         return np.concatenate([sol.x, [sol.levels[1].slacks[f"row{k}"][0] for k in range(len(C))]])
 
     for a, b, C, d, u, rho in _random_levels(np.random.default_rng(41)):
-        out = call_own(
-            fb,
-            func,
-            a,
-            b,
-            C.copy(),
-            d.copy(),
-            u,
-            rho,
-            forbidden=_FORBIDDEN,
-            returns="[x, w_1, ..., w_m]",
-        )
+        out = _call(fb, func, (a, b, C, d, u, rho), "[x, w_1, ..., w_m]")
         if out is None:
             return fb.done()
         if isinstance(out, tuple | list) and len(out) == 2 and np.ndim(out[1]) == 1:
@@ -204,18 +201,7 @@ def check_qp_113(func: Callable) -> Verdict:
     """
     fb = Feedback("nb04, exercise 2: the QP data (113)")
     for a, b, C, d, u, rho in _random_levels(np.random.default_rng(42)):
-        out = call_own(
-            fb,
-            func,
-            a,
-            b,
-            C.copy(),
-            d.copy(),
-            u,
-            rho,
-            forbidden=_FORBIDDEN,
-            returns="H, f, A, bvec",
-        )
+        out = _call(fb, func, (a, b, C, d, u, rho), "H, f, A, bvec")
         if out is None:
             return fb.done()
         try:
