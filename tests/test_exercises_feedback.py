@@ -11,6 +11,7 @@ from lexsdp_teach.exercises._feedback import (
     close,
     compare,
     derived,
+    fresh_rng,
     missing,
     numbers,
     priority_table,
@@ -263,3 +264,7 @@ def test_derived_tells_a_formula_from_finite_differences():
     assert not derived(fb, reference + 3e-10, reference)
     assert not fb.ok and "finite differences" in fb.problems[0]
     assert "3e-10" in fb.problems[0] and f"{reference[0, 0]:.3f}" not in fb.problems[0]
+
+
+def test_fresh_rng_draws_anew_on_every_call():
+    assert not np.array_equal(fresh_rng(1).random(4), fresh_rng(1).random(4))

@@ -101,7 +101,7 @@ class Verdict:
         """Display nothing: the checker has printed its feedback."""
 
 
-def fresh_rng(exercise: int) -> np.random.Generator:  # noqa: ARG001 - the seam tests replace
+def fresh_rng(exercise: int) -> np.random.Generator:
     r"""Return a generator with fresh entropy, for the draws of one exercise.
 
     Every call draws anew, so a number copied from an earlier run fits no later one. A module
