@@ -238,7 +238,7 @@ def rank_svd(
 
     The rank :math:`r` is the number of singular values of :math:`D^{-1} A` above
     :data:`RANK_RTOL` (:math:`D` = ``norms``, default the rows' own norms; zero rows left
-    out), as in :func:`lstsq_min_norm`; then :math:`A = U \Sigma V^	op` (thin).
+    out), as in :func:`lstsq_min_norm`; then :math:`A = U \Sigma V^\top` (thin).
 
     Parameters
     ----------
