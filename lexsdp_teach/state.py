@@ -68,6 +68,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from .errors import TaskError
+from .rotations import skew
 
 if TYPE_CHECKING:
     from .robots.base import Robot
@@ -76,7 +77,7 @@ __all__ = ["State", "cross", "forward_kinematics"]
 
 Frame = int | str
 
-_EZ_CROSS = np.array([[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 0.0]])
+_EZ_CROSS = skew((0.0, 0.0, 1.0))
 
 
 def cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -88,11 +89,6 @@ def cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     a0, a1, a2 = a[..., 0], a[..., 1], a[..., 2]
     b0, b1, b2 = b[..., 0], b[..., 1], b[..., 2]
     return np.stack([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0], axis=-1)
-
-
-def _skew(v: np.ndarray) -> np.ndarray:
-    # rows @ _skew(p) == cross(rows, p)
-    return np.array([[0.0, -v[2], v[1]], [v[2], 0.0, -v[0]], [-v[1], v[0], 0.0]])
 
 
 def _chain_arrays(robot: Robot) -> dict:
@@ -294,7 +290,8 @@ class State:
         if count:
             axes = self.axes[:count]
             revolute = self._revolute[:count, None]
-            turn = axes @ _skew(p) - self._axes_x_origins[:count]
+            # rows @ [p]x == cross(rows, p): the point's term for every joint in one product
+            turn = axes @ skew(p) - self._axes_x_origins[:count]
             jac[:3, :count] = np.where(revolute, turn, axes).T
             jac[3:, :count] = (axes * revolute).T
         return jac
@@ -371,9 +368,9 @@ class State:
             axis_rate = m["axis_rate"][:count]
             revolute = self._revolute[:count, None]
             turn = (
-                axis_rate @ _skew(p)
+                axis_rate @ skew(p)
                 - m["axis_rate_x_origins"][:count]
-                + self.axes[:count] @ _skew(v_p)
+                + self.axes[:count] @ skew(v_p)
                 - m["axes_x_v_origins"][:count]
             )
             jac_dot[:3, :count] = np.where(revolute, turn, axis_rate).T
