@@ -148,6 +148,10 @@ class Robot:
     frame_names : tuple of str
         Frame 0 is the base, then the recorded frames in chain order; the last is the end
         effector. ``frame=`` accepts an index into this tuple (negative allowed) or a name.
+    frame_elements : tuple of int
+        Per frame, the index in ``chain`` of the element that outputs it (-1 for the base).
+    frame_joints : tuple of int
+        Per frame, how many joints move it: the leading nonzero columns of its Jacobian.
     joint_names : tuple of str
     """
 
@@ -173,9 +177,9 @@ class Robot:
             link.joint_name or f"q{j + 1}" for j, link in enumerate(joint_links)
         )
         names = [base_name]
-        # For each recorded frame: how many chain elements and joints precede it.
-        self._frame_element = [-1]
-        self._frame_joints = [0]
+        # For each recorded frame: the chain element that outputs it, and how many joints
+        # move it.
+        elements, joints = [-1], [0]
         joints_so_far = 0
         for index, link in enumerate(self.chain):
             if link.kind != "fixed":
@@ -184,8 +188,8 @@ class Robot:
                 if link.frame_name in names:
                     raise ValueError(f"{self.name}: frame name {link.frame_name!r} is repeated")
                 names.append(link.frame_name)
-                self._frame_element.append(index)
-                self._frame_joints.append(joints_so_far)
+                elements.append(index)
+                joints.append(joints_so_far)
         self.frame_names = tuple(names)
         count = len(names)
         # bool is an int: keep True/False out of the lookup (hash(True) == hash(1))
@@ -193,8 +197,8 @@ class Robot:
             **{name: i for i, name in enumerate(names)},
             **{i: i % count for i in range(-count, count)},
         }
-        self.frame_elements = tuple(self._frame_element)
-        self.frame_joints = tuple(self._frame_joints)
+        self.frame_elements = tuple(elements)
+        self.frame_joints = tuple(joints)
         self.revolute_mask = np.array([link.kind == "revolute" for link in joint_links])
         self.revolute_mask.flags.writeable = False
         self.platform_frame: str | None = None
