@@ -38,9 +38,9 @@ reports every row where it is positive.
 :math:`\dot J`
 --------------
 Analytic by default (from the State). With ``jdot="fd"`` the task keeps its previous Jacobian
-and uses the finite difference (65), :math:`\dot J_k \approx (J_k - J_{k-1})/\delta t`; the
-first build after :meth:`RobotTask.reset`, which has no previous Jacobian, uses the analytic
-one.
+and uses the finite difference (65), :math:`\dot J_k \approx (J_k - J_{k-1})/\delta t`
+(:func:`lexsdp_teach.clik.jacobian_dot_fd`); the first build after :meth:`RobotTask.reset`,
+which has no previous Jacobian, uses the analytic one.
 
 Columns
 -------
@@ -52,13 +52,12 @@ zero (the UAM split (100)-(102)). The right-hand side still uses the full :math:
 from __future__ import annotations
 
 from collections.abc import Sequence
-from numbers import Real
 from typing import ClassVar
 
 import numpy as np
 from numpy.typing import ArrayLike
 
-from ..clik import gains_from_poles
+from ..clik import gains_from_poles, jacobian_dot_fd
 from ..errors import TaskError
 from ..state import State
 from ..tasks import Task
@@ -137,17 +136,6 @@ def check_vector_of(value: ArrayLike | None, size: int, what: str, name: str) ->
     if not np.all(np.isfinite(array)):
         raise TaskError(f"{what} contains NaN or inf: {array}", task=name)
     return array
-
-
-def _positive(value: Real, what: str, name: str) -> float:
-    if (
-        isinstance(value, bool)
-        or not isinstance(value, Real)
-        or not np.isfinite(value)
-        or value <= 0
-    ):
-        raise TaskError(f"{what} must be a positive number, got {value!r}", task=name)
-    return float(value)
 
 
 class RobotTask:
@@ -313,7 +301,7 @@ class RobotTask:
                     task=self.name,
                     hint="call reset() when the task changes",
                 )
-            return (J - previous) / dt
+            return jacobian_dot_fd(J, previous, dt)
         return self.jacobian_dot(state)
 
     def right_hand_side(self, state: State, t: float, J: np.ndarray) -> np.ndarray:
