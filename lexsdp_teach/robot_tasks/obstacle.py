@@ -48,6 +48,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from numbers import Real
+from typing import NamedTuple
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -204,6 +205,19 @@ class PointObstacleAvoidance(RobotTask):
         return {"distance": distance, "clearance": distance - self.d_min}
 
 
+class _ClosestPoint(NamedTuple):
+    """A link's point closest to the obstacle centre, and what its derivatives need."""
+
+    frame_a: Frame
+    frame_b: Frame
+    a: np.ndarray
+    u: np.ndarray  # b - a
+    uu: float
+    s: float  # s*
+    inside: bool  # 0 < s* < 1: s* moves with the robot (0 at a clipped end)
+    e: np.ndarray  # e_o = p - c
+
+
 class LinkObstacleAvoidance(RobotTask):
     r"""Keep every link segment :math:`d_{min}` away from an obstacle: one row per link.
 
@@ -244,10 +258,10 @@ class LinkObstacleAvoidance(RobotTask):
         self.links = None if links is None else tuple(tuple(pair) for pair in links)
         super().__init__(name, poles=poles, jdot=jdot)
 
-    def _geometry(self, state: State) -> dict:
+    def _geometry(self, state: State) -> list[_ClosestPoint]:
         return state.memo(("links", id(self)), lambda: self._closest_points(state))
 
-    def _closest_points(self, state: State) -> list:
+    def _closest_points(self, state: State) -> list[_ClosestPoint]:
         if self.links is None:
             self.links = link_segments(state.robot)
         dims = self.center.size
@@ -255,35 +269,23 @@ class LinkObstacleAvoidance(RobotTask):
         for frame_a, frame_b in self.links:
             a = state.position(frame_a)[:dims]
             b = state.position(frame_b)[:dims]
+            _, s = segment_distance(a, b, self.center)
             u = b - a
-            uu = float(u @ u)
-            raw = 0.0 if uu == 0.0 else float((self.center - a) @ u) / uu
-            s = min(max(raw, 0.0), 1.0)
-            rows.append(
-                (
-                    frame_a,
-                    frame_b,
-                    a,
-                    u,
-                    uu,
-                    s,
-                    0.0 < raw < 1.0 and uu > 0.0,
-                    a + s * u - self.center,
-                )
-            )
+            e = a + s * u - self.center
+            rows.append(_ClosestPoint(frame_a, frame_b, a, u, float(u @ u), s, 0.0 < s < 1.0, e))
         return rows
 
     def value(self, state: State) -> np.ndarray:
         r""":math:`\sigma_o = d_{min}^2 - \|e_o\|^2` per link, shape (links,)."""
-        return np.array([self.d_min**2 - e @ e for *_, e in self._geometry(state)])
+        return np.array([self.d_min**2 - p.e @ p.e for p in self._geometry(state)])
 
     def jacobian(self, state: State) -> np.ndarray:
         r""":math:`-2 e_o^\top ((1 - s^*)J_a + s^* J_b)` per link, shape (links, n)."""
         dims = self.center.size
         rows = []
-        for frame_a, frame_b, _, _, _, s, _, e in self._geometry(state):
-            J_p = (1.0 - s) * state.jacobian(frame_a)[:dims] + s * state.jacobian(frame_b)[:dims]
-            rows.append(-2.0 * e @ J_p)
+        for p in self._geometry(state):
+            J_a, J_b = state.jacobian(p.frame_a)[:dims], state.jacobian(p.frame_b)[:dims]
+            rows.append(-2.0 * p.e @ ((1.0 - p.s) * J_a + p.s * J_b))
         return np.array(rows)
 
     def jacobian_dot(self, state: State) -> np.ndarray:
@@ -291,26 +293,28 @@ class LinkObstacleAvoidance(RobotTask):
         dims = self.center.size
         qd = state.qd
         rows = []
-        for frame_a, frame_b, a, u, uu, s, inside, e in self._geometry(state):
-            J_a, J_b = state.jacobian(frame_a)[:dims], state.jacobian(frame_b)[:dims]
-            Jd_a, Jd_b = state.jacobian_dot(frame_a)[:dims], state.jacobian_dot(frame_b)[:dims]
+        for p in self._geometry(state):
+            s, u = p.s, p.u
+            J_a, J_b = state.jacobian(p.frame_a)[:dims], state.jacobian(p.frame_b)[:dims]
+            Jd_a = state.jacobian_dot(p.frame_a)[:dims]
+            Jd_b = state.jacobian_dot(p.frame_b)[:dims]
             J_p = (1.0 - s) * J_a + s * J_b
             Jd_p = (1.0 - s) * Jd_a + s * Jd_b
             s_dot = 0.0
-            if inside:
+            if p.inside:
                 a_dot, u_dot = J_a @ qd, (J_b - J_a) @ qd
-                s_dot = (-(a_dot @ u) + (self.center - a) @ u_dot - 2.0 * s * (u @ u_dot)) / uu
+                s_dot = (-(a_dot @ u) + (self.center - p.a) @ u_dot - 2.0 * s * (u @ u_dot)) / p.uu
                 Jd_p = Jd_p + s_dot * (J_b - J_a)
             e_dot = J_p @ qd + s_dot * u
-            rows.append(-2.0 * (e_dot @ J_p + e @ Jd_p))
+            rows.append(-2.0 * (e_dot @ J_p + p.e @ Jd_p))
         return np.array(rows)
 
     def describe(self, state: State, sigma: np.ndarray) -> dict:
         """``"distance"`` per link, the smallest ``"clearance"`` and ``"closest"`` (:math:`s^*`)."""
         geometry = self._geometry(state)
-        distance = np.array([np.linalg.norm(e) for *_, e in geometry])
+        distance = np.array([np.linalg.norm(p.e) for p in geometry])
         return {
             "distance": distance,
             "clearance": float(distance.min()) - self.d_min,
-            "closest": np.array([g[5] for g in geometry]),
+            "closest": np.array([p.s for p in geometry]),
         }
