@@ -56,10 +56,7 @@ def _real_array(name: str, what: str, value) -> np.ndarray:
 
 
 def _as_matrix(name: str, J) -> np.ndarray:
-    try:
-        J = _real_array(name, "J", J)
-    except (TypeError, ValueError) as exc:
-        raise TaskError(f"J is not numeric ({exc})", task=name) from exc
+    J = _real_array(name, "J", J)
     if J.ndim == 1:
         J = J[None, :]
     if J.ndim != 2:
@@ -374,14 +371,15 @@ def check_bounds(
     for label, v in (("lower", lower), ("upper", upper)):
         try:
             raw = np.asarray(v)
-            if np.iscomplexobj(raw):
-                raise StackError(f"the {label} bound is complex", hint="bounds are real")
-            v = np.array(raw, dtype=float).reshape(-1)
+            real = None if np.iscomplexobj(raw) else np.array(raw, dtype=float).reshape(-1)
         except (TypeError, ValueError) as exc:
             raise StackError(
                 f"the {label} bound is not numeric: {v!r}",
                 hint="give a number or an array of n numbers",
             ) from exc
+        if real is None:  # raised here, not in the try: a StackError is a ValueError
+            raise StackError(f"the {label} bound is complex", hint="bounds are real")
+        v = real
         if v.size == 1:
             v = np.full(n, v[0])
         if v.size != n:

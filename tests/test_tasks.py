@@ -115,10 +115,13 @@ def test_bounds_checks():
 
 
 def test_complex_input_is_rejected_by_name():
-    with pytest.raises(TaskError, match="'c'.*J is complex"):
+    with pytest.raises(TaskError, match="'c'.*J is complex") as info:
         Task.equality("c", np.array([[1.0 + 1j, 0.0]]), [0.0])
+    assert "not numeric" not in str(info.value) and "np.real" in str(info.value)
     with pytest.raises(TaskError, match="rhs is complex"):
         Task.equality("c", [[1.0, 0.0]], np.array([1j]))
+    with pytest.raises(StackError, match="lower bound is complex"):
+        check_bounds((np.array([1j, 0.0]), 1.0), 2)
 
 
 def test_infinite_rhs():
