@@ -20,6 +20,7 @@ from lexsdp_teach.robots import (
 )
 from lexsdp_teach.robots.base import ChainLink, data_file
 from lexsdp_teach.robots.dh import parse_dh_entry, read_dh_csv
+from lexsdp_teach.robots.kinton import KINTON_FRAMES
 from lexsdp_teach.rotations import (
     rot_z,
     so3_log,
@@ -285,6 +286,7 @@ def test_kinton_frames_and_data():
         "link6",
         "ee",
     )
+    assert KINTON_FRAMES == robot.frame_names  # the exported constant names the chain's frames
     assert robot.link_masses.shape == (6,) and np.all(robot.link_masses > 0)
     assert robot.joint_limits.shape == (10, 2)
     assert np.all(robot.velocity_limits > 0) and np.all(robot.acceleration_limits > 0)

@@ -194,24 +194,31 @@ def test_bad_poles_reach_the_user():
         small_tasks(poles=(0.0, 2.0))
 
 
-def test_priority_tables_on_disk():
-    table2 = load_priority_table(data_path("table2_priorities.csv"))
-    assert table2["navigation"] == {
+# Table 2 of the thesis, as printed
+TABLE2 = {
+    "navigation": {
         "obstacle": 1,
         "joint_position_limits": 2,
         "joint_velocity_limits": 3,
         "arm_cog": 4,
         "platform_pose": 5,
         "ee_pose": 6,
-    }
-    assert table2["manipulation"] == {
+    },
+    "manipulation": {
         "obstacle": 1,
         "joint_position_limits": 2,
         "joint_velocity_limits": 3,
         "arm_cog": 6,
         "platform_pose": 5,
         "ee_pose": 4,
-    }
+    },
+}
+
+
+def test_priority_tables_on_disk():
+    table2 = load_priority_table(data_path("table2_priorities.csv"))
+    assert table2["navigation"] == TABLE2["navigation"]
+    assert table2["manipulation"] == TABLE2["manipulation"]
     table3 = load_priority_table(data_path("table3_priorities.csv"))
     assert table3["simulation_1"] == {
         "obstacle": 1,
@@ -392,24 +399,8 @@ def test_uam_mission_switches_once(mission):
     k = events[0].step
     before = {n: result.priorities[n][k - 1] for n in result.task_names}
     after = {n: result.priorities[n][k] for n in result.task_names}
-    assert before == {
-        "obstacle": 1,
-        "joint_position_limits": 2,
-        "joint_velocity_limits": 3,
-        "arm_cog": 4,
-        "platform_pose": 5,
-        "ee_pose": 6,
-        "acceleration": 7,
-    }
-    assert after == {
-        "obstacle": 1,
-        "joint_position_limits": 2,
-        "joint_velocity_limits": 3,
-        "arm_cog": 6,
-        "platform_pose": 5,
-        "ee_pose": 4,
-        "acceleration": 7,
-    }
+    assert before == {**TABLE2["navigation"], "acceleration": 7}
+    assert after == {**TABLE2["manipulation"], "acceleration": 7}
     distance = np.linalg.norm(
         result.value("ee_pose", "value")[:, :3] - scenario.info["ee_target"], axis=1
     )
