@@ -302,6 +302,17 @@ def test_bad_input_names_the_task():
         )  # the fingertip at pitch 90 deg
 
 
+def test_per_row_poles_on_either_pole_and_one_hint_per_error():
+    state = State(ARM, [0.3, 0.5, 0.5, 0.5])
+    for poles in ((2.0, [3.0, 4.0]), ([3.0, 4.0], 2.0)):
+        task = PoseTracking(position=[1.2, 0.8], axes=(0, 1), poles=poles)
+        np.testing.assert_array_equal(task.gains(2)[0], [5.0, 6.0])
+        assert task.build(state).rows == 2
+    with pytest.raises(TaskError, match="not positive") as info:
+        PointObstacleAvoidance([1.0, 0.0], 0.4, poles=(0.0, 1.0), name="pole")
+    assert str(info.value).count(" -> ") == 1 and "'pole'" in str(info.value)
+
+
 def test_limits_rows_velocity_rule_and_acceleration_box():
     limits = JointPositionLimits([-1, -np.inf, 0], [1, 2, np.inf], poles=(2, 3))
     state = State(PlanarArm([1, 1, 1]), [0.9, 1.9, 0.1], [0.5, 0.5, -0.5])

@@ -106,8 +106,9 @@ def gains(
         ) from exc
     try:
         k_d, k_p = gains_from_poles(lambda_1, lambda_2)
-    except TaskError as exc:
-        raise TaskError(str(exc), task=name, hint="both poles must be positive") from exc
+    except TaskError as exc:  # the same error, naming the task, with its own hint once
+        message = str(exc).removesuffix(f" -> {exc.hint}") if exc.hint else str(exc)
+        raise TaskError(message, task=name, hint=exc.hint) from exc
     k_d = np.diag(k_d) if np.ndim(k_d) == 2 else np.asarray(k_d, dtype=float)
     k_p = np.diag(k_p) if np.ndim(k_p) == 2 else np.asarray(k_p, dtype=float)
     try:
@@ -182,11 +183,11 @@ class RobotTask:
         self.name = name
         self.poles = poles
         if poles is not None:  # fail here, at construction, on bad poles
-            try:
-                first = poles[0]
-            except (TypeError, IndexError, KeyError):
-                first = None
-            gains(poles, max(np.size(first), 1), name=name)
+            try:  # either pole may be the one given per row
+                rows = max((np.size(pole) for pole in poles), default=1)
+            except (TypeError, ValueError):
+                rows = 1  # not a pair of poles: gains() says so
+            gains(poles, max(rows, 1), name=name)
         self.columns = columns
         self.weight = weight
         self.jdot = jdot
