@@ -16,7 +16,7 @@ class LexError(Exception):
     Parameters
     ----------
     message
-        What went wrong.
+        What went wrong (kept as :attr:`message`, without the task, level and hint).
     task
         Name of the task concerned, if any.
     level
@@ -36,6 +36,7 @@ class LexError(Exception):
         hint: str | None = None,
         problem: Any = None,
     ) -> None:
+        self.message = message
         self.task = task
         self.level = level
         self.hint = hint

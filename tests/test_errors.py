@@ -28,3 +28,11 @@ def test_hierarchy_lets_callers_catch_broadly():
     assert err.status == "MaxIterations" and "priority level 3" in str(err)
     with pytest.raises(LexError):
         raise InfeasibleError("no point")
+
+
+def test_an_error_keeps_its_message_apart_from_where_and_what_to_do():
+    from lexsdp_teach.errors import TaskError
+
+    exc = TaskError("J has 3 columns, the stack 2", task="reach", level=2, hint="fix J")
+    assert exc.message == "J has 3 columns, the stack 2"
+    assert str(exc) == "task 'reach', priority level 2: J has 3 columns, the stack 2 -> fix J"

@@ -385,7 +385,7 @@ def _solve_level(
         try:
             z, status, raw = _normalise(solver(problem))
         except SolverError as exc:
-            attempts.append(f"{name}: {str(exc).split(' -> ')[0]}")
+            attempts.append(f"{name}: {exc.message}")
             continue
         if z is None or status in ("infeasible", "failed") or not np.all(np.isfinite(z)):
             attempts.append(f"{name}: {raw}, no usable point")

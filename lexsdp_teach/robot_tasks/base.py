@@ -107,8 +107,7 @@ def gains(
     try:
         k_d, k_p = gains_from_poles(lambda_1, lambda_2)
     except TaskError as exc:  # the same error, naming the task, with its own hint once
-        message = str(exc).removesuffix(f" -> {exc.hint}") if exc.hint else str(exc)
-        raise TaskError(message, task=name, hint=exc.hint) from exc
+        raise TaskError(exc.message, task=name, level=exc.level, hint=exc.hint) from exc
     k_d = np.diag(k_d) if np.ndim(k_d) == 2 else np.asarray(k_d, dtype=float)
     k_p = np.diag(k_p) if np.ndim(k_p) == 2 else np.asarray(k_p, dtype=float)
     try:
