@@ -84,6 +84,10 @@ def found_by_property_search() -> dict[str, tuple[list[Task], tuple | None]]:
     * ``two holds together``: rows parallel to 3e-7 whose optimum lies 1e9 away, beyond two
       upper bounds that every solver held active; letting either go alone moves it outwards,
       only both together go inwards (the point cost 0.31 where 0 is reached);
+    * ``wedge apex``: two inequality rows parallel to 2e-6 met at the apex of their wedge
+      (2.8e5 away), then a contradictory pair along which SDPA drifts to 1e10; its polish took
+      the drifted point, not the one nearest to the apex, and the final x broke level 1 (cost
+      30.3 instead of 0);
     * ``drifting SDP``: a contradictory pair of inequalities leaves a line free; SDPA wanders
       1e10 along it, and a hard row of the level above, far from that point, was left out of
       the level below.
@@ -196,8 +200,24 @@ def found_by_property_search() -> dict[str, tuple[list[Task], tuple | None]]:
         Task.equality("eq2.0", parallel[1:], [0.2994721207963002], priority=2),
     ]
     half_box = (np.full(4, -1e30), np.array([2.0, 1e12, 2.0, 1e12]))
+    wedge = [
+        Task.inequality(
+            "in1.0",
+            [[-0.60158422, 0.0191885], [-0.60158318, 0.01918904]],
+            [-1.08568354, -1.24426494],
+            priority=1,
+        ),
+        Task.inequality(
+            "in2.0",
+            [[-0.34288111, 0.69100262], [0.34288111, -0.69100262]],
+            [-1.0, -1.0],
+            priority=2,
+        ),
+        Task.equality("eq3.0", [[-0.43131894, 1.21450443]], [-0.78957622], priority=3),
+    ]
     return {
         "far optimum": (far, None),
+        "wedge apex": (wedge, None),
         "two holds together": (together, half_box),
         "soft boundary": (boundary, box),
         "drifting SDP": (drifting, None),

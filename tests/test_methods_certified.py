@@ -283,32 +283,3 @@ def test_an_uncertified_point_is_reported_with_polish_off():
 
 def test_errors_are_the_packages_own():
     assert issubclass(SolverError, LexError)
-
-
-@pytest.mark.xfail(
-    strict=True,
-    reason="known defect: the shortcut solves a wedge of nearly parallel inequality rows at its "
-    "apex (2.8e5 away), not at its nearest optimum; SDPA then drifts 1e10 along the line a "
-    "contradictory pair leaves free, and the levels above are lost",
-)
-def test_a_wedge_of_nearly_parallel_rows_hands_down_its_nearest_optimum():
-    tasks = [
-        Task.inequality(
-            "in1.0",
-            [[-0.60158422, 0.0191885], [-0.60158318, 0.01918904]],
-            [-1.08568354, -1.24426494],
-            priority=1,
-        ),
-        Task.inequality(
-            "in2.0",
-            [[-0.34288111, 0.69100262], [0.34288111, -0.69100262]],
-            [-1.0, -1.0],
-            priority=2,
-        ),
-        Task.equality("eq3.0", [[-0.43131894, 1.21450443]], [-0.78957622], priority=3),
-    ]
-    if not available_backends()["sdpa"]:
-        pytest.skip("SDPA is not installed")
-    reference = cvxpy_cascade_costs(tasks, None)
-    sol = solve(tasks, method="lexsdp", backend="sdpa")
-    assert_lexicographic(sol.costs, reference)

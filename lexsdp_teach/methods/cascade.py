@@ -199,21 +199,25 @@ def _kkt_point(
         b_bar = np.concatenate([problem.b, rho * problem.d[violated]])
         G = np.vstack([problem.C[boundary], problem.C_hard[hard], problem.E_lock])
         h = np.concatenate([problem.d[boundary], problem.d_hard[hard], problem.g_lock])
-        # First the point of the face nearest to the solver's point; if the solver drifted
-        # along directions the level leaves free (an SDP solver may wander 1e10 along them,
-        # and lower levels then lose precision), the one nearest to where the levels above
-        # left x (z = 0) instead.
+        # First the point of the face nearest to where the levels above left x (z = 0): where
+        # the level's optimum is not unique, the least motion, whatever the solver drifted
+        # along (an SDP solver may wander 1e10 along free directions, and lower levels then
+        # lose precision); then the one nearest to the solver's point, unless it drifted.
         free = ~violated & ~boundary
         starts = (
-            (np.zeros_like(z),) if not z.any() or _wandered(problem, z) else (z, np.zeros_like(z))
+            (np.zeros_like(z),) if not z.any() or _wandered(problem, z) else (np.zeros_like(z), z)
         )
         grown = False
         for start in starts:
             z_new, consistent = constrained_lstsq(A_bar, b_bar, G, h, start)
             if not consistent:
                 return None
-            if grow:
+            if grow or start is not z:
+                # the point nearest to z = 0 knows nothing of the hard rows the solver's point
+                # kept clear of, nor does the shortcut's: hold the ones it breaks, and again
                 over = free & (problem.C @ z_new - problem.d > active_tol * scale)
+                if not grow:
+                    over[:] = False
                 over_h = ~hard & (problem.C_hard @ z_new - problem.d_hard > active_tol * scale_h)
                 if over.any() or over_h.any():
                     boundary |= over
