@@ -88,6 +88,9 @@ def found_by_property_search() -> dict[str, tuple[list[Task], tuple | None]]:
       (2.8e5 away), then a contradictory pair along which SDPA drifts to 1e10; its polish took
       the drifted point, not the one nearest to the apex, and the final x broke level 1 (cost
       30.3 instead of 0);
+    * ``two wedges``: the same at two levels; the shortcut met level 1 at its apex, 3e5 away,
+      though the wedge reaches to within 0.25 of the origin, and SDPA then broke level 1 (cost
+      21.8 instead of 0);
     * ``drifting SDP``: a contradictory pair of inequalities leaves a line free; SDPA wanders
       1e10 along it, and a hard row of the level above, far from that point, was left out of
       the level below.
@@ -215,8 +218,47 @@ def found_by_property_search() -> dict[str, tuple[list[Task], tuple | None]]:
         ),
         Task.equality("eq3.0", [[-0.43131894, 1.21450443]], [-0.78957622], priority=3),
     ]
+    two_wedges = [
+        Task.inequality(
+            "in1.0",
+            [
+                [-2.5556650313141818, 0.41809884672577885, -0.5677696061279298],
+                [-2.5556617083146653, 0.4180990725123921, -0.5677699587587242],
+            ],
+            [-0.2812874181513504, -0.6680463461089501],
+            priority=1,
+        ),
+        Task.inequality(
+            "in2.0",
+            [
+                [-1.0551505512051214, -0.39080097723465473, 0.48194538850678587],
+                [1.0551505512051214, 0.39080097723465473, -0.48194538850678587],
+            ],
+            [-1.0, -1.0],
+            priority=2,
+        ),
+        Task.inequality(
+            "in2.1",
+            [
+                [-0.19980212906658, 0.024259565076664623, 1.545820851212812],
+                [-0.19980239868690733, 0.024259321517985544, 1.5458218535264132],
+            ],
+            [-0.8864599431605871, -0.291720232439864],
+            priority=2,
+        ),
+        Task.equality(
+            "eq3.0",
+            [
+                [0.8825389674564839, 0.5803500161908991, 0.09151670328235219],
+                [0.6701043548284794, -2.8281623068437627, 1.02130681750008],
+            ],
+            [-0.9596447598081417, -1.6686198426559695],
+            priority=3,
+        ),
+    ]
     return {
         "far optimum": (far, None),
+        "two wedges": (two_wedges, None),
         "wedge apex": (wedge, None),
         "two holds together": (together, half_box),
         "soft boundary": (boundary, box),
@@ -375,6 +417,10 @@ def cvxpy_cascade_costs(
         if problem.status != cp.OPTIMAL or x.value is None:
             raise ReferenceFailed(f"the reference cascade failed at priority {p}")
         xs = np.asarray(x.value, dtype=float)
+        if Q.shape[1] and np.max(np.abs(Q.T @ (xs - x_prev))) > 1e-7:
+            # a point far out (1e11 where a bound of 1e12 was left out) keeps the rows above
+            # only to the solver's relative tolerance: not to the 1e-6 the costs are compared to
+            raise ReferenceFailed(f"the reference cascade lost the levels above at priority {p}")
         res_in = C @ xs - d
         viol = live & (res_in > tol * np.maximum(1.0, np.linalg.norm(C, axis=1)))
         keep = live & ~viol

@@ -85,6 +85,11 @@ def reference_costs(tasks, bounds):
 @pytest.mark.parametrize("name", list(found_by_property_search()))
 def test_stacks_once_answered_wrongly(name):
     tasks, bounds = found_by_property_search()[name]
+    if name == "two holds together":  # its optimum lies 1e9 away: an honest error, naming it
+        for method, backend in CONFIGS + SLOW:
+            with pytest.raises(SolverError, match="priority level 1"):
+                solve(tasks, method=method, backend=backend, bounds=bounds)
+        return
     reference = cvxpy_cascade_costs(tasks, bounds)
     answered = 0
     for method, backend in CONFIGS + SLOW:
@@ -96,10 +101,6 @@ def test_stacks_once_answered_wrongly(name):
             answered += 1
             assert_lexicographic(sol.costs, reference)
             assert all(lv.certificate is None or lv.certificate.ok for lv in sol.levels)
-    if name == "two holds together":  # its optimum lies 1e9 away: an honest error, naming it
-        with pytest.raises(SolverError, match="priority level 1"):
-            solve(tasks, bounds=bounds)
-        return
     assert answered >= len(CONFIGS)  # the default path among them
     assert_lexicographic(solve(tasks, bounds=bounds).costs, reference)
 

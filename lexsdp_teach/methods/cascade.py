@@ -229,6 +229,10 @@ def _kkt_point(
                 continue
             cert = certify_level(problem, z_new, guessed)
             if cert.ok and not (start is z and _wandered(problem, z_new)):
+                if _wandered(problem, z_new, NEARER_RATIO):
+                    return _nearer_optimum(
+                        problem, (z_new, cert), violated, boundary, hard, active_tol, guessed
+                    )
                 return z_new, cert
             if cert.ok:  # optimal, but far along free directions: the nearer one instead
                 continue
@@ -345,8 +349,69 @@ def _shortcut(problem: LevelProblem) -> tuple[Polished | None, str]:
     return Polished(*found), "active set of the unconstrained optimum, certified"
 
 
-def _wandered(problem: LevelProblem, z: np.ndarray) -> bool:
-    r"""True if ``z`` is a million times beyond the level's own distances.
+NEARER_RATIO = 1e3
+"""A certified point this many times beyond the level's own distances (see :func:`_wandered`)
+is checked for a nearer optimum (:func:`_nearer_optimum`)."""
+
+NEARER_TRIES = 20
+"""At most this many held rows are tried by :func:`_nearer_optimum`."""
+
+
+def _nearer_optimum(
+    problem: LevelProblem,
+    found: tuple[np.ndarray, Certificate],
+    violated: np.ndarray,
+    boundary: np.ndarray,
+    hard: np.ndarray,
+    active_tol: float,
+    guessed: bool,
+) -> tuple[np.ndarray, Certificate]:
+    r"""Let go of held rows the optimum does not need, one at a time, while it comes nearer.
+
+    Two nearly parallel inequality rows violated at :math:`z = 0` and met together meet at the
+    apex of their wedge, an optimum that may lie :math:`10^5` away while the wedge reaches to
+    within 1 of the origin; a level below then starts from there (and an SDP solver drifts
+    further). The level's rows met exactly at the point ``found`` are held on their boundary
+    instead of counted in the cost; then for each held row (own rows, then hard rows) the face
+    without it is solved from :math:`z = 0`, and a point at most half as far that passes the
+    certificate replaces the one found. Where the optimum is unique nothing changes.
+    """
+    z, cert = found
+    rho = np.sqrt(problem.slack_weight)
+    scale = _row_scale(problem.C, problem.d, problem.x0)
+    met = violated & (np.abs(problem.C @ z - problem.d) <= active_tol * scale)
+    violated, boundary, hard = violated & ~met, boundary | met, hard.copy()
+    A_bar = np.vstack([problem.A, rho * problem.C[violated]])
+    b_bar = np.concatenate([problem.b, rho * problem.d[violated]])
+    scale_h = _row_scale(problem.C_hard, problem.d_hard, problem.x0)
+    held = [("own", int(j)) for j in np.flatnonzero(boundary)]
+    held += [("hard", int(j)) for j in np.flatnonzero(hard)]
+    for kind, j in held[:NEARER_TRIES]:
+        own, kept = boundary.copy(), hard.copy()
+        (own if kind == "own" else kept)[j] = False
+        for _ in range(3):  # nearer the origin, hard rows the far point kept clear of: hold them
+            G = np.vstack([problem.C[own], problem.C_hard[kept], problem.E_lock])
+            h = np.concatenate([problem.d[own], problem.d_hard[kept], problem.g_lock])
+            z_new, consistent = constrained_lstsq(A_bar, b_bar, G, h, np.zeros_like(z))
+            broken = ~kept & (problem.C_hard @ z_new - problem.d_hard > active_tol * scale_h)
+            if not (consistent and broken.any()):
+                break
+            kept |= broken
+        free = ~violated & ~own
+        if not (
+            consistent
+            and np.linalg.norm(z_new) <= 0.5 * np.linalg.norm(z)
+            and not np.any(problem.C[free] @ z_new - problem.d[free] > active_tol * scale[free])
+        ):
+            continue
+        new_cert = certify_level(problem, z_new, guessed)
+        if new_cert.ok:
+            z, cert, boundary, hard = z_new, new_cert, own, kept
+    return z, cert
+
+
+def _wandered(problem: LevelProblem, z: np.ndarray, ratio: float = 1e6) -> bool:
+    r"""True if ``z`` is ``ratio`` (a million) times beyond the level's own distances.
 
     The distances are :math:`|b_i|/\|a_i\|` of the level's own rows and of the hard rows
     active at ``z``, and :math:`\|x_0\|`: a point beyond them comes from a solver that drifted
@@ -356,7 +421,7 @@ def _wandered(problem: LevelProblem, z: np.ndarray) -> bool:
     """
     scale = 1.0 + float(np.linalg.norm(problem.x0))
     size = float(np.linalg.norm(z))
-    if size <= 1e6 * scale:  # the common case, without looking at the rows
+    if size <= ratio * scale:  # the common case, without looking at the rows
         return False
     Ch, dh = problem.C_hard, problem.d_hard
     if Ch.shape[0]:
@@ -368,7 +433,7 @@ def _wandered(problem: LevelProblem, z: np.ndarray) -> bool:
             live = norms > 0
             if live.any():
                 scale = max(scale, float(np.max(np.abs(v[live]) / norms[live])))
-    return size > 1e6 * scale
+    return size > ratio * scale
 
 
 def _normalise(out) -> tuple:
