@@ -341,6 +341,15 @@ def solve(
 ) -> Solution:
     r"""Solve a prioritized task stack with one of the four methods of the course.
 
+    With ``lexqp`` and ``lexsdp`` every level's point is certified (feasibility and KKT
+    conditions, see :mod:`lexsdp_teach.certify`) before it is accepted; a level whose point
+    fails is solved again by another solver (``LevelResult.attempts`` says which), and
+    :class:`~lexsdp_teach.SolverError` names the level when none succeeds. The weighted QP's
+    point is checked against its hard rows (mended on its active set, or refused); its
+    certificate reports its optimality without enforcing it.
+    :class:`~lexsdp_teach.InfeasibleError` means the hard constraints themselves are empty
+    (the box, or the weighted QP's hard inequalities).
+
     Parameters
     ----------
     tasks
@@ -354,31 +363,27 @@ def solve(
     backend
         ``None`` (default for the method: ``"clarabel"``), ``"clarabel"``, ``"cvxpy"``,
         ``"sdpa"`` (``lexsdp`` only; extra ``[sdpa]``), ``"daqp"`` (``lexqp`` only, DAQP's
-        hierarchical solver, the fastest; extra ``[daqp]``); see :mod:`lexsdp_teach.backends`.
+        hierarchical solver, the fastest where levels need a solver; extra ``[daqp]``); see
+        :mod:`lexsdp_teach.backends`.
     bounds
         ``(lower, upper)``: a hard box :math:`l \le x \le u` respected at every level (the
         thesis's acceleration bounds); scalars or arrays of shape ``(n,)``, ``±inf`` for none.
     **options
-        ``ls``: ``sv_cutoff`` (absolute, default 1e-9), ``damping`` (default 0).
-        ``wqp``: ``weight_ratio`` (default 100), ``solver_options``.
-        ``lexqp``/``lexsdp``: ``slack_weight`` :math:`\rho` (default 1), ``tol`` (violation
-        above which a row is locked, default 1e-7), ``eliminate`` (null-space reduction of
-        locked equalities; default ``None``: chosen by :func:`choose_eliminate`, True below
-        50 unknowns or for dense stacks), ``polish`` (default True), ``keep_problems``
-        (store each :class:`~lexsdp_teach.problems.LevelProblem`), ``solver_options`` (dict
-        passed to the solver; unknown keys raise :class:`~lexsdp_teach.MethodError`),
-        ``shortcut`` (try each level's unconstrained least-squares optimum first and skip the
-        solver when it is certified; default True, except with ``backend="daqp"``, whose
-        point for every level is already there, and with ``polish=False``, which asks for the
-        solver's own points), and for ``lexsdp`` with Clarabel
-        ``single_cone`` (the whole :math:`F` in one PSD cone).
+        Options of the method:
 
-    Every level's point is certified (feasibility and KKT conditions, see
-    :mod:`lexsdp_teach.certify`) before it is accepted; a level whose point fails is solved
-    again by another solver (``LevelResult.attempts`` says which), and
-    :class:`~lexsdp_teach.SolverError` names the level when none succeeds.
-    :class:`~lexsdp_teach.InfeasibleError` means the hard constraints themselves are empty
-    (the box, or the weighted QP's hard inequalities).
+        * ``ls``: ``sv_cutoff`` (absolute, default 1e-9), ``damping`` (default 0);
+        * ``wqp``: ``weight_ratio`` (default 100), ``solver_options``;
+        * ``lexqp``/``lexsdp``: ``slack_weight`` :math:`\rho` (default 1), ``tol`` (violation
+          above which a row is locked, default 1e-7), ``eliminate`` (null-space reduction of
+          locked equalities; default ``None``: chosen by :func:`choose_eliminate`, True below
+          50 unknowns or for dense stacks), ``polish`` (default True), ``keep_problems``
+          (store each :class:`~lexsdp_teach.problems.LevelProblem`), ``solver_options`` (dict
+          passed to the solver; unknown keys raise :class:`~lexsdp_teach.MethodError`),
+          ``shortcut`` (try each level's unconstrained least-squares optimum first and skip the
+          solver when it is certified; default True, except with ``backend="daqp"``, whose
+          point for every level is already there, and with ``polish=False``, which asks for the
+          solver's own points), and for ``lexsdp`` with Clarabel ``single_cone`` (the whole
+          :math:`F` in one PSD cone).
 
     Returns
     -------

@@ -128,23 +128,26 @@ def dh_links(
 class DHChain(Robot):
     r"""A serial arm of revolute joints given by DH rows.
 
+    Frames are ``base``, ``link1``, ..., ``link<n>`` and, with a ``tool``, ``ee``.
+
     Parameters
     ----------
     rows : array_like, shape (n, 4)
         :math:`(\theta_{\text{offset}}, d, \alpha, a)` per joint; :math:`\theta = q + \theta_{
         \text{offset}}`.
     convention : {"standard", "modified"}
+        The DH reading of the rows.
     name : str
+        The robot's name.
     base : array_like, shape (4, 4), optional
         World pose of frame 0.
     tool : array_like, shape (4, 4), optional
         Fixed transform from the last DH frame to an extra end-effector frame ``"ee"``; without
         it the last DH frame is the end effector.
     frame_names : sequence of n str, optional
+        Names of the DH frames instead of ``link1`` ... ``link<n>``.
     joint_limits, velocity_limits, acceleration_limits
         As in :class:`~lexsdp_teach.robots.base.Robot`.
-
-    Frames are ``("base", "link1", ..., "link<n>"[, "ee"])``.
     """
 
     def __init__(

@@ -117,6 +117,8 @@ def _platform_chain() -> list[ChainLink]:
 class Kinton(Robot):
     r"""The 10-DoF Kinton aerial manipulator (platform x, y, z, yaw + 6-DoF arm).
 
+    Use :meth:`from_data` to build it from ``data/kinton.json``.
+
     Parameters
     ----------
     dh_rows : array_like, shape (6, 4)
@@ -136,8 +138,7 @@ class Kinton(Robot):
     joint_limits, velocity_limits, acceleration_limits
         As in :class:`~lexsdp_teach.robots.base.Robot`, shapes (10, 2), (10,), (10,).
     name : str
-
-    Use :meth:`from_data` to build it from ``data/kinton.json``.
+        The robot's name.
     """
 
     def __init__(

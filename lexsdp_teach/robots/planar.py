@@ -112,17 +112,18 @@ def load_planar4_scenario(path: str | PathLike | None = None) -> dict:
 class PlanarArm(DHChain):
     r"""n-link planar revolute arm (standard DH, :math:`d = \alpha = \theta_{\text{offset}} = 0`).
 
+    Frames are ``base``, ``link1``, ..., ``link<n>``; frame :math:`i` is at the distal end of
+    link :math:`i`, the last one is the end effector. The end-effector absolute angle is
+    :math:`\varphi = \sum_i q_i`.
+
     Parameters
     ----------
     lengths : sequence of float
         Link lengths :math:`a_1, \dots, a_n` (positive).
     name : str
+        The robot's name.
     joint_limits : array_like, shape (n, 2), optional
         In radians; ``±inf`` where unlimited.
-
-    Frames are ``("base", "link1", ..., "link<n>")``; frame :math:`i` is at the distal end of
-    link :math:`i`, the last one is the end effector. The end-effector absolute angle is
-    :math:`\varphi = \sum_i q_i`.
     """
 
     def __init__(
