@@ -6,9 +6,13 @@ Run from the repository root::
 
 Runs, each ``--repeat`` times (the fastest repetition is kept):
 
-* the UAM mission (``lexsdp_teach.scenarios.uam_mission()``, 557 steps) with the DAQP backend
+* the UAM mission (``lexsdp_teach.scenarios.uam_mission()``, 628 steps) with the DAQP backend
   and with the default Clarabel backend;
 * the two 4-link simulations of Appendix B (``planar4_scenario(1)``, ``(2)``, 360 steps).
+
+Each run also counts what answered its steps (``steps_by_path``): the kept stack's warm start
+(the previous step's active set, certified in one pass), DAQP's point certified in one pass,
+or the level-by-level cascade.
 
 The two UAM runs follow the same path (to about 1e-11 in :math:`q`) and end at the same step.
 Before every level was certified they did not: on the mission's damped last level
@@ -51,6 +55,7 @@ from pathlib import Path  # noqa: E402
 
 import numpy as np  # noqa: E402
 
+from lexsdp_teach import Stack  # noqa: E402
 from lexsdp_teach.scenarios import planar4_scenario, uam_mission  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
@@ -77,17 +82,38 @@ def reference_workload() -> float:
     return best
 
 
+def _how_solved(sol) -> str:
+    """``"warm start"``, ``"one pass"`` (DAQP's point) or ``"cascade"``: what answered a step."""
+    attempts = " ".join(a for lv in sol.levels for a in lv.attempts)
+    if "previous step's active set" in attempts:
+        return "warm start"
+    return "one pass" if sol.info.get("one_pass") else "cascade"
+
+
 def measure(make, options: dict, repeat: int) -> dict:
     """The fastest of ``repeat`` runs, with its layer times and a reference timed around it."""
     best = None
+    solve = Stack.solve
     for _ in range(repeat):
         scenario = make()
+        counts: dict[str, int] = {}
+
+        def counted(self, *args, counts=counts, **kwargs):
+            sol = solve(self, *args, **kwargs)
+            how = _how_solved(sol)
+            counts[how] = counts.get(how, 0) + 1
+            return sol
+
         before = reference_workload()
-        result = scenario.run(method="lexqp", progress=False, **options)
+        Stack.solve = counted
+        try:
+            result = scenario.run(method="lexqp", progress=False, **options)
+        finally:
+            Stack.solve = solve
         reference = 0.5 * (before + reference_workload())
         if best is None or result.wall_time < best[0].wall_time:
-            best = (result, reference)
-    result, reference = best
+            best = (result, reference, counts)
+    result, reference, counts = best
     layers = {k: float(v.sum()) for k, v in result.timings.items()}
     steps = result.steps
     return {
@@ -102,6 +128,7 @@ def measure(make, options: dict, repeat: int) -> dict:
         "wall_over_reference": result.wall_time / reference,
         "backend": result.backend,
         "end_t": float(result.t[-1]),
+        "steps_by_path": counts,
     }
 
 
@@ -129,7 +156,8 @@ def main() -> None:
         print(
             f"{name:22s} {r['steps']:5d} {r['wall_s']:7.2f} {r['solve_call_s']:8.2f} "
             f"{s['tasks']:6.0%} {s['solve']:6.0%} {s['kinematics']:6.0%} {s['record']:6.0%} "
-            f"{r['robot_side_ms_per_step']:13.3f} {r['wall_over_reference']:6.1f}"
+            f"{r['robot_side_ms_per_step']:13.3f} {r['wall_over_reference']:6.1f}  "
+            + ", ".join(f"{k} {v}" for k, v in sorted(r["steps_by_path"].items()))
         )
     out = {
         "date": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"),

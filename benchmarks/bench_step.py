@@ -179,6 +179,30 @@ CONFIGS = [
     ("lexqp daqp (backend call only)", None, "lexqp", "daqp", {"hook": True}, True),
     ("lexqp daqp kept Stack", _kept("lexqp", "daqp"), "lexqp", "daqp", {"kept": True}, True),
     (
+        "lexqp daqp kept Stack, warm_start=False",
+        _kept("lexqp", "daqp", warm_start=False),
+        "lexqp",
+        "daqp",
+        {"kept": True, "warm_start": False},
+        True,
+    ),
+    (
+        "lexqp clarabel kept Stack, warm_start=False",
+        _kept("lexqp", "clarabel", warm_start=False),
+        "lexqp",
+        "clarabel",
+        {"kept": True, "warm_start": False},
+        True,
+    ),
+    (
+        "lexsdp clarabel kept Stack, warm_start=False",
+        _kept("lexsdp", "clarabel", warm_start=False),
+        "lexsdp",
+        "clarabel",
+        {"kept": True, "warm_start": False},
+        True,
+    ),
+    (
         "lexqp clarabel kept Stack",
         _kept("lexqp", "clarabel"),
         "lexqp",
@@ -463,12 +487,22 @@ def targets(rows: list[dict]) -> dict:
             return new / old if old and new else None
 
         qp, sdp = get("lexqp clarabel kept Stack"), get("lexsdp clarabel kept Stack")
+        qp_cold = get("lexqp clarabel kept Stack, warm_start=False")
+        sdp_cold = get("lexsdp clarabel kept Stack, warm_start=False")
         out[stack] = {
             "daqp_kept_over_raw_daqp": get("lexqp daqp kept Stack", "ratio_to_raw_daqp"),
             "daqp_kept_over_daqp_reference": get("lexqp daqp kept Stack", "ratio"),
             "lexqp_clarabel_kept_ms": qp,
             "lexsdp_clarabel_kept_ms": sdp,
             "lexsdp_over_lexqp_clarabel": sdp / qp if qp and sdp else None,
+            "daqp_kept_cold_over_raw_daqp": get(
+                "lexqp daqp kept Stack, warm_start=False", "ratio_to_raw_daqp"
+            ),
+            "lexqp_clarabel_kept_cold_ms": qp_cold,
+            "lexsdp_clarabel_kept_cold_ms": sdp_cold,
+            "lexsdp_over_lexqp_clarabel_cold": (
+                sdp_cold / qp_cold if qp_cold and sdp_cold else None
+            ),
             "default_lexsdp_ms": get("lexsdp clarabel"),
             "default_lexqp_over_before_certification": over_before("lexqp clarabel"),
             "default_lexsdp_over_before_certification": over_before("lexsdp clarabel"),
@@ -568,6 +602,8 @@ def main(argv=None) -> int:
             f"  lexqp clarabel {t['lexqp_clarabel_kept_ms'] or nan:7.2f} ms"
             f"  lexsdp/lexqp {t['lexsdp_over_lexqp_clarabel'] or nan:5.2f}"
             f"  default lexsdp {t['default_lexsdp_ms'] or nan:8.2f} ms"
+            f"  (warm_start=False: daqp kept / raw {t['daqp_kept_cold_over_raw_daqp'] or nan:6.2f},"
+            f" lexqp clarabel {t['lexqp_clarabel_kept_cold_ms'] or nan:7.2f} ms)"
             f"  default / before certification: lexqp "
             f"{t['default_lexqp_over_before_certification'] or nan:5.2f}, lexsdp "
             f"{t['default_lexsdp_over_before_certification'] or nan:5.2f}"

@@ -15,6 +15,7 @@ from numpy.typing import ArrayLike
 from .backends import BackendResult, available_backends, default_backend, get_backend
 from .certify import FEAS_RTOL, certify_level
 from .errors import InfeasibleError, MethodError, SolverError, StackError, TaskError
+from .hierarchy import active_set_of, active_set_point, certify_hierarchy
 from .lmi import build_level_sdp
 from .methods.cascade import LOCK_TOL, LevelSolver, polish_level, run_cascade
 from .methods.lexqp import build_level_qp
@@ -106,7 +107,9 @@ def _cascade(
     solver_options=None,
     single_cone=None,
     shortcut=None,
+    one_pass=True,
 ) -> Solution:
+    t_start = time.perf_counter()
     _check_positive("slack_weight", slack_weight)
     _check_positive("tol", tol, zero_ok=True)
     if solver_options is not None and not isinstance(solver_options, dict):
@@ -120,6 +123,28 @@ def _cascade(
             levels, n, bounds, slack_weight=slack_weight, solver_options=solver_options
         )
         solvers = [("daqp (hierarchy)", _at_point(hierarchy.x))] if hierarchy.ok else []
+        if hierarchy.ok and one_pass and polish and not keep_problems:
+            sol = _one_pass(
+                levels,
+                n,
+                bounds,
+                hierarchy.x,
+                method,
+                backend,
+                slack_weight,
+                tol,
+                f"daqp (hierarchy): {hierarchy.raw_status}",
+                t_start,
+            )
+            if sol is not None:
+                sol.info.update(
+                    hierarchy.info,
+                    exitflag=hierarchy.flag,
+                    daqp_status=hierarchy.raw_status,
+                    eliminate=eliminate,
+                    fallback_levels=[],
+                )
+                return sol
     else:
         solvers = [
             (f"{backend} ({method})", _level_solver(backend, method, solver_options, single_cone))
@@ -154,6 +179,102 @@ def _cascade(
         and not lv.attempts[-1].startswith(first)
     ]
     sol.info["fallback_levels"] = retried
+    return sol
+
+
+ACTIVE_SET_TRIES = 3
+"""Candidates a one-pass solve tries: the point of the active set given, then, while the
+point leaves the box or meets rows the set missed, the point of the active set read off it."""
+
+
+def _one_pass(
+    levels, n, bounds, x, method, backend, slack_weight, tol, source, t_start, active=None
+) -> Solution | None:
+    r"""The stack solved without the cascade, if a point for every level certifies in one pass.
+
+    ``x`` (a hierarchical solver's point) is checked by
+    :func:`~lexsdp_teach.hierarchy.certify_hierarchy`; if it is not exact to round-off, the
+    point of its own active set (:func:`~lexsdp_teach.hierarchy.active_set_point`) is. With
+    ``x`` None, the point of ``active`` (the previous step's) is. Where the certificate finds
+    a hold to let go, the set without it is tried next; where the point leaves the box or
+    reaches rows the active set missed, the active set read off it (up to
+    :data:`ACTIVE_SET_TRIES` points: a few steps of a primal active-set method). None when
+    nothing certifies: the cascade decides.
+    """
+    options = {"slack_weight": slack_weight, "tol": tol}
+    if x is not None:
+        attempt = f"{source}, certified in one pass"
+        cert = certify_hierarchy(levels, n, bounds, x, attempt=attempt, **options)
+        if cert.ok:
+            return _solution_of(cert, x, method, backend, t_start)
+        active = active_set_of(levels, bounds, x, tol)
+    attempt = (
+        f"{source}, polished on its active set and certified in one pass"
+        if x is not None
+        else f"{source}, solved and certified in one pass"
+    )
+    for _ in range(ACTIVE_SET_TRIES if active is not None else 0):
+        point = active_set_point(levels, n, bounds, active, slack_weight)
+        cert = certify_hierarchy(
+            levels,
+            n,
+            bounds,
+            point,
+            guessed=True,
+            attempt=attempt,
+            status="solved" if x is not None else "analytic",
+            **options,
+        )
+        if cert.ok:
+            return _solution_of(cert, point, method, backend, t_start)
+        if not np.all(np.isfinite(point)):
+            return None
+        found = (
+            _without_hold(active, cert.release)
+            if cert.release is not None
+            else active_set_of(levels, bounds, point, tol)
+        )
+        if _same_active_set(found, active):
+            return None
+        active = found
+    return None
+
+
+def _without_hold(active, hold: tuple):
+    """``active`` less one hold (a :attr:`~lexsdp_teach.hierarchy.HierarchyCertificate.release`)."""
+    upper, lower = active.upper.copy(), active.lower.copy()
+    held = list(active.held)
+    if hold[0] == "upper":
+        upper[hold[1]] = False
+    elif hold[0] == "lower":
+        lower[hold[1]] = False
+    else:
+        held[hold[1]] = held[hold[1]].copy()
+        held[hold[1]][hold[2]] = False
+    return active._replace(upper=upper, lower=lower, held=tuple(held))
+
+
+def _same_active_set(a, b) -> bool:
+    return all(
+        np.array_equal(u, v)
+        for u, v in zip(
+            (a.upper, a.lower, *a.violated, *a.held),
+            (b.upper, b.lower, *b.violated, *b.held),
+            strict=True,
+        )
+    )
+
+
+def _solution_of(cert, x, method, backend, t_start) -> Solution:
+    sol = Solution(
+        x=x,
+        levels=cert.results,
+        method=method,
+        backend=backend,
+        solve_time=time.perf_counter() - t_start,
+    )
+    sol.info["one_pass"] = True
+    sol.info["active_set"] = cert.active
     return sol
 
 
@@ -414,12 +535,26 @@ class Stack:
     * ``stack.update(name, J=..., rhs=...)`` then ``stack.solve()``: new arrays for named tasks,
       checked only for shape and finiteness.
 
+    **Warm start** (``warm_start=True``, ``method="lexqp"`` or ``"lexsdp"``): a
+    control step's active set — which inequality rows are violated, which rows and bounds are
+    held on their boundary — is most often the previous step's. The kept stack first solves
+    the new numbers on that active set (:func:`~lexsdp_teach.hierarchy.active_set_point`, a
+    least squares per level, no solver) and checks the point for every level in one pass
+    (:func:`~lexsdp_teach.hierarchy.certify_hierarchy`, the conditions of the cascade's
+    certificate); it is taken only when certified and when the stack leaves no direction free
+    (so the point is *the* optimum, the one the cascade would return), with status
+    ``"analytic"``. Otherwise the step runs as in :func:`solve` (DAQP's point checked in one
+    pass, or the cascade). Like the shortcut of :func:`solve`, it is exact, not an
+    approximation; ``warm_start=False`` calls the backend at every step.
+
     Parameters
     ----------
     tasks
         The stack, or None to give it at the first :meth:`solve`.
     method, backend, bounds, **options
         As for :func:`solve`; ``bounds`` may be changed per step with ``solve(bounds=...)``.
+    warm_start
+        Start each step from the previous step's active set (see above); default True.
 
     Examples
     --------
@@ -436,8 +571,10 @@ class Stack:
         method: str = "lexqp",
         backend: str | None = None,
         bounds: tuple[ArrayLike, ArrayLike] | None = None,
+        warm_start: bool = True,
         **options: Any,
     ) -> None:
+        self.warm_start = bool(warm_start)
         if method not in METHODS:
             raise MethodError(f"unknown method {method!r}", hint=f"choose one of {list(METHODS)}")
         handler = _DISPATCH[method]
@@ -459,6 +596,7 @@ class Stack:
         self._key: tuple | None = None
         self._plans: OrderedDict = OrderedDict()
         self._ready: list[Level] | None = None  # levels just grouped for these tasks
+        self._warm: tuple | None = None  # (structure, active set) of the last certified step
         if tasks is not None:
             self._take(_task_list(tasks))
 
@@ -529,8 +667,51 @@ class Stack:
             self._bounds = check_bounds(bounds, self._n)
         levels = self._ready or self._plans[self._key].levels(self._tasks)
         self._ready = None
-        return self._handler(
+        warm = self._warm_startable()
+        if warm and self._warm is not None and self._warm[0] == self._key:
+            t_start = time.perf_counter()
+            sol = _one_pass(
+                levels,
+                self._n,
+                self._bounds,
+                None,
+                self.method,
+                self.backend,
+                self.options.get("slack_weight", 1.0),
+                self.options.get("tol", LOCK_TOL),
+                "the previous step's active set",
+                t_start,
+                active=self._warm[1],
+            )
+            if sol is not None and sol.levels[-1].dof_after == 0:
+                self._warm = (self._key, sol.info["active_set"])
+                return sol
+        sol = self._handler(
             levels, self._n, self._bounds, self.method, self.backend, **self.options
+        )
+        if warm:
+            active = sol.info.get("active_set")
+            if active is None:
+                tol = self.options.get("tol", LOCK_TOL)
+                active = active_set_of(levels, self._bounds, sol.x, tol)
+            self._warm = (self._key, active)
+        return sol
+
+    def _warm_startable(self) -> bool:
+        """Whether a step may start from the previous step's active set.
+
+        The strict hierarchies only (lexqp and lexsdp have the same optimum), and only where
+        their exact shortcuts are on: not with ``polish=False`` (the solver's own point is
+        asked for), ``shortcut=False``, ``one_pass=False`` or ``keep_problems=True``.
+        """
+        o = self.options
+        return (
+            self.warm_start
+            and self.method in ("lexqp", "lexsdp")
+            and o.get("polish", True)
+            and o.get("shortcut", True) is not False
+            and o.get("one_pass", True)
+            and not o.get("keep_problems", False)
         )
 
 

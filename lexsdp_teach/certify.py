@@ -48,7 +48,9 @@ r"""A hard row :math:`c^\top z \le d` holds if :math:`c^\top z - d \le` ``FEAS_R
 STAT_RTOL = 1e-7
 r"""The KKT residual must be below ``STAT_RTOL`` times the size of the gradient's terms,
 :math:`2\|A\|_F(\|A\|_F s + \|b\|) + 2\rho\|C\|_F(\|C\|_F s + \|d\|)`,
-:math:`s = \|z\| + \|x_0\|`. A point off the optimum by :math:`\delta` has a residual of
+:math:`s = \|z\| + \|x_0\|`, with :math:`C, d` the inequality rows violated or on their
+boundary (a row that holds strictly is no term of the cost, however large it is). A point
+off the optimum by :math:`\delta` has a residual of
 about :math:`\|A^\top A\|\,\delta`; polished points reach 1e-14,
 interior-point points 1e-9 to 1e-11 (QP) and 1e-5 (SDP, the square root of its tolerance)."""
 COST_RTOL = 1e-9
@@ -431,13 +433,18 @@ def certify_level(problem: LevelProblem, z: np.ndarray, guessed: bool = False) -
     Az, Cz = problem.A @ z, problem.C @ z
     w = np.maximum(Cz - problem.d, 0.0)
     grad = 2.0 * (problem.A.T @ (Az - problem.b)) + 2.0 * rho * (problem.C.T @ w)
-    nA, nC = sc.nA, sc.nC
-    gscale = 2.0 * nA * (nA * zn + sc.nb) + 2.0 * rho * nC * (nC * zn + sc.nd)
+    # the scales of the terms of the cost: the level's rows and its inequality rows violated or
+    # on their boundary (a row that holds strictly adds nothing, however large it is)
+    in_cost = (w > 0) | _soft_boundary(problem, z, Cz - problem.d)
+    nA = sc.nA
+    nC = _norm(sc.C_rows[in_cost]) if in_cost.any() else 0.0
+    nd = _norm(problem.d[in_cost]) if in_cost.any() else 0.0
+    gscale = 2.0 * nA * (nA * zn + sc.nb) + 2.0 * rho * nC * (nC * zn + nd)
     n_act = int(active.sum())
     decrement, _ = _face_decrement(problem, z, Az, Cz, w, Ch[active], El)
     floor_rtol = GUESS_FLOOR_RTOL if guessed else COST_FLOOR_RTOL
     cost = float((Az - problem.b) @ (Az - problem.b)) + rho * float(w @ w)
-    floor = (floor_rtol * (sc.nb + nA * zn + math.sqrt(rho) * (sc.nd + nC * zn))) ** 2
+    floor = (floor_rtol * (sc.nb + nA * zn + math.sqrt(rho) * (nd + nC * zn))) ** 2
     if decrement > COST_RTOL * cost + floor:
         return Certificate(
             False,

@@ -124,7 +124,10 @@ class LevelResult:
         violated: np.ndarray,
         omitted: np.ndarray,
     ) -> None:
-        """Keep the level's row masks; the per-task index sets are made when first read."""
+        """Keep the level's row masks; the per-task index sets are made when first read.
+
+        ``e_const`` may be a function returning ``(e_const, c_const)``, called then.
+        """
         self._row_source = (eq_owner, in_owner, e_const, c_const, violated, omitted)
         self._rows = None
 
@@ -133,6 +136,8 @@ class LevelResult:
             rows = {"kept_rows": {}, "locked_rows": {}, "constant_rows": {}, "inactive_rows": {}}
             if self._row_source is not None:
                 eq_owner, in_owner, e_const, c_const, violated, omitted = self._row_source
+                if callable(e_const):  # computed only now: (e_const, c_const)
+                    e_const, c_const = e_const()
                 for i, t in enumerate(self._source[0]):
                     if t.is_equality:
                         own = np.flatnonzero(eq_owner == i)
