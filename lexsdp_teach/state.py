@@ -61,6 +61,7 @@ platform frame, :math:`\partial R_z^\top/\partial\psi = -R_z^\top [e_z]_\times` 
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 from typing import TYPE_CHECKING, Any
 
@@ -68,7 +69,6 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from .errors import TaskError
-from .rotations import skew
 
 if TYPE_CHECKING:
     from .robots.base import Robot
@@ -77,18 +77,31 @@ __all__ = ["State", "cross", "forward_kinematics"]
 
 Frame = int | str
 
-_EZ_CROSS = skew((0.0, 0.0, 1.0))
+# a x b = (a b^T).ravel() @ _LEVI_CIVITA; the skew matrix [p]x = (_SKEW @ p).reshape(3, 3).
+# Products with 0 and +-1 are exact, so both give the same floats as the formulas written out.
+_LEVI_CIVITA = np.zeros((9, 3))
+_SKEW = np.zeros((9, 3))
+for _i, _j, _k in ((0, 1, 2), (1, 2, 0), (2, 0, 1)):
+    _LEVI_CIVITA[3 * _j + _k, _i], _LEVI_CIVITA[3 * _k + _j, _i] = 1.0, -1.0
+    _SKEW[3 * _j + _k, _i], _SKEW[3 * _k + _j, _i] = -1.0, 1.0
+# [[p]x; [v]x] (6, 3) from the 6 numbers (p, v)
+_SKEW_PAIR = np.zeros((18, 6))
+_SKEW_PAIR[:9, :3], _SKEW_PAIR[9:, 3:] = _SKEW, _SKEW
 
 
 def cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     r"""Row-wise cross product :math:`a \times b` of (..., 3) arrays.
 
-    Written out by components: for the short arrays of a robot chain this is several times
-    quicker than :func:`numpy.cross`, which dominated the profile of the old kinematics.
+    As one product with the Levi-Civita symbol: for the short arrays of a robot chain this is
+    several times quicker than :func:`numpy.cross`, which dominated the profile of the old
+    kinematics.
     """
-    a0, a1, a2 = a[..., 0], a[..., 1], a[..., 2]
-    b0, b1, b2 = b[..., 0], b[..., 1], b[..., 2]
-    return np.stack([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0], axis=-1)
+    outer = np.asarray(a)[..., :, None] * np.asarray(b)[..., None, :]
+    return outer.reshape(outer.shape[:-2] + (9,)) @ _LEVI_CIVITA
+
+
+def _skew(p: np.ndarray) -> np.ndarray:
+    return (_SKEW @ p).reshape(3, 3)
 
 
 def _chain_arrays(robot: Robot) -> dict:
@@ -96,8 +109,8 @@ def _chain_arrays(robot: Robot) -> dict:
     arrays = robot.__dict__.get("_chain_arrays")
     if arrays is None:
         joints = [link for link in robot.chain if link.kind != "fixed"]
-        revolute = np.flatnonzero([link.kind == "revolute" for link in joints])
-        prismatic = np.flatnonzero([link.kind == "prismatic" for link in joints])
+        n = len(joints)
+        revolute = np.array([link.kind == "revolute" for link in joints])
         steps = []  # per chain element: a joint index, or the fixed transform B A
         joint = 0
         for link in robot.chain:
@@ -106,14 +119,31 @@ def _chain_arrays(robot: Robot) -> dict:
             else:
                 steps.append(joint)
                 joint += 1
+        before = np.array([link.before for link in joints])
+        after = np.array([link.after for link in joints])
+        # M(q) = K0 + cos(q) K1 + sin(q) K2 (revolute) or I + q K3 (prismatic), so
+        # B M A = C0 + cos C1 + sin C2 + q C3 with constant C: one product for all joints
+        k0, k1, k2, k3 = np.zeros((4, 4, 4))
+        k0[2, 2] = k0[3, 3] = k1[0, 0] = k1[1, 1] = k2[1, 0] = k3[2, 3] = 1.0
+        k2[0, 1] = -1.0
+        rev = revolute[:, None, None]
+        constant = before @ np.where(rev, k0, np.eye(4)) @ after
+        varying = np.stack(
+            [before @ np.where(rev, k, 0.0) @ after for k in (k1, k2)]
+            + [before @ np.where(rev, 0.0, k3) @ after],
+            axis=1,
+        ).reshape(n, 3, 16)
         arrays = {
-            "before": np.array([link.before for link in joints]),
-            "after": np.array([link.after for link in joints]),
+            "before": before,
             "offset": np.array([link.offset for link in joints]),
+            "constant": constant,
+            "varying": varying,
+            # which of (cos q, sin q, q) each joint uses, in the order of the concatenation
+            "uses": np.concatenate([revolute, revolute, ~revolute]).astype(float),
             "revolute": revolute,
-            "prismatic": prismatic,
+            "revolute_column": revolute.astype(float)[:, None],
+            "prismatic_column": (~revolute).astype(float)[:, None],
             "steps": steps,
-            "identity": np.broadcast_to(np.eye(4), (len(joints), 4, 4)),
         }
         robot.__dict__["_chain_arrays"] = arrays
     return arrays
@@ -141,15 +171,11 @@ def forward_kinematics(robot: Robot, q: np.ndarray) -> tuple[list[np.ndarray], n
     """
     arrays = _chain_arrays(robot)
     value = q + arrays["offset"]
-    motion = arrays["identity"].copy()
-    revolute, prismatic = arrays["revolute"], arrays["prismatic"]
-    c, s = np.cos(value[revolute]), np.sin(value[revolute])
-    motion[revolute, 0, 0] = c
-    motion[revolute, 0, 1] = -s
-    motion[revolute, 1, 0] = s
-    motion[revolute, 1, 1] = c
-    motion[prismatic, 2, 3] = value[prismatic]
-    local = arrays["before"] @ motion @ arrays["after"]
+    n = value.size
+    terms = np.concatenate((np.cos(value), np.sin(value), value)) * arrays["uses"]
+    local = arrays["constant"] + (terms.reshape(3, n).T[:, None, :] @ arrays["varying"]).reshape(
+        n, 4, 4
+    )
     pose = robot.base
     outputs = []
     parents = []
@@ -187,18 +213,33 @@ class State:
     """
 
     def __init__(self, robot: Robot, q: ArrayLike, qd: ArrayLike | None = None) -> None:
+        self._setup(
+            robot, robot.check_q(q), np.zeros(robot.n) if qd is None else robot.check_qd(qd)
+        )
+
+    @classmethod
+    def _next(cls, robot: Robot, q: np.ndarray, qd: np.ndarray) -> State:
+        """The State of fresh float arrays the package computed (the loop's integration).
+
+        Checked only for what could go wrong there, non-finite values (a sum that is not
+        finite); then the public constructor runs and raises its own error.
+        """
+        if q.shape != (robot.n,) or qd.shape != q.shape or not math.isfinite(q.sum() + qd.sum()):
+            return cls(robot, q, qd)
+        state = cls.__new__(cls)
+        state._setup(robot, q, qd)
+        return state
+
+    def _setup(self, robot: Robot, q: np.ndarray, qd: np.ndarray) -> None:
         self.robot = robot
-        self.q = robot.check_q(q)
-        self.qd = np.zeros(robot.n) if qd is None else robot.check_qd(qd)
-        self.q.flags.writeable = False
-        self.qd.flags.writeable = False
-        outputs, joint_frames = forward_kinematics(robot, self.q)
+        self.q, self.qd = q, qd
+        q.flags.writeable = False
+        qd.flags.writeable = False
+        outputs, joint_frames = forward_kinematics(robot, q)
         self._outputs = outputs
         self.joint_frames = joint_frames
         self.axes = joint_frames[:, :3, 2]
         self.origins = joint_frames[:, :3, 3]
-        self._revolute = robot.revolute_mask
-        self._axes_x_origins = cross(self.axes, self.origins)
         self._cache: dict = {}
         self._keys = robot.__dict__.setdefault("_state_keys", {})
 
@@ -272,6 +313,21 @@ class State:
     def _count(self, index: int) -> int:
         return self.robot.frame_joints[index]
 
+    def _columns(self) -> tuple[np.ndarray, np.ndarray]:
+        r"""Per joint, :math:`z_j` (revolute, else 0) and the rest of the Jacobian column.
+
+        Column :math:`j` of the linear rows is ``turning[j] @ [p]x - fixed[j]``:
+        :math:`z_j \times p - z_j \times o_j` (revolute) or :math:`0 - (-z_j)` (prismatic), so
+        one product serves both kinds of joint.
+        """
+        columns = self._cache.get("columns")
+        if columns is None:
+            arrays = _chain_arrays(self.robot)
+            turning = self.axes * arrays["revolute_column"]
+            fixed = cross(turning, self.origins) - self.axes * arrays["prismatic_column"]
+            columns = self._cache["columns"] = turning, fixed
+        return columns
+
     def jacobian(self, frame: Frame = -1, point: ArrayLike | None = None) -> np.ndarray:
         r"""Geometric Jacobian (6, n) of a point fixed in ``frame`` (module docstring).
 
@@ -281,101 +337,76 @@ class State:
         key = self._key(frame, point)
         cached = self._cache.get(("J",) + key)
         if cached is None:
-            cached = self._point_jacobian(self.position(*key), self._count(key[0]))
+            count = self._count(key[0])
+            cached = np.zeros((6, self.robot.n))
+            if count:
+                turning, fixed = self._columns()
+                turning = turning[:count]
+                cached[:3, :count] = (turning @ _skew(self.position(*key)) - fixed[:count]).T
+                cached[3:, :count] = turning.T
             self._cache[("J",) + key] = cached
         return cached
 
-    def _point_jacobian(self, p: np.ndarray, count: int) -> np.ndarray:
-        jac = np.zeros((6, self.robot.n))
-        if count:
-            axes = self.axes[:count]
-            revolute = self._revolute[:count, None]
-            # rows @ [p]x == cross(rows, p): the point's term for every joint in one product
-            turn = axes @ skew(p) - self._axes_x_origins[:count]
-            jac[:3, :count] = np.where(revolute, turn, axes).T
-            jac[3:, :count] = (axes * revolute).T
-        return jac
-
     def _motion(self) -> dict:
-        r"""Joint-frame rates and the velocities of the recorded frames.
+        r"""Joint-frame rates, the cumulative sums of the module docstring, and the J-dot parts.
 
-        :math:`\omega_j`, :math:`\dot z_j`, :math:`v_{o_j}` per joint; angular and linear
-        velocity per frame.
+        :math:`\omega_j`, :math:`\dot z_j`, :math:`v_{o_j}` per joint, and, as
+        :meth:`_columns` does for :math:`J`, the two arrays that give every column of
+        :math:`\dot J` in one product.
         """
         motion = self._cache.get("motion")
         if motion is None:
-            qd = self.qd
+            arrays = _chain_arrays(self.robot)
+            qd = self.qd[:, None]
             axes, origins, n = self.axes, self.origins, self.robot.n
-            spin = axes * (qd * self._revolute)[:, None]
-            slide = axes * (qd * ~self._revolute)[:, None]
+            revolute, prismatic = arrays["revolute_column"], arrays["prismatic_column"]
+            spin = axes * (qd * revolute)
+            slide = axes * (qd * prismatic)
             spin_sum = np.cumsum(spin, axis=0)
             slide_sum = np.cumsum(slide, axis=0)
             omega = spin_sum - spin  # exclusive sums: joints before j
-            # the recorded frames: the sums up to their last joint (zero before any joint)
-            last = np.asarray(self.robot.frame_joints) - 1
-            moved = (last >= 0)[:, None]
-            frame_omega = np.where(moved, spin_sum[last], 0.0)
-            frame_origins = self.frames[:, :3, 3]
-            # the cross products that need only the spins, in one call
             products = cross(
-                np.concatenate([spin, omega, omega, frame_omega]),
-                np.concatenate([origins, axes, origins, frame_origins]),
+                np.concatenate((spin, omega, omega)), np.concatenate((origins, axes, origins))
             )
             spin_x_origins, axis_rate = products[:n], products[n : 2 * n]
-            omega_x_origins, frame_turn = products[2 * n : 3 * n], products[3 * n :]
             moment_sum = np.cumsum(spin_x_origins, axis=0)
-            v_origins = omega_x_origins - (moment_sum - spin_x_origins) + (slide_sum - slide)
-            frame_velocity = np.where(moved, frame_turn - moment_sum[last] + slide_sum[last], 0.0)
-            rates = cross(np.concatenate([axis_rate, axes]), np.concatenate([origins, v_origins]))
+            v_origins = products[2 * n :] - (moment_sum - spin_x_origins) + (slide_sum - slide)
+            rates = cross(np.concatenate((axis_rate, axes)), np.concatenate((origins, v_origins)))
+            turning_rate = axis_rate * revolute
             motion = {
                 "axis_rate": axis_rate,
                 "v_origins": v_origins,
-                "axis_rate_x_origins": rates[:n],
-                "axes_x_v_origins": rates[n:],
-                "frame_omega": frame_omega,
-                "frame_velocity": frame_velocity,
+                "spin_sum": spin_sum,
+                "slide_sum": slide_sum,
+                "moment_sum": moment_sum,
+                "rate_terms": rates[:n] + rates[n:],
+                # J-dot column j: [zdot_j, z_j] (revolute) @ [[p]x; [v_p]x] - fixed_rate[j]
+                "turning_rate": turning_rate,
+                "turning_pair": np.concatenate((turning_rate, self._columns()[0]), axis=1),
+                "fixed_rate": (rates[:n] + rates[n:]) * revolute - axis_rate * prismatic,
             }
             self._cache["motion"] = motion
         return motion
 
-    def _point_velocity(self, key: tuple) -> np.ndarray:
-        index, point = key
-        m = self._motion()
-        if point is None:
-            return m["frame_velocity"][index]
-        lever = self.position(index, point) - self.frames[index, :3, 3]
-        return m["frame_velocity"][index] + cross(m["frame_omega"][index], lever)
-
     def velocity(self, frame: Frame = -1, point: ArrayLike | None = None) -> np.ndarray:
         r"""World velocity (3,) :math:`v_p = J_v\dot q` of a point fixed in ``frame``."""
-        return self._point_velocity(self._key(frame, point))
+        return self.jacobian(frame, point)[:3] @ self.qd
 
     def jacobian_dot(self, frame: Frame = -1, point: ArrayLike | None = None) -> np.ndarray:
         r"""Analytic :math:`\dot J(q, \dot q)` (6, n) of :meth:`jacobian` (module docstring)."""
         key = self._key(frame, point)
         cached = self._cache.get(("Jd",) + key)
         if cached is None:
-            cached = self._point_jacobian_dot(
-                self.position(*key), self._point_velocity(key), self._count(key[0])
-            )
+            count = self._count(key[0])
+            cached = np.zeros((6, self.robot.n))
+            if count:
+                m = self._motion()
+                pair = np.concatenate((self.position(*key), self.velocity(*key)))
+                turn = m["turning_pair"][:count] @ (_SKEW_PAIR @ pair).reshape(6, 3)
+                cached[:3, :count] = (turn - m["fixed_rate"][:count]).T
+                cached[3:, :count] = m["turning_rate"][:count].T
             self._cache[("Jd",) + key] = cached
         return cached
-
-    def _point_jacobian_dot(self, p: np.ndarray, v_p: np.ndarray, count: int) -> np.ndarray:
-        jac_dot = np.zeros((6, self.robot.n))
-        if count:
-            m = self._motion()
-            axis_rate = m["axis_rate"][:count]
-            revolute = self._revolute[:count, None]
-            turn = (
-                axis_rate @ skew(p)
-                - m["axis_rate_x_origins"][:count]
-                + self.axes[:count] @ skew(v_p)
-                - m["axes_x_v_origins"][:count]
-            )
-            jac_dot[:3, :count] = np.where(revolute, turn, axis_rate).T
-            jac_dot[3:, :count] = (axis_rate * revolute).T
-        return jac_dot
 
     # ------------------------------------------------------------------ centre of gravity
     def _mass_points(self) -> dict:
@@ -395,6 +426,9 @@ class State:
             moved_by = (np.arange(robot.n)[:, None] < counts[None, :]) * weights[None, :]
             constants = {
                 "frames": frames,
+                "elements": [robot.frame_elements[f] for f in frames],
+                "last": counts - 1,  # the last joint that moves each CoM
+                "moved": (counts > 0)[:, None],
                 "coms": np.asarray(robot.link_coms, dtype=float),
                 "weights": weights,
                 "moved_by": moved_by,
@@ -426,10 +460,9 @@ class State:
         """
         if "J_cog" not in self._cache:
             mass = self._mass_points()
-            weight = mass["column_weight"]
+            turning, fixed = self._columns()
             moment = mass["moved_by"] @ mass["points"]
-            turn = cross(self.axes, moment) - weight * self._axes_x_origins
-            self._cache["J_cog"] = np.where(self._revolute[:, None], turn, weight * self.axes).T
+            self._cache["J_cog"] = (cross(turning, moment) - mass["column_weight"] * fixed).T
         return self._cache["J_cog"]
 
     def cog_jacobian_dot(self) -> np.ndarray:
@@ -437,25 +470,23 @@ class State:
         if "Jd_cog" not in self._cache:
             mass = self._mass_points()
             m = self._motion()
-            frames = mass["frames"]
-            points = mass["points"]
+            points, last = mass["points"], mass["last"]
             weight = mass["column_weight"]
             moment = mass["moved_by"] @ points
-            axis_rate = m["axis_rate"]
-            count = len(frames)
+            count = len(points)
+            turning, _ = self._columns()
             products = cross(
-                np.concatenate([m["frame_omega"][frames], axis_rate]),
-                np.concatenate([points - self.frames[frames, :3, 3], moment]),
+                np.concatenate((m["spin_sum"][last], m["turning_rate"])),
+                np.concatenate((points, moment)),
             )
-            velocities = m["frame_velocity"][frames] + products[:count]
+            # v_p = (sum w_i) x p - sum w_i x o_i + sum of the slides, over the joints moving p
+            velocities = np.where(
+                mass["moved"], products[:count] - m["moment_sum"][last] + m["slide_sum"][last], 0.0
+            )
             moment_rate = mass["moved_by"] @ velocities
-            turn = (
-                products[count:]
-                - weight * m["axis_rate_x_origins"]
-                + cross(self.axes, moment_rate)
-                - weight * m["axes_x_v_origins"]
-            )
-            self._cache["Jd_cog"] = np.where(self._revolute[:, None], turn, weight * axis_rate).T
+            self._cache["Jd_cog"] = (
+                products[count:] + cross(turning, moment_rate) - weight * m["fixed_rate"]
+            ).T
         return self._cache["Jd_cog"]
 
     def _offset_parts(self) -> dict:
@@ -463,13 +494,14 @@ class State:
         if parts is None:
             frame = self.robot.platform_frame
             pose = self.pose(frame)
-            yaw = float(np.arctan2(pose[1, 0], pose[0, 0]))
-            c, s = np.cos(yaw), np.sin(yaw)
-            rz_t = np.array([[c, s, 0.0], [-s, c, 0.0], [0.0, 0.0, 1.0]])
+            yaw = math.atan2(pose[1, 0], pose[0, 0])
+            c, s = math.cos(yaw), math.sin(yaw)
+            rz_t = np.array([[c, s, 0.0], [-s, c, 0.0]])  # S R_z^T: its first two rows
             lever = self.cog() - pose[:3, 3]
             J_platform = self.jacobian(frame)
+            # [e_z]x d = (-d_y, d_x, 0)
             bracket = self.cog_jacobian() - J_platform[:3]
-            bracket -= np.outer(_EZ_CROSS @ lever, J_platform[5])
+            bracket -= np.array([-lever[1], lever[0], 0.0])[:, None] * J_platform[5]
             parts = {"rz_t": rz_t, "lever": lever, "bracket": bracket, "frame": frame}
             self._cache["offset"] = parts
         return parts
@@ -477,12 +509,12 @@ class State:
     def cog_offset(self) -> np.ndarray:
         r"""Horizontal CoG offset :math:`e = S R_z(\psi)^\top (c - p_b)` (2,), (103)."""
         parts = self._offset_parts()
-        return (parts["rz_t"] @ parts["lever"])[:2]
+        return parts["rz_t"] @ parts["lever"]
 
     def cog_offset_jacobian(self) -> np.ndarray:
         r""":math:`J_e = S R_z^\top (J_c - J_b - [e_z]_\times (c - p_b) J_\psi)` (2, n)."""
         parts = self._offset_parts()
-        return (parts["rz_t"] @ parts["bracket"])[:2]
+        return parts["rz_t"] @ parts["bracket"]
 
     def cog_offset_jacobian_dot(self) -> np.ndarray:
         r""":math:`\dot J_e` (2, n) along :math:`\dot q` (module docstring)."""
@@ -491,10 +523,12 @@ class State:
         J_platform = self.jacobian(frame)
         Jd_platform = self.jacobian_dot(frame)
         qd = self.qd
-        lever_rate = self.cog_jacobian() @ qd - J_platform[:3] @ qd
+        lever, rate = parts["lever"], self.cog_jacobian() @ qd - J_platform[:3] @ qd
         bracket_dot = self.cog_jacobian_dot() - Jd_platform[:3]
-        bracket_dot -= np.outer(_EZ_CROSS @ lever_rate, J_platform[5])
-        bracket_dot -= np.outer(_EZ_CROSS @ parts["lever"], Jd_platform[5])
+        bracket_dot -= np.array([-rate[1], rate[0], 0.0])[:, None] * J_platform[5]
+        bracket_dot -= np.array([-lever[1], lever[0], 0.0])[:, None] * Jd_platform[5]
         yaw_rate = J_platform[5] @ qd
         rz_t = parts["rz_t"]
-        return (-yaw_rate * rz_t @ _EZ_CROSS @ parts["bracket"] + rz_t @ bracket_dot)[:2]
+        # S R_z^T [e_z]x: the rows (s, -c, 0), (c, s, 0)
+        rz_t_ez = np.array([[rz_t[0, 1], -rz_t[0, 0], 0.0], [rz_t[0, 0], rz_t[0, 1], 0.0]])
+        return -yaw_rate * rz_t_ez @ parts["bracket"] + rz_t @ bracket_dot

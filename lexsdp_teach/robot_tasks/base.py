@@ -51,6 +51,8 @@ zero (the UAM split (100)-(102)). The right-hand side still uses the full :math:
 
 from __future__ import annotations
 
+import dataclasses
+import math
 from collections.abc import Sequence
 from typing import ClassVar
 
@@ -60,15 +62,68 @@ from numpy.typing import ArrayLike
 from ..clik import gains_from_poles, jacobian_dot_fd
 from ..errors import TaskError
 from ..state import State
-from ..tasks import Task
+from ..tasks import Kind, Task
 
 __all__ = ["RobotTask", "gains", "check_vector_of", "wrap_angle", "JDOT_MODES"]
 
 JDOT_MODES = ("analytic", "fd")
 
+# Every Task field with a default, so that a task made without __post_init__ has them all;
+# if Task ever gains a field without one, every task goes through the public constructor.
+_TASK_DEFAULTS = {
+    f.name: f.default for f in dataclasses.fields(Task) if f.default is not dataclasses.MISSING
+}
+_TRUSTED = {f.name for f in dataclasses.fields(Task)} <= (
+    set(_TASK_DEFAULTS) | {"name", "J", "rhs", "kind", "priority", "weight"}
+)
+
+
+def _built_task(
+    name: str, J: np.ndarray, rhs: np.ndarray, kind: str, priority: int, weight: float | None
+) -> Task:
+    r"""The :class:`Task` of arrays a robot task computed, without re-validating them.
+
+    :meth:`Task.__post_init__` checks arbitrary user input (types, shapes, NaN, signs) and
+    costs more than building the rows of most robot tasks. What it would accept here is known
+    from a few cheap tests: float arrays of shapes (r, n) and (r,), a finite sum (no NaN or
+    inf anywhere), an integer priority, a float weight. When one fails the public constructor
+    runs, so the errors (and the ``+inf`` rows it keeps) are exactly its own. The task owns
+    read-only copies of the arrays, as one made by the constructor does.
+    """
+    kind = Kind.EQUALITY if kind == "equality" else Kind.INEQUALITY
+    arrays = type(J) is np.ndarray and type(rhs) is np.ndarray and J.ndim == 2
+    rows = J.shape[0] if arrays else 0
+    if not (
+        _TRUSTED
+        and rows
+        and J.shape[1]
+        and type(name) is str
+        and name
+        and rhs.shape == (rows,)
+        and J.dtype == np.float64
+        and rhs.dtype == np.float64
+        and type(priority) is int
+        and priority >= 1
+        and (weight is None or (type(weight) is float and 0.0 < weight < math.inf))
+        and math.isfinite(J.sum() + rhs.sum())
+    ):
+        return Task(name, J, rhs, kind, priority, weight)
+    J, rhs = J.copy(), rhs.copy()
+    J.flags.writeable = False
+    rhs.flags.writeable = False
+    task = object.__new__(Task)
+    # a frozen dataclass refuses setattr, not its __dict__
+    task.__dict__.update(
+        _TASK_DEFAULTS, name=name, J=J, rhs=rhs, kind=kind, priority=priority, weight=weight
+    )
+    return task
+
 
 def wrap_angle(angle: ArrayLike) -> np.ndarray | float:
     r"""Wrap angles to :math:`(-\pi, \pi]`; works on scalars and arrays."""
+    if isinstance(angle, float):  # the same floor modulo as numpy's, on one number
+        wrapped = (float(angle) + math.pi) % (2.0 * math.pi) - math.pi
+        return math.pi if wrapped == -math.pi else wrapped
     wrapped = np.mod(np.asarray(angle, dtype=float) + np.pi, 2.0 * np.pi) - np.pi
     wrapped = np.where(wrapped == -np.pi, np.pi, wrapped)
     return wrapped if wrapped.ndim else float(wrapped)
@@ -369,10 +424,8 @@ class RobotTask:
         rhs = self.right_hand_side(state, t, J)
         mask = self._column_mask(state.robot.n)
         if mask is not None:
-            J = J.copy()
-            J[:, ~mask] = 0.0
-        make = Task.equality if self.kind == "equality" else Task.inequality
-        return make(self.name, J, rhs, priority=priority, weight=self.weight)
+            J = np.where(mask, J, 0.0)
+        return _built_task(self.name, J, rhs, self.kind, priority, self.weight)
 
     def info(self) -> dict:
         """What the last :meth:`build` recorded: ``"value"``, ``"error"`` and the task's own."""

@@ -20,6 +20,7 @@ with the arm chattering, where the vector form gets below 0.1 mm (``tests/test_s
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 
 import numpy as np
@@ -95,8 +96,11 @@ class CogAlignment(RobotTask):
     def reference(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """The goal :math:`e = 0`, at rest."""
         rows = 2 if self.form == "vector" else 1
-        return np.zeros(rows), np.zeros(rows), np.zeros(rows)
+        zeros = np.zeros(rows)
+        zeros.flags.writeable = False
+        return zeros, zeros, zeros
 
     def describe(self, state: State, sigma: np.ndarray) -> dict:
         r"""``"offset"``: :math:`\|e\|` (m)."""
-        return {"offset": float(np.linalg.norm(state.cog_offset()))}
+        e = state.cog_offset()
+        return {"offset": math.sqrt(e @ e)}

@@ -93,6 +93,13 @@ class _JointLimits(RobotTask):
         eye = np.eye(n)
         self._J = np.vstack([-eye[self.lower_joints], eye[self.upper_joints]])
         self._row_joints = np.concatenate([self.lower_joints, self.upper_joints])
+        # sigma = sign * x[row joints] + bound: l - x on the lower rows, x - u on the upper
+        self._signs = np.concatenate(
+            [-np.ones(self.lower_joints.size), np.ones(self.upper_joints.size)]
+        )
+        self._bounds = np.concatenate(
+            [self.lower[self.lower_joints], -self.upper[self.upper_joints]]
+        )
         super().__init__(name, poles=poles)
 
     def gains(self, rows: int) -> tuple[np.ndarray, np.ndarray]:
@@ -104,12 +111,7 @@ class _JointLimits(RobotTask):
         return self._row_gains
 
     def _sides(self, x: np.ndarray) -> np.ndarray:
-        return np.concatenate(
-            [
-                self.lower[self.lower_joints] - x[self.lower_joints],
-                x[self.upper_joints] - self.upper[self.upper_joints],
-            ]
-        )
+        return x[self._row_joints] * self._signs + self._bounds
 
     def jacobian(self, state: State) -> np.ndarray:
         r""":math:`J = [-I_{low};\ I_{up}]`, shape (r_l + r_u, n)."""

@@ -46,6 +46,7 @@ inside and 0 at a clipped end.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from numbers import Real
 from typing import NamedTuple
@@ -180,7 +181,10 @@ class PointObstacleAvoidance(RobotTask):
         super().__init__(name, poles=poles, jdot=jdot)
 
     def _offset(self, state: State) -> np.ndarray:
-        return state.position(self.frame, self.point)[: self.center.size] - self.center
+        return state.memo(
+            ("obstacle", id(self)),
+            lambda: state.position(self.frame, self.point)[: self.center.size] - self.center,
+        )
 
     def value(self, state: State) -> np.ndarray:
         r""":math:`\sigma_o = d_{min}^2 - \|e_o\|^2`, shape (1,)."""
@@ -201,7 +205,8 @@ class PointObstacleAvoidance(RobotTask):
 
     def describe(self, state: State, sigma: np.ndarray) -> dict:
         """``"distance"`` and ``"clearance"`` (m)."""
-        distance = float(np.linalg.norm(self._offset(state)))
+        e = self._offset(state)
+        distance = math.sqrt(e @ e)
         return {"distance": distance, "clearance": distance - self.d_min}
 
 

@@ -26,6 +26,7 @@ offset from :math:`\sigma_p^d`": the second one is the end-effector target. Cert
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from numbers import Real
 
@@ -34,7 +35,7 @@ from numpy.typing import ArrayLike
 
 from ..errors import TaskError
 from ..robots.base import Robot
-from ..rotations import rpy, rpy_rate_matrix, rpy_to_matrix, so3_log
+from ..rotations import rpy, rpy_to_matrix, so3_log
 from ..state import State
 from .base import RobotTask, check_vector_of, wrap_angle
 
@@ -49,14 +50,30 @@ __all__ = [
 Frame = int | str
 
 
-def _rpy_rate_matrix_dot(angles: np.ndarray, angle_rates: np.ndarray) -> np.ndarray:
+def _rpy_rate_matrix_inverse(cp: float, sp: float, cy: float, sy: float) -> np.ndarray:
+    r""":math:`T^{-1}` (3, 3) of :func:`~lexsdp_teach.rotations.rpy_rate_matrix`.
+
+    From the cosines and sines of pitch and yaw:
+    :math:`T = \begin{bmatrix} c_\psi c_\theta & -s_\psi & 0 \\ s_\psi c_\theta & c_\psi & 0
+    \\ -s_\theta & 0 & 1 \end{bmatrix}` has :math:`\det T = c_\theta` and
+    :math:`T^{-1} = \begin{bmatrix} c_\psi/c_\theta & s_\psi/c_\theta & 0 \\ -s_\psi & c_\psi & 0
+    \\ c_\psi t_\theta & s_\psi t_\theta & 1 \end{bmatrix}`, :math:`t_\theta = s_\theta/c_\theta`.
+    """
+    tp = sp / cp
+    return np.array([[cy / cp, sy / cp, 0.0], [-sy, cy, 0.0], [cy * tp, sy * tp, 1.0]])
+
+
+def _rpy_rate_matrix_dot(
+    cp: float, sp: float, cy: float, sy: float, dpitch: float, dyaw: float
+) -> np.ndarray:
     r""":math:`\dot T` (3, 3) of :func:`~lexsdp_teach.rotations.rpy_rate_matrix` (T has no roll)."""
-    _, pitch, yaw = angles
-    _, dpitch, dyaw = angle_rates
-    cp, sp, cy, sy = np.cos(pitch), np.sin(pitch), np.cos(yaw), np.sin(yaw)
-    d_pitch = np.array([[-cy * sp, 0.0, 0.0], [-sy * sp, 0.0, 0.0], [-cp, 0.0, 0.0]])
-    d_yaw = np.array([[-sy * cp, -cy, 0.0], [cy * cp, -sy, 0.0], [0.0, 0.0, 0.0]])
-    return d_pitch * dpitch + d_yaw * dyaw
+    return np.array(
+        [
+            [-cy * sp * dpitch - sy * cp * dyaw, -cy * dyaw, 0.0],
+            [-sy * sp * dpitch + cy * cp * dyaw, -sy * dyaw, 0.0],
+            [-cp * dpitch, 0.0, 0.0],
+        ]
+    )
 
 
 def _as_rotation(target: ArrayLike, name: str) -> np.ndarray:
@@ -80,7 +97,7 @@ def _as_rotation(target: ArrayLike, name: str) -> np.ndarray:
 
 
 def _planar_yaw(rotation: np.ndarray) -> float:
-    return float(np.arctan2(rotation[1, 0], rotation[0, 0]))
+    return math.atan2(rotation[1, 0], rotation[0, 0])
 
 
 def planar_angle(state: State, frame: Frame = -1) -> float:
@@ -188,6 +205,42 @@ class PoseTracking(RobotTask):
             rotation_acceleration, 3, "rotation acceleration", name
         )
         self._gain_rows = -1
+        # what the steps read again and again: the RPY of the target, a fixed reference
+        k = size if self.has_position else 0
+        self._target_rpy = None if self.rotation is None else rpy(self.rotation)
+        self._fixed_reference = None
+        if self.path is None:
+            self._fixed_reference = self._reference_of(
+                *(
+                    (self.position, self.velocity, self.acceleration)
+                    if self.has_position
+                    else (None, None, None)
+                )
+            )
+            for part in self._fixed_reference:
+                part.flags.writeable = False
+        # rows of the 6-row geometric Jacobian the task keeps: axes, then omega
+        self._rows = np.concatenate(
+            [self.axes if self.has_position else [], [3, 4, 5] if self.rotation is not None else []]
+        ).astype(int)
+        self._orientation_rows = slice(k, None)
+        # [J_v rows; T^-1 J_omega] = select @ J_6, with T^-1 put in the omega block each step
+        self._select = np.zeros((self._rows.size, 6))
+        self._select[np.arange(k), self._rows[:k]] = 1.0
+
+    def _reference_of(
+        self, p: np.ndarray | None, v: np.ndarray | None, a: np.ndarray | None
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        sigma_d, rate, acc = [], [], []
+        if self.has_position:
+            sigma_d.append(p)
+            rate.append(v)
+            acc.append(a)
+        if self.rotation is not None:
+            sigma_d.append(np.full(3, np.nan))
+            rate.append(self.rotation_rate)
+            acc.append(self.rotation_acceleration)
+        return np.concatenate(sigma_d), np.concatenate(rate), np.concatenate(acc)
 
     def _parts(self, state: State) -> dict:
         return state.memo(("pose", id(self)), lambda: self._compute_parts(state))
@@ -200,8 +253,9 @@ class PoseTracking(RobotTask):
             parts["R"] = R
             if self.orientation == "rpy":
                 theta = rpy(R)
-                T = rpy_rate_matrix(theta)
-                if abs(np.linalg.det(T)) < 1e-6:
+                _, pitch, yaw = theta.tolist()
+                cp, sp, cy, sy = math.cos(pitch), math.sin(pitch), math.cos(yaw), math.sin(yaw)
+                if abs(cp) < 1e-6:  # det T(theta) = cos(pitch)
                     raise TaskError(
                         f"the RPY rate map T(theta) is singular at pitch "
                         f"{np.degrees(theta[1]):.1f} deg",
@@ -209,7 +263,10 @@ class PoseTracking(RobotTask):
                         hint="RPY angles cannot represent this orientation's rates; use "
                         "orientation='so3'",
                     )
-                parts.update(theta=theta, T_inv=np.linalg.inv(T))
+                T_inv = _rpy_rate_matrix_inverse(cp, sp, cy, sy)
+                select = self._select.copy()
+                select[self._orientation_rows, 3:] = T_inv
+                parts.update(theta=theta, T_inv=T_inv, trig=(cp, sp, cy, sy), select=select)
         return parts
 
     def value(self, state: State) -> np.ndarray:
@@ -220,38 +277,34 @@ class PoseTracking(RobotTask):
         if self.rotation is not None:
             parts = self._parts(state)
             values.append(parts["theta"] if self.orientation == "rpy" else so3_log(parts["R"]))
-        return np.concatenate(values)
+        return values[0] if len(values) == 1 else np.concatenate(values)
 
     def jacobian(self, state: State) -> np.ndarray:
         r""":math:`[J_v;\ T^{-1}J_\omega]` (RPY) or :math:`[J_v;\ J_\omega]` (SO(3))."""
         parts = self._parts(state)
-        blocks = []
-        if self.has_position:
-            blocks.append(parts["J_6"][self.axes])
-        if self.rotation is not None:
-            J_w = parts["J_6"][3:]
-            blocks.append(parts["T_inv"] @ J_w if self.orientation == "rpy" else J_w)
-        return np.vstack(blocks)
+        J = parts.get("J")
+        if J is None:  # the task's J-dot needs it too
+            J = parts["select"] @ parts["J_6"] if "select" in parts else parts["J_6"][self._rows]
+            parts["J"] = J
+        return J
 
     def jacobian_dot(self, state: State) -> np.ndarray:
         r"""Rows :math:`\dot J_v`, then :math:`\dot J_\omega` (SO(3)) or the RPY rows' derivative.
 
-        :math:`\dot J_\theta = -T^{-1}\dot T T^{-1}J_\omega + T^{-1}\dot J_\omega`.
+        :math:`\dot J_\theta = -T^{-1}\dot T T^{-1}J_\omega + T^{-1}\dot J_\omega
+        = T^{-1}(\dot J_\omega - \dot T J_\theta)`.
         """
         parts = self._parts(state)
         Jd_6 = state.jacobian_dot(self.frame, self.point)
-        blocks = []
-        if self.has_position:
-            blocks.append(Jd_6[self.axes])
-        if self.rotation is not None:
-            if self.orientation == "rpy":
-                T_inv, J_w = parts["T_inv"], parts["J_6"][3:]
-                J_theta = T_inv @ J_w
-                T_dot = _rpy_rate_matrix_dot(parts["theta"], J_theta @ state.qd)
-                blocks.append(-T_inv @ T_dot @ T_inv @ J_w + T_inv @ Jd_6[3:])
-            else:
-                blocks.append(Jd_6[3:])
-        return np.vstack(blocks)
+        if "select" not in parts:
+            return Jd_6[self._rows]
+        rows = self._orientation_rows
+        J_theta = self.jacobian(state)[rows]
+        dpitch, dyaw = (J_theta[1:] @ state.qd).tolist()
+        T_dot = _rpy_rate_matrix_dot(*parts["trig"], dpitch, dyaw)
+        Jd = parts["select"] @ Jd_6
+        Jd[rows] -= parts["T_inv"] @ (T_dot @ J_theta)
+        return Jd
 
     def reference(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         r"""Reference :math:`(\sigma_d, \dot\sigma_d, \ddot\sigma_d)` at time ``t``.
@@ -259,20 +312,10 @@ class PoseTracking(RobotTask):
         The orientation part of :math:`\sigma_d` is left to :meth:`error`, which needs the
         current orientation (NaN here).
         """
-        sigma_d, rate, acc = [], [], []
-        if self.has_position:
-            if self.path is not None:
-                p, v, a = (np.asarray(x, dtype=float).reshape(-1) for x in self.path.sample(t))
-            else:
-                p, v, a = self.position, self.velocity, self.acceleration
-            sigma_d.append(p)
-            rate.append(v)
-            acc.append(a)
-        if self.rotation is not None:
-            sigma_d.append(np.full(3, np.nan))
-            rate.append(self.rotation_rate)
-            acc.append(self.rotation_acceleration)
-        return np.concatenate(sigma_d), np.concatenate(rate), np.concatenate(acc)
+        if self._fixed_reference is not None:
+            return self._fixed_reference
+        p, v, a = (np.asarray(x, dtype=float).reshape(-1) for x in self.path.sample(t))
+        return self._reference_of(p, v, a)
 
     def error(self, state: State, t: float, sigma: np.ndarray, sigma_d: np.ndarray) -> np.ndarray:
         r"""Position :math:`p_d - p`, then the orientation error.
@@ -285,12 +328,16 @@ class PoseTracking(RobotTask):
             k = self.axes.size
             errors.append(sigma_d[:k] - sigma[:k])
         if self.rotation is not None:
-            R = self._parts(state)["R"]
             if self.orientation == "rpy":
-                errors.append(wrap_angle(rpy(self.rotation) - sigma[k:]))
+                errors.append(wrap_angle(self._target_rpy - sigma[k:]))
             else:
-                errors.append(so3_log(self.rotation @ R.T))
-        return np.concatenate(errors)
+                errors.append(self._so3_error(state))
+        return errors[0] if len(errors) == 1 else np.concatenate(errors)
+
+    def _so3_error(self, state: State) -> np.ndarray:
+        r""":math:`\log(R_d R^\top)^\vee`, once per State (the error and the record use it)."""
+        R = self._parts(state)["R"]
+        return state.memo(("pose_log", id(self)), lambda: so3_log(self.rotation @ R.T))
 
     def describe(self, state: State, sigma: np.ndarray) -> dict:
         """``"position_error"``, ``"orientation_error"``, ``"orientation_angle"``."""
@@ -299,11 +346,12 @@ class PoseTracking(RobotTask):
         k = 0
         if self.has_position:
             k = self.axes.size
-            info["position_error"] = float(np.linalg.norm(error[:k]))
+            position = error[:k]
+            info["position_error"] = math.sqrt(position @ position)
         if self.rotation is not None:
-            R = self._parts(state)["R"]
-            info["orientation_error"] = float(np.linalg.norm(error[k:]))
-            info["orientation_angle"] = float(np.linalg.norm(so3_log(self.rotation @ R.T)))
+            orientation, log = error[k:], self._so3_error(state)
+            info["orientation_error"] = math.sqrt(orientation @ orientation)
+            info["orientation_angle"] = math.sqrt(log @ log)
         return info
 
 
@@ -336,6 +384,7 @@ class PlatformPoseTracking(RobotTask):
     """
 
     ROWS = [0, 1, 2, 5]
+    _ROW_INDEX = np.array(ROWS)
 
     def __init__(
         self,
@@ -358,15 +407,15 @@ class PlatformPoseTracking(RobotTask):
     def value(self, state: State) -> np.ndarray:
         r""":math:`[x, y, z, \psi]` of the platform frame."""
         pose = state.pose(self.frame)
-        return np.concatenate([pose[:3, 3], [_planar_yaw(pose)]])
+        return np.array([*pose[:3, 3].tolist(), _planar_yaw(pose)])
 
     def jacobian(self, state: State) -> np.ndarray:
         r"""Rows :math:`v_x, v_y, v_z, \omega_z` of the platform frame's Jacobian, (4, n)."""
-        return state.jacobian(self.frame)[self.ROWS]
+        return state.jacobian(self.frame)[self._ROW_INDEX]
 
     def jacobian_dot(self, state: State) -> np.ndarray:
         r"""The same rows of :math:`\dot J`."""
-        return state.jacobian_dot(self.frame)[self.ROWS]
+        return state.jacobian_dot(self.frame)[self._ROW_INDEX]
 
     def reference(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """The fixed target with its derivatives."""
@@ -375,14 +424,15 @@ class PlatformPoseTracking(RobotTask):
     def error(self, state: State, t: float, sigma: np.ndarray, sigma_d: np.ndarray) -> np.ndarray:
         """Position difference and the wrapped yaw difference."""
         error = sigma_d - sigma
-        error[3] = wrap_angle(error[3])
+        error[3] = wrap_angle(float(error[3]))
         return error
 
     def describe(self, state: State, sigma: np.ndarray) -> dict:
         """``"position_error"`` (m) and ``"orientation_error"`` (rad)."""
         error = self._info["error"]
+        position = error[:3]
         return {
-            "position_error": float(np.linalg.norm(error[:3])),
+            "position_error": math.sqrt(position @ position),
             "orientation_error": abs(float(error[3])),
         }
 
@@ -478,14 +528,14 @@ class PlanarOrientationTracking(RobotTask):
     def value(self, state: State) -> np.ndarray:
         r""":math:`\phi` or :math:`\cos\phi`, shape (1,)."""
         phi = planar_angle(state, self.frame)
-        return np.array([phi if self.form == "angle" else np.cos(phi)])
+        return np.array([phi if self.form == "angle" else math.cos(phi)])
 
     def jacobian(self, state: State) -> np.ndarray:
         r""":math:`J_\phi` or :math:`-\sin\phi J_\phi`, shape (1, n)."""
         J_phi = state.jacobian(self.frame)[5]
         if self.form == "angle":
             return J_phi[None, :]
-        return (-np.sin(planar_angle(state, self.frame)) * J_phi)[None, :]
+        return (-math.sin(planar_angle(state, self.frame)) * J_phi)[None, :]
 
     def jacobian_dot(self, state: State) -> np.ndarray:
         r""":math:`\dot J_\phi` or :math:`-\cos\phi\,\dot\phi J_\phi - \sin\phi\dot J_\phi`."""
@@ -494,18 +544,15 @@ class PlanarOrientationTracking(RobotTask):
             return Jd_phi[None, :]
         J_phi = state.jacobian(self.frame)[5]
         phi = planar_angle(state, self.frame)
-        return (-np.cos(phi) * (J_phi @ state.qd) * J_phi - np.sin(phi) * Jd_phi)[None, :]
+        return (-math.cos(phi) * (J_phi @ state.qd) * J_phi - math.sin(phi) * Jd_phi)[None, :]
 
     def reference(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         r""":math:`\phi_d` and its rates, or their images under :math:`\cos`."""
         a, rate, acc = self.angle, self.angle_rate, self.angle_acceleration
         if self.form == "angle":
             return np.array([a]), np.array([rate]), np.array([acc])
-        return (
-            np.array([np.cos(a)]),
-            np.array([-np.sin(a) * rate]),
-            np.array([-np.cos(a) * rate**2 - np.sin(a) * acc]),
-        )
+        c, s = math.cos(a), math.sin(a)
+        return np.array([c]), np.array([-s * rate]), np.array([-c * rate**2 - s * acc])
 
     def error(self, state: State, t: float, sigma: np.ndarray, sigma_d: np.ndarray) -> np.ndarray:
         """Wrapped for the angle form."""

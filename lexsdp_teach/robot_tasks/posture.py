@@ -57,21 +57,31 @@ class AccelerationMinimization(RobotTask):
         name: str = "acceleration",
         weight: float | None = None,
     ) -> None:
+        super().__init__(name, weight=weight)
+        self.damping = damping
+        self.joints = None if joints is None else np.asarray(joints, dtype=int).reshape(-1)
+        self._J: np.ndarray | None = None
+
+    @property
+    def damping(self) -> np.ndarray:
+        r""":math:`K_v` (1/s), scalar or one per covered joint; 0 is the thesis's task."""
+        return self._damping
+
+    @damping.setter
+    def damping(self, damping: float | ArrayLike) -> None:
         damping = np.asarray(damping, dtype=float)
         if np.any(~np.isfinite(damping)) or np.any(damping < 0):
             raise TaskError(
                 f"damping K_v must be finite and >= 0, got {damping}",
-                task=name,
+                task=self.name,
                 hint="0 gives the thesis's q_ddot = 0; e.g. 2.0 brings the "
                 "null-space velocity to rest in about 1.5 s",
             )
-        self.damping = damping
-        self.joints = None if joints is None else np.asarray(joints, dtype=int).reshape(-1)
-        super().__init__(name, weight=weight)
-        self._J: np.ndarray | None = None
+        self._damping = damping
+        self._damped = bool(np.any(damping))
 
-    def _rows(self, n: int) -> np.ndarray:
-        return np.arange(n) if self.joints is None else self.joints
+    def _rows(self, n: int) -> np.ndarray | slice:
+        return slice(None) if self.joints is None else self.joints
 
     def value(self, state: State) -> np.ndarray:
         r"""The covered joint velocities :math:`\dot q` (the damped task drives them to 0)."""
@@ -82,6 +92,7 @@ class AccelerationMinimization(RobotTask):
         n = state.robot.n
         if self._J is None or self._J.shape[1] != n:
             self._J = np.eye(n)[self._rows(n)]
+            self._J.flags.writeable = False
         return self._J
 
     def jacobian_dot(self, state: State) -> np.ndarray:
@@ -92,6 +103,6 @@ class AccelerationMinimization(RobotTask):
         r""":math:`-K_v\dot q` on the covered joints (0 for the thesis's form)."""
         velocity = self.value(state)
         self._info = {"value": velocity}
-        if not np.any(self.damping):
+        if not self._damped:
             return np.zeros(velocity.size)
-        return -np.broadcast_to(self.damping, velocity.shape) * velocity
+        return -np.broadcast_to(self._damping, velocity.shape) * velocity
