@@ -312,6 +312,13 @@ def integrate(
     q = check_vector(q, size, "q")
     qd = check_vector(qd, size, "q_dot")
     qdd = check_vector(qdd, size, "q_ddot")
+    return _integrate(q, qd, qdd, dt)
+
+
+def _integrate(
+    q: np.ndarray, qd: np.ndarray, qdd: np.ndarray, dt: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """(63) on arrays already checked (the simulation loop's own), as :func:`integrate`."""
     return q + qd * dt + qdd * (dt**2 / 2.0), qd + qdd * dt
 
 

@@ -30,7 +30,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from .api import Stack
-from .clik import integrate
+from .clik import _integrate
 from .errors import LexError, StackError, TaskError
 from .priorities import FixedPriorities, PriorityManager, check_table
 from .recording import Event, History, Obstacle, Recorder, SimResult
@@ -283,7 +283,8 @@ def simulate(
             slacks = {}
             for level in solution.levels:
                 slacks.update(level.slacks)
-            state = State(robot, *integrate(state.q, state.qd, qdd, dt))
+            # the next State from arrays this loop made: checked only for NaN and inf
+            state = State._next(robot, *_integrate(state.q, state.qd, qdd, dt))
             t_moved = time.perf_counter()
             recorder.step(
                 t + dt,

@@ -141,6 +141,7 @@ def _chain_arrays(robot: Robot) -> dict:
             # which of (cos q, sin q, q) each joint uses, in the order of the concatenation
             "uses": np.concatenate([revolute, revolute, ~revolute]).astype(float),
             "revolute": revolute,
+            "kinds": np.array([revolute, ~revolute], dtype=float),
             "revolute_column": revolute.astype(float)[:, None],
             "prismatic_column": (~revolute).astype(float)[:, None],
             "steps": steps,
@@ -350,40 +351,43 @@ class State:
     def _motion(self) -> dict:
         r"""Joint-frame rates, the cumulative sums of the module docstring, and the J-dot parts.
 
-        :math:`\omega_j`, :math:`\dot z_j`, :math:`v_{o_j}` per joint, and, as
-        :meth:`_columns` does for :math:`J`, the two arrays that give every column of
-        :math:`\dot J` in one product.
+        With :math:`\Omega_j = \omega_j` (the spins before joint :math:`j`), :math:`M_j` and
+        :math:`L_j` the sums of :math:`w_i \times o_i` and of the slides before it, the origin
+        moves at :math:`v_{o_j} = \Omega_j \times o_j - M_j + L_j`, and Jacobi's identity turns
+        the part of the J-dot column that does not depend on the point into
+        :math:`\dot z_j \times o_j + z_j \times v_{o_j} = \Omega_j \times (z_j \times o_j) +
+        z_j \times (L_j - M_j)`: with :math:`\dot z_j = \Omega_j \times z_j`, one cross product
+        of three stacked blocks. As :meth:`_columns` does for :math:`J`, two arrays then give
+        every column of :math:`\dot J` in one product.
         """
         motion = self._cache.get("motion")
         if motion is None:
             arrays = _chain_arrays(self.robot)
-            qd = self.qd[:, None]
-            axes, origins, n = self.axes, self.origins, self.robot.n
-            revolute, prismatic = arrays["revolute_column"], arrays["prismatic_column"]
-            spin = axes * (qd * revolute)
-            slide = axes * (qd * prismatic)
-            spin_sum = np.cumsum(spin, axis=0)
-            slide_sum = np.cumsum(slide, axis=0)
-            omega = spin_sum - spin  # exclusive sums: joints before j
+            axes, n = self.axes, self.robot.n
+            turning, fixed = self._columns()
+            # qd_j on the revolute joints, on the prismatic ones: spins w_j and slides
+            rates = self.qd * arrays["kinds"]
+            both = axes * rates[:, :, None]
+            sums = np.cumsum(both, axis=1)
+            omega, slid = sums - both  # exclusive sums: joints before j
+            moment = fixed * rates[0][:, None]  # w_j x o_j = qd_j (z_j x o_j)
+            moment_sum = np.cumsum(moment, axis=0)
             products = cross(
-                np.concatenate((spin, omega, omega)), np.concatenate((origins, axes, origins))
+                np.concatenate((omega, omega, axes)),
+                np.concatenate((axes, fixed, slid - (moment_sum - moment))),
             )
-            spin_x_origins, axis_rate = products[:n], products[n : 2 * n]
-            moment_sum = np.cumsum(spin_x_origins, axis=0)
-            v_origins = products[2 * n :] - (moment_sum - spin_x_origins) + (slide_sum - slide)
-            rates = cross(np.concatenate((axis_rate, axes)), np.concatenate((origins, v_origins)))
-            turning_rate = axis_rate * revolute
+            axis_rate = products[:n]
+            turning_rate = axis_rate * arrays["revolute_column"]
             motion = {
                 "axis_rate": axis_rate,
-                "v_origins": v_origins,
-                "spin_sum": spin_sum,
-                "slide_sum": slide_sum,
+                "spin_sum": sums[0],
+                "slide_sum": sums[1],
                 "moment_sum": moment_sum,
-                "rate_terms": rates[:n] + rates[n:],
                 # J-dot column j: [zdot_j, z_j] (revolute) @ [[p]x; [v_p]x] - fixed_rate[j]
                 "turning_rate": turning_rate,
-                "turning_pair": np.concatenate((turning_rate, self._columns()[0]), axis=1),
-                "fixed_rate": (rates[:n] + rates[n:]) * revolute - axis_rate * prismatic,
+                "turning_pair": np.concatenate((turning_rate, turning), axis=1),
+                "fixed_rate": (products[n : 2 * n] + products[2 * n :]) * arrays["revolute_column"]
+                - axis_rate * arrays["prismatic_column"],
             }
             self._cache["motion"] = motion
         return motion
@@ -409,7 +413,8 @@ class State:
         return cached
 
     # ------------------------------------------------------------------ centre of gravity
-    def _mass_points(self) -> dict:
+    def _mass_points(self) -> tuple[dict, np.ndarray]:
+        """The robot's mass constants and the world CoM points (links, 3) of this State."""
         robot = self.robot
         constants = robot.__dict__.get("_mass_points")
         if constants is None:
@@ -419,36 +424,36 @@ class State:
                     f"{robot.name} has no link masses, so it has no centre of gravity",
                     hint="use a robot with link_masses, link_coms and com_frames (e.g. Kinton)",
                 )
-            frames = np.array([robot.frame_index(f) for f in robot.com_frames])
+            frames = [robot.frame_index(f) for f in robot.com_frames]
             counts = np.array([robot.frame_joints[f] for f in frames])
             weights = masses / masses.sum()
             # [j, i]: the weight of CoM i if joint j moves it (joint j before its frame)
             moved_by = (np.arange(robot.n)[:, None] < counts[None, :]) * weights[None, :]
+            coms = np.asarray(robot.link_coms, dtype=float)
             constants = {
                 "frames": frames,
-                "elements": [robot.frame_elements[f] for f in frames],
                 "last": counts - 1,  # the last joint that moves each CoM
                 "moved": (counts > 0)[:, None],
-                "coms": np.asarray(robot.link_coms, dtype=float),
+                "all_moved": bool(np.all(counts > 0)),
+                "homogeneous": np.concatenate([coms, np.ones((len(frames), 1))], axis=1),
                 "weights": weights,
                 "moved_by": moved_by,
                 "column_weight": moved_by.sum(axis=1)[:, None],
             }
             robot.__dict__["_mass_points"] = constants
-        points = self._cache.get("com_points")
-        if points is None:
-            frames = self.frames[constants["frames"]]
-            points = (
-                np.einsum("mij,mj->mi", frames[:, :3, :3], constants["coms"]) + frames[:, :3, 3]
-            )
-            self._cache["com_points"] = points
-        return {**constants, "points": points}
+        cached = self._cache.get("com_points")
+        if cached is None:
+            # R_i c_i + t_i = [R_i t_i] [c_i; 1] for every link at once
+            poses = np.array([self.pose(f) for f in constants["frames"]])
+            points = np.einsum("mij,mj->mi", poses[:, :3], constants["homogeneous"])
+            cached = self._cache["com_points"] = points, constants["moved_by"] @ points
+        return constants, cached[0]
 
     def cog(self) -> np.ndarray:
         r"""Arm centre of gravity :math:`c = \frac{1}{M}\sum_i m_i p_i` (3,), world."""
         if "cog" not in self._cache:
-            mass = self._mass_points()
-            self._cache["cog"] = mass["weights"] @ mass["points"]
+            constants, points = self._mass_points()
+            self._cache["cog"] = constants["weights"] @ points
         return self._cache["cog"]
 
     def cog_jacobian(self) -> np.ndarray:
@@ -459,20 +464,19 @@ class State:
         the mass-weighted sum of the CoMs it moves.
         """
         if "J_cog" not in self._cache:
-            mass = self._mass_points()
+            constants, _ = self._mass_points()
+            moment = self._cache["com_points"][1]
             turning, fixed = self._columns()
-            moment = mass["moved_by"] @ mass["points"]
-            self._cache["J_cog"] = (cross(turning, moment) - mass["column_weight"] * fixed).T
+            self._cache["J_cog"] = (cross(turning, moment) - constants["column_weight"] * fixed).T
         return self._cache["J_cog"]
 
     def cog_jacobian_dot(self) -> np.ndarray:
         r""":math:`\dot J_c = \frac{1}{M}\sum_i m_i \dot J_v(p_i)` (3, n) along :math:`\dot q`."""
         if "Jd_cog" not in self._cache:
-            mass = self._mass_points()
+            constants, points = self._mass_points()
+            moment = self._cache["com_points"][1]
             m = self._motion()
-            points, last = mass["points"], mass["last"]
-            weight = mass["column_weight"]
-            moment = mass["moved_by"] @ points
+            last = constants["last"]
             count = len(points)
             turning, _ = self._columns()
             products = cross(
@@ -480,12 +484,14 @@ class State:
                 np.concatenate((points, moment)),
             )
             # v_p = (sum w_i) x p - sum w_i x o_i + sum of the slides, over the joints moving p
-            velocities = np.where(
-                mass["moved"], products[:count] - m["moment_sum"][last] + m["slide_sum"][last], 0.0
-            )
-            moment_rate = mass["moved_by"] @ velocities
+            velocities = products[:count] - m["moment_sum"][last] + m["slide_sum"][last]
+            if not constants["all_moved"]:
+                velocities = np.where(constants["moved"], velocities, 0.0)
+            moment_rate = constants["moved_by"] @ velocities
             self._cache["Jd_cog"] = (
-                products[count:] + cross(turning, moment_rate) - weight * m["fixed_rate"]
+                products[count:]
+                + cross(turning, moment_rate)
+                - constants["column_weight"] * m["fixed_rate"]
             ).T
         return self._cache["Jd_cog"]
 

@@ -73,6 +73,7 @@ JDOT_MODES = ("analytic", "fd")
 _TASK_DEFAULTS = {
     f.name: f.default for f in dataclasses.fields(Task) if f.default is not dataclasses.MISSING
 }
+_FLOAT = np.dtype(float)
 _TRUSTED = {f.name for f in dataclasses.fields(Task)} <= (
     set(_TASK_DEFAULTS) | {"name", "J", "rhs", "kind", "priority", "weight"}
 )
@@ -100,8 +101,8 @@ def _built_task(
         and type(name) is str
         and name
         and rhs.shape == (rows,)
-        and J.dtype == np.float64
-        and rhs.dtype == np.float64
+        and J.dtype is _FLOAT
+        and rhs.dtype is _FLOAT
         and type(priority) is int
         and priority >= 1
         and (weight is None or (type(weight) is float and 0.0 < weight < math.inf))
@@ -218,10 +219,13 @@ class RobotTask:
     equalities, :meth:`reference` (and :meth:`error` where :math:`\sigma_d - \sigma` is not the
     right error). They may add entries to the record with :meth:`describe`. A task whose rows
     are not a value's second derivative overrides :meth:`right_hand_side` instead, and then
-    needs only :meth:`jacobian`.
+    needs only :meth:`jacobian`. A task whose Jacobian does not depend on the state sets
+    ``constant_jacobian = True``: its :math:`\dot J\dot q` is zero and is not computed.
     """
 
     kind: ClassVar[str] = "equality"
+    #: True where J does not depend on the state (J-dot = 0, no drift term in the rows)
+    constant_jacobian: ClassVar[bool] = False
 
     def __init__(
         self,
@@ -370,7 +374,7 @@ class RobotTask:
         sigma = self.value(state)
         k_d, k_p = self.gains(sigma.size)
         velocity = J @ qd
-        drift = self.drift_jacobian(state, J) @ qd
+        drift = 0.0 if self.constant_jacobian else self.drift_jacobian(state, J) @ qd
         if self.kind == "equality":
             sigma_d, sigma_d_dot, sigma_d_ddot = self.reference(t)
             error = self.error(state, t, sigma, sigma_d)

@@ -76,6 +76,7 @@ def _limit_rows(
 
 class _JointLimits(RobotTask):
     kind = "inequality"
+    constant_jacobian = True
 
     def __init__(
         self,

@@ -49,6 +49,8 @@ class AccelerationMinimization(RobotTask):
     damped form imposes).
     """
 
+    constant_jacobian = True
+
     def __init__(
         self,
         *,
@@ -70,7 +72,7 @@ class AccelerationMinimization(RobotTask):
     @damping.setter
     def damping(self, damping: float | ArrayLike) -> None:
         damping = np.asarray(damping, dtype=float)
-        if np.any(~np.isfinite(damping)) or np.any(damping < 0):
+        if damping.ndim > 1 or np.any(~np.isfinite(damping)) or np.any(damping < 0):
             raise TaskError(
                 f"damping K_v must be finite and >= 0, got {damping}",
                 task=self.name,
@@ -105,4 +107,4 @@ class AccelerationMinimization(RobotTask):
         self._info = {"value": velocity}
         if not self._damped:
             return np.zeros(velocity.size)
-        return -np.broadcast_to(self._damping, velocity.shape) * velocity
+        return -(self._damping * velocity)  # a scalar, or one K_v per covered joint
