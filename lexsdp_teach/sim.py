@@ -238,6 +238,8 @@ def simulate(
     manager.reset()
     state = State(robot, q0, qd0)
     steps = int(np.ceil(duration / dt - 1e-9))
+    for task in tasks:  # the step times, exactly as the loop computes them
+        task.prepare([t0 + k * dt for k in range(steps)])
     history = History()
     recorder = Recorder(robot, names, obstacles, t0, state)
     _initial_conditions(tasks, state, t0, history, recorder)

@@ -108,54 +108,61 @@ def _chain_arrays(robot: Robot) -> dict:
     """Per-robot constants of the vectorised kinematics, computed once and kept on the robot."""
     arrays = robot.__dict__.get("_chain_arrays")
     if arrays is None:
-        joints = [link for link in robot.chain if link.kind != "fixed"]
-        n = len(joints)
+        chain = robot.chain
+        joints = [link for link in chain if link.kind != "fixed"]
         revolute = np.array([link.kind == "revolute" for link in joints])
-        steps = []  # per chain element: a joint index, or the fixed transform B A
-        joint = 0
-        for link in robot.chain:
-            if link.kind == "fixed":
-                steps.append(link.before @ link.after)
-            else:
-                steps.append(joint)
-                joint += 1
-        before = np.array([link.before for link in joints])
-        after = np.array([link.after for link in joints])
-        # M(q) = K0 + cos(q) K1 + sin(q) K2 (revolute) or I + q K3 (prismatic), so
-        # B M A = C0 + cos C1 + sin C2 + q C3 with constant C: one product for all joints
+        kinds = [link.kind for link in chain]
+        # M(q) = K0 + cos(q) K1 + sin(q) K2 (revolute), I + q K3 (prismatic), I (fixed), so
+        # every element B M A = C0 + cos C1 + sin C2 + q C3 with constant C: one product
         k0, k1, k2, k3 = np.zeros((4, 4, 4))
         k0[2, 2] = k0[3, 3] = k1[0, 0] = k1[1, 1] = k2[1, 0] = k3[2, 3] = 1.0
         k2[0, 1] = -1.0
-        rev = revolute[:, None, None]
-        constant = before @ np.where(rev, k0, np.eye(4)) @ after
-        varying = np.stack(
-            [before @ np.where(rev, k, 0.0) @ after for k in (k1, k2)]
-            + [before @ np.where(rev, 0.0, k3) @ after],
-            axis=1,
-        ).reshape(n, 3, 16)
+        zero = np.zeros((4, 4))
+        parts = {
+            "revolute": (k0, k1, k2, zero),
+            "prismatic": (np.eye(4), zero, zero, k3),
+            "fixed": (np.eye(4), zero, zero, zero),
+        }
+        terms = np.array(
+            [[link.before @ m @ link.after for m in parts[link.kind]] for link in chain]
+        )
+        joint_elements = [i for i, kind in enumerate(kinds) if kind != "fixed"]
+        element_joint = np.cumsum([kind != "fixed" for kind in kinds]) - 1
         arrays = {
-            "before": before,
-            "offset": np.array([link.offset for link in joints]),
-            "constant": constant,
-            "varying": varying,
-            # which of (cos q, sin q, q) each joint uses, in the order of the concatenation
-            "uses": np.concatenate([revolute, revolute, ~revolute]).astype(float),
+            "before": np.array([link.before for link in joints]),
+            # per chain element: its joint (any for a fixed one) and the constants above
+            "element_joint": np.maximum(element_joint, 0),
+            "element_offset": np.array([link.offset for link in chain]),
+            "constant": terms[:, 0],
+            "varying": terms[:, 1:].reshape(len(chain), 3, 16),
+            # which of (cos q, sin q, q) each element uses, in the order of the concatenation
+            "uses": np.concatenate(
+                [
+                    [kind == "revolute" for kind in kinds],
+                    [kind == "revolute" for kind in kinds],
+                    [kind == "prismatic" for kind in kinds],
+                ]
+            ).astype(float),
+            # pose before each joint element, in the (elements + 1) array of the prefix products
+            "joint_rows": np.array(joint_elements),
             "revolute": revolute,
             "kinds": np.array([revolute, ~revolute], dtype=float),
             "revolute_column": revolute.astype(float)[:, None],
             "prismatic_column": (~revolute).astype(float)[:, None],
-            "steps": steps,
+            "frame_rows": np.array(robot.frame_elements) + 1,
         }
         robot.__dict__["_chain_arrays"] = arrays
     return arrays
 
 
-def forward_kinematics(robot: Robot, q: np.ndarray) -> tuple[list[np.ndarray], np.ndarray]:
+def forward_kinematics(robot: Robot, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     r"""World poses of every chain element's output and of every joint frame.
 
-    :math:`T_i = T_{i-1} B_i M_i(q) A_i` (:mod:`lexsdp_teach.robots.base`). The joint
-    elements :math:`B_i M_i A_i` are built for all joints at once; only the product along the
-    chain is a loop.
+    :math:`T_i = T_{i-1} B_i M_i(q) A_i` (:mod:`lexsdp_teach.robots.base`). The elements
+    :math:`B_i M_i A_i` are built for the whole chain at once, and the products along it as
+    a prefix scan: after the passes with shifts 1, 2, 4, ..., entry :math:`i` holds
+    :math:`T_0 E_1 \cdots E_i`, in :math:`\lceil\log_2(m+1)\rceil` batched products
+    instead of :math:`m` small ones.
 
     Parameters
     ----------
@@ -165,29 +172,26 @@ def forward_kinematics(robot: Robot, q: np.ndarray) -> tuple[list[np.ndarray], n
 
     Returns
     -------
-    outputs : list of ndarray, shape (4, 4)
-        :math:`T_i` of every chain element, in chain order.
+    poses : ndarray, shape (m + 1, 4, 4)
+        The base pose, then :math:`T_i` of every chain element, in chain order.
     joint_frames : ndarray, shape (n, 4, 4)
         :math:`T_{i-1} B_i` of every joint (column 2: axis :math:`z_j`, column 3: origin).
     """
     arrays = _chain_arrays(robot)
-    value = q + arrays["offset"]
-    n = value.size
+    value = q[arrays["element_joint"]] + arrays["element_offset"]
+    m = value.size
     terms = np.concatenate((np.cos(value), np.sin(value), value)) * arrays["uses"]
-    local = arrays["constant"] + (terms.reshape(3, n).T[:, None, :] @ arrays["varying"]).reshape(
-        n, 4, 4
-    )
-    pose = robot.base
-    outputs = []
-    parents = []
-    for step in arrays["steps"]:
-        if type(step) is int:
-            parents.append(pose)
-            pose = pose @ local[step]
-        else:
-            pose = pose @ step
-        outputs.append(pose)
-    return outputs, np.array(parents) @ arrays["before"]
+    poses = np.empty((m + 1, 4, 4))
+    poses[0] = robot.base
+    poses[1:] = arrays["constant"] + (
+        terms.reshape(3, m).T[:, None, :] @ arrays["varying"]
+    ).reshape(m, 4, 4)
+    shift = 1
+    while shift <= m:
+        poses[shift:] = poses[:-shift] @ poses[shift:]
+        shift *= 2
+    poses.flags.writeable = False  # the State hands out views of it
+    return poses, poses[arrays["joint_rows"]] @ arrays["before"]
 
 
 class State:
@@ -236,8 +240,8 @@ class State:
         self.q, self.qd = q, qd
         q.flags.writeable = False
         qd.flags.writeable = False
-        outputs, joint_frames = forward_kinematics(robot, q)
-        self._outputs = outputs
+        poses, joint_frames = forward_kinematics(robot, q)
+        self._poses = poses
         self.joint_frames = joint_frames
         self.axes = joint_frames[:, :3, 2]
         self.origins = joint_frames[:, :3, 3]
@@ -284,10 +288,7 @@ class State:
     def frames(self) -> np.ndarray:
         """World poses (k+1, 4, 4) of all recorded frames (order of ``robot.frame_names``)."""
         if "frames" not in self._cache:
-            robot = self.robot
-            self._cache["frames"] = np.array(
-                [robot.base] + [self._outputs[i] for i in robot.frame_elements[1:]]
-            )
+            self._cache["frames"] = self._poses[_chain_arrays(self.robot)["frame_rows"]]
         return self._cache["frames"]
 
     def pose(self, frame: Frame = -1) -> np.ndarray:
@@ -295,7 +296,7 @@ class State:
         index = self.robot.frame_index(frame)
         if index == 0:
             return self.robot.base
-        return self._outputs[self.robot.frame_elements[index]]
+        return self._poses[self.robot.frame_elements[index] + 1]
 
     def position(self, frame: Frame = -1, point: ArrayLike | None = None) -> np.ndarray:
         r"""World position (3,) of a point fixed in ``frame``: :math:`R_f\,{}^f p + t_f`."""
@@ -431,7 +432,7 @@ class State:
             moved_by = (np.arange(robot.n)[:, None] < counts[None, :]) * weights[None, :]
             coms = np.asarray(robot.link_coms, dtype=float)
             constants = {
-                "frames": frames,
+                "rows": np.array([robot.frame_elements[f] + 1 for f in frames]),
                 "last": counts - 1,  # the last joint that moves each CoM
                 "moved": (counts > 0)[:, None],
                 "all_moved": bool(np.all(counts > 0)),
@@ -444,8 +445,8 @@ class State:
         cached = self._cache.get("com_points")
         if cached is None:
             # R_i c_i + t_i = [R_i t_i] [c_i; 1] for every link at once
-            poses = np.array([self.pose(f) for f in constants["frames"]])
-            points = np.einsum("mij,mj->mi", poses[:, :3], constants["homogeneous"])
+            poses = self._poses[constants["rows"], :3]
+            points = np.einsum("mij,mj->mi", poses, constants["homogeneous"])
             cached = self._cache["com_points"] = points, constants["moved_by"] @ points
         return constants, cached[0]
 

@@ -74,6 +74,7 @@ _TASK_DEFAULTS = {
     f.name: f.default for f in dataclasses.fields(Task) if f.default is not dataclasses.MISSING
 }
 _FLOAT = np.dtype(float)
+_sum = np.add.reduce
 _TRUSTED = {f.name for f in dataclasses.fields(Task)} <= (
     set(_TASK_DEFAULTS) | {"name", "J", "rhs", "kind", "priority", "weight"}
 )
@@ -106,7 +107,7 @@ def _built_task(
         and type(priority) is int
         and priority >= 1
         and (weight is None or (type(weight) is float and 0.0 < weight < math.inf))
-        and math.isfinite(J.sum() + rhs.sum())
+        and math.isfinite(_sum(J, None) + _sum(rhs, None))
     ):
         return Task(name, J, rhs, kind, priority, weight)
     J, rhs = J.copy(), rhs.copy()
@@ -302,6 +303,13 @@ class RobotTask:
         self._previous_jacobian: np.ndarray | None = None
         self._finite_difference: tuple = (None, None)
         self._info: dict = {}
+
+    def prepare(self, times: Sequence[float]) -> None:
+        """Told the times of a run's steps before it starts (after :meth:`reset`).
+
+        A task may compute there, at once, what depends on time alone (the samples of a
+        moving reference); this one has nothing to prepare.
+        """
 
     def __repr__(self) -> str:
         return f"{type(self).__name__}(name={self.name!r}, kind={self.kind!r})"

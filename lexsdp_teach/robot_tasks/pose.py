@@ -34,6 +34,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from ..errors import TaskError
+from ..paths import TrapezoidalPath
 from ..robots.base import Robot
 from ..rotations import rpy, rpy_to_matrix, so3_log
 from ..state import State
@@ -205,6 +206,7 @@ class PoseTracking(RobotTask):
             rotation_acceleration, 3, "rotation acceleration", name
         )
         self._gain_rows = -1
+        self._prepared: dict = {}
         # what the steps read again and again: the RPY of the target, a fixed reference
         k = size if self.has_position else 0
         self._target_rpy = None if self.rotation is None else rpy(self.rotation)
@@ -241,6 +243,38 @@ class PoseTracking(RobotTask):
             rate.append(self.rotation_rate)
             acc.append(self.rotation_acceleration)
         return np.concatenate(sigma_d), np.concatenate(rate), np.concatenate(acc)
+
+    def reset(self) -> None:
+        """Also forget the path samples of :meth:`prepare`."""
+        super().reset()
+        self._prepared = {}
+
+    def prepare(self, times: Sequence[float]) -> None:
+        """Sample a moving reference at all the run's step times in one vectorised call.
+
+        Only a :class:`~lexsdp_teach.paths.TrapezoidalPath`, whose ``sample`` takes an array of
+        times (element by element the same floats as one time at a time); another path object
+        is sampled step by step.
+        """
+        self._prepared = {}
+        if not isinstance(self.path, TrapezoidalPath) or not len(times):
+            return
+        m = len(times)
+        blocks = [
+            np.asarray(x, dtype=float).reshape(m, -1)
+            for x in self.path.sample(np.asarray(times, dtype=float))
+        ]
+        if self.rotation is not None:  # as reference(): NaN, then the fixed RPY rates
+            orientation = (np.nan, self.rotation_rate, self.rotation_acceleration)
+            blocks = [
+                np.concatenate([block, np.broadcast_to(part, (m, 3))], axis=1)
+                for block, part in zip(blocks, orientation, strict=True)
+            ]
+        for block in blocks:
+            block.flags.writeable = False
+        self._prepared = {
+            float(t): (blocks[0][k], blocks[1][k], blocks[2][k]) for k, t in enumerate(times)
+        }
 
     def _parts(self, state: State) -> dict:
         return state.memo(("pose", id(self)), lambda: self._compute_parts(state))
@@ -314,6 +348,9 @@ class PoseTracking(RobotTask):
         """
         if self._fixed_reference is not None:
             return self._fixed_reference
+        prepared = self._prepared.get(t)
+        if prepared is not None:
+            return prepared
         p, v, a = (np.asarray(x, dtype=float).reshape(-1) for x in self.path.sample(t))
         return self._reference_of(p, v, a)
 
