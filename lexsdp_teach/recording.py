@@ -7,6 +7,7 @@ solved, :math:`t_0 \dots t_{N-1}`.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Any
@@ -242,6 +243,12 @@ class Recorder:
             ],
             dtype=int,
         )
+        # per obstacle: its name, centre, coordinates compared, radius (fixed for the run)
+        self._watched = [
+            (o.name, center, center.size, o.radius)
+            for o in self.obstacles
+            for center in [np.asarray(o.center, dtype=float)]
+        ]
         self.t, self.q, self.qd, self.qdd = [t0], [state.q], [state.qd], []
         self.priorities = {n: [] for n in names}
         self.info = {n: [] for n in names}
@@ -260,18 +267,17 @@ class Recorder:
         self._watch(state)
 
     def _watch(self, state: State) -> None:
-        if self.obstacles:
+        if self._watched:
             origins = state.frames[:, :3, 3]
-            for obstacle in self.obstacles:
-                center = np.asarray(obstacle.center, dtype=float)
-                dims = center.size
-                a, b = origins[self._ends[0], :dims], origins[self._ends[1], :dims]
-                self.distances[obstacle.name].append(
-                    segment_distances(a, b, center) - obstacle.radius
+            a, b = origins[self._ends[0]], origins[self._ends[1]]
+            for name, center, dims, radius in self._watched:
+                self.distances[name].append(
+                    segment_distances(a[:, :dims], b[:, :dims], center) - radius
                 )
         frame = self.robot.platform_frame
         if frame is not None:
-            self.speeds.append(float(np.linalg.norm(state.velocity(frame))))
+            velocity = state.velocity(frame)
+            self.speeds.append(math.sqrt(velocity @ velocity))
 
     def step(
         self,

@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 
 from lexsdp_teach.errors import TaskError
+from lexsdp_teach.paths import TrapezoidalPath
 from lexsdp_teach.robot_tasks import (
     AccelerationMinimization,
     CogAlignment,
@@ -32,6 +33,7 @@ from lexsdp_teach.robots import Kinton, PlanarArm
 from lexsdp_teach.rotations import rpy_to_matrix
 from lexsdp_teach.scenarios import planar4_scenario, uam_mission
 from lexsdp_teach.state import State, cross
+from lexsdp_teach.tasks import Task
 
 ARM = PlanarArm.from_scenario()
 KINTON = Kinton.from_data()
@@ -223,6 +225,57 @@ def test_state_caches_equal_uncached_kinematics():
 def test_cross_matches_numpy():
     a, b = RNG.normal(size=(7, 3)), RNG.normal(size=(7, 3))
     np.testing.assert_allclose(cross(a, b), np.cross(a, b), atol=1e-15)
+    np.testing.assert_allclose(cross(a[:, None], b[None, :4]), np.cross(a[:, None], b[None, :4]))
+
+
+def test_the_loops_next_state_is_the_checked_one():
+    q, qd = RNG.normal(size=10), RNG.normal(size=10)
+    fast, checked = State._next(KINTON, q.copy(), qd.copy()), State(KINTON, q, qd)
+    np.testing.assert_array_equal(fast.jacobian_dot(), checked.jacobian_dot())
+    np.testing.assert_array_equal(fast.frames, checked.frames)
+    assert fast.q.flags.writeable is False
+    with pytest.raises(TaskError, match="NaN or inf"):  # the public check, on a bad step
+        State._next(KINTON, np.full(10, np.nan), qd.copy())
+
+
+def test_built_tasks_are_those_of_the_public_constructor():
+    state = kinton_state(RNG)
+    for _, make in CASES.values():
+        task = make()
+        if task.jacobian(state).shape[1] != KINTON.n:
+            continue
+        built = task.build(state, 0.3, priority=2)
+        public = Task(built.name, built.J, built.rhs, built.kind, 2, built.weight)
+        for name in ("name", "kind", "priority", "weight"):
+            assert getattr(built, name) == getattr(public, name)
+        np.testing.assert_array_equal(built.J, public.J)
+        np.testing.assert_array_equal(built.rhs, public.rhs)
+        assert not built.J.flags.writeable and not built.rhs.flags.writeable
+        assert vars(built).keys() == vars(public).keys()
+    # what the public constructor refuses is refused the same way
+    task = PoseTracking(position=[1, 0, 1], poles=(1, 1))
+    with pytest.raises(TaskError, match="priority"):
+        task.build(state, priority=True)
+    task.reference = lambda t: (np.full(3, np.nan), np.zeros(3), np.zeros(3))
+    with pytest.raises(TaskError, match="NaN"):
+        task.build(state)
+
+
+def test_prepared_path_samples_are_the_step_by_step_ones():
+    points = [[1.2, 0.8, 1.0], [1.2, -0.5, 1.0], [0.6, -0.5, 1.0]]
+    times = [0.02 * k for k in range(600)]
+    for axes, rotation in (((0, 1), None), (None, TARGET_R)):
+        path = TrapezoidalPath(np.array(points)[:, : 2 if axes else 3], 0.2, 0.1)
+        task, fresh = (
+            PoseTracking(position=path, axes=axes, rotation=rotation, poles=(1, 1))
+            for _ in range(2)
+        )
+        task.prepare(times)
+        for t in times[::37] + [times[-1] + 1e-3]:
+            for got, want in zip(task.reference(t), fresh.reference(t), strict=True):
+                np.testing.assert_array_equal(got, want)
+        task.reset()
+        assert task._prepared == {}
 
 
 # ----------------------------------------------------------------- obstacle geometry

@@ -124,7 +124,7 @@ def segment_distances(a: np.ndarray, b: np.ndarray, center: np.ndarray) -> np.nd
     u = b - a
     uu = np.einsum("ij,ij->i", u, u)
     along = np.einsum("ij,ij->i", center - a, u)
-    s = np.clip(np.divide(along, uu, out=np.zeros_like(uu), where=uu > 0), 0.0, 1.0)
+    s = np.minimum(np.maximum(np.divide(along, uu, out=np.zeros_like(uu), where=uu > 0), 0.0), 1.0)
     gap = a + s[:, None] * u - center
     return np.sqrt(np.einsum("ij,ij->i", gap, gap))
 

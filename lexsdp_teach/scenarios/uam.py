@@ -3,6 +3,7 @@ r"""The Kinton mission of thesis 4.2.2-4.3, from ``data/kinton.json`` and ``uam_
 from __future__ import annotations
 
 import json
+import math
 from os import PathLike
 from pathlib import Path
 from typing import Any
@@ -125,7 +126,8 @@ def uam_mission(
         check_table({**table[mode], "acceleration": last}, names, f"Table 2 row {mode!r}")
 
     def ee_distance(state: State) -> float:
-        return float(np.linalg.norm(state.position() - ee_target))
+        gap = state.position() - ee_target
+        return math.sqrt(gap @ gap)  # the norm, without np.linalg.norm's checks
 
     manager = NavigationManipulationManager(
         table,
@@ -140,13 +142,11 @@ def uam_mission(
 
     def reached(t: float, state: State, history: History) -> str | bool:
         position_error = ee_distance(state)
+        if position_error >= thresholds["position"]:  # most steps: the rest is not needed
+            return False
         angle = float(np.linalg.norm(so3_log(R_target @ state.pose()[:3, :3].T)))
         speed = float(np.linalg.norm(state.velocity(robot.platform_frame)))
-        if (
-            position_error < thresholds["position"]
-            and angle < thresholds["orientation"]
-            and speed < thresholds["platform_speed"]
-        ):
+        if angle < thresholds["orientation"] and speed < thresholds["platform_speed"]:
             return (
                 f"target reached: position error {position_error:.4f} m, orientation "
                 f"error {angle:.4f} rad, platform hovering at {speed:.3f} m/s"
