@@ -243,7 +243,7 @@ class Recorder:
             ],
             dtype=int,
         )
-        # per obstacle: its name, centre, coordinates compared, radius (fixed for the run)
+        # (name, centre, coordinates compared, radius): converted once, not at every step
         self._watched = [
             (o.name, center, center.size, o.radius)
             for o in self.obstacles

@@ -238,8 +238,9 @@ def simulate(
     manager.reset()
     state = State(robot, q0, qd0)
     steps = int(np.ceil(duration / dt - 1e-9))
-    for task in tasks:  # the step times, exactly as the loop computes them
-        task.prepare([t0 + k * dt for k in range(steps)])
+    times = [t0 + k * dt for k in range(steps)]  # the floats the loop computes
+    for task in tasks:
+        task.prepare(times)
     history = History()
     recorder = Recorder(robot, names, obstacles, t0, state)
     _initial_conditions(tasks, state, t0, history, recorder)
@@ -282,12 +283,12 @@ def simulate(
             t_solved = time.perf_counter()
             used_backend = solution.backend
             qdd = np.asarray(solution.x, dtype=float)
-            slacks = {}
-            for level in solution.levels:
-                slacks.update(level.slacks)
             # the next State from arrays this loop made: checked only for NaN and inf
             state = State._next(robot, *_integrate(state.q, state.qd, qdd, dt))
             t_moved = time.perf_counter()
+            slacks = {}  # the levels evaluate them lazily: part of recording
+            for level in solution.levels:
+                slacks.update(level.slacks)
             recorder.step(
                 t + dt,
                 state,

@@ -74,7 +74,7 @@ _TASK_DEFAULTS = {
     f.name: f.default for f in dataclasses.fields(Task) if f.default is not dataclasses.MISSING
 }
 _FLOAT = np.dtype(float)
-_sum = np.add.reduce
+_sum = np.add.reduce  # ndarray.sum without its Python wrapper
 _TRUSTED = {f.name for f in dataclasses.fields(Task)} <= (
     set(_TASK_DEFAULTS) | {"name", "J", "rhs", "kind", "priority", "weight"}
 )
@@ -89,7 +89,7 @@ def _built_task(
     costs more than building the rows of most robot tasks. What it would accept here is known
     from a few cheap tests: float arrays of shapes (r, n) and (r,), a finite sum (no NaN or
     inf anywhere), an integer priority, a float weight. When one fails the public constructor
-    runs, so the errors (and the ``+inf`` rows it keeps) are exactly its own. The task owns
+    runs, so the errors (and the ``+inf`` rows it accepts) are exactly its own. The task owns
     read-only copies of the arrays, as one made by the constructor does.
     """
     kind = Kind.EQUALITY if kind == "equality" else Kind.INEQUALITY
@@ -305,7 +305,7 @@ class RobotTask:
         self._info: dict = {}
 
     def prepare(self, times: Sequence[float]) -> None:
-        """Told the times of a run's steps before it starts (after :meth:`reset`).
+        """Receive the times of a run's steps before it starts (called after :meth:`reset`).
 
         A task may compute there, at once, what depends on time alone (the samples of a
         moving reference); this one has nothing to prepare.
