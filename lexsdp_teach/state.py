@@ -172,11 +172,17 @@ def forward_kinematics(robot: Robot, q: np.ndarray) -> tuple[np.ndarray, np.ndar
 
     Returns
     -------
-    poses : ndarray, shape (m + 1, 4, 4)
-        The base pose, then :math:`T_i` of every chain element, in chain order.
+    outputs : ndarray, shape (m, 4, 4)
+        :math:`T_i` of every chain element, in chain order (read-only).
     joint_frames : ndarray, shape (n, 4, 4)
         :math:`T_{i-1} B_i` of every joint (column 2: axis :math:`z_j`, column 3: origin).
     """
+    poses, joint_frames = _chain_poses(robot, q)
+    return poses[1:], joint_frames
+
+
+def _chain_poses(robot: Robot, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`forward_kinematics` with the base pose first: (m + 1, 4, 4), then the joints'."""
     arrays = _chain_arrays(robot)
     value = q[arrays["element_joint"]] + arrays["element_offset"]
     m = value.size
@@ -240,7 +246,7 @@ class State:
         self.q, self.qd = q, qd
         q.flags.writeable = False
         qd.flags.writeable = False
-        poses, joint_frames = forward_kinematics(robot, q)
+        poses, joint_frames = _chain_poses(robot, q)
         self._poses = poses
         self.joint_frames = joint_frames
         self.axes = joint_frames[:, :3, 2]
