@@ -61,6 +61,7 @@ platform frame, :math:`\partial R_z^\top/\partial\psi = -R_z^\top [e_z]_\times` 
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 from typing import TYPE_CHECKING, Any
 
@@ -68,7 +69,6 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from .errors import TaskError
-from .rotations import skew
 
 if TYPE_CHECKING:
     from .robots.base import Robot
@@ -77,54 +77,92 @@ __all__ = ["State", "cross", "forward_kinematics"]
 
 Frame = int | str
 
-_EZ_CROSS = skew((0.0, 0.0, 1.0))
+# a x b = (a b^T).ravel() @ _LEVI_CIVITA; the skew matrix [p]x = (_SKEW @ p).reshape(3, 3).
+# Products with 0 and +-1 are exact, so both give the same floats as the formulas written out.
+_LEVI_CIVITA = np.zeros((9, 3))
+_SKEW = np.zeros((9, 3))
+for _i, _j, _k in ((0, 1, 2), (1, 2, 0), (2, 0, 1)):
+    _LEVI_CIVITA[3 * _j + _k, _i], _LEVI_CIVITA[3 * _k + _j, _i] = 1.0, -1.0
+    _SKEW[3 * _j + _k, _i], _SKEW[3 * _k + _j, _i] = -1.0, 1.0
+# [[p]x; [v]x] (6, 3) from the 6 numbers (p, v)
+_SKEW_PAIR = np.zeros((18, 6))
+_SKEW_PAIR[:9, :3], _SKEW_PAIR[9:, 3:] = _SKEW, _SKEW
 
 
 def cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     r"""Row-wise cross product :math:`a \times b` of (..., 3) arrays.
 
-    Written out by components: for the short arrays of a robot chain this is several times
-    quicker than :func:`numpy.cross`, which dominated the profile of the old kinematics.
+    As one product with the Levi-Civita symbol: for the short arrays of a robot chain this is
+    several times quicker than :func:`numpy.cross`, which dominated the profile of the old
+    kinematics.
     """
-    a0, a1, a2 = a[..., 0], a[..., 1], a[..., 2]
-    b0, b1, b2 = b[..., 0], b[..., 1], b[..., 2]
-    return np.stack([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0], axis=-1)
+    outer = np.asarray(a)[..., :, None] * np.asarray(b)[..., None, :]
+    return outer.reshape(outer.shape[:-2] + (9,)) @ _LEVI_CIVITA
+
+
+def _skew(p: np.ndarray) -> np.ndarray:
+    return (_SKEW @ p).reshape(3, 3)
 
 
 def _chain_arrays(robot: Robot) -> dict:
     """Per-robot constants of the vectorised kinematics, computed once and kept on the robot."""
     arrays = robot.__dict__.get("_chain_arrays")
     if arrays is None:
-        joints = [link for link in robot.chain if link.kind != "fixed"]
-        revolute = np.flatnonzero([link.kind == "revolute" for link in joints])
-        prismatic = np.flatnonzero([link.kind == "prismatic" for link in joints])
-        steps = []  # per chain element: a joint index, or the fixed transform B A
-        joint = 0
-        for link in robot.chain:
-            if link.kind == "fixed":
-                steps.append(link.before @ link.after)
-            else:
-                steps.append(joint)
-                joint += 1
+        chain = robot.chain
+        joints = [link for link in chain if link.kind != "fixed"]
+        revolute = np.array([link.kind == "revolute" for link in joints])
+        kinds = [link.kind for link in chain]
+        # M(q) = K0 + cos(q) K1 + sin(q) K2 (revolute), I + q K3 (prismatic), I (fixed), so
+        # every element B M A = C0 + cos C1 + sin C2 + q C3 with constant C: one product
+        k0, k1, k2, k3 = np.zeros((4, 4, 4))
+        k0[2, 2] = k0[3, 3] = k1[0, 0] = k1[1, 1] = k2[1, 0] = k3[2, 3] = 1.0
+        k2[0, 1] = -1.0
+        zero = np.zeros((4, 4))
+        parts = {
+            "revolute": (k0, k1, k2, zero),
+            "prismatic": (np.eye(4), zero, zero, k3),
+            "fixed": (np.eye(4), zero, zero, zero),
+        }
+        terms = np.array(
+            [[link.before @ m @ link.after for m in parts[link.kind]] for link in chain]
+        )
+        joint_elements = [i for i, kind in enumerate(kinds) if kind != "fixed"]
+        element_joint = np.cumsum([kind != "fixed" for kind in kinds]) - 1
         arrays = {
             "before": np.array([link.before for link in joints]),
-            "after": np.array([link.after for link in joints]),
-            "offset": np.array([link.offset for link in joints]),
+            # per chain element: its joint (any for a fixed one) and the constants above
+            "element_joint": np.maximum(element_joint, 0),
+            "element_offset": np.array([link.offset for link in chain]),
+            "constant": terms[:, 0],
+            "varying": terms[:, 1:].reshape(len(chain), 3, 16),
+            # which of (cos q, sin q, q) each element uses, in the order of the concatenation
+            "uses": np.concatenate(
+                [
+                    [kind == "revolute" for kind in kinds],
+                    [kind == "revolute" for kind in kinds],
+                    [kind == "prismatic" for kind in kinds],
+                ]
+            ).astype(float),
+            # pose before each joint element, in the (elements + 1) array of the prefix products
+            "joint_rows": np.array(joint_elements),
             "revolute": revolute,
-            "prismatic": prismatic,
-            "steps": steps,
-            "identity": np.broadcast_to(np.eye(4), (len(joints), 4, 4)),
+            "kinds": np.array([revolute, ~revolute], dtype=float),
+            "revolute_column": revolute.astype(float)[:, None],
+            "prismatic_column": (~revolute).astype(float)[:, None],
+            "frame_rows": np.array(robot.frame_elements) + 1,
         }
         robot.__dict__["_chain_arrays"] = arrays
     return arrays
 
 
-def forward_kinematics(robot: Robot, q: np.ndarray) -> tuple[list[np.ndarray], np.ndarray]:
+def forward_kinematics(robot: Robot, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     r"""World poses of every chain element's output and of every joint frame.
 
-    :math:`T_i = T_{i-1} B_i M_i(q) A_i` (:mod:`lexsdp_teach.robots.base`). The joint
-    elements :math:`B_i M_i A_i` are built for all joints at once; only the product along the
-    chain is a loop.
+    :math:`T_i = T_{i-1} B_i M_i(q) A_i` (:mod:`lexsdp_teach.robots.base`). The elements
+    :math:`B_i M_i A_i` are built for the whole chain at once, and the products along it as
+    a prefix scan: after the passes with shifts 1, 2, 4, ..., entry :math:`i` holds
+    :math:`T_0 E_1 \cdots E_i`, in :math:`\lceil\log_2(m+1)\rceil` batched products
+    instead of :math:`m` small ones.
 
     Parameters
     ----------
@@ -134,33 +172,32 @@ def forward_kinematics(robot: Robot, q: np.ndarray) -> tuple[list[np.ndarray], n
 
     Returns
     -------
-    outputs : list of ndarray, shape (4, 4)
-        :math:`T_i` of every chain element, in chain order.
+    outputs : ndarray, shape (m, 4, 4)
+        :math:`T_i` of every chain element, in chain order (read-only).
     joint_frames : ndarray, shape (n, 4, 4)
         :math:`T_{i-1} B_i` of every joint (column 2: axis :math:`z_j`, column 3: origin).
     """
+    poses, joint_frames = _chain_poses(robot, q)
+    return poses[1:], joint_frames
+
+
+def _chain_poses(robot: Robot, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`forward_kinematics` with the base pose first: (m + 1, 4, 4), then the joints'."""
     arrays = _chain_arrays(robot)
-    value = q + arrays["offset"]
-    motion = arrays["identity"].copy()
-    revolute, prismatic = arrays["revolute"], arrays["prismatic"]
-    c, s = np.cos(value[revolute]), np.sin(value[revolute])
-    motion[revolute, 0, 0] = c
-    motion[revolute, 0, 1] = -s
-    motion[revolute, 1, 0] = s
-    motion[revolute, 1, 1] = c
-    motion[prismatic, 2, 3] = value[prismatic]
-    local = arrays["before"] @ motion @ arrays["after"]
-    pose = robot.base
-    outputs = []
-    parents = []
-    for step in arrays["steps"]:
-        if type(step) is int:
-            parents.append(pose)
-            pose = pose @ local[step]
-        else:
-            pose = pose @ step
-        outputs.append(pose)
-    return outputs, np.array(parents) @ arrays["before"]
+    value = q[arrays["element_joint"]] + arrays["element_offset"]
+    m = value.size
+    terms = np.concatenate((np.cos(value), np.sin(value), value)) * arrays["uses"]
+    poses = np.empty((m + 1, 4, 4))
+    poses[0] = robot.base
+    poses[1:] = arrays["constant"] + (
+        terms.reshape(3, m).T[:, None, :] @ arrays["varying"]
+    ).reshape(m, 4, 4)
+    shift = 1
+    while shift <= m:
+        poses[shift:] = poses[:-shift] @ poses[shift:]
+        shift *= 2
+    poses.flags.writeable = False  # the State hands out views of it
+    return poses, poses[arrays["joint_rows"]] @ arrays["before"]
 
 
 class State:
@@ -187,18 +224,33 @@ class State:
     """
 
     def __init__(self, robot: Robot, q: ArrayLike, qd: ArrayLike | None = None) -> None:
+        self._setup(
+            robot, robot.check_q(q), np.zeros(robot.n) if qd is None else robot.check_qd(qd)
+        )
+
+    @classmethod
+    def _next(cls, robot: Robot, q: np.ndarray, qd: np.ndarray) -> State:
+        """The State of fresh float arrays the package computed (the loop's integration).
+
+        Checked only for what could go wrong there, non-finite values (a sum that is not
+        finite); then the public constructor runs and raises its own error.
+        """
+        if q.shape != (robot.n,) or qd.shape != q.shape or not math.isfinite(q.sum() + qd.sum()):
+            return cls(robot, q, qd)
+        state = cls.__new__(cls)
+        state._setup(robot, q, qd)
+        return state
+
+    def _setup(self, robot: Robot, q: np.ndarray, qd: np.ndarray) -> None:
         self.robot = robot
-        self.q = robot.check_q(q)
-        self.qd = np.zeros(robot.n) if qd is None else robot.check_qd(qd)
-        self.q.flags.writeable = False
-        self.qd.flags.writeable = False
-        outputs, joint_frames = forward_kinematics(robot, self.q)
-        self._outputs = outputs
+        self.q, self.qd = q, qd
+        q.flags.writeable = False
+        qd.flags.writeable = False
+        poses, joint_frames = _chain_poses(robot, q)
+        self._poses = poses
         self.joint_frames = joint_frames
         self.axes = joint_frames[:, :3, 2]
         self.origins = joint_frames[:, :3, 3]
-        self._revolute = robot.revolute_mask
-        self._axes_x_origins = cross(self.axes, self.origins)
         self._cache: dict = {}
         self._keys = robot.__dict__.setdefault("_state_keys", {})
 
@@ -242,10 +294,7 @@ class State:
     def frames(self) -> np.ndarray:
         """World poses (k+1, 4, 4) of all recorded frames (order of ``robot.frame_names``)."""
         if "frames" not in self._cache:
-            robot = self.robot
-            self._cache["frames"] = np.array(
-                [robot.base] + [self._outputs[i] for i in robot.frame_elements[1:]]
-            )
+            self._cache["frames"] = self._poses[_chain_arrays(self.robot)["frame_rows"]]
         return self._cache["frames"]
 
     def pose(self, frame: Frame = -1) -> np.ndarray:
@@ -253,7 +302,7 @@ class State:
         index = self.robot.frame_index(frame)
         if index == 0:
             return self.robot.base
-        return self._outputs[self.robot.frame_elements[index]]
+        return self._poses[self.robot.frame_elements[index] + 1]
 
     def position(self, frame: Frame = -1, point: ArrayLike | None = None) -> np.ndarray:
         r"""World position (3,) of a point fixed in ``frame``: :math:`R_f\,{}^f p + t_f`."""
@@ -272,6 +321,21 @@ class State:
     def _count(self, index: int) -> int:
         return self.robot.frame_joints[index]
 
+    def _columns(self) -> tuple[np.ndarray, np.ndarray]:
+        r"""Per joint, :math:`z_j` (revolute, else 0) and the rest of the Jacobian column.
+
+        Column :math:`j` of the linear rows is ``turning[j] @ [p]x - fixed[j]``:
+        :math:`z_j \times p - z_j \times o_j` (revolute) or :math:`0 - (-z_j)` (prismatic), so
+        one product serves both kinds of joint.
+        """
+        columns = self._cache.get("columns")
+        if columns is None:
+            arrays = _chain_arrays(self.robot)
+            turning = self.axes * arrays["revolute_column"]
+            fixed = cross(turning, self.origins) - self.axes * arrays["prismatic_column"]
+            columns = self._cache["columns"] = turning, fixed
+        return columns
+
     def jacobian(self, frame: Frame = -1, point: ArrayLike | None = None) -> np.ndarray:
         r"""Geometric Jacobian (6, n) of a point fixed in ``frame`` (module docstring).
 
@@ -281,104 +345,83 @@ class State:
         key = self._key(frame, point)
         cached = self._cache.get(("J",) + key)
         if cached is None:
-            cached = self._point_jacobian(self.position(*key), self._count(key[0]))
+            count = self._count(key[0])
+            cached = np.zeros((6, self.robot.n))
+            if count:
+                turning, fixed = self._columns()
+                turning = turning[:count]
+                cached[:3, :count] = (turning @ _skew(self.position(*key)) - fixed[:count]).T
+                cached[3:, :count] = turning.T
             self._cache[("J",) + key] = cached
         return cached
 
-    def _point_jacobian(self, p: np.ndarray, count: int) -> np.ndarray:
-        jac = np.zeros((6, self.robot.n))
-        if count:
-            axes = self.axes[:count]
-            revolute = self._revolute[:count, None]
-            # rows @ [p]x == cross(rows, p): the point's term for every joint in one product
-            turn = axes @ skew(p) - self._axes_x_origins[:count]
-            jac[:3, :count] = np.where(revolute, turn, axes).T
-            jac[3:, :count] = (axes * revolute).T
-        return jac
-
     def _motion(self) -> dict:
-        r"""Joint-frame rates and the velocities of the recorded frames.
+        r"""Joint-frame rates, the cumulative sums of the module docstring, and the J-dot parts.
 
-        :math:`\omega_j`, :math:`\dot z_j`, :math:`v_{o_j}` per joint; angular and linear
-        velocity per frame.
+        With :math:`\Omega_j = \omega_j` (the spins before joint :math:`j`), :math:`M_j` and
+        :math:`L_j` the sums of :math:`w_i \times o_i` and of the slides before it, the origin
+        moves at :math:`v_{o_j} = \Omega_j \times o_j - M_j + L_j`, and Jacobi's identity turns
+        the part of the J-dot column that does not depend on the point into
+        :math:`\dot z_j \times o_j + z_j \times v_{o_j} = \Omega_j \times (z_j \times o_j) +
+        z_j \times (L_j - M_j)`: with :math:`\dot z_j = \Omega_j \times z_j`, one cross product
+        of three stacked blocks. As :meth:`_columns` does for :math:`J`, two arrays then give
+        every column of :math:`\dot J` in one product.
         """
         motion = self._cache.get("motion")
         if motion is None:
-            qd = self.qd
-            axes, origins, n = self.axes, self.origins, self.robot.n
-            spin = axes * (qd * self._revolute)[:, None]
-            slide = axes * (qd * ~self._revolute)[:, None]
-            spin_sum = np.cumsum(spin, axis=0)
-            slide_sum = np.cumsum(slide, axis=0)
-            omega = spin_sum - spin  # exclusive sums: joints before j
-            # the recorded frames: the sums up to their last joint (zero before any joint)
-            last = np.asarray(self.robot.frame_joints) - 1
-            moved = (last >= 0)[:, None]
-            frame_omega = np.where(moved, spin_sum[last], 0.0)
-            frame_origins = self.frames[:, :3, 3]
-            # the cross products that need only the spins, in one call
+            arrays = _chain_arrays(self.robot)
+            axes, n = self.axes, self.robot.n
+            turning, fixed = self._columns()
+            # qd_j on the revolute joints, on the prismatic ones: spins w_j and slides
+            rates = self.qd * arrays["kinds"]
+            both = axes * rates[:, :, None]
+            sums = np.cumsum(both, axis=1)
+            omega, slid = sums - both  # exclusive sums: joints before j
+            moment = fixed * rates[0][:, None]  # w_j x o_j = qd_j (z_j x o_j)
+            moment_sum = np.cumsum(moment, axis=0)
             products = cross(
-                np.concatenate([spin, omega, omega, frame_omega]),
-                np.concatenate([origins, axes, origins, frame_origins]),
+                np.concatenate((omega, omega, axes)),
+                np.concatenate((axes, fixed, slid - (moment_sum - moment))),
             )
-            spin_x_origins, axis_rate = products[:n], products[n : 2 * n]
-            omega_x_origins, frame_turn = products[2 * n : 3 * n], products[3 * n :]
-            moment_sum = np.cumsum(spin_x_origins, axis=0)
-            v_origins = omega_x_origins - (moment_sum - spin_x_origins) + (slide_sum - slide)
-            frame_velocity = np.where(moved, frame_turn - moment_sum[last] + slide_sum[last], 0.0)
-            rates = cross(np.concatenate([axis_rate, axes]), np.concatenate([origins, v_origins]))
+            axis_rate = products[:n]
+            turning_rate = axis_rate * arrays["revolute_column"]
             motion = {
                 "axis_rate": axis_rate,
-                "v_origins": v_origins,
-                "axis_rate_x_origins": rates[:n],
-                "axes_x_v_origins": rates[n:],
-                "frame_omega": frame_omega,
-                "frame_velocity": frame_velocity,
+                "spin_sum": sums[0],
+                "slide_sum": sums[1],
+                "moment_sum": moment_sum,
+                # J-dot column j: [zdot_j, z_j] (revolute) @ [[p]x; [v_p]x] - fixed_rate[j]
+                "turning_rate": turning_rate,
+                "turning_pair": np.concatenate((turning_rate, turning), axis=1),
+                "fixed_rate": (products[n : 2 * n] + products[2 * n :]) * arrays["revolute_column"]
+                - axis_rate * arrays["prismatic_column"],
             }
             self._cache["motion"] = motion
         return motion
 
-    def _point_velocity(self, key: tuple) -> np.ndarray:
-        index, point = key
-        m = self._motion()
-        if point is None:
-            return m["frame_velocity"][index]
-        lever = self.position(index, point) - self.frames[index, :3, 3]
-        return m["frame_velocity"][index] + cross(m["frame_omega"][index], lever)
-
     def velocity(self, frame: Frame = -1, point: ArrayLike | None = None) -> np.ndarray:
         r"""World velocity (3,) :math:`v_p = J_v\dot q` of a point fixed in ``frame``."""
-        return self._point_velocity(self._key(frame, point))
+        return self.jacobian(frame, point)[:3] @ self.qd
 
     def jacobian_dot(self, frame: Frame = -1, point: ArrayLike | None = None) -> np.ndarray:
         r"""Analytic :math:`\dot J(q, \dot q)` (6, n) of :meth:`jacobian` (module docstring)."""
         key = self._key(frame, point)
         cached = self._cache.get(("Jd",) + key)
         if cached is None:
-            cached = self._point_jacobian_dot(
-                self.position(*key), self._point_velocity(key), self._count(key[0])
-            )
+            count = self._count(key[0])
+            cached = np.zeros((6, self.robot.n))
+            if count:
+                m = self._motion()
+                pair = np.concatenate((self.position(*key), self.velocity(*key)))
+                turn = m["turning_pair"][:count] @ (_SKEW_PAIR @ pair).reshape(6, 3)
+                cached[:3, :count] = (turn - m["fixed_rate"][:count]).T
+                cached[3:, :count] = m["turning_rate"][:count].T
             self._cache[("Jd",) + key] = cached
         return cached
 
-    def _point_jacobian_dot(self, p: np.ndarray, v_p: np.ndarray, count: int) -> np.ndarray:
-        jac_dot = np.zeros((6, self.robot.n))
-        if count:
-            m = self._motion()
-            axis_rate = m["axis_rate"][:count]
-            revolute = self._revolute[:count, None]
-            turn = (
-                axis_rate @ skew(p)
-                - m["axis_rate_x_origins"][:count]
-                + self.axes[:count] @ skew(v_p)
-                - m["axes_x_v_origins"][:count]
-            )
-            jac_dot[:3, :count] = np.where(revolute, turn, axis_rate).T
-            jac_dot[3:, :count] = (axis_rate * revolute).T
-        return jac_dot
-
     # ------------------------------------------------------------------ centre of gravity
-    def _mass_points(self) -> dict:
+    def _mass_points(self) -> tuple[dict, np.ndarray]:
+        """The robot's mass constants and the world CoM points (links, 3) of this State."""
         robot = self.robot
         constants = robot.__dict__.get("_mass_points")
         if constants is None:
@@ -388,33 +431,36 @@ class State:
                     f"{robot.name} has no link masses, so it has no centre of gravity",
                     hint="use a robot with link_masses, link_coms and com_frames (e.g. Kinton)",
                 )
-            frames = np.array([robot.frame_index(f) for f in robot.com_frames])
+            frames = [robot.frame_index(f) for f in robot.com_frames]
             counts = np.array([robot.frame_joints[f] for f in frames])
             weights = masses / masses.sum()
             # [j, i]: the weight of CoM i if joint j moves it (joint j before its frame)
             moved_by = (np.arange(robot.n)[:, None] < counts[None, :]) * weights[None, :]
+            coms = np.asarray(robot.link_coms, dtype=float)
             constants = {
-                "frames": frames,
-                "coms": np.asarray(robot.link_coms, dtype=float),
+                "rows": np.array([robot.frame_elements[f] + 1 for f in frames]),
+                "last": counts - 1,  # the last joint that moves each CoM
+                "moved": (counts > 0)[:, None],
+                "all_moved": bool(np.all(counts > 0)),
+                "homogeneous": np.concatenate([coms, np.ones((len(frames), 1))], axis=1),
                 "weights": weights,
                 "moved_by": moved_by,
                 "column_weight": moved_by.sum(axis=1)[:, None],
             }
             robot.__dict__["_mass_points"] = constants
-        points = self._cache.get("com_points")
-        if points is None:
-            frames = self.frames[constants["frames"]]
-            points = (
-                np.einsum("mij,mj->mi", frames[:, :3, :3], constants["coms"]) + frames[:, :3, 3]
-            )
-            self._cache["com_points"] = points
-        return {**constants, "points": points}
+        cached = self._cache.get("com_points")
+        if cached is None:
+            # R_i c_i + t_i = [R_i t_i] [c_i; 1] for every link at once
+            poses = self._poses[constants["rows"], :3]
+            points = np.einsum("mij,mj->mi", poses, constants["homogeneous"])
+            cached = self._cache["com_points"] = points, constants["moved_by"] @ points
+        return constants, cached[0]
 
     def cog(self) -> np.ndarray:
         r"""Arm centre of gravity :math:`c = \frac{1}{M}\sum_i m_i p_i` (3,), world."""
         if "cog" not in self._cache:
-            mass = self._mass_points()
-            self._cache["cog"] = mass["weights"] @ mass["points"]
+            constants, points = self._mass_points()
+            self._cache["cog"] = constants["weights"] @ points
         return self._cache["cog"]
 
     def cog_jacobian(self) -> np.ndarray:
@@ -425,37 +471,35 @@ class State:
         the mass-weighted sum of the CoMs it moves.
         """
         if "J_cog" not in self._cache:
-            mass = self._mass_points()
-            weight = mass["column_weight"]
-            moment = mass["moved_by"] @ mass["points"]
-            turn = cross(self.axes, moment) - weight * self._axes_x_origins
-            self._cache["J_cog"] = np.where(self._revolute[:, None], turn, weight * self.axes).T
+            constants, _ = self._mass_points()
+            moment = self._cache["com_points"][1]
+            turning, fixed = self._columns()
+            self._cache["J_cog"] = (cross(turning, moment) - constants["column_weight"] * fixed).T
         return self._cache["J_cog"]
 
     def cog_jacobian_dot(self) -> np.ndarray:
         r""":math:`\dot J_c = \frac{1}{M}\sum_i m_i \dot J_v(p_i)` (3, n) along :math:`\dot q`."""
         if "Jd_cog" not in self._cache:
-            mass = self._mass_points()
+            constants, points = self._mass_points()
+            moment = self._cache["com_points"][1]
             m = self._motion()
-            frames = mass["frames"]
-            points = mass["points"]
-            weight = mass["column_weight"]
-            moment = mass["moved_by"] @ points
-            axis_rate = m["axis_rate"]
-            count = len(frames)
+            last = constants["last"]
+            count = len(points)
+            turning, _ = self._columns()
             products = cross(
-                np.concatenate([m["frame_omega"][frames], axis_rate]),
-                np.concatenate([points - self.frames[frames, :3, 3], moment]),
+                np.concatenate((m["spin_sum"][last], m["turning_rate"])),
+                np.concatenate((points, moment)),
             )
-            velocities = m["frame_velocity"][frames] + products[:count]
-            moment_rate = mass["moved_by"] @ velocities
-            turn = (
+            # v_p = (sum w_i) x p - sum w_i x o_i + sum of the slides, over the joints moving p
+            velocities = products[:count] - m["moment_sum"][last] + m["slide_sum"][last]
+            if not constants["all_moved"]:
+                velocities = np.where(constants["moved"], velocities, 0.0)
+            moment_rate = constants["moved_by"] @ velocities
+            self._cache["Jd_cog"] = (
                 products[count:]
-                - weight * m["axis_rate_x_origins"]
-                + cross(self.axes, moment_rate)
-                - weight * m["axes_x_v_origins"]
-            )
-            self._cache["Jd_cog"] = np.where(self._revolute[:, None], turn, weight * axis_rate).T
+                + cross(turning, moment_rate)
+                - constants["column_weight"] * m["fixed_rate"]
+            ).T
         return self._cache["Jd_cog"]
 
     def _offset_parts(self) -> dict:
@@ -463,13 +507,14 @@ class State:
         if parts is None:
             frame = self.robot.platform_frame
             pose = self.pose(frame)
-            yaw = float(np.arctan2(pose[1, 0], pose[0, 0]))
-            c, s = np.cos(yaw), np.sin(yaw)
-            rz_t = np.array([[c, s, 0.0], [-s, c, 0.0], [0.0, 0.0, 1.0]])
+            yaw = math.atan2(pose[1, 0], pose[0, 0])
+            c, s = math.cos(yaw), math.sin(yaw)
+            rz_t = np.array([[c, s, 0.0], [-s, c, 0.0]])  # S R_z^T: its first two rows
             lever = self.cog() - pose[:3, 3]
             J_platform = self.jacobian(frame)
+            # [e_z]x d = (-d_y, d_x, 0)
             bracket = self.cog_jacobian() - J_platform[:3]
-            bracket -= np.outer(_EZ_CROSS @ lever, J_platform[5])
+            bracket -= np.array([-lever[1], lever[0], 0.0])[:, None] * J_platform[5]
             parts = {"rz_t": rz_t, "lever": lever, "bracket": bracket, "frame": frame}
             self._cache["offset"] = parts
         return parts
@@ -477,12 +522,12 @@ class State:
     def cog_offset(self) -> np.ndarray:
         r"""Horizontal CoG offset :math:`e = S R_z(\psi)^\top (c - p_b)` (2,), (103)."""
         parts = self._offset_parts()
-        return (parts["rz_t"] @ parts["lever"])[:2]
+        return parts["rz_t"] @ parts["lever"]
 
     def cog_offset_jacobian(self) -> np.ndarray:
         r""":math:`J_e = S R_z^\top (J_c - J_b - [e_z]_\times (c - p_b) J_\psi)` (2, n)."""
         parts = self._offset_parts()
-        return (parts["rz_t"] @ parts["bracket"])[:2]
+        return parts["rz_t"] @ parts["bracket"]
 
     def cog_offset_jacobian_dot(self) -> np.ndarray:
         r""":math:`\dot J_e` (2, n) along :math:`\dot q` (module docstring)."""
@@ -491,10 +536,12 @@ class State:
         J_platform = self.jacobian(frame)
         Jd_platform = self.jacobian_dot(frame)
         qd = self.qd
-        lever_rate = self.cog_jacobian() @ qd - J_platform[:3] @ qd
+        lever, rate = parts["lever"], self.cog_jacobian() @ qd - J_platform[:3] @ qd
         bracket_dot = self.cog_jacobian_dot() - Jd_platform[:3]
-        bracket_dot -= np.outer(_EZ_CROSS @ lever_rate, J_platform[5])
-        bracket_dot -= np.outer(_EZ_CROSS @ parts["lever"], Jd_platform[5])
+        bracket_dot -= np.array([-rate[1], rate[0], 0.0])[:, None] * J_platform[5]
+        bracket_dot -= np.array([-lever[1], lever[0], 0.0])[:, None] * Jd_platform[5]
         yaw_rate = J_platform[5] @ qd
         rz_t = parts["rz_t"]
-        return (-yaw_rate * rz_t @ _EZ_CROSS @ parts["bracket"] + rz_t @ bracket_dot)[:2]
+        # S R_z^T [e_z]x: the rows (s, -c, 0), (c, s, 0)
+        rz_t_ez = np.array([[rz_t[0, 1], -rz_t[0, 0], 0.0], [rz_t[0, 0], rz_t[0, 1], 0.0]])
+        return -yaw_rate * rz_t_ez @ parts["bracket"] + rz_t @ bracket_dot

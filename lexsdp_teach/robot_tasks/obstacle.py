@@ -46,6 +46,7 @@ inside and 0 at a clipped end.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from numbers import Real
 from typing import NamedTuple
@@ -123,7 +124,7 @@ def segment_distances(a: np.ndarray, b: np.ndarray, center: np.ndarray) -> np.nd
     u = b - a
     uu = np.einsum("ij,ij->i", u, u)
     along = np.einsum("ij,ij->i", center - a, u)
-    s = np.clip(np.divide(along, uu, out=np.zeros_like(uu), where=uu > 0), 0.0, 1.0)
+    s = np.minimum(np.maximum(np.divide(along, uu, out=np.zeros_like(uu), where=uu > 0), 0.0), 1.0)
     gap = a + s[:, None] * u - center
     return np.sqrt(np.einsum("ij,ij->i", gap, gap))
 
@@ -180,7 +181,10 @@ class PointObstacleAvoidance(RobotTask):
         super().__init__(name, poles=poles, jdot=jdot)
 
     def _offset(self, state: State) -> np.ndarray:
-        return state.position(self.frame, self.point)[: self.center.size] - self.center
+        return state.memo(
+            ("obstacle", id(self)),
+            lambda: state.position(self.frame, self.point)[: self.center.size] - self.center,
+        )
 
     def value(self, state: State) -> np.ndarray:
         r""":math:`\sigma_o = d_{min}^2 - \|e_o\|^2`, shape (1,)."""
@@ -201,7 +205,8 @@ class PointObstacleAvoidance(RobotTask):
 
     def describe(self, state: State, sigma: np.ndarray) -> dict:
         """``"distance"`` and ``"clearance"`` (m)."""
-        distance = float(np.linalg.norm(self._offset(state)))
+        e = self._offset(state)
+        distance = math.sqrt(e @ e)
         return {"distance": distance, "clearance": distance - self.d_min}
 
 
