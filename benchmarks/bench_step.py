@@ -177,46 +177,17 @@ CONFIGS = [
     ("wqp cvxpy", _solve("wqp", "cvxpy"), "wqp", "cvxpy", {}, False),
     ("lexqp daqp", _solve("lexqp", "daqp"), "lexqp", "daqp", {}, True),
     ("lexqp daqp (backend call only)", None, "lexqp", "daqp", {"hook": True}, True),
-    ("lexqp daqp kept Stack", _kept("lexqp", "daqp"), "lexqp", "daqp", {"kept": True}, True),
-    (
-        "lexqp daqp kept Stack, warm_start=False",
-        _kept("lexqp", "daqp", warm_start=False),
-        "lexqp",
-        "daqp",
-        {"kept": True, "warm_start": False},
-        True,
-    ),
-    (
-        "lexqp clarabel kept Stack, warm_start=False",
-        _kept("lexqp", "clarabel", warm_start=False),
-        "lexqp",
-        "clarabel",
-        {"kept": True, "warm_start": False},
-        True,
-    ),
-    (
-        "lexsdp clarabel kept Stack, warm_start=False",
-        _kept("lexsdp", "clarabel", warm_start=False),
-        "lexsdp",
-        "clarabel",
-        {"kept": True, "warm_start": False},
-        True,
-    ),
-    (
-        "lexqp clarabel kept Stack",
-        _kept("lexqp", "clarabel"),
-        "lexqp",
-        "clarabel",
-        {"kept": True},
-        True,
-    ),
-    (
-        "lexsdp clarabel kept Stack",
-        _kept("lexsdp", "clarabel"),
-        "lexsdp",
-        "clarabel",
-        {"kept": True},
-        True,
+    *(
+        (
+            f"{method} {backend} kept Stack{label}",
+            _kept(method, backend, **extra),
+            method,
+            backend,
+            {"kept": True, **extra},
+            True,
+        )
+        for method, backend in (("lexqp", "daqp"), ("lexqp", "clarabel"), ("lexsdp", "clarabel"))
+        for label, extra in (("", {}), (", warm_start=False", {"warm_start": False}))
     ),
     ("lexqp clarabel", _solve("lexqp", "clarabel"), "lexqp", "clarabel", {}, True),
     (
