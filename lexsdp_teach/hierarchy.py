@@ -59,7 +59,7 @@ from .certify import (
     STAT_RTOL,
     Certificate,
 )
-from .linalg import RANK_RTOL, complement, rank_svd, reduce_rows, row_norms
+from .linalg import RANK_RTOL, complement, reduce_rows, row_norms, svd_full
 from .solution import LevelResult, Solution
 from .tasks import Level
 
@@ -181,7 +181,7 @@ def _least_squares_step(A, b, x, N):
     (:data:`~lexsdp_teach.linalg.RANK_RTOL`: rows the levels above fixed are round-off).
     """
     AN = A @ N
-    U, s, Vt = np.linalg.svd(AN, full_matrices=True)
+    U, s, Vt = svd_full(AN)
     r = int(np.sum(s > RANK_RTOL * float(np.max(row_norms(A)))))
     if r:
         x = x + N @ (Vt[:r].T @ ((U[:, :r].T @ (b - A @ x)) / s[:r]))
@@ -409,15 +409,7 @@ def _check_level(lv, lr, EN, CN, HN, rho, xn, floor_rtol, stat_tol):
     if _decrement_within(AZ, r_bar, allowed):
         return "", strong, stat, n_act, -1
     m_norms = np.concatenate([lr.e_norms, srho * lr.c_norms[model]]) if lr.any_model else lr.e_norms
-    found = rank_svd(AZ, m_norms)
-    if found is None or found[0] == 0:
-        return "", strong, stat, n_act, -1
-    rank, U, _, _ = found
-    if rank == AZ.shape[0]:
-        decrement = float(r_bar @ r_bar)
-    else:
-        proj = U[:, :rank].T @ r_bar
-        decrement = float(proj @ proj)
+    decrement = _decrement(AZ, r_bar, m_norms)
     if decrement > allowed:
         return (
             f"a step along the active rows lowers the cost by {decrement:.3g} (of {cost:.3g})",
@@ -442,6 +434,29 @@ def _multipliers(H: np.ndarray, grad: np.ndarray) -> np.ndarray:
         if info == 0 and np.all(np.isfinite(lam)):
             return lam
     return np.linalg.lstsq(H.T, -grad, rcond=None)[0]
+
+
+def _decrement(AZ: np.ndarray, r: np.ndarray, norms: np.ndarray) -> float:
+    r"""The model's decrease :math:`\|P r\|^2`, :math:`P` the projector onto the range of ``AZ``.
+
+    The rank is decided on the rows scaled to unit norm (by ``norms``, as
+    :func:`~lexsdp_teach.linalg.rank_svd` does), from one SVD :math:`D^{-1} AZ = U \Sigma V^\top`;
+    the range is then :math:`D\,U_{:r}`, made orthonormal by a QR factorisation.
+    """
+    live = norms > 0
+    if not live.any():
+        return 0.0
+    if not live.all():
+        AZ, r, norms = AZ[live], r[live], norms[live]
+    U, s, _ = np.linalg.svd(AZ / norms[:, None], full_matrices=False)
+    rank = int(np.sum(s > RANK_RTOL))
+    if rank == 0:
+        return 0.0
+    if rank == AZ.shape[0]:  # independent rows: their range is everything
+        return float(r @ r)
+    Q = np.linalg.qr(norms[:, None] * U[:, :rank])[0]
+    proj = Q.T @ r
+    return float(proj @ proj)
 
 
 def _decrement_within(AZ: np.ndarray, r: np.ndarray, allowed: float) -> bool:
@@ -510,22 +525,37 @@ def _read_all(levels: list[Level], x: np.ndarray, xn: float, tol: float, rho: fl
     ce = np.cumsum([0] + [lv.E.shape[0] for lv in levels])
     cc = np.cumsum([0] + [lv.C.shape[0] for lv in levels])
 
-    def per_level(values, cuts):  # the sum over each level's rows, shape (levels, ...)
-        total = np.concatenate([np.zeros((1,) + values.shape[1:]), np.cumsum(values, axis=0)])
+    def per_level(columns, cuts):  # each column summed over each level's rows: (levels, k)
+        total = np.zeros((columns.shape[0] + 1, columns.shape[1]))
+        np.cumsum(columns, axis=0, out=total[1:])
         return total[cuts[1:]] - total[cuts[:-1]]
 
     in_cost = model | held  # violated or on the boundary: a row that holds adds nothing
-    cost = per_level(r_e**2, ce) + rho * per_level(w**2, cc)
-    nA = np.sqrt(per_level(e_norms**2, ce))
-    nb = np.sqrt(per_level(g**2, ce))
-    nC = np.sqrt(per_level(np.where(in_cost, c_norms**2, 0.0), cc))
-    nd = np.sqrt(per_level(np.where(in_cost, d, 0.0) ** 2, cc))
-    counts = per_level(np.stack([violated, held, model]).astype(float).T, cc) > 0
+    e_sums = per_level(np.stack([r_e**2, e_norms**2, g**2], axis=1), ce)
+    c_sums = per_level(
+        np.stack(
+            [
+                w**2,
+                np.where(in_cost, c_norms**2, 0.0),
+                np.where(in_cost, d, 0.0) ** 2,
+                violated,
+                held,
+                model,
+            ],
+            axis=1,
+        ).astype(float),
+        cc,
+    )
+    cost = e_sums[:, 0] + rho * c_sums[:, 0]
+    nA, nb = np.sqrt(e_sums[:, 1]), np.sqrt(e_sums[:, 2])
+    nC, nd = np.sqrt(c_sums[:, 1]), np.sqrt(c_sums[:, 2])
+    counts = c_sums[:, 3:] > 0
     scalars = zip(cost.tolist(), nA.tolist(), nb.tolist(), nC.tolist(), nd.tolist(), strict=True)
+    ce, cc, counts = ce.tolist(), cc.tolist(), counts.tolist()
     out = []
     for i, (cost_i, nA_i, nb_i, nC_i, nd_i) in enumerate(scalars):
         a, b, c0, c1 = ce[i], ce[i + 1], cc[i], cc[i + 1]
-        any_v, any_h, any_m = counts[i].tolist()
+        any_v, any_h, any_m = counts[i]
         out.append(
             _Rows(
                 r_e[a:b],

@@ -23,6 +23,7 @@ round-off as a real row inverts it and returns accelerations of :math:`10^{16}`.
 from __future__ import annotations
 
 import numpy as np
+from scipy.linalg import lapack
 
 __all__ = [
     "SV_CUTOFF",
@@ -36,6 +37,7 @@ __all__ = [
     "lstsq_min_norm",
     "rank_svd",
     "constrained_lstsq",
+    "svd_full",
 ]
 
 SV_CUTOFF = 1e-9
@@ -170,9 +172,24 @@ def complement(MN: np.ndarray, norms: np.ndarray) -> tuple[np.ndarray, int]:
     if not live.any() or k == 0:
         return np.eye(k), 0
     S = MN[live] / norms[live, None]
-    _, s, Vt = np.linalg.svd(S, full_matrices=True)
+    _, s, Vt = svd_full(S)
     r = int(np.sum(s > RANK_RTOL))
     return Vt[r:].T.copy(), r
+
+
+def svd_full(A: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    r"""Return the full SVD :math:`A = U \Sigma V^\top`, as ``numpy.linalg.svd(A, True)``.
+
+    LAPACK's ``dgesdd`` is called directly: the small matrices of a control step spend more
+    time in numpy's wrapper than in LAPACK. numpy's own call takes empty matrices and any
+    that ``dgesdd`` fails to converge on.
+    """
+    if A.size == 0:
+        return np.linalg.svd(A, full_matrices=True)
+    u, s, vt, info = lapack.dgesdd(A, full_matrices=1)
+    if info != 0:
+        return np.linalg.svd(A, full_matrices=True)
+    return u, s, vt
 
 
 def lstsq_min_norm(
