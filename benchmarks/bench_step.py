@@ -382,7 +382,7 @@ def bench_stack(name, tasks, bounds, *, budget, skip, log) -> list[dict]:
             except Exception as exc:  # a failing configuration is reported, not fatal
                 row["error"] = f"{type(exc).__name__}: {str(exc).split(' -> ')[0]}"
                 rows.append(row)
-                log(f"  {label:36s} ERROR {row['error'][:80]}")
+                log(f"  {label:44s} ERROR {row['error'][:80]}")
                 continue
             slow = row["first_ms"] > 300
             t_fn, t_ref = interleaved(
@@ -402,7 +402,7 @@ def bench_stack(name, tasks, bounds, *, budget, skip, log) -> list[dict]:
         row["agrees"] = bool(row["max_abs_diff"] <= TOLERANCE) if checked else None
         rows.append(row)
         log(
-            f"  {label:36s} {row['median_ms']:10.3f} ms  x{row['ratio']:9.2f}  "
+            f"  {label:44s} {row['median_ms']:10.3f} ms  x{row['ratio']:9.2f}  "
             f"(first {row['first_ms']:8.1f} ms, {row['reps']:3d} reps, diff "
             f"{row['max_abs_diff']:.1e})"
         )
@@ -504,16 +504,16 @@ def format_table(rows: list[dict]) -> str:
             f"({block[0]['median_ms']:.3f} ms)"
         )
         lines.append(
-            f"  {'configuration':36s} {'median ms':>10s} {'ratio':>9s} "
+            f"  {'configuration':44s} {'median ms':>10s} {'ratio':>9s} "
             f"{'first ms':>9s} {'peak KiB':>9s} {'max|dx|':>8s}  check"
         )
         for r in block:
             if "median_ms" not in r:
-                lines.append(f"  {r['label']:36s} {r.get('skipped') or r.get('error', '')}")
+                lines.append(f"  {r['label']:44s} {r.get('skipped') or r.get('error', '')}")
                 continue
             check = {True: "ok", False: "FAIL", None: "-"}[r["agrees"]]
             lines.append(
-                f"  {r['label']:36s} {r['median_ms']:10.3f} {r['ratio']:9.2f} "
+                f"  {r['label']:44s} {r['median_ms']:10.3f} {r['ratio']:9.2f} "
                 f"{r.get('first_ms', float('nan')):9.1f} {r['peak_kib']:9.0f} "
                 f"{r['max_abs_diff']:8.1e}  {check}"
             )
