@@ -261,7 +261,9 @@ class State:
         """``compute()``, cached under ``key`` for the State's lifetime.
 
         Robot tasks keep here what several of their methods share (closest points, RPY rate
-        maps), so that value, Jacobian and J-dot of one step compute it once.
+        maps), so that value, Jacobian and J-dot of one step compute it once. A task keys its
+        entries by itself, not by its ``id``, which a new task may reuse once the old one is
+        gone.
         """
         if key not in self._cache:
             self._cache[key] = compute()

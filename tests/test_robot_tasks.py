@@ -567,3 +567,17 @@ def test_trajectories_are_those_of_the_function_based_tasks(key, planar_runs):
         result = scenario.run(progress=False, duration=steps * scenario.dt)
     assert result.steps == steps
     np.testing.assert_allclose(result.q[index], np.array(expected), atol=1e-9, rtol=0)
+
+
+def test_a_new_task_never_reads_what_a_discarded_one_left_in_the_state():
+    """State.memo entries are keyed by the task object, not by its id, which a new task may
+    reuse once the old one is gone: a position-only pose task built after many full pose tasks
+    on the same State has its own three rows."""
+    state = kinton_state(np.random.default_rng(5))
+    for _ in range(20):
+        full = PoseTracking(position=[1, 0, 1], rotation=np.eye(3), poles=(1, 1))
+        assert full.build(state, priority=1).rhs.shape == (6,)
+        del full
+    alone = PoseTracking(position=[1, 0, 1], poles=(1, 1))
+    task = alone.build(state, priority=1)
+    assert task.J.shape[0] == task.rhs.shape[0] == 3

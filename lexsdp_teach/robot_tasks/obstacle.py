@@ -182,7 +182,7 @@ class PointObstacleAvoidance(RobotTask):
 
     def _offset(self, state: State) -> np.ndarray:
         return state.memo(
-            ("obstacle", id(self)),
+            ("obstacle", self),
             lambda: state.position(self.frame, self.point)[: self.center.size] - self.center,
         )
 
@@ -264,7 +264,7 @@ class LinkObstacleAvoidance(RobotTask):
         super().__init__(name, poles=poles, jdot=jdot)
 
     def _geometry(self, state: State) -> list[_ClosestPoint]:
-        return state.memo(("links", id(self)), lambda: self._closest_points(state))
+        return state.memo(("links", self), lambda: self._closest_points(state))
 
     def _closest_points(self, state: State) -> list[_ClosestPoint]:
         if self.links is None:

@@ -277,7 +277,7 @@ class PoseTracking(RobotTask):
         }
 
     def _parts(self, state: State) -> dict:
-        return state.memo(("pose", id(self)), lambda: self._compute_parts(state))
+        return state.memo(("pose", self), lambda: self._compute_parts(state))
 
     def _compute_parts(self, state: State) -> dict:
         J_6 = state.jacobian(self.frame, self.point)
@@ -374,7 +374,7 @@ class PoseTracking(RobotTask):
     def _so3_error(self, state: State) -> np.ndarray:
         r""":math:`\log(R_d R^\top)^\vee`, once per State (the error and the record use it)."""
         R = self._parts(state)["R"]
-        return state.memo(("pose_log", id(self)), lambda: so3_log(self.rotation @ R.T))
+        return state.memo(("pose_log", self), lambda: so3_log(self.rotation @ R.T))
 
     def describe(self, state: State, sigma: np.ndarray) -> dict:
         """``"position_error"``, ``"orientation_error"``, ``"orientation_angle"``."""
