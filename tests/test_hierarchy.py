@@ -213,3 +213,22 @@ def test_daqp_one_pass_matches_the_cascade_on_the_stacks_once_answered_wrongly(n
         return
     fast = solve(tasks, method="lexqp", backend="daqp", bounds=bounds)
     np.testing.assert_allclose(fast.costs, full.costs, rtol=1e-6, atol=1e-9)
+
+
+def test_a_warm_step_after_new_bounds_or_updated_numbers_is_the_cold_answer():
+    rng = np.random.default_rng(8)
+    tasks = uam_like_stack(rng)
+    stack = Stack(method="lexqp", bounds=(-3.0, 3.0))
+    stack.solve(tasks)
+    for bounds in ((-0.2, 0.2), (-3.0, 3.0), (-0.05, 0.5)):
+        warm = stack.solve(bounds=bounds)
+        cold = solve(tasks, method="lexqp", bounds=bounds)
+        np.testing.assert_allclose(warm.x, cold.x, atol=1e-9)
+    stack.update("EE pose", rhs=tasks[5].rhs + 0.1)
+    moved = [
+        t if t.name != "EE pose" else Task.equality(t.name, t.J, t.rhs + 0.1, priority=6)
+        for t in tasks
+    ]
+    np.testing.assert_allclose(
+        stack.solve().x, solve(moved, method="lexqp", bounds=(-0.05, 0.5)).x, atol=1e-9
+    )
