@@ -22,8 +22,8 @@ level :math:`k` if
   :func:`~lexsdp_teach.certify.certify_level` measures), fitted by least squares on the
   holds scaled to unit norm; a clearly negative :math:`\lambda_i` fails;
 * (in units of the cost) the best step of the least-squares model of :math:`f_k` — its rows and
-  its violated inequality rows as two-sided squares — that keeps the locks and the holds with
-  clearly positive :math:`\lambda` (let go of the others: the release test of
+  its inequality rows with a positive slack, as two-sided squares — that keeps the locks and
+  the holds with clearly positive :math:`\lambda` (let go of the others: the release test of
   :func:`~lexsdp_teach.certify.certify_level`, every hold at once) lowers the model by at most
   :data:`~lexsdp_teach.certify.COST_RTOL` of the cost plus round-off. Near :math:`x` the model
   is below :math:`f_k` on that face and equal to it at :math:`x`, so this bounds what any step
@@ -60,7 +60,8 @@ from .certify import (
     Certificate,
 )
 from .linalg import RANK_RTOL, complement, reduce_rows, row_norms, svd_full
-from .solution import LevelResult, Solution
+from .methods.cascade import ACCEPT_RAW, FAR_RATIO, LOCK_TOL
+from .solution import LevelResult
 from .tasks import Level
 
 __all__ = [
@@ -72,13 +73,11 @@ __all__ = [
     "certify_hierarchy",
 ]
 
-STAT_TOL = 1e-13
+STAT_TOL = ACCEPT_RAW
 r"""Stationarity required of a point checked in one pass, relative to the gradient's scale: the
-round-off of an exact point (an active-set solver's, or the least squares of an active set;
-:data:`lexsdp_teach.methods.cascade.ACCEPT_RAW`). Points that only reach a solver's tolerance
-are polished level by level by the cascade instead."""
-
-LOCK_TOL = 1e-7  # the cascade's default (lexsdp_teach.methods.cascade.LOCK_TOL)
+round-off of an exact point (an active-set solver's, or the least squares of an active set), as
+for the cascade's raw points (:data:`lexsdp_teach.methods.cascade.ACCEPT_RAW`). Points that
+only reach a solver's tolerance are polished level by level by the cascade instead."""
 
 
 class ActiveSet(NamedTuple):
@@ -99,9 +98,6 @@ class ActiveSet(NamedTuple):
     lower: np.ndarray
     violated: tuple[np.ndarray, ...]
     held: tuple[np.ndarray, ...]
-
-
-FAR_RATIO = 1e6  # the cascade's (lexsdp_teach.methods.cascade.FAR_RATIO)
 
 
 def _box_state(bounds, x: np.ndarray, xn: float) -> tuple[float, np.ndarray, np.ndarray]:
@@ -577,16 +573,3 @@ def _read_all(levels: list[Level], x: np.ndarray, xn: float, tol: float, rho: fl
             )
         )
     return out
-
-
-def hierarchy_solution(
-    cert: HierarchyCertificate, x: np.ndarray, method: str, backend: str | None, t_start: float
-) -> Solution:
-    """The :class:`~lexsdp_teach.Solution` of a point :func:`certify_hierarchy` accepted."""
-    return Solution(
-        x=x,
-        levels=cert.results,
-        method=method,
-        backend=backend,
-        solve_time=time.perf_counter() - t_start,
-    )
