@@ -15,7 +15,7 @@ from numpy.typing import ArrayLike
 from .backends import BackendResult, available_backends, default_backend, get_backend
 from .certify import FEAS_RTOL, certify_level
 from .errors import InfeasibleError, MethodError, SolverError, StackError, TaskError
-from .hierarchy import active_set_of, active_set_point, certify_hierarchy
+from .hierarchy import active_set_of, solve_in_one_pass
 from .lmi import build_level_sdp
 from .methods.cascade import LOCK_TOL, LevelSolver, polish_level, run_cascade
 from .methods.lexqp import build_level_qp
@@ -124,7 +124,7 @@ def _cascade(
         )
         solvers = [("daqp (hierarchy)", _at_point(hierarchy.x))] if hierarchy.ok else []
         if hierarchy.ok and one_pass and polish and not keep_problems:
-            sol = _one_pass(
+            sol = solve_in_one_pass(
                 levels,
                 n,
                 bounds,
@@ -179,102 +179,6 @@ def _cascade(
         and not lv.attempts[-1].startswith(first)
     ]
     sol.info["fallback_levels"] = retried
-    return sol
-
-
-ACTIVE_SET_TRIES = 3
-"""Candidates a one-pass solve tries: the point of the active set given, then, while the
-point leaves the box or meets rows the set missed, the point of the active set read off it."""
-
-
-def _one_pass(
-    levels, n, bounds, x, method, backend, slack_weight, tol, source, t_start, active=None
-) -> Solution | None:
-    r"""The stack solved without the cascade, if a point for every level certifies in one pass.
-
-    ``x`` (a hierarchical solver's point) is checked by
-    :func:`~lexsdp_teach.hierarchy.certify_hierarchy`; if it is not exact to round-off, the
-    point of its own active set (:func:`~lexsdp_teach.hierarchy.active_set_point`) is. With
-    ``x`` None, the point of ``active`` (the previous step's) is. Where the certificate finds
-    a hold to let go, the set without it is tried next; where the point leaves the box or
-    reaches rows the active set missed, the active set read off it (up to
-    :data:`ACTIVE_SET_TRIES` points: a few steps of a primal active-set method). None when
-    nothing certifies: the cascade decides.
-    """
-    options = {"slack_weight": slack_weight, "tol": tol}
-    if x is not None:
-        attempt = f"{source}, certified in one pass"
-        cert = certify_hierarchy(levels, n, bounds, x, attempt=attempt, **options)
-        if cert.ok:
-            return _solution_of(cert, x, method, backend, t_start)
-        active = active_set_of(levels, bounds, x, tol)
-    attempt = (
-        f"{source}, polished on its active set and certified in one pass"
-        if x is not None
-        else f"{source}, solved and certified in one pass"
-    )
-    for _ in range(ACTIVE_SET_TRIES if active is not None else 0):
-        point = active_set_point(levels, n, bounds, active, slack_weight)
-        cert = certify_hierarchy(
-            levels,
-            n,
-            bounds,
-            point,
-            guessed=True,
-            attempt=attempt,
-            status="solved" if x is not None else "analytic",
-            **options,
-        )
-        if cert.ok:
-            return _solution_of(cert, point, method, backend, t_start)
-        if not np.all(np.isfinite(point)):
-            return None
-        found = (
-            _without_hold(active, cert.release)
-            if cert.release is not None
-            else active_set_of(levels, bounds, point, tol)
-        )
-        if _same_active_set(found, active):
-            return None
-        active = found
-    return None
-
-
-def _without_hold(active, hold: tuple):
-    """``active`` less one hold (a :attr:`~lexsdp_teach.hierarchy.HierarchyCertificate.release`)."""
-    upper, lower = active.upper.copy(), active.lower.copy()
-    held = list(active.held)
-    if hold[0] == "upper":
-        upper[hold[1]] = False
-    elif hold[0] == "lower":
-        lower[hold[1]] = False
-    else:
-        held[hold[1]] = held[hold[1]].copy()
-        held[hold[1]][hold[2]] = False
-    return active._replace(upper=upper, lower=lower, held=tuple(held))
-
-
-def _same_active_set(a, b) -> bool:
-    return all(
-        np.array_equal(u, v)
-        for u, v in zip(
-            (a.upper, a.lower, *a.violated, *a.held),
-            (b.upper, b.lower, *b.violated, *b.held),
-            strict=True,
-        )
-    )
-
-
-def _solution_of(cert, x, method, backend, t_start) -> Solution:
-    sol = Solution(
-        x=x,
-        levels=cert.results,
-        method=method,
-        backend=backend,
-        solve_time=time.perf_counter() - t_start,
-    )
-    sol.info["one_pass"] = True
-    sol.info["active_set"] = cert.active
     return sol
 
 
@@ -670,7 +574,7 @@ class Stack:
         warm = self._warm_startable()
         if warm and self._warm is not None and self._warm[0] == self._key:
             t_start = time.perf_counter()
-            sol = _one_pass(
+            sol = solve_in_one_pass(
                 levels,
                 self._n,
                 self._bounds,

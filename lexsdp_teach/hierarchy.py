@@ -61,7 +61,7 @@ from .certify import (
 )
 from .linalg import RANK_RTOL, complement, reduce_rows, row_norms, svd_full
 from .methods.cascade import ACCEPT_RAW, FAR_RATIO, LOCK_TOL
-from .solution import LevelResult
+from .solution import LevelResult, Solution
 from .tasks import Level
 
 __all__ = [
@@ -71,6 +71,7 @@ __all__ = [
     "active_set_of",
     "active_set_point",
     "certify_hierarchy",
+    "solve_in_one_pass",
 ]
 
 STAT_TOL = ACCEPT_RAW
@@ -573,3 +574,130 @@ def _read_all(levels: list[Level], x: np.ndarray, xn: float, tol: float, rho: fl
             )
         )
     return out
+
+
+ACTIVE_SET_TRIES = 3
+"""Candidates a one-pass solve tries: the point of the active set given, then, while the
+point leaves the box or meets rows the set missed, the point of the active set read off it."""
+
+
+def solve_in_one_pass(
+    levels: list[Level],
+    n: int,
+    bounds,
+    x: np.ndarray | None,
+    method: str,
+    backend: str | None,
+    slack_weight: float,
+    tol: float,
+    source: str,
+    t_start: float,
+    active: ActiveSet | None = None,
+) -> Solution | None:
+    r"""The stack solved without the cascade, if a point for every level certifies in one pass.
+
+    ``x`` (a hierarchical solver's point) is checked by :func:`certify_hierarchy`; if it is not
+    exact to round-off, the point of its own active set (:func:`active_set_point`) is. With
+    ``x`` None, the point of ``active`` (the previous step's) is. Where the certificate finds
+    a hold to let go, the set without it is tried next; where the point leaves the box or
+    reaches rows the active set missed, the active set read off it (up to
+    :data:`ACTIVE_SET_TRIES` points: a few steps of a primal active-set method). None when
+    nothing certifies: the cascade decides.
+
+    Parameters
+    ----------
+    levels, n, bounds
+        The stack, as for :func:`certify_hierarchy`.
+    x
+        A point for the whole stack, shape ``(n,)``, or None.
+    method, backend
+        Recorded in the :class:`~lexsdp_teach.Solution`.
+    slack_weight, tol
+        :math:`\rho` and the lock tolerance, as for :func:`certify_hierarchy`.
+    source
+        What produced the candidate, for the records' ``attempts``.
+    t_start
+        ``time.perf_counter()`` when the step began (the solution's ``solve_time``).
+    active
+        The active set to start from when ``x`` is None.
+
+    Returns
+    -------
+    Solution or None
+        Its ``info["active_set"]`` is the certified point's :class:`ActiveSet`.
+    """
+    options = {"slack_weight": slack_weight, "tol": tol}
+    if x is not None:
+        attempt = f"{source}, certified in one pass"
+        cert = certify_hierarchy(levels, n, bounds, x, attempt=attempt, **options)
+        if cert.ok:
+            return _solution_of(cert, x, method, backend, t_start)
+        active = active_set_of(levels, bounds, x, tol)
+    attempt = (
+        f"{source}, polished on its active set and certified in one pass"
+        if x is not None
+        else f"{source}, solved and certified in one pass"
+    )
+    for _ in range(ACTIVE_SET_TRIES if active is not None else 0):
+        point = active_set_point(levels, n, bounds, active, slack_weight)
+        cert = certify_hierarchy(
+            levels,
+            n,
+            bounds,
+            point,
+            guessed=True,
+            attempt=attempt,
+            status="solved" if x is not None else "analytic",
+            **options,
+        )
+        if cert.ok:
+            return _solution_of(cert, point, method, backend, t_start)
+        if not np.all(np.isfinite(point)):
+            return None
+        found = (
+            _without_hold(active, cert.release)
+            if cert.release is not None
+            else active_set_of(levels, bounds, point, tol)
+        )
+        if _same_active_set(found, active):
+            return None
+        active = found
+    return None
+
+
+def _without_hold(active, hold: tuple):
+    """``active`` less one hold (a :attr:`~lexsdp_teach.hierarchy.HierarchyCertificate.release`)."""
+    upper, lower = active.upper.copy(), active.lower.copy()
+    held = list(active.held)
+    if hold[0] == "upper":
+        upper[hold[1]] = False
+    elif hold[0] == "lower":
+        lower[hold[1]] = False
+    else:
+        held[hold[1]] = held[hold[1]].copy()
+        held[hold[1]][hold[2]] = False
+    return active._replace(upper=upper, lower=lower, held=tuple(held))
+
+
+def _same_active_set(a, b) -> bool:
+    return all(
+        np.array_equal(u, v)
+        for u, v in zip(
+            (a.upper, a.lower, *a.violated, *a.held),
+            (b.upper, b.lower, *b.violated, *b.held),
+            strict=True,
+        )
+    )
+
+
+def _solution_of(cert, x, method, backend, t_start) -> Solution:
+    sol = Solution(
+        x=x,
+        levels=cert.results,
+        method=method,
+        backend=backend,
+        solve_time=time.perf_counter() - t_start,
+    )
+    sol.info["one_pass"] = True
+    sol.info["active_set"] = cert.active
+    return sol

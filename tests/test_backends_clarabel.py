@@ -158,3 +158,81 @@ def test_benchmark_stacks_agree():
                     tasks, method=method, backend="clarabel", bounds=bounds, eliminate=eliminate
                 ).x
                 np.testing.assert_allclose(x, ref, atol=TOL)
+
+
+def test_a_kept_solver_does_not_change_the_outcome_on_badly_scaled_data():
+    """An updated Clarabel solver keeps the equilibration of the data it was built with; on a
+    stack of rows of 1e6 and 1e-6 that once made the same solve fail in a fresh process and
+    succeed after an earlier solve of the same structure. The outcome is now the same."""
+    from lexsdp_teach import LexError, Task
+
+    tasks = [
+        Task.inequality(
+            "in1.0",
+            [
+                [-0.43480494, -0.81371738, 0.84979539, 0.06429864],
+                [-1.30441481, -2.44115215, 2.54938617, 0.19289592],
+            ],
+            [-1.77829899, -0.65265206],
+            priority=1,
+        ),
+        Task.equality(
+            "eq1.1",
+            [
+                [-9.59496655e05, 8.06429636e05, -2.27920620e06, 2.28142115e05],
+                [-6.87497903e-07, -1.67350729e-06, 7.43230873e-08, -1.20572238e-06],
+            ],
+            [1.16145931e06, 2.84060698e-07],
+            priority=1,
+        ),
+        Task.equality(
+            "eq2.0",
+            [
+                [-1.45585339e06, 6.74332926e05, 6.06456821e05, 4.95860126e05],
+                [-1.78244358e-06, -5.73224664e-07, 9.44071070e-07, -1.35129425e-06],
+            ],
+            [-8.96175366e05, -2.16615754e-07],
+            priority=2,
+        ),
+        Task.inequality(
+            "in3.0",
+            [
+                [0.1498862, 0.58284617, -1.90517962, 0.23238522],
+                [-0.25550237, -0.36310003, -0.26087892, 0.17695474],
+            ],
+            [1.0e12, -4.46172042e-01],
+            priority=3,
+        ),
+        Task.inequality(
+            "in3.1",
+            [[-0.01582895, 0.68757766, -0.95203678, -0.11710154]],
+            [-1.47273828],
+            priority=3,
+        ),
+    ]
+    bounds = (np.full(4, -1e30), np.array([2.0, 1e12, 2.0, 1e12]))
+
+    def outcomes():
+        rng = np.random.default_rng(7)
+        out = []
+        for step in range(3):
+            nudged = [
+                Task(
+                    t.name,
+                    t.J,
+                    t.rhs + 1e-3 * step * rng.normal(size=t.rhs.shape),
+                    t.kind,
+                    t.priority,
+                )
+                for t in tasks
+            ]
+            try:
+                out.append(np.round(solve(nudged, method="lexqp", bounds=bounds).costs, 6))
+            except LexError as exc:
+                out.append(type(exc).__name__)
+        return out
+
+    clarabel_.clear_cache()
+    first = outcomes()
+    for again in (outcomes(), outcomes()):
+        assert [str(v) for v in again] == [str(v) for v in first]

@@ -20,7 +20,9 @@ Speed (what a control loop calling this 100 times a second needs):
   with the same structure, e.g. the same level at the next control step, only updates the
   numbers (``DefaultSolver.update``), which skips Clarabel's setup (symbolic factorisation,
   allocations). Clarabel allows this only with its presolve off, which changes nothing here
-  (no constraint row has an infinite bound);
+  (no constraint row has an infinite bound). An updated solver keeps the equilibration it
+  computed for its first data, so on badly scaled data its outcome could depend on what it
+  solved before: anything but a clean "solved" is solved again by a fresh solver;
 * inequality rows that are exact copies of one another (the box, joint-limit and velocity
   rows of one joint all read :math:`\pm\ddot q_j`) are merged, keeping the tightest bound,
   once there are many of them;
@@ -211,9 +213,12 @@ def solve_qp(qp: QPData, *, solver_options: dict | None = None) -> BackendResult
         solver, A_pat = entry
         solver.update(q=q, A=A_pat.data(A), b=b)
         res = _result(solver.solve(), ny)
-        if not res.ok:  # do not keep a solver whose last run went wrong
-            _cache.drop(key)
-        return res
+        if res.status == "solved":
+            return res
+        # An updated solver keeps the scaling it computed for the data it was built with, so
+        # on badly scaled data its outcome depends on what it solved before: below a clean
+        # "solved", the answer is a fresh solver's, the same whatever ran earlier.
+        _cache.drop(key)
     A_pat = _Pattern(A_mask)
     diag = np.arange(ny, ny + p)
     P = sp.csc_matrix((np.full(p, 2.0), (diag, diag)), shape=(ny + p, ny + p))
