@@ -438,21 +438,30 @@ def _decrement(AZ: np.ndarray, r: np.ndarray, norms: np.ndarray) -> float:
 
     The rank is decided on the rows scaled to unit norm (by ``norms``, as
     :func:`~lexsdp_teach.linalg.rank_svd` does), from one SVD :math:`D^{-1} AZ = U \Sigma V^\top`;
-    the range is then :math:`D\,U_{:r}`, made orthonormal by a QR factorisation.
+    the range is then that of :math:`B = D\,U_{:r}`.
     """
     live = norms > 0
     if not live.any():
         return 0.0
     if not live.all():
         AZ, r, norms = AZ[live], r[live], norms[live]
-    U, s, _ = np.linalg.svd(AZ / norms[:, None], full_matrices=False)
+    U, s, _, info = lapack.dgesdd(AZ / norms[:, None], full_matrices=0)
+    if info != 0:
+        U, s, _ = np.linalg.svd(AZ / norms[:, None], full_matrices=False)
     rank = int(np.sum(s > RANK_RTOL))
     if rank == 0:
         return 0.0
     if rank == AZ.shape[0]:  # independent rows: their range is everything
         return float(r @ r)
-    Q = np.linalg.qr(norms[:, None] * U[:, :rank])[0]
-    proj = Q.T @ r
+    B = norms[:, None] * U[:, :rank]
+    # ||P r||^2 = p^T (B^T B)^{-1} p with p = B^T r, by Cholesky where B is well conditioned
+    # (rows of like norms), else by an orthonormal basis of B from a QR factorisation
+    c, info = lapack.dpotrf(B.T @ B)
+    if info == 0 and np.min(np.abs(np.diagonal(c))) > 1e-3 * np.max(np.abs(np.diagonal(c))):
+        y, info = lapack.dpotrs(c, B.T @ r)
+        if info == 0:
+            return float((B.T @ r) @ y)
+    proj = np.linalg.qr(B)[0].T @ r
     return float(proj @ proj)
 
 
@@ -465,6 +474,8 @@ def _decrement_within(AZ: np.ndarray, r: np.ndarray, allowed: float) -> bool:
     margin for its own round-off, succeeds only if that holds. False means "not shown" (the
     SVD then decides), never "too large".
     """
+    if AZ.shape[0] < AZ.shape[1]:  # G is singular; the decrease is at most ||r||^2
+        return float(r @ r) <= allowed
     p = AZ.T @ r
     pp = float(p @ p)
     if pp == 0.0:
@@ -473,7 +484,7 @@ def _decrement_within(AZ: np.ndarray, r: np.ndarray, allowed: float) -> bool:
         return False
     G = AZ.T @ AZ
     margin = 1e-12 * float(np.trace(G)) * G.shape[0]
-    G[np.diag_indices_from(G)] -= pp / allowed + margin
+    G.flat[:: G.shape[0] + 1] -= pp / allowed + margin
     _, info = lapack.dpotrf(G)
     return info == 0
 
