@@ -41,9 +41,16 @@ def _check_positive(name: str, value, *, zero_ok: bool = False) -> None:
 
 
 def _level_solver(
-    backend: str, method: str, solver_options: dict | None, single_cone: bool | None
+    backend: str,
+    method: str,
+    solver_options: dict | None,
+    single_cone: bool | None,
+    fresh: bool = False,
 ) -> LevelSolver:
-    """One backend as a level solver of the cascade: build the level's QP or SDP, solve it."""
+    """One backend as a level solver of the cascade: build the level's QP or SDP, solve it.
+
+    ``fresh``: Clarabel's QP with a newly built solver, not the one kept for the structure.
+    """
     module = get_backend(backend, method)
     module.check_options(solver_options)
     build, run = (
@@ -54,6 +61,8 @@ def _level_solver(
     extra = {"solver_options": solver_options}
     if single_cone is not None:
         extra["single_cone"] = single_cone
+    if fresh:
+        extra["fresh"] = True
 
     def solver(problem: LevelProblem):
         res = run(build(problem), **extra)
@@ -149,6 +158,15 @@ def _cascade(
         solvers = [
             (f"{backend} ({method})", _level_solver(backend, method, solver_options, single_cone))
         ]
+        if backend == "clarabel" and method == "lexqp":
+            # a kept solver carries the scaling of the data it was built with: before another
+            # backend, the same QP on a solver built for this data
+            solvers.append(
+                (
+                    "clarabel (lexqp, a new solver)",
+                    _level_solver(backend, method, solver_options, None, fresh=True),
+                )
+            )
     solvers += [(f"{b} ({m})", _lazy_solver(b, m)) for m, b in _fallbacks(method, backend)]
     if shortcut is None:  # DAQP's point is already there: trying another first only costs;
         # polish=False asks for the solver's own point

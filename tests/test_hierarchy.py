@@ -175,8 +175,15 @@ def test_the_kept_stacks_warm_start_gives_the_cold_answer(case):
             cold = solve(nudged, method="lexqp", bounds=bounds)
         except LexError:
             return
-        warm = stack.solve(nudged)
         m = well_posed_levels(nudged)  # below, no point is determined to 1e-6 (see there)
+        try:
+            warm = stack.solve(nudged)
+        except LexError:
+            # where double precision does not determine a level, a solver may certify or not
+            # depending on its own history; on a well-posed stack the warm step must succeed
+            if m == len(cold.levels):
+                raise
+            return
         assert_lexicographic(warm.costs[:m], cold.costs[:m])
         assert_lexicographic(cold.costs[:m], warm.costs[:m])
         if warm.levels[-1].dof_after == 0 and m == len(warm.levels):

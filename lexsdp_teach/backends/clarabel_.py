@@ -173,7 +173,9 @@ def _key(options: dict | None) -> tuple:
     return tuple(sorted((options or {}).items()))
 
 
-def solve_qp(qp: QPData, *, solver_options: dict | None = None) -> BackendResult:
+def solve_qp(
+    qp: QPData, *, solver_options: dict | None = None, fresh: bool = False
+) -> BackendResult:
     r"""Solve the QP ``qp`` with its residuals as unknowns.
 
     Clarabel gets the unknowns :math:`[y;\, r]`, the cost :math:`\|r\|^2`
@@ -192,7 +194,8 @@ def solve_qp(qp: QPData, *, solver_options: dict | None = None) -> BackendResult
     drift without converging.
 
     A solver built for an earlier QP with the same sizes and sparsity pattern is updated with
-    the new numbers instead of being built again.
+    the new numbers instead of being built again; ``fresh=True`` builds a new one (and keeps it
+    instead), whose answer does not depend on what was solved before.
     """
     ny, p = qp.n_y, qp.L.shape[0]
     C, d = _merge_copies(qp.C, qp.d)
@@ -208,7 +211,7 @@ def solve_qp(qp: QPData, *, solver_options: dict | None = None) -> BackendResult
     A_mask = A != 0.0
     key = (ny, p, t, m, np.packbits(A_mask).tobytes(), _key(solver_options))
     q = np.zeros(ny + p)
-    entry = _cache.get(key)
+    entry = None if fresh else _cache.get(key)
     if entry is not None:
         solver, A_pat = entry
         solver.update(q=q, A=A_pat.data(A), b=b)
