@@ -20,6 +20,8 @@ Conventions (used everywhere in the package):
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from numpy.typing import ArrayLike
 
@@ -93,15 +95,18 @@ def rpy(rotation: ArrayLike) -> np.ndarray:
         rotation = rotation[:3, :3]
     if rotation.shape != (3, 3):
         raise ValueError(f"rpy needs a (3, 3) rotation or (4, 4) transform, got {rotation.shape}")
-    cos_pitch = np.hypot(rotation[0, 0], rotation[1, 0])
-    pitch = np.arctan2(-rotation[2, 0], cos_pitch)
+    # on Python floats: a control step calls this on one matrix, where numpy's per-call cost
+    # is most of the time
+    (r00, r01, _), (r10, r11, _), (r20, r21, r22) = rotation.tolist()
+    cos_pitch = math.hypot(r00, r10)
+    pitch = math.atan2(-r20, cos_pitch)
     if cos_pitch < 1e-10:
         yaw = 0.0
         sign = 1.0 if pitch > 0 else -1.0
-        roll = np.arctan2(sign * rotation[0, 1], rotation[1, 1])
+        roll = math.atan2(sign * r01, r11)
     else:
-        yaw = np.arctan2(rotation[1, 0], rotation[0, 0])
-        roll = np.arctan2(rotation[2, 1], rotation[2, 2])
+        yaw = math.atan2(r10, r00)
+        roll = math.atan2(r21, r22)
     return np.array([roll, pitch, yaw])
 
 
@@ -140,22 +145,21 @@ def so3_log(rotation: ArrayLike) -> np.ndarray:
     :math:`u u^\top = \big((R + R^\top)/2 - \cos\theta\, I\big) / (1 - \cos\theta)`.
     """
     rotation = np.asarray(rotation, dtype=float)
-    cos_angle = np.clip((np.trace(rotation) - 1.0) / 2.0, -1.0, 1.0)
-    angle = np.arccos(cos_angle)
-    vee = 0.5 * np.array(
-        [
-            rotation[2, 1] - rotation[1, 2],
-            rotation[0, 2] - rotation[2, 0],
-            rotation[1, 0] - rotation[0, 1],
-        ]
-    )
+    if rotation.shape != (3, 3):
+        raise ValueError(f"so3_log needs a (3, 3) rotation, got {rotation.shape}")
+    # on Python floats, as rpy
+    (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = rotation.tolist()
+    cos_angle = min(max((r00 + r11 + r22 - 1.0) / 2.0, -1.0), 1.0)
+    angle = math.acos(cos_angle)
+    vee = (0.5 * (r21 - r12), 0.5 * (r02 - r20), 0.5 * (r10 - r01))
     if angle < 1e-6:
-        return vee
-    if np.pi - angle < 1e-3:
+        return np.array(vee)
+    if math.pi - angle < 1e-3:
         outer = ((rotation + rotation.T) / 2.0 - cos_angle * np.eye(3)) / (1.0 - cos_angle)
         column = int(np.argmax(np.diag(outer)))
         axis = outer[:, column] / np.sqrt(outer[column, column])
         if np.dot(axis, vee) < 0:
             axis = -axis
         return angle * axis
-    return angle / np.sin(angle) * vee
+    scale = angle / math.sin(angle)
+    return np.array([scale * vee[0], scale * vee[1], scale * vee[2]])

@@ -43,6 +43,18 @@ with :math:`c = j`). Then
 
 so that :math:`\ddot\sigma = \dot J\dot q + J\ddot q` (59) holds exactly.
 
+Most tasks need only the drift :math:`\dot J\dot q`, the point's acceleration at
+:math:`\ddot q = 0`. Summed over the columns, with :math:`A = \sum_{j<c} \dot q_j \dot z_j`,
+:math:`S = \sum_{j<c} \dot q_j z_j` over the revolute joints and :math:`F` the same sum of the
+point-independent parts of the columns, it is
+
+.. math::
+
+    \dot J\dot q = \begin{bmatrix} A \times p + S \times v_p - F \\ A \end{bmatrix}:
+
+three cumulative sums shared by every point, then two cross products per point
+(:meth:`State.drift`), instead of a (6, n) matrix.
+
 Arm centre of gravity (thesis 4.1.4)
 ------------------------------------
 :math:`c = \frac{1}{M}\sum_i m_i p_i` over the link CoMs :math:`p_i`, :math:`J_c =
@@ -399,6 +411,69 @@ class State:
             self._cache["motion"] = motion
         return motion
 
+    def _drift_sums(self) -> np.ndarray:
+        r"""(n, 12): the sums :math:`A, S, F` of :meth:`drift` and :math:`G` over joints 0..j.
+
+        With :math:`w_j = \dot q_j z_j` (revolute), :math:`g_j = \dot q_j` times the fixed part
+        of column :math:`j` of :math:`J` (:meth:`_columns`), and :math:`\Omega_j`, :math:`G_j`
+        their sums over the joints before :math:`j`: :math:`\dot q_j\dot z_j = \Omega_j \times
+        w_j`, and :math:`\dot q_j` times the fixed part of the :math:`\dot J` column is
+        :math:`\Omega_j \times g_j - w_j \times G_j` (Jacobi's identity, as in
+        :meth:`_motion`): one cross product of stacked blocks. The last three columns are the
+        inclusive :math:`G`, so that a point has :math:`v_p = S \times p - G`.
+        """
+        sums = self._cache.get("drift_sums")
+        if sums is None:
+            n = self.robot.n
+            turning, fixed = self._columns()
+            own = np.concatenate((turning, fixed), axis=1) * self.qd[:, None]  # w_j, g_j
+            inclusive = np.cumsum(own, axis=0)
+            before = inclusive - own  # Omega_j, G_j
+            spin, omega = own[:, :3], before[:, :3]
+            products = cross(
+                np.concatenate((omega, omega, spin)),
+                np.concatenate((spin, own[:, 3:], before[:, 3:])),
+            )
+            rates = np.cumsum(
+                np.concatenate((products[:n], products[n : 2 * n] - products[2 * n :]), axis=1),
+                axis=0,
+            )
+            sums = np.concatenate(
+                (rates[:, :3], inclusive[:, :3], rates[:, 3:], inclusive[:, 3:]), axis=1
+            )
+            self._cache["drift_sums"] = sums
+        return sums
+
+    def drift(self, frame: Frame = -1, point: ArrayLike | None = None) -> np.ndarray:
+        r""":math:`\dot J\dot q` (6,) of :meth:`jacobian_dot`, without the matrix (see the top).
+
+        The linear acceleration of the point and the angular acceleration of the frame when
+        :math:`\ddot q = 0`; equal to ``jacobian_dot(frame, point) @ qd`` up to round-off.
+        """
+        key = self._key(frame, point)
+        cached = self._cache.get(("drift",) + key)
+        if cached is None:
+            count = self._count(key[0])
+            if not count:
+                cached = np.zeros(6)
+            else:
+                a1, a2, a3, s1, s2, s3, f1, f2, f3 = self._drift_sums()[count - 1, :9].tolist()
+                p1, p2, p3 = self.position(*key).tolist()
+                v1, v2, v3 = self.velocity(*key).tolist()
+                # A x p + S x v - F, written out on floats
+                cached = np.array(
+                    [
+                        a2 * p3 - a3 * p2 + s2 * v3 - s3 * v2 - f1,
+                        a3 * p1 - a1 * p3 + s3 * v1 - s1 * v3 - f2,
+                        a1 * p2 - a2 * p1 + s1 * v2 - s2 * v1 - f3,
+                        a1,
+                        a2,
+                        a3,
+                    ]
+                )
+            self._cache[("drift",) + key] = cached
+        return cached
+
     def velocity(self, frame: Frame = -1, point: ArrayLike | None = None) -> np.ndarray:
         r"""World velocity (3,) :math:`v_p = J_v\dot q` of a point fixed in ``frame``."""
         return self.jacobian(frame, point)[:3] @ self.qd
@@ -502,6 +577,25 @@ class State:
             ).T
         return self._cache["Jd_cog"]
 
+    def cog_drift(self) -> np.ndarray:
+        r""":math:`\dot J_c\dot q` (3,): the mass-weighted :meth:`drift` of the link CoMs."""
+        if "drift_cog" not in self._cache:
+            constants, points = self._mass_points()
+            last = constants["last"]
+            count = len(points)
+            sums = self._drift_sums()[last]
+            spin = sums[:, 3:6]
+            # each CoM's velocity v = J_v qd from the Jacobian's parts, then A x p + S x v - F
+            velocities = cross(spin, points) - sums[:, 9:]
+            products = cross(
+                np.concatenate((sums[:, :3], spin)), np.concatenate((points, velocities))
+            )
+            drifts = products[:count] + products[count:] - sums[:, 6:9]
+            if not constants["all_moved"]:
+                drifts = np.where(constants["moved"], drifts, 0.0)
+            self._cache["drift_cog"] = constants["weights"] @ drifts
+        return self._cache["drift_cog"]
+
     def _offset_parts(self) -> dict:
         parts = self._cache.get("offset")
         if parts is None:
@@ -515,7 +609,13 @@ class State:
             # [e_z]x d = (-d_y, d_x, 0)
             bracket = self.cog_jacobian() - J_platform[:3]
             bracket -= np.array([-lever[1], lever[0], 0.0])[:, None] * J_platform[5]
-            parts = {"rz_t": rz_t, "lever": lever, "bracket": bracket, "frame": frame}
+            parts = {
+                "rz_t": rz_t,
+                "lever": lever,
+                "bracket": bracket,
+                "frame": frame,
+                "yaw": (c, s),
+            }
             self._cache["offset"] = parts
         return parts
 
@@ -545,3 +645,36 @@ class State:
         # S R_z^T [e_z]x: the rows (s, -c, 0), (c, s, 0)
         rz_t_ez = np.array([[rz_t[0, 1], -rz_t[0, 0], 0.0], [rz_t[0, 0], rz_t[0, 1], 0.0]])
         return -yaw_rate * rz_t_ez @ parts["bracket"] + rz_t @ bracket_dot
+
+    def cog_offset_drift(self) -> np.ndarray:
+        r""":math:`\dot J_e\dot q` (2,) of :meth:`cog_offset_jacobian_dot`, without the matrix.
+
+        :math:`S R_z^\top (\dot M\dot q - \dot\psi [e_z]_\times M\dot q)` with
+        :math:`M\dot q = \dot d - [e_z]_\times d\,\dot\psi` and :math:`\dot M\dot q =
+        \dot J_d\dot q - [e_z]_\times(\dot d\,\dot\psi + d\,\dot J_\psi\dot q)`, on floats.
+        """
+        cached = self._cache.get("drift_offset")
+        if cached is None:
+            parts = self._offset_parts()
+            frame = parts["frame"]
+            J_platform = self.jacobian(frame)
+            qd = self.qd
+            d_x, d_y, _ = parts["lever"].tolist()
+            r_x, r_y, _ = (self.cog_jacobian() @ qd - J_platform[:3] @ qd).tolist()
+            m_x, m_y, _ = (parts["bracket"] @ qd).tolist()
+            c_x, c_y, _ = self.cog_drift().tolist()
+            b_x, b_y, _, _, _, yaw_drift = self.drift(frame).tolist()
+            yaw_rate = float(J_platform[5] @ qd)
+            # [e_z]x v = (-v_y, v_x, 0): only the x and y rows reach S R_z^T
+            n_x = c_x - b_x + r_y * yaw_rate + d_y * yaw_drift
+            n_y = c_y - b_y - r_x * yaw_rate - d_x * yaw_drift
+            c, s = parts["yaw"]
+            # S R_z^T [e_z]x: the rows (s, -c, 0), (c, s, 0)
+            cached = np.array(
+                [
+                    -yaw_rate * (s * m_x - c * m_y) + (c * n_x + s * n_y),
+                    -yaw_rate * (c * m_x + s * m_y) + (-s * n_x + c * n_y),
+                ]
+            )
+            self._cache["drift_offset"] = cached
+        return cached

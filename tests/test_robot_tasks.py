@@ -145,6 +145,17 @@ def test_every_task_jacobian_and_jacobian_dot_match_finite_differences(case):
         assert interior > 0  # the s_dot terms of J-dot were exercised
 
 
+@pytest.mark.parametrize("case", sorted(CASES))
+def test_every_task_drift_is_its_jacobian_dot_times_qd(case):
+    make_state, make_task = CASES[case]
+    rng = np.random.default_rng(zlib.crc32(case.encode()) + 1)
+    for _ in range(3):
+        state, task = make_state(rng), make_task()
+        np.testing.assert_allclose(
+            task.drift(state), task.jacobian_dot(state) @ state.qd, rtol=1e-12, atol=1e-12
+        )
+
+
 def test_the_covered_classes_are_every_task_class():
     covered = {type(make()) for _, make in CASES.values()}
     every = {cls for cls in _subclasses(RobotTask) if not cls.__name__.startswith("_")}
@@ -199,6 +210,12 @@ def test_state_caches_equal_uncached_kinematics():
                 state.position(frame, point), fresh.position(frame, point)
             )
             np.testing.assert_allclose(
+                state.drift(frame, point),
+                fresh.jacobian_dot(frame, point) @ state.qd,
+                rtol=1e-12,
+                atol=1e-12,
+            )
+            np.testing.assert_allclose(
                 state.velocity(frame, point),
                 fresh.jacobian(frame, point)[:3] @ state.qd,
                 atol=1e-12,
@@ -215,6 +232,15 @@ def test_state_caches_equal_uncached_kinematics():
                 strict=True,
             )
         ),
+        atol=1e-12,
+    )
+    np.testing.assert_allclose(
+        state.cog_drift(), state.cog_jacobian_dot() @ state.qd, rtol=1e-12, atol=1e-12
+    )
+    np.testing.assert_allclose(
+        state.cog_offset_drift(),
+        state.cog_offset_jacobian_dot() @ state.qd,
+        rtol=1e-12,
         atol=1e-12,
     )
     assert state.q.flags.writeable is False

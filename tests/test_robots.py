@@ -22,9 +22,12 @@ from lexsdp_teach.robots.base import ChainLink, data_file
 from lexsdp_teach.robots.dh import parse_dh_entry, read_dh_csv
 from lexsdp_teach.robots.kinton import KINTON_FRAMES
 from lexsdp_teach.rotations import (
+    rot_x,
     rot_z,
     so3_log,
+    transform,
 )
+from lexsdp_teach.state import State
 
 STEP = 1e-6
 RNG_SEED = 20240611
@@ -385,3 +388,29 @@ def test_prismatic_chain_jacobian():
     np.testing.assert_allclose(
         robot.jacobian(q)[:3], _fd_position_jacobian(robot, q, -1, None), atol=1e-8
     )
+
+
+def test_drift_is_jacobian_dot_times_qd_on_mixed_chains():
+    """J-dot q-dot of State.drift on every robot and on slides after turns (and turns after)."""
+    mixed = Robot(
+        "mixed",
+        [
+            ChainLink("revolute", after=_translate(x=0.4), frame_name="arm"),
+            ChainLink("prismatic", before=transform(rot_x(0.7)), frame_name="slide"),
+            ChainLink("revolute", after=_translate(y=0.3), frame_name="wrist"),
+            ChainLink("prismatic", after=_translate(z=0.2), frame_name="tip"),
+        ],
+    )
+    rng = np.random.default_rng(RNG_SEED + 2)
+    for robot in (*ROBOTS.values(), mixed):
+        for _ in range(3):
+            state = State(robot, rng.uniform(-np.pi, np.pi, robot.n), rng.normal(size=robot.n))
+            point = rng.uniform(-0.2, 0.2, 3)
+            for frame in range(len(robot.frame_names)):
+                for where in (None, point):
+                    np.testing.assert_allclose(
+                        state.drift(frame, where),
+                        state.jacobian_dot(frame, where) @ state.qd,
+                        rtol=1e-12,
+                        atol=1e-12,
+                    )

@@ -37,10 +37,12 @@ reports every row where it is positive.
 
 :math:`\dot J`
 --------------
-Analytic by default (from the State). With ``jdot="fd"`` the task keeps its previous Jacobian
-and uses the finite difference (65), :math:`\dot J_k \approx (J_k - J_{k-1})/\delta t`
-(:func:`lexsdp_teach.clik.jacobian_dot_fd`); the first build after :meth:`RobotTask.reset`,
-which has no previous Jacobian, uses the analytic one.
+Analytic by default (from the State); the rows need only the drift :math:`\dot J\dot q`
+(:meth:`RobotTask.drift`), which the tasks compute as a vector. With ``jdot="fd"`` the task
+keeps its previous Jacobian and uses the finite difference (65),
+:math:`\dot J_k \approx (J_k - J_{k-1})/\delta t` (:func:`lexsdp_teach.clik.jacobian_dot_fd`);
+the first build after :meth:`RobotTask.reset`, which has no previous Jacobian, uses the
+analytic one.
 
 Columns
 -------
@@ -216,7 +218,8 @@ class RobotTask:
 
     Notes
     -----
-    Subclasses implement :meth:`value`, :meth:`jacobian`, :meth:`jacobian_dot` and, for
+    Subclasses implement :meth:`value`, :meth:`jacobian`, :meth:`jacobian_dot` (and may give
+    :meth:`drift`, :math:`\dot J\dot q`, directly) and, for
     equalities, :meth:`reference` (and :meth:`error` where :math:`\sigma_d - \sigma` is not the
     right error). They may add entries to the record with :meth:`describe`. A task whose rows
     are not a value's second derivative overrides :meth:`right_hand_side` instead, and then
@@ -329,6 +332,14 @@ class RobotTask:
             f"{type(self).__name__} gives no analytic J-dot; use jdot='fd' or override jacobian_dot"
         )
 
+    def drift(self, state: State) -> np.ndarray:
+        r"""Analytic drift :math:`\dot J\dot q`, shape (r,), the term of (59) the rows move right.
+
+        ``jacobian_dot(state) @ state.qd`` by default; subclasses compute the vector directly
+        (from :meth:`State.drift`), which is cheaper than the matrix.
+        """
+        return self.jacobian_dot(state) @ state.qd
+
     def reference(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         r"""Reference :math:`(\sigma_d, \dot\sigma_d, \ddot\sigma_d)` at time ``t`` (equalities)."""
         raise NotImplementedError
@@ -382,7 +393,12 @@ class RobotTask:
         sigma = self.value(state)
         k_d, k_p = self.gains(sigma.size)
         velocity = J @ qd
-        drift = 0.0 if self.constant_jacobian else self.drift_jacobian(state, J) @ qd
+        if self.constant_jacobian:
+            drift = 0.0
+        elif self._jdot == "fd" and self._finite_difference[0] is not None:
+            drift = self.drift_jacobian(state, J) @ qd
+        else:
+            drift = self.drift(state)
         if self.kind == "equality":
             sigma_d, sigma_d_dot, sigma_d_ddot = self.reference(t)
             error = self.error(state, t, sigma, sigma_d)

@@ -93,6 +93,14 @@ class CogAlignment(RobotTask):
         J_e = state.cog_offset_jacobian()
         return (2.0 * ((J_e @ state.qd) @ J_e + state.cog_offset() @ Jd_e))[None, :]
 
+    def drift(self, state: State) -> np.ndarray:
+        r""":math:`\dot J_e\dot q` or :math:`2(\dot e^\top\dot e + e^\top\dot J_e\dot q)`."""
+        drift_e = state.cog_offset_drift()
+        if self.form == "vector":
+            return drift_e
+        e_dot = state.cog_offset_jacobian() @ state.qd
+        return np.array([2.0 * (e_dot @ e_dot + state.cog_offset() @ drift_e)])
+
     def reference(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """The goal :math:`e = 0`, at rest."""
         rows = 2 if self.form == "vector" else 1

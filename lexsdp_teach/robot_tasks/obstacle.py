@@ -203,6 +203,13 @@ class PointObstacleAvoidance(RobotTask):
         Jd_p = state.jacobian_dot(self.frame, self.point)[:dims]
         return (-2.0 * ((J_p @ state.qd) @ J_p + self._offset(state) @ Jd_p))[None, :]
 
+    def drift(self, state: State) -> np.ndarray:
+        r""":math:`\dot J_o\dot q = -2(\dot p^\top\dot p + e_o^\top\dot J_p\dot q)`, shape (1,)."""
+        dims = self.center.size
+        p_dot = state.velocity(self.frame, self.point)[:dims]
+        drift_p = state.drift(self.frame, self.point)[:dims]
+        return np.array([-2.0 * (p_dot @ p_dot + self._offset(state) @ drift_p)])
+
     def describe(self, state: State, sigma: np.ndarray) -> dict:
         """``"distance"`` and ``"clearance"`` (m)."""
         e = self._offset(state)
@@ -312,6 +319,25 @@ class LinkObstacleAvoidance(RobotTask):
                 Jd_p = Jd_p + s_dot * (J_b - J_a)
             e_dot = J_p @ qd + s_dot * u
             rows.append(-2.0 * (e_dot @ J_p + p.e @ Jd_p))
+        return np.array(rows)
+
+    def drift(self, state: State) -> np.ndarray:
+        r""":math:`-2(\dot e_o^\top J_p\dot q + e_o^\top\dot J_p\dot q)` per link, (links,)."""
+        dims = self.center.size
+        rows = []
+        for p in self._geometry(state):
+            s, u = p.s, p.u
+            v_a, v_b = state.velocity(p.frame_a)[:dims], state.velocity(p.frame_b)[:dims]
+            d_a, d_b = state.drift(p.frame_a)[:dims], state.drift(p.frame_b)[:dims]
+            p_dot = (1.0 - s) * v_a + s * v_b
+            drift_p = (1.0 - s) * d_a + s * d_b
+            s_dot = 0.0
+            if p.inside:
+                u_dot = v_b - v_a
+                s_dot = (-(v_a @ u) + (self.center - p.a) @ u_dot - 2.0 * s * (u @ u_dot)) / p.uu
+                drift_p = drift_p + s_dot * u_dot
+            e_dot = p_dot + s_dot * u
+            rows.append(-2.0 * (e_dot @ p_dot + p.e @ drift_p))
         return np.array(rows)
 
     def describe(self, state: State, sigma: np.ndarray) -> dict:

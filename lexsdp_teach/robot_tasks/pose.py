@@ -340,6 +340,24 @@ class PoseTracking(RobotTask):
         Jd[rows] -= parts["T_inv"] @ (T_dot @ J_theta)
         return Jd
 
+    def drift(self, state: State) -> np.ndarray:
+        r""":math:`\dot J\dot q`: the rows of the frame's :meth:`State.drift`.
+
+        The RPY rows are :math:`T^{-1}(\dot J_\omega\dot q - \dot T\dot\theta)` with
+        :math:`\dot\theta = J_\theta\dot q`, as in :meth:`jacobian_dot`.
+        """
+        parts = self._parts(state)
+        drift_6 = state.drift(self.frame, self.point)
+        if "select" not in parts:
+            return drift_6[self._rows]
+        rows = self._orientation_rows
+        theta_rate = self.jacobian(state)[rows] @ state.qd
+        _, dpitch, dyaw = theta_rate.tolist()
+        T_dot = _rpy_rate_matrix_dot(*parts["trig"], dpitch, dyaw)
+        drift = parts["select"] @ drift_6
+        drift[rows] -= parts["T_inv"] @ (T_dot @ theta_rate)
+        return drift
+
     def reference(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         r"""Reference :math:`(\sigma_d, \dot\sigma_d, \ddot\sigma_d)` at time ``t``.
 
@@ -453,6 +471,10 @@ class PlatformPoseTracking(RobotTask):
     def jacobian_dot(self, state: State) -> np.ndarray:
         r"""The same rows of :math:`\dot J`."""
         return state.jacobian_dot(self.frame)[self._ROW_INDEX]
+
+    def drift(self, state: State) -> np.ndarray:
+        r"""The same rows of :math:`\dot J\dot q`."""
+        return state.drift(self.frame)[self._ROW_INDEX]
 
     def reference(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """The fixed target with its derivatives."""
@@ -582,6 +604,18 @@ class PlanarOrientationTracking(RobotTask):
         J_phi = state.jacobian(self.frame)[5]
         phi = planar_angle(state, self.frame)
         return (-math.cos(phi) * (J_phi @ state.qd) * J_phi - math.sin(phi) * Jd_phi)[None, :]
+
+    def drift(self, state: State) -> np.ndarray:
+        r""":math:`\dot J\dot q` of :meth:`jacobian_dot`, without the matrix.
+
+        :math:`\dot J_\phi\dot q`, or :math:`-\cos\phi\,\dot\phi^2 - \sin\phi\,\dot J_\phi\dot q`.
+        """
+        drift_phi = float(state.drift(self.frame)[5])
+        if self.form == "angle":
+            return np.array([drift_phi])
+        rate = float(state.jacobian(self.frame)[5] @ state.qd)
+        phi = planar_angle(state, self.frame)
+        return np.array([-math.cos(phi) * rate * rate - math.sin(phi) * drift_phi])
 
     def reference(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         r""":math:`\phi_d` and its rates, or their images under :math:`\cos`."""
