@@ -83,7 +83,13 @@ _TRUSTED = {f.name for f in dataclasses.fields(Task)} <= (
 
 
 def _built_task(
-    name: str, J: np.ndarray, rhs: np.ndarray, kind: str, priority: int, weight: float | None
+    name: str,
+    J: np.ndarray,
+    rhs: np.ndarray,
+    kind: str,
+    priority: int,
+    weight: float | None,
+    owned: bool = False,
 ) -> Task:
     r"""The :class:`Task` of arrays a robot task computed, without re-validating them.
 
@@ -92,7 +98,8 @@ def _built_task(
     from a few cheap tests: float arrays of shapes (r, n) and (r,), a finite sum (no NaN or
     inf anywhere), an integer priority, a float weight. When one fails the public constructor
     runs, so the errors (and the ``+inf`` rows it accepts) are exactly its own. The task owns
-    read-only copies of the arrays, as one made by the constructor does.
+    read-only copies of the arrays, as one made by the constructor does (``owned``: ``J`` was
+    made for this task alone, and is kept without a copy).
     """
     kind = Kind.EQUALITY if kind == "equality" else Kind.INEQUALITY
     arrays = type(J) is np.ndarray and type(rhs) is np.ndarray and J.ndim == 2
@@ -112,7 +119,7 @@ def _built_task(
         and math.isfinite(_sum(J, None) + _sum(rhs, None))
     ):
         return Task(name, J, rhs, kind, priority, weight)
-    J, rhs = J.copy(), rhs.copy()
+    J, rhs = (J if owned else J.copy()), rhs.copy()
     J.flags.writeable = False
     rhs.flags.writeable = False
     task = object.__new__(Task)
@@ -450,10 +457,11 @@ class RobotTask:
         self._previous_jacobian = J
         self._info = {}
         rhs = self.right_hand_side(state, t, J)
-        mask = self._column_mask(state.robot.n)
-        if mask is not None:
-            J = np.where(mask, J, 0.0)
-        return _built_task(self.name, J, rhs, self.kind, priority, self.weight)
+        owned = False
+        if self._columns is not None:
+            J = np.where(self._column_mask(state.robot.n), J, 0.0)
+            owned = True  # a fresh array: the built task may keep it without a copy
+        return _built_task(self.name, J, rhs, self.kind, priority, self.weight, owned)
 
     def info(self) -> dict:
         """What the last :meth:`build` recorded: ``"value"``, ``"error"`` and the task's own."""

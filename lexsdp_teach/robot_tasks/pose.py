@@ -384,7 +384,9 @@ class PoseTracking(RobotTask):
             errors.append(sigma_d[:k] - sigma[:k])
         if self.rotation is not None:
             if self.orientation == "rpy":
-                errors.append(wrap_angle(self._target_rpy - sigma[k:]))
+                # three floats: wrap_angle's float path is numpy's modulo without its array calls
+                difference = (self._target_rpy - sigma[k:]).tolist()
+                errors.append(np.array([wrap_angle(angle) for angle in difference]))
             else:
                 errors.append(self._so3_error(state))
         return errors[0] if len(errors) == 1 else np.concatenate(errors)
