@@ -21,7 +21,11 @@ from ._feedback import fresh_rng as _rng
 
 __all__ = ["check_obstacle_rhs", "check_floor_jacobian", "check_so3_error"]
 
-_PACKAGE_RHS = [RobotTask.right_hand_side, PointObstacleAvoidance.jacobian_dot]
+_PACKAGE_RHS = [
+    RobotTask.right_hand_side,
+    PointObstacleAvoidance.jacobian_dot,
+    PointObstacleAvoidance.drift,
+]
 
 
 def _obstacle_cases(rng: np.random.Generator) -> list[tuple[float, ...]]:
