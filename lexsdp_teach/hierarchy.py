@@ -42,6 +42,7 @@ level by level, the least squares on the holds and locks as equalities.
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 import math
 import time
@@ -81,7 +82,8 @@ for the cascade's raw points (:data:`lexsdp_teach.methods.cascade.ACCEPT_RAW`). 
 only reach a solver's tolerance are polished level by level by the cascade instead."""
 
 
-class ActiveSet(NamedTuple):
+@dataclasses.dataclass(frozen=True)
+class ActiveSet:
     r"""Which rows a lexicographic optimum holds, read off its point.
 
     Attributes
@@ -185,7 +187,8 @@ def _least_squares_step(A, b, x, N):
     return x, N @ Vt[r:].T
 
 
-class HierarchyCertificate(NamedTuple):
+@dataclasses.dataclass(frozen=True)
+class HierarchyCertificate:
     """The outcome of :func:`certify_hierarchy`.
 
     Attributes
@@ -687,7 +690,7 @@ def _without_hold(active, hold: tuple):
     else:
         held[hold[1]] = held[hold[1]].copy()
         held[hold[1]][hold[2]] = False
-    return active._replace(upper=upper, lower=lower, held=tuple(held))
+    return dataclasses.replace(active, upper=upper, lower=lower, held=tuple(held))
 
 
 def _same_active_set(a, b) -> bool:
