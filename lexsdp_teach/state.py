@@ -101,6 +101,10 @@ _SKEW_PAIR = np.zeros((18, 6))
 _SKEW_PAIR[:9, :3], _SKEW_PAIR[9:, 3:] = _SKEW, _SKEW
 
 
+# np.cumsum without its Python wrapper: the same additions, in the same order
+_accumulate = np.add.accumulate
+
+
 def cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     r"""Row-wise cross product :math:`a \times b` of (..., 3) arrays.
 
@@ -345,9 +349,15 @@ class State:
         columns = self._cache.get("columns")
         if columns is None:
             arrays = _chain_arrays(self.robot)
-            turning = self.axes * arrays["revolute_column"]
-            fixed = cross(turning, self.origins) - self.axes * arrays["prismatic_column"]
+            # side by side in one (n, 6) array, which the drift sums scale by qd in one product
+            pair = np.empty((self.robot.n, 6))
+            turning, fixed = pair[:, :3], pair[:, 3:]
+            np.multiply(self.axes, arrays["revolute_column"], out=turning)
+            np.subtract(
+                cross(turning, self.origins), self.axes * arrays["prismatic_column"], out=fixed
+            )
             columns = self._cache["columns"] = turning, fixed
+            self._cache["column_pair"] = pair
         return columns
 
     def jacobian(self, frame: Frame = -1, point: ArrayLike | None = None) -> np.ndarray:
@@ -389,10 +399,10 @@ class State:
             # qd_j on the revolute joints, on the prismatic ones: spins w_j and slides
             rates = self.qd * arrays["kinds"]
             both = axes * rates[:, :, None]
-            sums = np.cumsum(both, axis=1)
+            sums = _accumulate(both, axis=1)
             omega, slid = sums - both  # exclusive sums: joints before j
             moment = fixed * rates[0][:, None]  # w_j x o_j = qd_j (z_j x o_j)
-            moment_sum = np.cumsum(moment, axis=0)
+            moment_sum = _accumulate(moment, axis=0)
             products = cross(
                 np.concatenate((omega, omega, axes)),
                 np.concatenate((axes, fixed, slid - (moment_sum - moment))),
@@ -427,23 +437,21 @@ class State:
         sums = self._cache.get("drift_sums")
         if sums is None:
             n = self.robot.n
-            turning, fixed = self._columns()
-            own = np.concatenate((turning, fixed), axis=1) * self.qd[:, None]  # w_j, g_j
-            inclusive = np.cumsum(own, axis=0)
-            before = inclusive - own  # Omega_j, G_j
+            self._columns()
+            own = self._cache["column_pair"] * self.qd[:, None]  # w_j, g_j
+            before = _accumulate(own, axis=0) - own  # Omega_j, G_j
             spin, omega = own[:, :3], before[:, :3]
             products = cross(
                 np.concatenate((omega, omega, spin)),
                 np.concatenate((spin, own[:, 3:], before[:, 3:])),
             )
-            rates = np.cumsum(
-                np.concatenate((products[:n], products[n : 2 * n] - products[2 * n :]), axis=1),
-                axis=0,
-            )
-            sums = np.concatenate(
-                (rates[:, :3], inclusive[:, :3], rates[:, 3:], inclusive[:, 3:]), axis=1
-            )
-            self._cache["drift_sums"] = sums
+            # the per-joint terms of A, S, F, G side by side, then all four sums in one pass
+            terms = np.empty((n, 12))
+            terms[:, :3] = products[:n]
+            terms[:, 3:6] = spin
+            np.subtract(products[n : 2 * n], products[2 * n :], out=terms[:, 6:9])
+            terms[:, 9:] = own[:, 3:]
+            sums = self._cache["drift_sums"] = _accumulate(terms, axis=0)
         return sums
 
     def drift(self, frame: Frame = -1, point: ArrayLike | None = None) -> np.ndarray:
@@ -478,7 +486,11 @@ class State:
 
     def velocity(self, frame: Frame = -1, point: ArrayLike | None = None) -> np.ndarray:
         r"""World velocity (3,) :math:`v_p = J_v\dot q` of a point fixed in ``frame``."""
-        return self.jacobian(frame, point)[:3] @ self.qd
+        key = self._key(frame, point)
+        cached = self._cache.get(("v",) + key)
+        if cached is None:  # the drift, its task and the record all ask for it
+            cached = self._cache[("v",) + key] = self.jacobian(*key)[:3] @ self.qd
+        return cached
 
     def jacobian_dot(self, frame: Frame = -1, point: ArrayLike | None = None) -> np.ndarray:
         r"""Analytic :math:`\dot J(q, \dot q)` (6, n) of :meth:`jacobian` (module docstring)."""
@@ -514,13 +526,22 @@ class State:
             # [j, i]: the weight of CoM i if joint j moves it (joint j before its frame)
             moved_by = (np.arange(robot.n)[:, None] < counts[None, :]) * weights[None, :]
             coms = np.asarray(robot.link_coms, dtype=float)
+            rows = [robot.frame_elements[f] + 1 for f in frames]
+            step = rows[1] - rows[0] if len(rows) > 1 else 1
+            if step > 0 and rows == list(range(rows[0], rows[-1] + 1, step)):
+                rows = slice(rows[0], rows[-1] + 1, step)  # a view, not a copy, of the poses
             constants = {
-                "rows": np.array([robot.frame_elements[f] + 1 for f in frames]),
+                "rows": rows,
                 "last": counts - 1,  # the last joint that moves each CoM
                 "moved": (counts > 0)[:, None],
                 "all_moved": bool(np.all(counts > 0)),
-                "homogeneous": np.concatenate([coms, np.ones((len(frames), 1))], axis=1),
+                # [c_i; 1] as columns, for [R_i t_i] [c_i; 1] of every link in one product
+                "homogeneous": np.concatenate([coms, np.ones((len(frames), 1))], axis=1)[
+                    :, :, None
+                ],
                 "weights": weights,
+                # the CoG (row 0), then per joint the weighted sum of the CoMs it moves
+                "sums": np.concatenate((weights[None, :], moved_by)),
                 "moved_by": moved_by,
                 "column_weight": moved_by.sum(axis=1)[:, None],
             }
@@ -528,17 +549,15 @@ class State:
         cached = self._cache.get("com_points")
         if cached is None:
             # R_i c_i + t_i = [R_i t_i] [c_i; 1] for every link at once
-            poses = self._poses[constants["rows"], :3]
-            points = np.einsum("mij,mj->mi", poses, constants["homogeneous"])
-            cached = self._cache["com_points"] = points, constants["moved_by"] @ points
+            points = (self._poses[constants["rows"]] @ constants["homogeneous"])[:, :3, 0]
+            sums = constants["sums"] @ points
+            cached = self._cache["com_points"] = points, sums[1:], sums[0]
         return constants, cached[0]
 
     def cog(self) -> np.ndarray:
         r"""Arm centre of gravity :math:`c = \frac{1}{M}\sum_i m_i p_i` (3,), world."""
-        if "cog" not in self._cache:
-            constants, points = self._mass_points()
-            self._cache["cog"] = constants["weights"] @ points
-        return self._cache["cog"]
+        self._mass_points()
+        return self._cache["com_points"][2]
 
     def cog_jacobian(self) -> np.ndarray:
         r""":math:`J_c = \frac{1}{M}\sum_i m_i J_v(p_i)` (3, n), :math:`\dot c = J_c\dot q`.
@@ -581,22 +600,33 @@ class State:
 
     def cog_drift(self) -> np.ndarray:
         r""":math:`\dot J_c\dot q` (3,): the mass-weighted :meth:`drift` of the link CoMs."""
-        if "drift_cog" not in self._cache:
+        return self._cog_motion()[1]
+
+    def _cog_motion(self) -> tuple[np.ndarray, np.ndarray]:
+        r"""The CoG's velocity :math:`J_c\dot q` and drift :math:`\dot J_c\dot q`, (3,) each.
+
+        Each CoM's velocity :math:`v = S \times p - G` and drift :math:`A \times p + S \times v
+        - F` from the sums of :meth:`_drift_sums` over the joints that move it, for all the
+        CoMs at once, then both mass-weighted sums in one product.
+        """
+        motion = self._cache.get("cog_motion")
+        if motion is None:
             constants, points = self._mass_points()
-            last = constants["last"]
             count = len(points)
-            sums = self._drift_sums()[last]
+            sums = self._drift_sums()[constants["last"]]
             spin = sums[:, 3:6]
-            # each CoM's velocity v = J_v qd from the Jacobian's parts, then A x p + S x v - F
             velocities = cross(spin, points) - sums[:, 9:]
             products = cross(
                 np.concatenate((sums[:, :3], spin)), np.concatenate((points, velocities))
             )
-            drifts = products[:count] + products[count:] - sums[:, 6:9]
+            both = np.concatenate(
+                (velocities, products[:count] + products[count:] - sums[:, 6:9]), axis=1
+            )
             if not constants["all_moved"]:
-                drifts = np.where(constants["moved"], drifts, 0.0)
-            self._cache["drift_cog"] = constants["weights"] @ drifts
-        return self._cache["drift_cog"]
+                both = np.where(constants["moved"], both, 0.0)
+            both = constants["weights"] @ both
+            motion = self._cache["cog_motion"] = both[:3], both[3:]
+        return motion
 
     def _offset_parts(self) -> dict:
         parts = self._cache.get("offset")
@@ -607,13 +637,16 @@ class State:
             c, s = math.cos(yaw), math.sin(yaw)
             rz_t = np.array([[c, s, 0.0], [-s, c, 0.0]])  # S R_z^T: its first two rows
             lever = self.cog() - pose[:3, 3]
+            d_x, d_y = lever[:2].tolist()
             J_platform = self.jacobian(frame)
             # [e_z]x d = (-d_y, d_x, 0)
             bracket = self.cog_jacobian() - J_platform[:3]
-            bracket -= np.array([-lever[1], lever[0], 0.0])[:, None] * J_platform[5]
+            bracket[0] += d_y * J_platform[5]
+            bracket[1] -= d_x * J_platform[5]
             parts = {
                 "rz_t": rz_t,
                 "lever": lever,
+                "lever_xy": (d_x, d_y),
                 "bracket": bracket,
                 "frame": frame,
                 "yaw": (c, s),
@@ -659,14 +692,16 @@ class State:
         if cached is None:
             parts = self._offset_parts()
             frame = parts["frame"]
-            J_platform = self.jacobian(frame)
-            qd = self.qd
-            d_x, d_y, _ = parts["lever"].tolist()
-            r_x, r_y, _ = (self.cog_jacobian() @ qd - J_platform[:3] @ qd).tolist()
-            m_x, m_y, _ = (parts["bracket"] @ qd).tolist()
-            c_x, c_y, _ = self.cog_drift().tolist()
+            d_x, d_y = parts["lever_xy"]
+            v_c, drift_c = self._cog_motion()
+            # the platform's twist: its velocity and, last, the yaw rate
+            b_vx, b_vy, _, _, _, yaw_rate = (self.jacobian(frame) @ self.qd).tolist()
+            c_vx, c_vy, _ = v_c.tolist()
+            r_x, r_y = c_vx - b_vx, c_vy - b_vy
+            # M qd = d-dot - [e_z]x d psi-dot
+            m_x, m_y = r_x + d_y * yaw_rate, r_y - d_x * yaw_rate
+            c_x, c_y, _ = drift_c.tolist()
             b_x, b_y, _, _, _, yaw_drift = self.drift(frame).tolist()
-            yaw_rate = float(J_platform[5] @ qd)
             # [e_z]x v = (-v_y, v_x, 0): only the x and y rows reach S R_z^T
             n_x = c_x - b_x + r_y * yaw_rate + d_y * yaw_drift
             n_y = c_y - b_y - r_x * yaw_rate - d_x * yaw_drift

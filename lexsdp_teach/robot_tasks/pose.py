@@ -226,6 +226,8 @@ class PoseTracking(RobotTask):
             [self.axes if self.has_position else [], [3, 4, 5] if self.rotation is not None else []]
         ).astype(int)
         self._orientation_rows = slice(k, None)
+        self._position_rows = self._rows[:k].tolist()
+        self._target_angles = None if self._target_rpy is None else self._target_rpy.tolist()
         # [J_v rows; T^-1 J_omega] = select @ J_6, with T^-1 put in the omega block each step
         self._select = np.zeros((self._rows.size, 6))
         self._select[np.arange(k), self._rows[:k]] = 1.0
@@ -350,13 +352,22 @@ class PoseTracking(RobotTask):
         drift_6 = state.drift(self.frame, self.point)
         if "select" not in parts:
             return drift_6[self._rows]
-        rows = self._orientation_rows
-        theta_rate = self.jacobian(state)[rows] @ state.qd
-        _, dpitch, dyaw = theta_rate.tolist()
-        T_dot = _rpy_rate_matrix_dot(*parts["trig"], dpitch, dyaw)
-        drift = parts["select"] @ drift_6
-        drift[rows] -= parts["T_inv"] @ (T_dot @ theta_rate)
-        return drift
+        # on floats: T^-1 (w - T-dot theta-dot), T-dot of _rpy_rate_matrix_dot
+        d_roll, d_pitch, d_yaw = (self.jacobian(state)[self._orientation_rows] @ state.qd).tolist()
+        cp, sp, cy, sy = parts["trig"]
+        values = drift_6.tolist()
+        w_x, w_y, w_z = values[3:]
+        y_x = w_x - ((-cy * sp * d_pitch - sy * cp * d_yaw) * d_roll - cy * d_yaw * d_pitch)
+        y_y = w_y - ((-sy * sp * d_pitch + cy * cp * d_yaw) * d_roll - sy * d_yaw * d_pitch)
+        y_z = w_z + cp * d_pitch * d_roll
+        tp = sp / cp
+        rows = [values[i] for i in self._position_rows]
+        rows += [
+            cy / cp * y_x + sy / cp * y_y,
+            -sy * y_x + cy * y_y,
+            cy * tp * y_x + sy * tp * y_y + y_z,
+        ]
+        return np.array(rows)
 
     def reference(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         r"""Reference :math:`(\sigma_d, \dot\sigma_d, \ddot\sigma_d)` at time ``t``.
@@ -377,6 +388,14 @@ class PoseTracking(RobotTask):
 
         :math:`\mathrm{wrap}(\theta_d - \theta)` (RPY) or :math:`\log(R_d R^\top)^\vee` (SO(3)).
         """
+        if self.orientation == "rpy" and self.rotation is not None:
+            # on floats: the same subtractions, and wrap_angle's float path
+            values, k = sigma.tolist(), len(self._position_rows)
+            errors = [d - v for d, v in zip(sigma_d[:k].tolist(), values, strict=False)]
+            errors += [
+                wrap_angle(d - v) for d, v in zip(self._target_angles, values[k:], strict=True)
+            ]
+            return np.array(errors)
         errors = []
         k = 0
         if self.has_position:
