@@ -635,19 +635,22 @@ class State:
             pose = self.pose(frame)
             yaw = math.atan2(pose[1, 0], pose[0, 0])
             c, s = math.cos(yaw), math.sin(yaw)
-            rz_t = np.array([[c, s, 0.0], [-s, c, 0.0]])  # S R_z^T: its first two rows
             lever = self.cog() - pose[:3, 3]
             d_x, d_y = lever[:2].tolist()
-            J_platform = self.jacobian(frame)
-            # [e_z]x d = (-d_y, d_x, 0)
-            bracket = self.cog_jacobian() - J_platform[:3]
-            bracket[0] += d_y * J_platform[5]
-            bracket[1] -= d_x * J_platform[5]
+            # J_e = S R_z^T (J_c - J_b - [e_z]x d J_psi) with [e_z]x d = (-d_y, d_x, 0): one
+            # product of the rows of J_c and of the platform's (v, omega) Jacobian
+            weights = np.array(
+                [
+                    [c, s, 0.0, -c, -s, 0.0, 0.0, 0.0, c * d_y - s * d_x],
+                    [-s, c, 0.0, s, -c, 0.0, 0.0, 0.0, -s * d_y - c * d_x],
+                ]
+            )
+            stacked = np.concatenate((self.cog_jacobian(), self.jacobian(frame)))
             parts = {
-                "rz_t": rz_t,
                 "lever": lever,
                 "lever_xy": (d_x, d_y),
-                "bracket": bracket,
+                "offset": np.array([c * d_x + s * d_y, -s * d_x + c * d_y]),
+                "jacobian": weights @ stacked,
                 "frame": frame,
                 "yaw": (c, s),
             }
@@ -656,13 +659,11 @@ class State:
 
     def cog_offset(self) -> np.ndarray:
         r"""Horizontal CoG offset :math:`e = S R_z(\psi)^\top (c - p_b)` (2,), (103)."""
-        parts = self._offset_parts()
-        return parts["rz_t"] @ parts["lever"]
+        return self._offset_parts()["offset"]
 
     def cog_offset_jacobian(self) -> np.ndarray:
         r""":math:`J_e = S R_z^\top (J_c - J_b - [e_z]_\times (c - p_b) J_\psi)` (2, n)."""
-        parts = self._offset_parts()
-        return parts["rz_t"] @ parts["bracket"]
+        return self._offset_parts()["jacobian"]
 
     def cog_offset_jacobian_dot(self) -> np.ndarray:
         r""":math:`\dot J_e` (2, n) along :math:`\dot q` (module docstring)."""
@@ -672,14 +673,18 @@ class State:
         Jd_platform = self.jacobian_dot(frame)
         qd = self.qd
         lever, rate = parts["lever"], self.cog_jacobian() @ qd - J_platform[:3] @ qd
+        # M = J_c - J_b - [e_z]x d J_psi, and its derivative along qd
+        bracket = self.cog_jacobian() - J_platform[:3]
+        bracket -= np.array([-lever[1], lever[0], 0.0])[:, None] * J_platform[5]
         bracket_dot = self.cog_jacobian_dot() - Jd_platform[:3]
         bracket_dot -= np.array([-rate[1], rate[0], 0.0])[:, None] * J_platform[5]
         bracket_dot -= np.array([-lever[1], lever[0], 0.0])[:, None] * Jd_platform[5]
         yaw_rate = J_platform[5] @ qd
-        rz_t = parts["rz_t"]
+        c, s = parts["yaw"]
+        rz_t = np.array([[c, s, 0.0], [-s, c, 0.0]])  # S R_z^T: its first two rows
         # S R_z^T [e_z]x: the rows (s, -c, 0), (c, s, 0)
-        rz_t_ez = np.array([[rz_t[0, 1], -rz_t[0, 0], 0.0], [rz_t[0, 0], rz_t[0, 1], 0.0]])
-        return -yaw_rate * rz_t_ez @ parts["bracket"] + rz_t @ bracket_dot
+        rz_t_ez = np.array([[s, -c, 0.0], [c, s, 0.0]])
+        return -yaw_rate * rz_t_ez @ bracket + rz_t @ bracket_dot
 
     def cog_offset_drift(self) -> np.ndarray:
         r""":math:`\dot J_e\dot q` (2,) of :meth:`cog_offset_jacobian_dot`, without the matrix.
