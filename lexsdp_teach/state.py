@@ -349,15 +349,9 @@ class State:
         columns = self._cache.get("columns")
         if columns is None:
             arrays = _chain_arrays(self.robot)
-            # side by side in one (n, 6) array, which the drift sums scale by qd in one product
-            pair = np.empty((self.robot.n, 6))
-            turning, fixed = pair[:, :3], pair[:, 3:]
-            np.multiply(self.axes, arrays["revolute_column"], out=turning)
-            np.subtract(
-                cross(turning, self.origins), self.axes * arrays["prismatic_column"], out=fixed
-            )
+            turning = self.axes * arrays["revolute_column"]
+            fixed = cross(turning, self.origins) - self.axes * arrays["prismatic_column"]
             columns = self._cache["columns"] = turning, fixed
-            self._cache["column_pair"] = pair
         return columns
 
     def jacobian(self, frame: Frame = -1, point: ArrayLike | None = None) -> np.ndarray:
@@ -437,8 +431,8 @@ class State:
         sums = self._cache.get("drift_sums")
         if sums is None:
             n = self.robot.n
-            self._columns()
-            own = self._cache["column_pair"] * self.qd[:, None]  # w_j, g_j
+            turning, fixed = self._columns()
+            own = np.concatenate((turning, fixed), axis=1) * self.qd[:, None]  # w_j, g_j
             before = _accumulate(own, axis=0) - own  # Omega_j, G_j
             spin, omega = own[:, :3], before[:, :3]
             products = cross(
