@@ -390,7 +390,7 @@ class PoseTracking(RobotTask):
         """
         if self.orientation == "rpy" and self.rotation is not None:
             # on floats: the same subtractions, and wrap_angle's float path
-            values, k = sigma.tolist(), len(self._position_rows)
+            values, k = sigma.tolist(), self.axes.size if self.has_position else 0
             errors = [d - v for d, v in zip(sigma_d[:k].tolist(), values, strict=False)]
             errors += [
                 wrap_angle(d - v) for d, v in zip(self._target_angles, values[k:], strict=True)
