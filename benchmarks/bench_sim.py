@@ -84,8 +84,7 @@ def reference_workload() -> float:
 
 def _how_solved(sol) -> str:
     """``"warm start"``, ``"one pass"`` (DAQP's point) or ``"cascade"``: what answered a step."""
-    attempts = " ".join(a for lv in sol.levels for a in lv.attempts)
-    if "previous step's active set" in attempts:
+    if sol.info.get("warm_start"):
         return "warm start"
     return "one pass" if sol.info.get("one_pass") else "cascade"
 

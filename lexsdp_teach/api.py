@@ -425,7 +425,9 @@ def solve(
           ``shortcut`` (try each level's unconstrained least-squares optimum first and skip the
           solver when it is certified; default True, except with ``backend="daqp"``, whose
           point for every level is already there, and with ``polish=False``, which asks for the
-          solver's own points), and for ``lexsdp`` with Clarabel ``single_cone`` (the whole
+          solver's own points), ``one_pass`` (``backend="daqp"``: check DAQP's point against
+          every level at once, :mod:`lexsdp_teach.hierarchy`, before the level-by-level
+          cascade; default True), and for ``lexsdp`` with Clarabel ``single_cone`` (the whole
           :math:`F` in one PSD cone).
 
     Returns
@@ -465,9 +467,10 @@ class Stack:
     (:func:`~lexsdp_teach.hierarchy.certify_hierarchy`, the conditions of the cascade's
     certificate); it is taken only when certified and when the stack leaves no direction free
     (so the point is *the* optimum, the one the cascade would return), with status
-    ``"analytic"``. Otherwise the step runs as in :func:`solve` (DAQP's point checked in one
-    pass, or the cascade). Like the shortcut of :func:`solve`, it is exact, not an
-    approximation; ``warm_start=False`` calls the backend at every step.
+    ``"analytic"`` and ``info["warm_start"]`` True. Otherwise the step runs as in
+    :func:`solve` (DAQP's point checked in one pass, or the cascade). Like the shortcut of
+    :func:`solve`, it is exact, not an approximation; ``warm_start=False`` calls the backend
+    at every step.
 
     Parameters
     ----------
@@ -476,7 +479,9 @@ class Stack:
     method, backend, bounds, **options
         As for :func:`solve`; ``bounds`` may be changed per step with ``solve(bounds=...)``.
     warm_start
-        Start each step from the previous step's active set (see above); default True.
+        Start each step from the previous step's active set (see above); default True. Off
+        for the other methods and with ``polish=False``, ``shortcut=False``,
+        ``one_pass=False`` or ``keep_problems=True``; the attribute says whether it is on.
 
     Examples
     --------
@@ -496,7 +501,6 @@ class Stack:
         warm_start: bool = True,
         **options: Any,
     ) -> None:
-        self.warm_start = bool(warm_start)
         if method not in METHODS:
             raise MethodError(f"unknown method {method!r}", hint=f"choose one of {list(METHODS)}")
         handler = _DISPATCH[method]
@@ -510,6 +514,16 @@ class Stack:
                 hint=f"its options are {allowed}",
             )
         self.method, self.backend, self.options = method, backend, dict(options)
+        # the strict hierarchies only (lexqp and lexsdp have the same optimum), and only where
+        # their exact shortcuts are on: not with polish=False (the solver's own point is asked
+        # for), shortcut=False, one_pass=False or keep_problems=True
+        self.warm_start = bool(warm_start) and (
+            method in ("lexqp", "lexsdp")
+            and options.get("polish", True)
+            and options.get("shortcut", True) is not False
+            and options.get("one_pass", True)
+            and not options.get("keep_problems", False)
+        )
         self._handler = handler
         self._bounds_given = bounds
         self._bounds = None
@@ -589,8 +603,7 @@ class Stack:
             self._bounds = check_bounds(bounds, self._n)
         levels = self._ready or self._plans[self._key].levels(self._tasks)
         self._ready = None
-        warm = self._warm_startable()
-        if warm and self._warm is not None and self._warm[0] == self._key:
+        if self._warm is not None and self._warm[0] == self._key:
             t_start = time.perf_counter()
             sol = solve_in_one_pass(
                 levels,
@@ -607,34 +620,20 @@ class Stack:
             )
             if sol is not None and sol.levels[-1].dof_after == 0:
                 self._warm = (self._key, sol.info["active_set"])
+                sol.info["warm_start"] = True
                 return sol
         sol = self._handler(
             levels, self._n, self._bounds, self.method, self.backend, **self.options
         )
-        if warm:
+        self._warm = None
+        if self.warm_start and sol.levels and sol.levels[-1].dof_after == 0:
+            # a stack that leaves directions free has no unique optimum to start from
             active = sol.info.get("active_set")
             if active is None:
                 tol = self.options.get("tol", LOCK_TOL)
                 active = active_set_of(levels, self._bounds, sol.x, tol)
             self._warm = (self._key, active)
         return sol
-
-    def _warm_startable(self) -> bool:
-        """Whether a step may start from the previous step's active set.
-
-        The strict hierarchies only (lexqp and lexsdp have the same optimum), and only where
-        their exact shortcuts are on: not with ``polish=False`` (the solver's own point is
-        asked for), ``shortcut=False``, ``one_pass=False`` or ``keep_problems=True``.
-        """
-        o = self.options
-        return (
-            self.warm_start
-            and self.method in ("lexqp", "lexsdp")
-            and o.get("polish", True)
-            and o.get("shortcut", True) is not False
-            and o.get("one_pass", True)
-            and not o.get("keep_problems", False)
-        )
 
 
 class _Plan:

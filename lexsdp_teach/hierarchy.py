@@ -201,8 +201,6 @@ class HierarchyCertificate:
         One :class:`~lexsdp_teach.LevelResult` per level (when ``ok``; else those checked).
     active
         The point's :class:`ActiveSet`.
-    dof_after
-        Directions the locks of every level leave free.
     release
         When a hold's multiplier has the wrong sign: that hold, ``("upper", i)``,
         ``("lower", i)`` (a bound on :math:`x_i`) or ``("held", k, j)`` (row ``j`` of the
@@ -213,7 +211,6 @@ class HierarchyCertificate:
     reason: str
     results: list[LevelResult]
     active: ActiveSet | None
-    dof_after: int
     release: tuple | None = None
 
 
@@ -261,12 +258,12 @@ def certify_hierarchy(
     """
     x = np.asarray(x, dtype=float)
     if x.shape != (n,) or not np.all(np.isfinite(x)):
-        return HierarchyCertificate(False, "the point is not finite", [], None, n)
+        return HierarchyCertificate(False, "the point is not finite", [], None)
     rho = slack_weight
     xn = float(np.linalg.norm(x))
     feas, up, lo = _box_state(bounds, x, xn)
     if feas > FEAS_RTOL:
-        return HierarchyCertificate(False, "the point violates the box", [], None, n)
+        return HierarchyCertificate(False, "the point violates the box", [], None)
     floor_rtol = GUESS_FLOOR_RTOL if guessed else COST_FLOOR_RTOL
     rows = _read_all(levels, x, xn, tol, rho)
     holds = _box_rows(n, up, lo) if (up.any() or lo.any()) else np.zeros((0, n))
@@ -305,7 +302,6 @@ def certify_hierarchy(
                     f"level {lv.priority}: {why}",
                     results,
                     None,
-                    k,
                     tags[release] if release >= 0 else None,
                 )
             record.status = status
@@ -345,7 +341,7 @@ def certify_hierarchy(
     for record in results:
         record._source = (record._source[0], x, rho)
     active = ActiveSet(up, lo, tuple(r.violated for r in rows), tuple(r.held for r in rows))
-    return HierarchyCertificate(True, "", results, active, n if N is None else N.shape[1])
+    return HierarchyCertificate(True, "", results, active)
 
 
 def _constant_rows(lv: Level, N: np.ndarray, lr) -> tuple[np.ndarray, np.ndarray]:

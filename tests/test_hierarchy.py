@@ -198,6 +198,7 @@ def test_warm_steps_are_certified_without_a_solver_and_deterministic():
     again = stack.solve(tasks)
     assert {lv.status for lv in again.levels} <= {"analytic", "determined"}
     assert "previous step's active set" in again.levels[0].attempts[0]
+    assert again.info["warm_start"] and "warm_start" not in first.info
     np.testing.assert_array_equal(again.x, stack.solve(tasks).x)
     np.testing.assert_allclose(again.x, first.x, atol=1e-10)
     cold = Stack(method="lexqp", bounds=(-3.0, 3.0), warm_start=False)
