@@ -161,7 +161,6 @@ def _chain_arrays(robot: Robot) -> dict:
             ).astype(float),
             # pose before each joint element, in the (elements + 1) array of the prefix products
             "joint_rows": np.array(joint_elements),
-            "revolute": revolute,
             "kinds": np.array([revolute, ~revolute], dtype=float),
             "revolute_column": revolute.astype(float)[:, None],
             "prismatic_column": (~revolute).astype(float)[:, None],
@@ -404,7 +403,6 @@ class State:
             axis_rate = products[:n]
             turning_rate = axis_rate * arrays["revolute_column"]
             motion = {
-                "axis_rate": axis_rate,
                 "spin_sum": sums[0],
                 "slide_sum": sums[1],
                 "moment_sum": moment_sum,

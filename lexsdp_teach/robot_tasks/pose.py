@@ -209,7 +209,6 @@ class PoseTracking(RobotTask):
         self._prepared: dict = {}
         # what the steps read again and again: the RPY of the target, a fixed reference
         k = size if self.has_position else 0
-        self._target_rpy = None if self.rotation is None else rpy(self.rotation)
         self._fixed_reference = None
         if self.path is None:
             self._fixed_reference = self._reference_of(
@@ -227,7 +226,7 @@ class PoseTracking(RobotTask):
         ).astype(int)
         self._orientation_rows = slice(k, None)
         self._position_rows = self._rows[:k].tolist()
-        self._target_angles = None if self._target_rpy is None else self._target_rpy.tolist()
+        self._target_angles = None if self.rotation is None else rpy(self.rotation).tolist()
         # [J_v rows; T^-1 J_omega] = select @ J_6, with T^-1 put in the omega block each step
         self._select = np.zeros((self._rows.size, 6))
         self._select[np.arange(k), self._rows[:k]] = 1.0
@@ -401,13 +400,8 @@ class PoseTracking(RobotTask):
         if self.has_position:
             k = self.axes.size
             errors.append(sigma_d[:k] - sigma[:k])
-        if self.rotation is not None:
-            if self.orientation == "rpy":
-                # three floats: wrap_angle's float path is numpy's modulo without its array calls
-                difference = (self._target_rpy - sigma[k:]).tolist()
-                errors.append(np.array([wrap_angle(angle) for angle in difference]))
-            else:
-                errors.append(self._so3_error(state))
+        if self.rotation is not None:  # SO(3): the RPY error returned above
+            errors.append(self._so3_error(state))
         return errors[0] if len(errors) == 1 else np.concatenate(errors)
 
     def _so3_error(self, state: State) -> np.ndarray:
