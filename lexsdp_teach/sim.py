@@ -238,7 +238,7 @@ def simulate(
     manager.reset()
     state = State(robot, q0, qd0)
     steps = int(np.ceil(duration / dt - 1e-9))
-    times = [t0 + k * dt for k in range(steps)]  # the floats the loop computes
+    times = [t0 + k * dt for k in range(steps)]  # the loop's times, which prepare() samples
     for task in tasks:
         task.prepare(times)
     history = History()
@@ -250,9 +250,8 @@ def simulate(
     wall0 = time.perf_counter()
     solver = Stack(method=method, backend=backend, bounds=bounds, **solve_options)
     try:
-        for k in range(steps):
+        for k, t in enumerate(times):
             start = time.perf_counter()
-            t = t0 + k * dt
             history.step = k
             table = manager(t, state, history)
             if table is not table_prev and table != table_prev:
