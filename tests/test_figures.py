@@ -78,12 +78,17 @@ def test_small_legend_font_is_reported():
     assert any("font size 6" in p for p in figure_problems(fig))
 
 
-def test_legend_over_tick_labels_is_reported():
+def _legend_over_tick_labels():
     fig, ax = plt.subplots(figsize=(4, 3))
     ax.plot([0, 1], [0, 1], label="a long legend entry")
     ax.set_xlabel("t (s)")
     ax.set_ylabel("x (m)")
     ax.legend(loc="upper right", bbox_to_anchor=(0.6, 0.02), fontsize=10)
+    return fig
+
+
+def test_legend_over_tick_labels_is_reported():
+    fig = _legend_over_tick_labels()
     problems = figure_problems(fig)
     assert problems and "lies over" in problems[0]
 
@@ -91,11 +96,7 @@ def test_legend_over_tick_labels_is_reported():
 def test_a_figure_closed_before_its_check_is_still_checked():
     # the inline backend closes every figure it shows, a widget callback's included: the
     # figure keeps a bare canvas that cannot make a renderer
-    fig, ax = plt.subplots(figsize=(4, 3))
-    ax.plot([0, 1], [0, 1], label="a long legend entry")
-    ax.set_xlabel("t (s)")
-    ax.set_ylabel("x (m)")
-    ax.legend(loc="upper right", bbox_to_anchor=(0.6, 0.02), fontsize=10)
+    fig = _legend_over_tick_labels()
     plt.close(fig)
     assert not hasattr(fig.canvas, "get_renderer")
     problems = figure_problems(fig)
