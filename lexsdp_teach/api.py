@@ -436,7 +436,9 @@ def solve(
         ``x`` of shape ``(n,)`` and one :class:`~lexsdp_teach.LevelResult` per level.
     """
     tasks = _task_list(tasks)
-    return Stack(tasks, method=method, backend=backend, bounds=bounds, **options).solve()
+    # no later step starts from this one: no active set to keep
+    stack = Stack(tasks, method=method, backend=backend, bounds=bounds, warm_start=False, **options)
+    return stack.solve()
 
 
 _KEEP = object()

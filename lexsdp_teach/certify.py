@@ -36,7 +36,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import scipy.optimize
 
-from .linalg import complement, rank_svd, row_norms
+from .linalg import complement, lstsq, norm, rank_svd, row_norms
 from .problems import LevelProblem
 
 __all__ = ["Certificate", "certify_level", "FEAS_RTOL", "STAT_RTOL", "COST_RTOL", "ACTIVE_RTOL"]
@@ -114,13 +114,9 @@ class _Scales:
         self.C_rows = row_norms(problem.C)
         self.Ch_rows = row_norms(problem.C_hard)
         self.El_rows = row_norms(problem.E_lock)
-        self.nA, self.nC = _norm(problem.A.ravel()), _norm(problem.C.ravel())
-        self.nb, self.nd = _norm(problem.b), _norm(problem.d)
-        self.nx0 = _norm(problem.x0)
-
-
-def _norm(v: np.ndarray) -> float:
-    return math.sqrt(float(v @ v))
+        self.nA, self.nC = norm(problem.A.ravel()), norm(problem.C.ravel())
+        self.nb, self.nd = norm(problem.b), norm(problem.d)
+        self.nx0 = norm(problem.x0)
 
 
 def _scales(problem: LevelProblem) -> _Scales:
@@ -144,7 +140,7 @@ def _nonneg_fit(M: np.ndarray, rhs: np.ndarray, n_sign: int) -> np.ndarray:
     r"""Least squares :math:`M y \approx rhs` with :math:`y_i \ge 0` for the first ``n_sign``."""
     if M.shape[1] == 0:
         return np.zeros(0)
-    y = np.linalg.lstsq(M, rhs, rcond=None)[0]
+    y = lstsq(M, rhs)
     if n_sign == 0 or np.all(y[:n_sign] >= 0):
         return y
     free = M[:, n_sign:]
@@ -163,19 +159,18 @@ def _model(
     z: np.ndarray,
     Az: np.ndarray,
     Cz: np.ndarray,
-    w: np.ndarray,
+    in_model: np.ndarray,
     drop: np.ndarray | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     r"""The least-squares model of the level cost near ``z``: :math:`(\bar A, r)`.
 
-    The level's rows, and its own inequality rows violated or on their boundary (scaled by
-    :math:`\sqrt\rho`) as two-sided squares, less the rows ``drop``.
+    The level's rows, and its own inequality rows violated or on their boundary (``in_model``,
+    see :func:`_in_model`; scaled by :math:`\sqrt\rho`) as two-sided squares, less the rows
+    ``drop``.
     """
     rho = np.sqrt(problem.slack_weight)
     res = Cz - problem.d
-    v = (w > 0) | _soft_boundary(problem, z, res)
-    if drop is not None:
-        v &= ~drop
+    v = in_model & ~drop if drop is not None else in_model
     if not v.any():
         return problem.A, Az - problem.b
     return np.vstack([problem.A, rho * problem.C[v]]), np.concatenate(
@@ -188,7 +183,7 @@ def _face_decrement(
     z: np.ndarray,
     Az: np.ndarray,
     Cz: np.ndarray,
-    w: np.ndarray,
+    in_model: np.ndarray,
     G_hard: np.ndarray,
     G_lock: np.ndarray,
     drop: np.ndarray | None = None,
@@ -206,11 +201,11 @@ def _face_decrement(
     units of the cost, so rows nearly parallel to one another (a small gradient, a large
     suboptimality) cannot hide a wrong point.
 
-    ``drop``: the level's inequality rows left out of the model, boolean ``(q,)`` (see
-    :func:`_release_gain`). Returns the decrease and that best step, shape ``(k,)`` (None when
-    there is no step).
+    ``in_model``: the level's inequality rows in the model (:func:`_in_model`); ``drop``: those
+    left out of it all the same, boolean ``(q,)`` (see :func:`_release_gain`). Returns the
+    decrease and that best step, shape ``(k,)`` (None when there is no step).
     """
-    A_bar, r = _model(problem, z, Az, Cz, w, drop)
+    A_bar, r = _model(problem, z, Az, Cz, in_model, drop)
     if A_bar.shape[0] == 0:
         return 0.0, None
     G = np.vstack([G_hard, G_lock])
@@ -242,11 +237,14 @@ def _face_decrement(
     return float(proj @ proj), step
 
 
-def _soft_boundary(problem: LevelProblem, z: np.ndarray, res: np.ndarray) -> np.ndarray:
-    """The level's own inequality rows on their boundary at ``z``, boolean ``(q,)``."""
+def _in_model(problem: LevelProblem, z: np.ndarray, res: np.ndarray) -> np.ndarray:
+    """The level's own inequality rows violated or on their boundary at ``z``, boolean ``(q,)``.
+
+    ``res``: :math:`C z - d`.
+    """
     sc = _scales(problem)
-    scale = sc.C_rows * (1.0 + _norm(z) + sc.nx0) + np.abs(problem.d)
-    return np.abs(res) <= ACTIVE_RTOL * scale
+    scale = sc.C_rows * (1.0 + norm(z) + sc.nx0) + np.abs(problem.d)
+    return (res > 0) | (np.abs(res) <= ACTIVE_RTOL * scale)
 
 
 def _release_gain(
@@ -254,7 +252,7 @@ def _release_gain(
     z: np.ndarray,
     Az: np.ndarray,
     Cz: np.ndarray,
-    w: np.ndarray,
+    in_model: np.ndarray,
     active: np.ndarray,
     weak: np.ndarray,
     tol: float,
@@ -280,12 +278,11 @@ def _release_gain(
     """
     Ch, dh, El, C = problem.C_hard, problem.d_hard, problem.E_lock, problem.C
     slack_h, slack_c = dh - Ch @ z, problem.d - Cz
-    in_model = (w > 0) | _soft_boundary(problem, z, -slack_c)
     best: tuple[float, str, int] = (0.0, "", -1)
     own = in_model & (slack_c >= 0)
     if not (weak.any() or own.any()):
         return best
-    if _face_decrement(problem, z, Az, Cz, w, Ch[active & ~weak], El, drop=own)[0] <= tol:
+    if _face_decrement(problem, z, Az, Cz, in_model, Ch[active & ~weak], El, drop=own)[0] <= tol:
         return best
     holds = [("hard", int(j)) for j in np.flatnonzero(weak)]
     holds += [("own", int(j)) for j in np.flatnonzero(own)]
@@ -293,12 +290,12 @@ def _release_gain(
         if kind == "hard":
             keep = active.copy()
             keep[j] = False
-            dec, u = _face_decrement(problem, z, Az, Cz, w, Ch[keep], El)
+            dec, u = _face_decrement(problem, z, Az, Cz, in_model, Ch[keep], El)
             row = Ch[j]
         else:
             alone = np.zeros(C.shape[0], dtype=bool)
             alone[j] = True
-            dec, u = _face_decrement(problem, z, Az, Cz, w, Ch[active], El, drop=alone)
+            dec, u = _face_decrement(problem, z, Az, Cz, in_model, Ch[active], El, drop=alone)
             row = C[j]
         if u is None or dec <= best[0] or row @ u >= 0:
             continue
@@ -306,7 +303,7 @@ def _release_gain(
         if t * dec > best[0]:
             best = (t * dec, kind, j)
     if best[0] <= tol:  # no one hold gains alone: all of them together, if the step can
-        found = _inward_step(problem, z, Az, Cz, w, Ch[active & ~weak], own, Ch[weak])
+        found = _inward_step(problem, z, Az, Cz, in_model, Ch[active & ~weak], own, Ch[weak])
         if found is not None:
             dec, u = found
             t = _step_limit(u, ((Ch, slack_h, ~active), (C, slack_c, ~in_model)))
@@ -330,7 +327,7 @@ def _inward_step(
     z: np.ndarray,
     Az: np.ndarray,
     Cz: np.ndarray,
-    w: np.ndarray,
+    in_model: np.ndarray,
     G_face: np.ndarray,
     own: np.ndarray,
     released: np.ndarray,
@@ -342,7 +339,7 @@ def _inward_step(
     model's rows on the face; a small linear programme looks for one that moves every released
     row inwards (:math:`c_j^\top u \le 0`). Returns ``(decrease, step)`` or None.
     """
-    A_bar, r = _model(problem, z, Az, Cz, w, own)
+    A_bar, r = _model(problem, z, Az, Cz, in_model, own)
     G = np.vstack([G_face, problem.E_lock])
     Z, _ = complement(G, row_norms(G))
     if A_bar.shape[0] == 0 or Z.shape[1] == 0:
@@ -366,7 +363,7 @@ def _inward_step(
     # min t  s.t.  R u0 + R N y <= t,  |y| <= a generous multiple of the step's size
     RN = R @ N
     m = N.shape[1]
-    span = 1e3 * (1.0 + float(np.linalg.norm(u0)))
+    span = 1e3 * (1.0 + norm(u0))
     lp = scipy.optimize.linprog(
         np.r_[np.zeros(m), 1.0],
         A_ub=np.hstack([RN, -np.ones((R.shape[0], 1))]),
@@ -411,7 +408,7 @@ def certify_level(problem: LevelProblem, z: np.ndarray, guessed: bool = False) -
     # sizes of the point in the full unknowns, so that scales do not vanish where the level
     # is met exactly at z = 0 (its reduced rhs is then round-off)
     sc = _scales(problem)
-    zn = _norm(z) + sc.nx0
+    zn = norm(z) + sc.nx0
     feas = 0.0
     Ch, dh = problem.C_hard, problem.d_hard
     s = Ch.shape[0]
@@ -435,13 +432,13 @@ def certify_level(problem: LevelProblem, z: np.ndarray, guessed: bool = False) -
     grad = 2.0 * (problem.A.T @ (Az - problem.b)) + 2.0 * rho * (problem.C.T @ w)
     # the scales of the terms of the cost: the level's rows and its inequality rows violated or
     # on their boundary (a row that holds strictly adds nothing, however large it is)
-    in_cost = (w > 0) | _soft_boundary(problem, z, Cz - problem.d)
+    in_cost = _in_model(problem, z, Cz - problem.d)
     nA = sc.nA
-    nC = _norm(sc.C_rows[in_cost]) if in_cost.any() else 0.0
-    nd = _norm(problem.d[in_cost]) if in_cost.any() else 0.0
+    nC = norm(sc.C_rows[in_cost]) if in_cost.any() else 0.0
+    nd = norm(problem.d[in_cost]) if in_cost.any() else 0.0
     gscale = 2.0 * nA * (nA * zn + sc.nb) + 2.0 * rho * nC * (nC * zn + nd)
     n_act = int(active.sum())
-    decrement, _ = _face_decrement(problem, z, Az, Cz, w, Ch[active], El)
+    decrement, _ = _face_decrement(problem, z, Az, Cz, in_cost, Ch[active], El)
     floor_rtol = GUESS_FLOOR_RTOL if guessed else COST_FLOOR_RTOL
     cost = float((Az - problem.b) @ (Az - problem.b)) + rho * float(w @ w)
     floor = (floor_rtol * (sc.nb + nA * zn + math.sqrt(rho) * (nd + nC * zn))) ** 2
@@ -470,13 +467,13 @@ def certify_level(problem: LevelProblem, z: np.ndarray, guessed: bool = False) -
         norms[norms == 0] = 1.0
         mult = _nonneg_fit((G / norms[:, None]).T, -grad, n_act)
         resid = grad + (G / norms[:, None]).T @ mult if G.shape[0] else grad
-        stat = float(np.linalg.norm(resid)) / gscale if gscale > 0 else float(np.linalg.norm(resid))
+        stat = norm(resid) / gscale if gscale > 0 else norm(resid)
         if n_act:
             binding[np.flatnonzero(active)[mult[:n_act] > 1e3 * STAT_RTOL * gscale]] = True
         ok = stat <= STAT_RTOL
     if ok:
         tol = COST_RTOL * cost + floor
-        gain, kind, row = _release_gain(problem, z, Az, Cz, w, active, active & ~binding, tol)
+        gain, kind, row = _release_gain(problem, z, Az, Cz, in_cost, active, active & ~binding, tol)
         if gain > tol:
             what = {
                 "hard": f"active hard row {row}",

@@ -60,7 +60,7 @@ from .certify import (
     STAT_RTOL,
     Certificate,
 )
-from .linalg import RANK_RTOL, complement, reduce_rows, row_norms, svd_full
+from .linalg import RANK_RTOL, complement, lstsq, norm, reduce_rows, row_norms, svd
 from .methods.cascade import ACCEPT_RAW, FAR_RATIO, LOCK_TOL
 from .solution import LevelResult, Solution
 from .tasks import Level
@@ -120,7 +120,7 @@ def _box_state(bounds, x: np.ndarray, xn: float) -> tuple[float, np.ndarray, np.
 
 def active_set_of(levels: list[Level], bounds, x: np.ndarray, tol: float = LOCK_TOL) -> ActiveSet:
     """Read the :class:`ActiveSet` of a (certified) point ``x`` of the stack ``levels``."""
-    xn = float(np.linalg.norm(x))
+    xn = norm(x)
     _, upper, lower = _box_state(bounds, x, xn)
     rows = _read_all(levels, x, xn, tol, 1.0)
     return ActiveSet(upper, lower, tuple(r.violated for r in rows), tuple(r.held for r in rows))
@@ -180,8 +180,8 @@ def _least_squares_step(A, b, x, N):
     (:data:`~lexsdp_teach.linalg.RANK_RTOL`: rows the levels above fixed are round-off).
     """
     AN = A @ N
-    U, s, Vt = svd_full(AN)
-    r = int(np.sum(s > RANK_RTOL * float(np.max(row_norms(A)))))
+    U, s, Vt = svd(AN, full_matrices=True)
+    r = int(np.count_nonzero(s > RANK_RTOL * float(np.max(row_norms(A)))))
     if r:
         x = x + N @ (Vt[:r].T @ ((U[:, :r].T @ (b - A @ x)) / s[:r]))
     return x, N @ Vt[r:].T
@@ -260,7 +260,7 @@ def certify_hierarchy(
     if x.shape != (n,) or not np.all(np.isfinite(x)):
         return HierarchyCertificate(False, "the point is not finite", [], None)
     rho = slack_weight
-    xn = float(np.linalg.norm(x))
+    xn = norm(x)
     feas, up, lo = _box_state(bounds, x, xn)
     if feas > FEAS_RTOL:
         return HierarchyCertificate(False, "the point violates the box", [], None)
@@ -429,7 +429,7 @@ def _multipliers(H: np.ndarray, grad: np.ndarray) -> np.ndarray:
         lam, info = lapack.dpotrs(c, -(H @ grad))
         if info == 0 and np.all(np.isfinite(lam)):
             return lam
-    return np.linalg.lstsq(H.T, -grad, rcond=None)[0]
+    return lstsq(H.T, -grad)
 
 
 def _decrement(AZ: np.ndarray, r: np.ndarray, norms: np.ndarray) -> float:
@@ -444,10 +444,8 @@ def _decrement(AZ: np.ndarray, r: np.ndarray, norms: np.ndarray) -> float:
         return 0.0
     if not live.all():
         AZ, r, norms = AZ[live], r[live], norms[live]
-    U, s, _, info = lapack.dgesdd(AZ / norms[:, None], full_matrices=0)
-    if info != 0:
-        U, s, _ = np.linalg.svd(AZ / norms[:, None], full_matrices=False)
-    rank = int(np.sum(s > RANK_RTOL))
+    U, s, _ = svd(AZ / norms[:, None])
+    rank = int(np.count_nonzero(s > RANK_RTOL))
     if rank == 0:
         return 0.0
     if rank == AZ.shape[0]:  # independent rows: their range is everything

@@ -22,6 +22,8 @@ round-off as a real row inverts it and returns accelerations of :math:`10^{16}`.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from scipy.linalg import lapack
 
@@ -31,13 +33,16 @@ __all__ = [
     "pinv",
     "null_space",
     "rank",
+    "norm",
     "row_norms",
     "reduce_rows",
     "complement",
     "lstsq_min_norm",
     "rank_svd",
     "constrained_lstsq",
-    "svd_full",
+    "svd",
+    "singular_values",
+    "lstsq",
 ]
 
 SV_CUTOFF = 1e-9
@@ -92,7 +97,7 @@ def rank(A: np.ndarray, cutoff: float = SV_CUTOFF) -> int:
     A = np.atleast_2d(np.asarray(A, dtype=float))
     if A.size == 0:
         return 0
-    return int(np.sum(np.linalg.svd(A, compute_uv=False) > cutoff))
+    return int(np.count_nonzero(singular_values(A) > cutoff))
 
 
 def null_space(A: np.ndarray, cutoff: float = SV_CUTOFF) -> np.ndarray:
@@ -106,8 +111,13 @@ def null_space(A: np.ndarray, cutoff: float = SV_CUTOFF) -> np.ndarray:
     if A.shape[0] == 0:
         return np.eye(n)
     _, s, Vt = np.linalg.svd(A, full_matrices=True)
-    r = int(np.sum(s > cutoff))
+    r = int(np.count_nonzero(s > cutoff))
     return Vt[r:].T.copy()
+
+
+def norm(v: np.ndarray) -> float:
+    """Return the Euclidean norm of a vector, as ``numpy.linalg.norm(v)`` (without its wrapper)."""
+    return math.sqrt(float(v @ v))
 
 
 def row_norms(M: np.ndarray) -> np.ndarray:
@@ -172,24 +182,45 @@ def complement(MN: np.ndarray, norms: np.ndarray) -> tuple[np.ndarray, int]:
     if not live.any() or k == 0:
         return np.eye(k), 0
     S = MN[live] / norms[live, None]
-    _, s, Vt = svd_full(S)
-    r = int(np.sum(s > RANK_RTOL))
+    _, s, Vt = svd(S, full_matrices=True)
+    r = int(np.count_nonzero(s > RANK_RTOL))
     return Vt[r:].T.copy(), r
 
 
-def svd_full(A: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    r"""Return the full SVD :math:`A = U \Sigma V^\top`, as ``numpy.linalg.svd(A, True)``.
+def svd(A: np.ndarray, full_matrices: bool = False) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    r"""Return the SVD :math:`A = U \Sigma V^\top`, as ``numpy.linalg.svd(A, full_matrices)``.
 
     LAPACK's ``dgesdd`` is called directly: the small matrices of a control step spend more
     time in numpy's wrapper than in LAPACK. numpy's own call takes empty matrices and any
     that ``dgesdd`` fails to converge on.
     """
     if A.size == 0:
-        return np.linalg.svd(A, full_matrices=True)
-    u, s, vt, info = lapack.dgesdd(A, full_matrices=1)
+        return np.linalg.svd(A, full_matrices=full_matrices)
+    u, s, vt, info = lapack.dgesdd(A, full_matrices=int(full_matrices))
     if info != 0:
-        return np.linalg.svd(A, full_matrices=True)
+        return np.linalg.svd(A, full_matrices=full_matrices)
     return u, s, vt
+
+
+def singular_values(A: np.ndarray) -> np.ndarray:
+    """Return the singular values of ``A``, as ``numpy.linalg.svd(A, compute_uv=False)``."""
+    if A.size == 0:
+        return np.zeros(0)
+    _, s, _, info = lapack.dgesdd(A, compute_uv=0)
+    return np.linalg.svd(A, compute_uv=False) if info != 0 else s
+
+
+def lstsq(M: np.ndarray, rhs: np.ndarray) -> np.ndarray:
+    r"""Return the minimum-norm least-squares solution of :math:`M y \approx rhs`.
+
+    As ``numpy.linalg.lstsq(M, rhs, rcond=None)[0]``: singular values below
+    :math:`\epsilon \max(m, n)\, s_{max}` are dropped; through :func:`svd`.
+    """
+    if M.size == 0:
+        return np.zeros(M.shape[1])
+    U, s, Vt = svd(M)
+    keep = s > np.finfo(float).eps * max(M.shape) * s[0]
+    return Vt[keep].T @ ((U[:, keep].T @ rhs) / s[keep])
 
 
 def lstsq_min_norm(
@@ -275,8 +306,8 @@ def rank_svd(
     live = norms > 0
     if not live.any():
         return None
-    r = int(np.sum(np.linalg.svd(A[live] / norms[live, None], compute_uv=False) > RANK_RTOL))
-    U, s, Vt = np.linalg.svd(A, full_matrices=False)
+    r = int(np.count_nonzero(singular_values(A[live] / norms[live, None]) > RANK_RTOL))
+    U, s, Vt = svd(A)
     return r, U, s, Vt
 
 
@@ -314,11 +345,11 @@ def constrained_lstsq(
         norms = row_norms(G)
         norms[norms == 0] = 1.0
         Gs, hs = G / norms[:, None], h / norms
-        U, s, Vt = np.linalg.svd(Gs, full_matrices=True)
-        r = int(np.sum(s > RANK_RTOL))
+        U, s, Vt = svd(Gs, full_matrices=True)
+        r = int(np.count_nonzero(s > RANK_RTOL))
         gap = hs - Gs @ z
         p = Vt[:r].T @ ((U[:, :r].T @ gap) / s[:r])
-        scale = 1.0 + np.abs(hs) + np.linalg.norm(z)
+        scale = 1.0 + np.abs(hs) + norm(z)
         consistent = bool(np.all(np.abs(Gs @ p - gap) <= 1e-8 * scale))
         Z = Vt[r:].T
     else:

@@ -90,9 +90,17 @@ class TrapezoidalPath:
         self.v_max = _positive(v_max, "v_max")
         self.a_max = _positive(a_max, "a_max")
         steps = np.diff(points, axis=0)
-        self.lengths = np.linalg.norm(steps, axis=1)
+        # scaled by the largest coordinate first: the square of a step of 1e-160 underflows,
+        # and its direction would come out longer than 1
+        big = np.max(np.abs(steps), axis=1, keepdims=True)
+        unit_steps = np.divide(steps, big, out=np.zeros_like(steps), where=big > 0)
+        unit_lengths = np.linalg.norm(unit_steps, axis=1)
+        self.lengths = big[:, 0] * unit_lengths
         self.directions = np.divide(
-            steps, self.lengths[:, None], out=np.zeros_like(steps), where=self.lengths[:, None] > 0
+            unit_steps,
+            unit_lengths[:, None],
+            out=np.zeros_like(steps),
+            where=self.lengths[:, None] > 0,
         )
         cruise = self.lengths >= self.v_max**2 / self.a_max
         self.peak_speeds = np.where(cruise, self.v_max, np.sqrt(self.lengths * self.a_max))

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 from lexsdp_teach.errors import TaskError
@@ -42,6 +42,7 @@ point_lists = st.lists(st.tuples(st.floats(-2, 2), st.floats(-2, 2)), min_size=2
 
 
 @given(points=point_lists, v_max=st.floats(0.05, 2.0), a_max=st.floats(0.05, 2.0))
+@example(points=[(0.0, 0.0), (0.0, 7.4e-160)], v_max=1.0, a_max=1.0)  # its square underflows
 @settings(max_examples=30, deadline=None)
 def test_profile_bounds_continuity_and_way_points(points, v_max, a_max):
     path = TrapezoidalPath(points, v_max, a_max)

@@ -72,7 +72,16 @@ from ..certify import (
     certify_level,
 )
 from ..errors import SolverError
-from ..linalg import complement, constrained_lstsq, lstsq_min_norm, rank_svd, reduce_rows, row_norms
+from ..linalg import (
+    complement,
+    constrained_lstsq,
+    lstsq,
+    lstsq_min_norm,
+    norm,
+    rank_svd,
+    reduce_rows,
+    row_norms,
+)
 from ..problems import LevelProblem
 from ..solution import LevelResult, Solution
 from ..tasks import Level
@@ -164,7 +173,7 @@ def _row_scale(M: np.ndarray, rhs: np.ndarray, x0: np.ndarray) -> np.ndarray:
 
     Not the candidate's own size, which a drifting solver makes huge.
     """
-    return row_norms(M) * (1.0 + np.linalg.norm(x0)) + np.abs(rhs)
+    return row_norms(M) * (1.0 + norm(x0)) + np.abs(rhs)
 
 
 def _kkt_point(
@@ -247,9 +256,9 @@ def _kkt_point(
         grad = 2.0 * A_bar.T @ (A_bar @ z_new - b_bar)
         norms = row_norms(G)
         norms[norms == 0] = 1.0
-        lam = np.linalg.lstsq((G / norms[:, None]).T, -grad, rcond=None)[0] if G.size else []
+        lam = lstsq((G / norms[:, None]).T, -grad) if G.size else []
         nb, nh = int(boundary.sum()), int(hard.sum())
-        eps = STAT_RTOL * (1.0 + np.linalg.norm(grad))
+        eps = STAT_RTOL * (1.0 + norm(grad))
         lam_b, lam_h = np.asarray(lam[:nb]), np.asarray(lam[nb : nb + nh])
         idx_b, idx_h = np.flatnonzero(boundary), np.flatnonzero(hard)
         changed = False
@@ -400,7 +409,7 @@ def _nearer_optimum(
         free = ~violated & ~own
         if not (
             consistent
-            and np.linalg.norm(z_new) <= 0.5 * np.linalg.norm(z)
+            and norm(z_new) <= 0.5 * norm(z)
             and not np.any(problem.C[free] @ z_new - problem.d[free] > active_tol * scale[free])
         ):
             continue
@@ -419,8 +428,8 @@ def _wandered(problem: LevelProblem, z: np.ndarray, ratio: float = 1e6) -> bool:
     1e10 that stands for "no bound", is no reason to be far). Such a point is optimal but ruins
     the precision of the levels below.
     """
-    scale = 1.0 + float(np.linalg.norm(problem.x0))
-    size = float(np.linalg.norm(z))
+    scale = 1.0 + norm(problem.x0)
+    size = norm(z)
     if size <= ratio * scale:  # the common case, without looking at the rows
         return False
     Ch, dh = problem.C_hard, problem.d_hard
@@ -617,7 +626,7 @@ def run_cascade(
             P, A, C_p, CH_p = eye, lv.E, lv.C, C_hard_x
         k = N.shape[1]
         if k > 0:
-            scale = base_scale + float(np.linalg.norm(x_current))
+            scale = base_scale + norm(x_current)
             hard_slack = d_hard - C_hard_x @ x_current
             if h_const.any():
                 _check_constant_hard(

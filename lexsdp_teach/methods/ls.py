@@ -36,7 +36,7 @@ import time
 import numpy as np
 
 from ..errors import MethodError
-from ..linalg import RANK_RTOL, SV_CUTOFF, reduce_rows, row_norms
+from ..linalg import RANK_RTOL, SV_CUTOFF, reduce_rows, row_norms, singular_values, svd
 from ..solution import Solution, level_results
 from ..tasks import Level
 
@@ -58,9 +58,9 @@ def _rank(EN: np.ndarray, norms: np.ndarray, sv_cutoff: float) -> int:
     live = norms > 0
     if not live.any():
         return 0
-    rel = np.linalg.svd(EN[live] / norms[live, None], compute_uv=False)
-    s = np.linalg.svd(EN, compute_uv=False)
-    return int(min(np.sum(rel > RANK_RTOL), np.sum(s > sv_cutoff)))
+    rel = singular_values(EN[live] / norms[live, None])
+    s = singular_values(EN)
+    return int(min(np.count_nonzero(rel > RANK_RTOL), np.count_nonzero(s > sv_cutoff)))
 
 
 def solve_ls(
@@ -114,7 +114,7 @@ def solve_ls(
         EN, fixed = reduce_rows(lv.E, N, norms)
         if N.shape[1] and lv.E.shape[0]:
             r = _rank(EN, norms, sv_cutoff)
-            U, s, Vt = np.linalg.svd(EN, full_matrices=True)
+            U, s, Vt = svd(EN, full_matrices=True)
             inv = s[:r] / (s[:r] ** 2 + damping**2)
             x = x + N @ (Vt[:r].T @ (inv * (U[:, :r].T @ (lv.g - lv.E @ x))))
             N = N @ Vt[r:].T
