@@ -39,7 +39,16 @@ import scipy.optimize
 from .linalg import complement, lstsq, norm, rank_svd, row_norms
 from .problems import LevelProblem
 
-__all__ = ["Certificate", "certify_level", "FEAS_RTOL", "STAT_RTOL", "COST_RTOL", "ACTIVE_RTOL"]
+__all__ = [
+    "Certificate",
+    "certify_level",
+    "data_scales",
+    "DataScales",
+    "FEAS_RTOL",
+    "STAT_RTOL",
+    "COST_RTOL",
+    "ACTIVE_RTOL",
+]
 
 FEAS_RTOL = 1e-9
 r"""A hard row :math:`c^\top z \le d` holds if :math:`c^\top z - d \le` ``FEAS_RTOL``
@@ -102,7 +111,7 @@ class Certificate:
         )
 
 
-class _Scales:
+class DataScales:
     """Norms of a level problem's data, computed once per problem.
 
     The polish certifies the same problem several times.
@@ -119,7 +128,8 @@ class _Scales:
         self.nx0 = norm(problem.x0)
 
 
-def _scales(problem: LevelProblem) -> _Scales:
+def data_scales(problem: LevelProblem) -> DataScales:
+    """The norms of the problem's data (rows of ``C``, ``C_hard``, ``E_lock``; ``A``, ``b``...)."""
     # kept on the problem while it holds the same arrays (held here, so no id is reused)
     arrays = (
         problem.A,
@@ -132,7 +142,7 @@ def _scales(problem: LevelProblem) -> _Scales:
     )
     found = problem.__dict__.get("_scales")
     if found is None or any(a is not b for a, b in zip(found[0], arrays, strict=True)):
-        found = problem.__dict__["_scales"] = (arrays, _Scales(problem))
+        found = problem.__dict__["_scales"] = (arrays, DataScales(problem))
     return found[1]
 
 
@@ -242,7 +252,7 @@ def _in_model(problem: LevelProblem, z: np.ndarray, res: np.ndarray) -> np.ndarr
 
     ``res``: :math:`C z - d`.
     """
-    sc = _scales(problem)
+    sc = data_scales(problem)
     scale = sc.C_rows * (1.0 + norm(z) + sc.nx0) + np.abs(problem.d)
     return (res > 0) | (np.abs(res) <= ACTIVE_RTOL * scale)
 
@@ -407,7 +417,7 @@ def certify_level(problem: LevelProblem, z: np.ndarray, guessed: bool = False) -
         return Certificate(False, np.inf, np.inf, reason="the point is not finite")
     # sizes of the point in the full unknowns, so that scales do not vanish where the level
     # is met exactly at z = 0 (its reduced rhs is then round-off)
-    sc = _scales(problem)
+    sc = data_scales(problem)
     zn = norm(z) + sc.nx0
     feas = 0.0
     Ch, dh = problem.C_hard, problem.d_hard

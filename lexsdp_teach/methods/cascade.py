@@ -70,6 +70,7 @@ from ..certify import (
     STAT_RTOL,
     Certificate,
     certify_level,
+    data_scales,
 )
 from ..errors import SolverError
 from ..linalg import (
@@ -168,12 +169,14 @@ def _kept_labels(lv: Level) -> np.ndarray:
     return _level_labels(lv.priority, tuple(lv.tasks[i].name for i in lv.in_owner))
 
 
-def _row_scale(M: np.ndarray, rhs: np.ndarray, x0: np.ndarray) -> np.ndarray:
-    """Each row's scale: its norm times the size of the point above, plus its rhs.
+def _row_scales(problem: LevelProblem) -> tuple[np.ndarray, np.ndarray]:
+    """Each row's scale, own rows then hard rows: its norm times the point above's size, plus rhs.
 
     Not the candidate's own size, which a drifting solver makes huge.
     """
-    return row_norms(M) * (1.0 + norm(x0)) + np.abs(rhs)
+    sc = data_scales(problem)
+    size = 1.0 + sc.nx0
+    return sc.C_rows * size + np.abs(problem.d), sc.Ch_rows * size + np.abs(problem.d_hard)
 
 
 def _kkt_point(
@@ -198,10 +201,9 @@ def _kkt_point(
     """
     rho = np.sqrt(problem.slack_weight)
     res = problem.C @ z - problem.d
-    scale = _row_scale(problem.C, problem.d, problem.x0)
+    scale, scale_h = _row_scales(problem)
     violated, boundary = res > active_tol * scale, np.abs(res) <= active_tol * scale
     res_h = problem.C_hard @ z - problem.d_hard
-    scale_h = _row_scale(problem.C_hard, problem.d_hard, problem.x0)
     hard = res_h > -active_tol * scale_h
     for _ in range(sweeps):
         A_bar = np.vstack([problem.A, rho * problem.C[violated]])
@@ -387,12 +389,11 @@ def _nearer_optimum(
     """
     z, cert = found
     rho = np.sqrt(problem.slack_weight)
-    scale = _row_scale(problem.C, problem.d, problem.x0)
+    scale, scale_h = _row_scales(problem)
     met = violated & (np.abs(problem.C @ z - problem.d) <= active_tol * scale)
     violated, boundary, hard = violated & ~met, boundary | met, hard.copy()
     A_bar = np.vstack([problem.A, rho * problem.C[violated]])
     b_bar = np.concatenate([problem.b, rho * problem.d[violated]])
-    scale_h = _row_scale(problem.C_hard, problem.d_hard, problem.x0)
     held = [("own", int(j)) for j in np.flatnonzero(boundary)]
     held += [("hard", int(j)) for j in np.flatnonzero(hard)]
     for kind, j in held[:NEARER_TRIES]:
