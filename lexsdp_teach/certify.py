@@ -36,7 +36,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import scipy.optimize
 
-from .linalg import complement, lstsq, norm, rank_svd, row_norms
+from .linalg import complement, independent_rows_solve, lstsq, norm, rank_svd, row_norms
 from .problems import LevelProblem
 
 __all__ = [
@@ -228,14 +228,18 @@ def _face_decrement(
     if AZ.shape[1] == 0:
         return 0.0, None
     # the decrease is the part of r in the range of A Z: |U_k^T r|^2 over its rank k, decided
-    # on the rows scaled to unit norm as every rank decision (the polish's included); with
-    # A Z = A the factorisation of the shortcut's least squares, if it made one, is this one
-    found = problem.__dict__.get("_A_svd") if AZ is problem.A else None
-    if found is None or found[0] is not AZ:
-        found = (AZ, rank_svd(AZ, row_norms(A_bar)))
-    if found[1] is None:
+    # on the rows scaled to unit norm as every rank decision (the polish's included); rows
+    # that are independent have the whole space as range
+    model_norms = row_norms(A_bar)
+    rank = None
+    if AZ.shape[0] <= AZ.shape[1] and np.all(model_norms > 0):
+        solved, rank = independent_rows_solve(AZ, r, model_norms)
+        if solved is not None:
+            return float(r @ r), -(solved if Z is None else Z @ solved)
+    found = rank_svd(AZ, model_norms, rank)
+    if found is None:
         return 0.0, None
-    rank, U, s, Vt = found[1]
+    rank, U, s, Vt = found
     if rank == 0:
         return 0.0, None
     proj = U[:, :rank].T @ r

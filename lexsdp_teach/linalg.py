@@ -39,6 +39,7 @@ __all__ = [
     "complement",
     "lstsq_min_norm",
     "rank_svd",
+    "independent_rows_solve",
     "constrained_lstsq",
     "svd",
     "singular_values",
@@ -122,6 +123,8 @@ def norm(v: np.ndarray) -> float:
 
 def row_norms(M: np.ndarray) -> np.ndarray:
     """Return the Euclidean norm of every row of ``M``, shape ``(rows,)``."""
+    if M.shape[0] == 0:  # the empty blocks of a stack are many; einsum's call costs more
+        return np.zeros(0)
     return np.sqrt(np.einsum("ij,ij->i", M, M))
 
 
@@ -223,6 +226,25 @@ def lstsq(M: np.ndarray, rhs: np.ndarray) -> np.ndarray:
     return Vt[keep].T @ ((U[:, keep].T @ rhs) / s[keep])
 
 
+def independent_rows_solve(
+    A: np.ndarray, b: np.ndarray, norms: np.ndarray
+) -> tuple[np.ndarray | None, int]:
+    r"""The minimum-norm solution of :math:`A z = b` when the rows of ``A`` are independent.
+
+    The rows are divided by ``norms`` (all positive) and factorised, :math:`D^{-1} A = U \Sigma
+    V^	op`; the rank :math:`r` counts the singular values above :data:`RANK_RTOL`, as in
+    :func:`rank_svd`. If :math:`r` is the number of rows, :math:`A^+ = (D^{-1} A)^+ D^{-1}`
+    and :math:`z = V \Sigma^{-1} U^	op D^{-1} b` comes from that one factorisation (the
+    general case needs a second, of :math:`A` itself). Returns ``(z, r)``, or ``(None, r)``
+    when the rows are dependent.
+    """
+    U, s, Vt = svd(A / norms[:, None])
+    rank = int(np.count_nonzero(s > RANK_RTOL))
+    if rank < A.shape[0]:
+        return None, rank
+    return Vt.T @ ((U.T @ (b / norms)) / s), rank
+
+
 def lstsq_min_norm(
     A: np.ndarray,
     b: np.ndarray,
@@ -266,7 +288,15 @@ def lstsq_min_norm(
     k = A.shape[1]
     if A.shape[0] == 0 or k == 0:
         return np.zeros(k), 0
-    found = rank_svd(A, norms) if factors is None else factors
+    rank = None
+    if factors is None and cutoff == 0.0 and damping == 0.0 and A.shape[0] <= k:
+        if norms is None:
+            norms = row_norms(A)
+        if np.all(norms > 0):
+            z, rank = independent_rows_solve(A, b, norms)
+            if z is not None:
+                return z, rank
+    found = rank_svd(A, norms, rank) if factors is None else factors
     if found is None:
         return np.zeros(k), 0
     r, U, s, Vt = found
@@ -280,7 +310,7 @@ def lstsq_min_norm(
 
 
 def rank_svd(
-    A: np.ndarray, norms: np.ndarray | None = None
+    A: np.ndarray, norms: np.ndarray | None = None, rank: int | None = None
 ) -> tuple[int, np.ndarray, np.ndarray, np.ndarray] | None:
     r"""Return the rank of ``A`` decided on unit rows, and the SVD of ``A`` itself.
 
@@ -294,6 +324,8 @@ def rank_svd(
         Shape ``(p, k)``, ``p, k >= 1``.
     norms
         Norms the rows are measured against, shape ``(p,)``.
+    rank
+        :math:`r`, if already decided on these rows and norms.
 
     Returns
     -------
@@ -306,9 +338,10 @@ def rank_svd(
     live = norms > 0
     if not live.any():
         return None
-    r = int(np.count_nonzero(singular_values(A[live] / norms[live, None]) > RANK_RTOL))
+    if rank is None:
+        rank = int(np.count_nonzero(singular_values(A[live] / norms[live, None]) > RANK_RTOL))
     U, s, Vt = svd(A)
-    return r, U, s, Vt
+    return rank, U, s, Vt
 
 
 def constrained_lstsq(

@@ -51,3 +51,18 @@ def test_rank_svd_is_the_factorisation_lstsq_min_norm_uses():
     assert rank == rank_own == 3
     np.testing.assert_array_equal(z, z_own)
     assert linalg.rank_svd(np.zeros((2, 3))) is None
+
+
+def test_independent_rows_are_solved_from_one_factorisation():
+    rng = np.random.default_rng(4)
+    # independent rows of 1e6, 1 and 1e-6: the exact minimum-norm solution, from unit rows
+    A = rng.normal(size=(3, 5)) * np.array([[1e6], [1.0], [1e-6]])
+    b = rng.normal(size=3) * np.array([1e6, 1.0, 1e-6])
+    z, rank = linalg.independent_rows_solve(A, b, linalg.row_norms(A))
+    assert rank == 3
+    np.testing.assert_allclose(A @ z, b, rtol=1e-9)
+    np.testing.assert_allclose(z, linalg.lstsq_min_norm(A, b, cutoff=1e-300)[0], rtol=1e-9)
+    # a row repeated: dependent, left to the general path, with the rank decided the same way
+    A[2] = A[1]
+    z, rank = linalg.independent_rows_solve(A, b, linalg.row_norms(A))
+    assert z is None and rank == 2 == linalg.rank_svd(A)[0]

@@ -79,7 +79,6 @@ from ..linalg import (
     lstsq,
     lstsq_min_norm,
     norm,
-    rank_svd,
     reduce_rows,
     row_norms,
 )
@@ -337,10 +336,7 @@ def _shortcut(problem: LevelProblem) -> tuple[Polished | None, str]:
     """
     z = np.zeros(problem.k)
     if problem.A.shape[0] and problem.k:
-        found = rank_svd(problem.A)
-        problem.__dict__["_A_svd"] = (problem.A, found)  # the certificate's, if A Z = A
-        if found is not None:
-            z, _ = lstsq_min_norm(problem.A, problem.b, factors=found)
+        z, _ = lstsq_min_norm(problem.A, problem.b)
     if not (problem.C.shape[0] and np.any(problem.C @ z - problem.d > 0)):
         cert = certify_level(problem, z)
         if cert.ok:
