@@ -452,7 +452,8 @@ class Stack:
     sides. A ``Stack`` validates the method, backend and options once, groups the tasks into
     levels once per structure (and remembers the last few structures, e.g. the two priority
     tables of a mission), and then only stacks the new numbers; the backends keep their solvers
-    and workspaces per problem structure. :func:`solve` is ``Stack(tasks, ...).solve()``.
+    and workspaces per problem structure. :func:`solve` is
+    ``Stack(tasks, ..., warm_start=False).solve()`` (no later step to start from).
 
     Two ways to give the numbers of a step:
 
