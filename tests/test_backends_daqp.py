@@ -256,3 +256,44 @@ def test_uam_mission_damped_last_level_is_certified_not_daqps_raw_point():
     # the run itself: the same trajectory as the default backend's
     default = uam_mission().run(duration=2.05, progress=False)
     np.testing.assert_allclose(run.q, default.q, atol=1e-9)
+
+
+_HEAVY_AND_LIGHT_ROWS = """
+import lexsdp_teach as lt
+from lexsdp_teach import Task
+
+inf = float("inf")
+tasks = [
+    Task.inequality("in1.0", [[1.9450864610016536, -0.07870451699539018]], [-2.2407905097321286],
+                    priority=1),
+    Task.equality("eq1.1", [[0.0, 0.0]], [0.744237992298394], priority=1),
+    Task.inequality("in2.0", [[0.24033062066661165, -1.8005156015803307]], [inf], priority=2),
+    Task.inequality("in3.0", [[0.0, 0.0], [-0.28993665739885766, 1.4348195109903747]],
+                    [-0.13171739898708368, -0.2039773304320785], priority=3),
+    Task.equality("eq4.0", [[-907335.7403495872, 91034.90779173897],
+                            [1.2374240901726984e-07, -7.734762791759234e-07]],
+                  [-526549.3050978703, 8.318961927538838e-08], priority=4),
+    Task.inequality("in4.1", [[-0.6133599354565042, -0.5036799061366605],
+                              [0.6133599354565042, 0.5036799061366605]], [-1.0, -1.0],
+                    priority=4),
+]
+for _ in range(50):
+    try:
+        lt.solve(tasks, method="lexqp", backend="daqp", bounds=(-2.0, 2.0))
+    except lt.LexError:
+        pass  # level 4 is not determined to 1e-6 in double precision: an error is allowed
+print("done")
+"""
+
+
+def test_rows_of_norm_1e6_do_not_crash_the_process():
+    # A row's reciprocal soft weight is rho_0 / |c|^2, here 1e-19, on which DAQP 0.11 writes
+    # outside its arrays and the process aborts within a few solves; the backend keeps the
+    # weights above SOFT_WEIGHT_FLOOR. In a subprocess, so that a crash fails this test only.
+    import subprocess
+    import sys
+
+    run = subprocess.run(
+        [sys.executable, "-c", _HEAVY_AND_LIGHT_ROWS], capture_output=True, text=True, timeout=120
+    )
+    assert run.returncode == 0 and "done" in run.stdout, run.stderr[-2000:]

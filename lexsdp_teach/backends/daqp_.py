@@ -54,6 +54,7 @@ __all__ = [
     "check_options",
     "RHO",
     "FALLBACK_RHO",
+    "SOFT_WEIGHT_FLOOR",
     "SETTINGS",
     "clear_cache",
     "cache_info",
@@ -68,6 +69,15 @@ worse conditioned; the cascade's certificate and polish remove the bias level by
 FALLBACK_RHO = (1e-6, 1e-5)
 """Weights tried in turn when DAQP fails with :data:`RHO` (rarely: an inner problem too badly
 conditioned); each costs another solve."""
+
+SOFT_WEIGHT_FLOOR = 1e-14
+r"""The smallest reciprocal soft weight handed to DAQP. A row's weight is
+:math:`\rho_0/\|c_i\|^2`, so a row of norm :math:`10^6` would get :math:`10^{-19}`; on such
+weights DAQP 0.11.0 writes outside its arrays (``free(): invalid next size``, then the process
+aborts, found by the property search on a level with rows of norm 9e5 and 1e-6 in two
+unknowns; weights down to 1e-17 ran 200 times without harm). Rows of norm above
+:math:`\sqrt{\rho_0/10^{-14}} \approx 3000` are then weighted less than their cost, and where
+that changes DAQP's point the certificate refuses it and the cascade answers."""
 
 SETTINGS = {"primal_tol": 1e-10}
 """DAQP settings used unless ``solver_options`` overrides them. DAQP's default primal
@@ -239,7 +249,7 @@ def solve_hierarchy(
         x, flag, info, rho0 = np.zeros(n), 1, {}, RHO
     else:
         for rho0 in (RHO, *FALLBACK_RHO):
-            x, flag, info = ws.run(An, bu, bl, rho0 * scale)
+            x, flag, info = ws.run(An, bu, bl, np.maximum(rho0 * scale, SOFT_WEIGHT_FLOOR))
             if flag in _OK and np.all(np.isfinite(x)):
                 break
     x = np.array(x, dtype=float)
