@@ -256,6 +256,58 @@ def test_same_answer_cold_or_warm(method, backend):
     assert [lv.status for lv in warm.levels] == [lv.status for lv in cold.levels]
 
 
+def test_same_point_after_solving_the_same_structure_at_other_scales():
+    # Nearly parallel inequality pairs and dependent rows (found by the property search). A
+    # kept Clarabel solver updated with new numbers used to keep the equilibration of the data
+    # it was built for: after the same structure at 1e3 and 1e-3 the point moved by 5.3 (on
+    # other stacks by up to 1.7e4). With equilibration off an updated solver computes what a
+    # new one would.
+    tasks = [
+        Task.inequality(
+            "in1.0",
+            [
+                [-1.075042205415167, -1.4728145651737814, -0.7690597827521297],
+                [-1.0750427726968799, -1.4728149880370112, -0.7690590502665761],
+            ],
+            [1.8789608817517771, 1.1757926910929324],
+            priority=1,
+        ),
+        Task.inequality(
+            "in2.0",
+            [
+                [-1.0903606165121424, 1.0882443202738858, -1.3374164433141573],
+                [-3.2710818495364276, 3.2647329608216573, -4.012249329942472],
+            ],
+            [-0.29074930483410677, -1.6437290794791588],
+            priority=2,
+        ),
+        Task.equality(
+            "eq3.0",
+            [
+                [0.29532772869626595, -0.2816524255401106, -0.7688914393001406],
+                [0.8859831860887979, -0.8449572766203318, -2.3066743179004217],
+            ],
+            [1.0380520407584406, 0.793601531828683],
+            priority=3,
+        ),
+    ]
+
+    def scaled(factor):
+        return [
+            (Task.equality if t.is_equality else Task.inequality)(
+                t.name, factor * t.J, factor * t.rhs, priority=t.priority
+            )
+            for t in tasks
+        ]
+
+    clarabel_.clear_cache()
+    cold = solve(tasks, method="lexqp", backend="clarabel")
+    for factor in (1e3, 1e-3):
+        solve(scaled(factor), method="lexqp", backend="clarabel")
+    warm = solve(tasks, method="lexqp", backend="clarabel")
+    np.testing.assert_array_equal(warm.x, cold.x)
+
+
 def test_certificate_is_shown_on_the_result():
     sol = solve(
         uam_like_stack(np.random.default_rng(2)),
