@@ -68,6 +68,7 @@ from .tasks import Level
 __all__ = [
     "ActiveSet",
     "HierarchyCertificate",
+    "MIXED_SCALE_RATIO",
     "STAT_TOL",
     "active_set_of",
     "active_set_point",
@@ -80,6 +81,16 @@ r"""Stationarity required of a point checked in one pass, relative to the gradie
 round-off of an exact point (an active-set solver's, or the least squares of an active set), as
 for the cascade's raw points (:data:`lexsdp_teach.methods.cascade.ACCEPT_RAW`). Points that
 only reach a solver's tolerance are polished level by level by the cascade instead."""
+
+MIXED_SCALE_RATIO = 1e6
+r"""A level whose rows' norms (of rows that can be active) differ by more than this is left to the
+cascade. Its cost is a sum of squared residuals in the rows' own units, so a row of norm
+:math:`10^{-6}` next to one of :math:`10^{6}` is violated by a distance of order 1 at a cost
+below the round-off floor of the large row: the one-pass check cannot tell such a point from
+the optimum, and a warm start from the previous step's active set came out elsewhere than the
+cascade (by a distance of order 1, and then with other costs below; property search, 10 of 400
+stacks, all of this kind). The cascade solves such a level on its own and gives the same point
+cold or warm."""
 
 
 @dataclasses.dataclass(frozen=True)
@@ -266,6 +277,16 @@ def certify_hierarchy(
         return HierarchyCertificate(False, "the point violates the box", [], None)
     floor_rtol = GUESS_FLOOR_RTOL if guessed else COST_FLOOR_RTOL
     rows = _read_all(levels, x, xn, tol, rho)
+    for lv, lr in zip(levels, rows, strict=True):
+        spread = _norm_spread(lr.e_norms, lr.c_norms[np.isfinite(lv.d)])
+        if spread > MIXED_SCALE_RATIO:
+            return HierarchyCertificate(
+                False,
+                f"level {lv.priority} holds rows whose norms differ by {spread:.1e}: left to the "
+                "cascade",
+                [],
+                None,
+            )
     holds = _box_rows(n, up, lo) if (up.any() or lo.any()) else np.zeros((0, n))
     tags = [("upper", int(i)) for i in np.flatnonzero(up)]
     tags += [("lower", int(i)) for i in np.flatnonzero(lo)]
@@ -503,6 +524,13 @@ class _Rows(NamedTuple):
     nb: float
     nC: float
     nd: float
+
+
+def _norm_spread(*norms: np.ndarray) -> float:
+    """The largest over the smallest nonzero norm (1 when there is none)."""
+    values = np.concatenate(norms)
+    values = values[values > 0]
+    return float(values.max() / values.min()) if values.size else 1.0
 
 
 def _read_all(levels: list[Level], x: np.ndarray, xn: float, tol: float, rho: float) -> list[_Rows]:

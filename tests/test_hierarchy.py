@@ -240,3 +240,28 @@ def test_a_warm_step_after_new_bounds_or_updated_numbers_is_the_cold_answer():
     np.testing.assert_allclose(
         stack.solve().x, solve(moved, method="lexqp", bounds=(-0.05, 0.5)).x, atol=1e-9
     )
+
+
+def test_a_level_of_rows_of_very_different_norms_is_left_to_the_cascade():
+    # Rows of norm 1.9e6 and 7e-7 in one task (found by the property search): the warm start
+    # from the previous step's active set violated the small row by a distance of 1.4 at a cost
+    # of 1e-12, below the large row's round-off floor, and then reached level 2 at 0 where the
+    # cascade's point, which meets both rows, costs 31.5. Both pass a check in units of the
+    # cost; the kept stack must give the one-shot point.
+    tasks = [
+        Task.inequality(
+            "in1.0",
+            [[1329897.272, 1359262.5592], [-6.2423744255e-07, -4.0127411543e-07]],
+            [330150.546, -1.05654764e-06],
+            priority=1,
+        ),
+        Task.equality("eq2.0", [[-1.2062988209, 0.0496370515]], [0.43134321], priority=2),
+    ]
+    one_shot = solve(tasks)
+    stack = Stack()
+    stack.solve(tasks)
+    again = stack.solve(tasks)
+    assert not again.info.get("warm_start")
+    np.testing.assert_allclose(again.x, one_shot.x, rtol=1e-12, atol=1e-12)
+    levels = group_levels(tasks)
+    assert not certify_hierarchy(levels, 2, None, again.x).ok
