@@ -594,6 +594,8 @@ class Stack:
         bounds: tuple[ArrayLike, ArrayLike] | None | object = _KEEP,
     ) -> Solution:
         """Solve the kept stack (with new ``tasks`` of any structure, if given)."""
+        if bounds is not _KEEP:  # first: new tasks with another column count check them
+            self._bounds_given = bounds
         if tasks is not None:
             self._take(_task_list(tasks))
         if not self._tasks:
@@ -602,7 +604,6 @@ class Stack:
                 hint="pass them: stack.solve([Task.equality(...), ...])",
             )
         if bounds is not _KEEP:
-            self._bounds_given = bounds
             self._bounds = check_bounds(bounds, self._n)
         levels = self._ready or self._plans[self._key].levels(self._tasks)
         self._ready = None

@@ -214,6 +214,21 @@ def test_tiny_weights_warn():
         solve(tasks, method="wqp", weight_ratio=100.0)
 
 
+def test_a_kept_stack_takes_new_bounds_with_tasks_of_another_size():
+    from lexsdp_teach import Stack
+
+    def tasks(n):
+        return [Task.equality("track", np.ones((1, n)), [1.0], priority=1)]
+
+    stack = Stack(bounds=(-np.ones(3), np.ones(3)))
+    stack.solve(tasks(3))
+    # the new bounds come with the new tasks: they were checked against the old ones' size
+    sol = stack.solve(tasks(4), bounds=(-np.ones(4), np.ones(4)))
+    np.testing.assert_allclose(sol.x, np.full(4, 0.25))
+    with pytest.raises(StackError, match="3 entries but the tasks have 5 columns"):
+        Stack(bounds=(-np.ones(3), np.ones(3))).solve(tasks(5))
+
+
 def test_a_kept_stack_gives_what_solve_gives_step_after_step():
     from lexsdp_teach import Stack
 
