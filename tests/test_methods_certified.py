@@ -256,12 +256,13 @@ def test_same_answer_cold_or_warm(method, backend):
     assert [lv.status for lv in warm.levels] == [lv.status for lv in cold.levels]
 
 
-def test_same_point_after_solving_the_same_structure_at_other_scales():
+@pytest.mark.parametrize("backend", ["clarabel", "cvxpy"])
+def test_same_point_after_solving_the_same_structure_at_other_scales(backend):
     # Nearly parallel inequality pairs and dependent rows (found by the property search). A
     # kept Clarabel solver updated with new numbers used to keep the equilibration of the data
     # it was built for: after the same structure at 1e3 and 1e-3 the point moved by 5.3 (on
     # other stacks by up to 1.7e4). With equilibration off an updated solver computes what a
-    # new one would.
+    # new one would; cvxpy, which kept and updated its own Clarabel solver, now builds one.
     tasks = [
         Task.inequality(
             "in1.0",
@@ -300,11 +301,12 @@ def test_same_point_after_solving_the_same_structure_at_other_scales():
             for t in tasks
         ]
 
-    clarabel_.clear_cache()
-    cold = solve(tasks, method="lexqp", backend="clarabel")
+    for module in (clarabel_, cvxpy_):
+        module.clear_cache()
+    cold = solve(tasks, method="lexqp", backend=backend)
     for factor in (1e3, 1e-3):
-        solve(scaled(factor), method="lexqp", backend="clarabel")
-    warm = solve(tasks, method="lexqp", backend="clarabel")
+        solve(scaled(factor), method="lexqp", backend=backend)
+    warm = solve(tasks, method="lexqp", backend=backend)
     np.testing.assert_array_equal(warm.x, cold.x)
 
 

@@ -207,8 +207,13 @@ def _solve(
             # inaccurate solution is reported by the status ("almost_solved") instead
             warnings.filterwarnings("ignore", message=".*sparse CVXPY expression.*")
             warnings.filterwarnings("ignore", message="Solution may be inaccurate")
+            # warm_start=False: cvxpy would otherwise update the Clarabel solver it kept from
+            # the last solve of this model, whose equilibration was computed for that data,
+            # and the answer would depend on what was solved before
             problem.solve(
-                solver=cp.CLARABEL, **{**TOLERANCES, **(defaults or {}), **(options or {})}
+                solver=cp.CLARABEL,
+                warm_start=False,
+                **{**TOLERANCES, **(defaults or {}), **(options or {})},
             )
     except cp.error.SolverError as exc:
         return BackendResult(y=None, status="failed", raw_status=f"SolverError: {exc}")
