@@ -232,9 +232,9 @@ def independent_rows_solve(
     r"""The minimum-norm solution of :math:`A z = b` when the rows of ``A`` are independent.
 
     The rows are divided by ``norms`` (all positive) and factorised, :math:`D^{-1} A = U \Sigma
-    V^	op`; the rank :math:`r` counts the singular values above :data:`RANK_RTOL`, as in
+    V^\top`; the rank :math:`r` counts the singular values above :data:`RANK_RTOL`, as in
     :func:`rank_svd`. If :math:`r` is the number of rows, :math:`A^+ = (D^{-1} A)^+ D^{-1}`
-    and :math:`z = V \Sigma^{-1} U^	op D^{-1} b` comes from that one factorisation (the
+    and :math:`z = V \Sigma^{-1} U^\top D^{-1} b` comes from that one factorisation (the
     general case needs a second, of :math:`A` itself). Returns ``(z, r)``, or ``(None, r)``
     when the rows are dependent.
     """
@@ -263,7 +263,8 @@ def lstsq_min_norm(
     to the largest singular value of :math:`A` would drop the small row), and reduced rows
     that are round-off of their full rows (``norms``) do not. Singular values of :math:`A` at
     or below the absolute ``cutoff`` are dropped too; ``damping`` :math:`\lambda` inverts
-    :math:`s` as :math:`s/(s^2 + \lambda^2)`.
+    :math:`s` as :math:`s/(s^2 + \lambda^2)`. Independent rows (without cutoff or damping)
+    are solved from the one factorisation of :func:`independent_rows_solve`: the same solution.
 
     Parameters
     ----------
