@@ -133,7 +133,7 @@ def active_set_of(levels: list[Level], bounds, x: np.ndarray, tol: float = LOCK_
     """Read the :class:`ActiveSet` of a (certified) point ``x`` of the stack ``levels``."""
     xn = norm(x)
     _, upper, lower = _box_state(bounds, x, xn)
-    rows = _read_all(levels, x, xn, tol, 1.0)
+    rows, _ = _read_all(levels, x, xn, tol, 1.0)
     return ActiveSet(upper, lower, tuple(r.violated for r in rows), tuple(r.held for r in rows))
 
 
@@ -276,17 +276,15 @@ def certify_hierarchy(
     if feas > FEAS_RTOL:
         return HierarchyCertificate(False, "the point violates the box", [], None)
     floor_rtol = GUESS_FLOOR_RTOL if guessed else COST_FLOOR_RTOL
-    rows = _read_all(levels, x, xn, tol, rho)
-    for lv, lr in zip(levels, rows, strict=True):
-        spread = _norm_spread(lr.e_norms, lr.c_norms[np.isfinite(lv.d)])
-        if spread > MIXED_SCALE_RATIO:
-            return HierarchyCertificate(
-                False,
-                f"level {lv.priority} holds rows whose norms differ by {spread:.1e}: left to the "
-                "cascade",
-                [],
-                None,
-            )
+    rows, mixed = _read_all(levels, x, xn, tol, rho)
+    if mixed is not None:
+        level, spread = mixed
+        return HierarchyCertificate(
+            False,
+            f"level {level} holds rows whose norms differ by {spread:.1e}: left to the cascade",
+            [],
+            None,
+        )
     holds = _box_rows(n, up, lo) if (up.any() or lo.any()) else np.zeros((0, n))
     tags = [("upper", int(i)) for i in np.flatnonzero(up)]
     tags += [("lower", int(i)) for i in np.flatnonzero(lo)]
@@ -526,15 +524,20 @@ class _Rows(NamedTuple):
     nd: float
 
 
-def _norm_spread(*norms: np.ndarray) -> float:
+def _spread(norms: np.ndarray) -> float:
     """The largest over the smallest nonzero norm (1 when there is none)."""
-    values = np.concatenate(norms)
-    values = values[values > 0]
+    values = norms[norms > 0]
     return float(values.max() / values.min()) if values.size else 1.0
 
 
-def _read_all(levels: list[Level], x: np.ndarray, xn: float, tol: float, rho: float) -> list[_Rows]:
-    """Residuals, norms and the row classes of every level at ``x``, computed stack-wide."""
+def _read_all(
+    levels: list[Level], x: np.ndarray, xn: float, tol: float, rho: float
+) -> tuple[list[_Rows], tuple[int, float] | None]:
+    """Residuals, norms and the row classes of every level at ``x``, computed stack-wide.
+
+    Also the first level (priority, spread) whose rows that can be active have norms more
+    than :data:`MIXED_SCALE_RATIO` apart, or None.
+    """
     E = np.concatenate([lv.E for lv in levels])
     g = np.concatenate([lv.g for lv in levels])
     C = np.concatenate([lv.C for lv in levels])
@@ -557,6 +560,16 @@ def _read_all(levels: list[Level], x: np.ndarray, xn: float, tol: float, rho: fl
     w = np.where(model, s, 0.0)
     ce = np.cumsum([0] + [lv.E.shape[0] for lv in levels])
     cc = np.cumsum([0] + [lv.C.shape[0] for lv in levels])
+    mixed = None
+    active_norms = np.where(finite, c_norms, 0.0)
+    if _spread(np.concatenate((e_norms, active_norms))) > MIXED_SCALE_RATIO:  # which level
+        for i, lv in enumerate(levels):
+            spread = _spread(
+                np.concatenate((e_norms[ce[i] : ce[i + 1]], active_norms[cc[i] : cc[i + 1]]))
+            )
+            if spread > MIXED_SCALE_RATIO:
+                mixed = (lv.priority, spread)
+                break
 
     def per_level(columns, cuts):  # each column summed over each level's rows: (levels, k)
         total = np.zeros((columns.shape[0] + 1, columns.shape[1]))
@@ -609,7 +622,7 @@ def _read_all(levels: list[Level], x: np.ndarray, xn: float, tol: float, rho: fl
                 nd_i,
             )
         )
-    return out
+    return out, mixed
 
 
 ACTIVE_SET_TRIES = 3
