@@ -2,6 +2,7 @@ r"""One entry point, :func:`solve`, for the four methods of the course."""
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 import inspect
 import time
@@ -20,7 +21,7 @@ from .lmi import build_level_sdp
 from .methods.cascade import LOCK_TOL, LevelSolver, polish_level, run_cascade
 from .methods.lexqp import build_level_qp
 from .methods.ls import solve_ls
-from .methods.wqp import build_wqp
+from .methods.wqp import build_wqp, far_of, far_rows, stack_scale
 from .problems import LevelProblem, QPData, SDPData
 from .solution import Solution, level_results
 from .tasks import Level, Task, check_bounds, group_levels
@@ -247,9 +248,16 @@ def _wqp(levels, n, bounds, method, backend, *, weight_ratio=100.0, solver_optio
     module.check_options(solver_options)
     t0 = time.perf_counter()
     qp, weights = build_wqp(levels, n, bounds, weight_ratio=weight_ratio)
-    res = module.solve_qp(qp, solver_options=solver_options)
-    if not (res.ok and np.all(np.isfinite(res.y))):
-        _explain_wqp_failure(levels, n, bounds, res, backend, qp)
+    far = far_rows(levels, qp)  # "no bound" as a huge number: left out, checked at the answer
+    for _ in range(3):
+        solved = qp if not far.any() else dataclasses.replace(qp, C=qp.C[~far], d=qp.d[~far])
+        res = module.solve_qp(solved, solver_options=solver_options)
+        if not (res.ok and np.all(np.isfinite(res.y))):
+            _explain_wqp_failure(levels, n, bounds, res, backend, qp)
+        reached = far & (qp.C @ res.y[:n] - qp.d >= 0)
+        if not reached.any():
+            break
+        far &= ~reached
     x, cert = _certified_wqp_point(levels, n, qp, res)
     results = level_results(levels, x, 1.0)
     for r in results:
@@ -314,7 +322,12 @@ def _explain_wqp_failure(levels, n, bounds, res, backend, qp) -> None:
     if hard:
         phase1 = solve([t.with_priority(1) for t in hard], method="lexqp", bounds=bounds)
         cost = phase1.costs[0]
-        scale = sum(float(np.sum(np.abs(t.rhs[np.isfinite(t.rhs)]))) for t in hard) + 1.0
+        # the size of the hard rows' right-hand sides, without the "no bound" ones (1e12)
+        distances = stack_scale(levels)
+        scale = 1.0 + sum(
+            float(np.sum(np.abs(t.rhs[np.isfinite(t.rhs) & ~far_of(t.J, t.rhs, distances)])))
+            for t in hard
+        )
         if cost > 1e-9 * scale**2:
             violated = [
                 f"{t.name} rows {np.flatnonzero(phase1.residual(t.name) > 1e-9).tolist()}"

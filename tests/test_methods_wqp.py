@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 from reference_problems import random_stack
 
-from lexsdp_teach import MethodError, Task, build_wqp, group_levels, solve
+from lexsdp_teach import InfeasibleError, MethodError, Task, build_wqp, group_levels, solve
 
 
 @pytest.mark.parametrize("seed", [0, 1, 2])
@@ -126,3 +126,35 @@ def test_a_solver_point_that_cannot_be_mended_raises(monkeypatch):
     )
     with pytest.raises(SolverError, match="breaks a hard row"):
         solve(_stack_against_a_wall(), method="wqp", backend="clarabel")
+
+
+@pytest.mark.parametrize("no_bound", [1e12, 1e20])
+def test_no_bound_written_as_a_huge_number_is_no_bound(no_bound):
+    # Clarabel stopped with InsufficientProgress or "infeasible" on a hard row of rhs 1e12-1e20:
+    # such a row is left out and checked at the answer, as +inf is dropped
+    rng = np.random.default_rng(3)
+    J = rng.normal(size=(1, 4))
+    track = Task.equality("track", rng.normal(size=(2, 4)), [0.5, -0.2], priority=2)
+    rest = Task.equality("rest", np.eye(4), np.zeros(4), priority=3)
+    box = (-np.full(4, 2.0), np.array([2.0, no_bound, 2.0, no_bound]))
+    huge = solve(
+        [Task.inequality("far", J, [no_bound], priority=1), track, rest], "wqp", bounds=box
+    )
+    box_inf = (box[0], np.where(box[1] > 2.0, np.inf, box[1]))
+    none = solve(
+        [Task.inequality("far", J, [np.inf], priority=1), track, rest], "wqp", bounds=box_inf
+    )
+    np.testing.assert_allclose(huge.x, none.x, atol=1e-8)
+
+
+def test_contradictory_hard_rows_are_infeasible_whatever_huge_rows_stand_beside():
+    # the least violation (2) was measured against a scale that included a row of rhs 1e12,
+    # so the stack was reported a solver failure instead of infeasible
+    a = np.array([[1.0, -0.3, 1.1, -0.1]])
+    tasks = [
+        Task.inequality("pair", np.vstack([a, -a]), [-1.0, -1.0], priority=1),
+        Task.inequality("far", [[0.25, 1.7, 0.7, 1.3]], [1e12], priority=2),
+        Task.equality("track", [[0.8, -0.2, -0.5, 0.0]], [0.9], priority=3),
+    ]
+    with pytest.raises(InfeasibleError, match="pair rows"):
+        solve(tasks, method="wqp", bounds=(-2.0, 2.0))
