@@ -126,6 +126,8 @@ def test_fits_budget(capsys, fixed_draws):
     assert "not keys" in capsys.readouterr().out
     assert not ex.check_fits_budget(lambda s, dt, k: "all")
     assert "set" in capsys.readouterr().out
+    assert not ex.check_fits_budget(lambda s, dt, k: [np.asarray(t) for t in s.values()])
+    assert "set" in capsys.readouterr().out  # arrays are no labels: told, not a TypeError
     assert not ex.check_fits_budget(None)
     assert "no answer yet" in capsys.readouterr().out
 

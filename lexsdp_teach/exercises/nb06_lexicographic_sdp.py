@@ -63,7 +63,7 @@ def _index_set(fb: Feedback, value: object, n_rows: int, what: str) -> set[int] 
         if arr.dtype == bool and arr.size == n_rows:  # a mask says the same as its indices
             arr = np.flatnonzero(arr)
         vals = [int(v) for v in arr.reshape(-1)]
-    except (TypeError, ValueError):
+    except (TypeError, ValueError, OverflowError):  # OverflowError: int(inf)
         fb.fail(f"{what} is not a list of row indices", "return e.g. [0, 2] (0-based), or []")
         return None
     if any(v < 0 or v >= n_rows for v in vals):

@@ -172,7 +172,7 @@ def check_epigraph_sizes(sizes: Callable) -> Verdict:
             return fb.done()
         try:
             got = tuple(int(v) for v in out)
-        except (TypeError, ValueError):
+        except (TypeError, ValueError, OverflowError):  # OverflowError: int(inf)
             fb.fail(f"sizes({r_e}, {r_i}) did not return three integers")
             return fb.done()
         if len(got) != 3:
@@ -280,10 +280,13 @@ def check_fits_budget(func: Callable) -> Verdict:
         )
         if not fb.ok:
             return fb.done()
-        if isinstance(out, str) or not hasattr(out, "__iter__"):
-            fb.fail("your function must return a set (or list) of labels")
+        try:
+            got = None if isinstance(out, str) else set(out)
+        except TypeError:  # not iterable, or items that are no labels (arrays, lists)
+            got = None
+        if got is None:
+            fb.fail("your function must return a set (or list) of labels, the keys of samples_ms")
             return fb.done()
-        got = set(out)
         unknown = got - set(samples)
         if unknown:
             fb.fail(
