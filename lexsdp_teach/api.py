@@ -17,11 +17,19 @@ from .backends import BackendResult, available_backends, default_backend, get_ba
 from .certify import FEAS_RTOL, certify_level
 from .errors import InfeasibleError, MethodError, SolverError, StackError, TaskError
 from .hierarchy import active_set_of, solve_in_one_pass
+from .linalg import row_norms
 from .lmi import build_level_sdp
-from .methods.cascade import LOCK_TOL, LevelSolver, polish_level, run_cascade
+from .methods.cascade import (
+    LOCK_TOL,
+    LevelSolver,
+    far_rows,
+    polish_level,
+    run_cascade,
+    stack_scale,
+)
 from .methods.lexqp import build_level_qp
 from .methods.ls import solve_ls
-from .methods.wqp import build_wqp, far_of, far_rows, stack_scale
+from .methods.wqp import build_wqp, far_hard_rows
 from .problems import LevelProblem, QPData, SDPData
 from .solution import Solution, level_results
 from .tasks import Level, Task, check_bounds, group_levels
@@ -42,16 +50,9 @@ def _check_positive(name: str, value, *, zero_ok: bool = False) -> None:
 
 
 def _level_solver(
-    backend: str,
-    method: str,
-    solver_options: dict | None,
-    single_cone: bool | None,
-    fresh: bool = False,
+    backend: str, method: str, solver_options: dict | None, single_cone: bool | None
 ) -> LevelSolver:
-    """One backend as a level solver of the cascade: build the level's QP or SDP, solve it.
-
-    ``fresh``: Clarabel's QP with a newly built solver, not the one kept for the structure.
-    """
+    """One backend as a level solver of the cascade: build the level's QP or SDP, solve it."""
     module = get_backend(backend, method)
     module.check_options(solver_options)
     build, run = (
@@ -62,8 +63,6 @@ def _level_solver(
     extra = {"solver_options": solver_options}
     if single_cone is not None:
         extra["single_cone"] = single_cone
-    if fresh:
-        extra["fresh"] = True
 
     def solver(problem: LevelProblem):
         res = run(build(problem), **extra)
@@ -159,15 +158,6 @@ def _cascade(
         solvers = [
             (f"{backend} ({method})", _level_solver(backend, method, solver_options, single_cone))
         ]
-        if backend == "clarabel" and method == "lexqp":
-            # a kept solver carries the scaling of the data it was built with: before another
-            # backend, the same QP on a solver built for this data
-            solvers.append(
-                (
-                    "clarabel (lexqp, a new solver)",
-                    _level_solver(backend, method, solver_options, None, fresh=True),
-                )
-            )
     solvers += [(f"{b} ({m})", _lazy_solver(b, m)) for m, b in _fallbacks(method, backend)]
     if shortcut is None:  # DAQP's point is already there: trying another first only costs;
         # polish=False asks for the solver's own point
@@ -248,7 +238,7 @@ def _wqp(levels, n, bounds, method, backend, *, weight_ratio=100.0, solver_optio
     module.check_options(solver_options)
     t0 = time.perf_counter()
     qp, weights = build_wqp(levels, n, bounds, weight_ratio=weight_ratio)
-    far = far_rows(levels, qp)  # "no bound" as a huge number: left out, checked at the answer
+    far = far_hard_rows(levels, qp)  # "no bound" as a huge number: out, checked at the answer
     for _ in range(3):
         solved = qp if not far.any() else dataclasses.replace(qp, C=qp.C[~far], d=qp.d[~far])
         res = module.solve_qp(solved, solver_options=solver_options)
@@ -324,10 +314,8 @@ def _explain_wqp_failure(levels, n, bounds, res, backend, qp) -> None:
         cost = phase1.costs[0]
         # the size of the hard rows' right-hand sides, without the "no bound" ones (1e12)
         distances = stack_scale(levels)
-        scale = 1.0 + sum(
-            float(np.sum(np.abs(t.rhs[np.isfinite(t.rhs) & ~far_of(t.J, t.rhs, distances)])))
-            for t in hard
-        )
+        near = [np.isfinite(t.rhs) & ~far_rows(t.rhs, row_norms(t.J), distances) for t in hard]
+        scale = 1.0 + sum(float(np.sum(np.abs(t.rhs[m]))) for t, m in zip(hard, near, strict=True))
         if cost > 1e-9 * scale**2:
             violated = [
                 f"{t.name} rows {np.flatnonzero(phase1.residual(t.name) > 1e-9).tolist()}"

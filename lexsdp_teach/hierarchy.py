@@ -216,6 +216,9 @@ class HierarchyCertificate:
         When a hold's multiplier has the wrong sign: that hold, ``("upper", i)``,
         ``("lower", i)`` (a bound on :math:`x_i`) or ``("held", k, j)`` (row ``j`` of the
         ``k``-th level's inequalities), to be let go; else None.
+    retry
+        False when no other point of the stack would pass either (a level of rows of very
+        different norms, :data:`MIXED_SCALE_RATIO`): the cascade decides.
     """
 
     ok: bool
@@ -223,6 +226,7 @@ class HierarchyCertificate:
     results: list[LevelResult]
     active: ActiveSet | None
     release: tuple | None = None
+    retry: bool = True
 
 
 def certify_hierarchy(
@@ -284,6 +288,7 @@ def certify_hierarchy(
             f"level {level} holds rows whose norms differ by {spread:.1e}: left to the cascade",
             [],
             None,
+            retry=False,
         )
     holds = _box_rows(n, up, lo) if (up.any() or lo.any()) else np.zeros((0, n))
     tags = [("upper", int(i)) for i in np.flatnonzero(up)]
@@ -681,6 +686,8 @@ def solve_in_one_pass(
         cert = certify_hierarchy(levels, n, bounds, x, attempt=attempt, **options)
         if cert.ok:
             return _solution_of(cert, x, method, backend, t_start)
+        if not cert.retry:
+            return None
         active = active_set_of(levels, bounds, x, tol)
     attempt = (
         f"{source}, polished on its active set and certified in one pass"
@@ -701,7 +708,7 @@ def solve_in_one_pass(
         )
         if cert.ok:
             return _solution_of(cert, point, method, backend, t_start)
-        if not np.all(np.isfinite(point)):
+        if not (cert.retry and np.all(np.isfinite(point))):
             return None
         found = (
             _without_hold(active, cert.release)

@@ -22,8 +22,8 @@ Speed (what a control loop calling this 100 times a second needs):
   allocations). Clarabel allows this only with its presolve off, which changes nothing here
   (no constraint row has an infinite bound). An updated solver would keep the equilibration
   it computed for its first data, and its answer would then depend on what it solved before:
-  equilibration is off for QPs (:data:`QP_SETTINGS`), and anything but a clean "solved" is
-  solved again by a fresh solver;
+  equilibration is off for QPs (:data:`QP_SETTINGS`), and options that turn it on get a new
+  solver for every QP;
 * inequality rows that are exact copies of one another (the box, joint-limit and velocity
   rows of one joint all read :math:`\pm\ddot q_j`) are merged, keeping the tightest bound,
   once there are many of them;
@@ -181,9 +181,7 @@ def _key(options: dict | None) -> tuple:
     return tuple(sorted((options or {}).items()))
 
 
-def solve_qp(
-    qp: QPData, *, solver_options: dict | None = None, fresh: bool = False
-) -> BackendResult:
+def solve_qp(qp: QPData, *, solver_options: dict | None = None) -> BackendResult:
     r"""Solve the QP ``qp`` with its residuals as unknowns.
 
     Clarabel gets the unknowns :math:`[y;\, r]`, the cost :math:`\|r\|^2`
@@ -202,8 +200,10 @@ def solve_qp(
     drift without converging.
 
     A solver built for an earlier QP with the same sizes and sparsity pattern is updated with
-    the new numbers instead of being built again; ``fresh=True`` builds a new one (and keeps it
-    instead), whose answer does not depend on what was solved before.
+    the new numbers instead of being built again. Only without equilibration (the default,
+    :data:`QP_SETTINGS`): an updated solver keeps the scaling it computed for its first data,
+    so with ``solver_options={"equilibrate_enable": True}`` every QP gets a new solver, and the
+    answer never depends on what was solved before.
     """
     ny, p = qp.n_y, qp.L.shape[0]
     C, d = _merge_copies(qp.C, qp.d)
@@ -219,16 +219,12 @@ def solve_qp(
     A_mask = A != 0.0
     key = (ny, p, t, m, np.packbits(A_mask).tobytes(), _key(solver_options))
     q = np.zeros(ny + p)
-    entry = None if fresh else _cache.get(key)
+    keep = not {**QP_SETTINGS, **(solver_options or {})}.get("equilibrate_enable", True)
+    entry = _cache.get(key) if keep else None
     if entry is not None:
         solver, A_pat = entry
         solver.update(q=q, A=A_pat.data(A), b=b)
-        res = _result(solver.solve(), ny)
-        if res.status == "solved":
-            return res
-        # below a clean "solved", a new solver's answer: nothing a kept solver carries (its
-        # settings may turn equilibration back on) decides a failure
-        _cache.drop(key)
+        return _result(solver.solve(), ny)
     A_pat = _Pattern(A_mask)
     diag = np.arange(ny, ny + p)
     P = sp.csc_matrix((np.full(p, 2.0), (diag, diag)), shape=(ny + p, ny + p))
@@ -241,7 +237,7 @@ def solve_qp(
         P, q, A_pat.matrix(A), b, cones, settings(QP_SETTINGS, solver_options)
     )
     res = _result(solver.solve(), ny)
-    if res.ok and solver.is_data_update_allowed():
+    if keep and res.ok and solver.is_data_update_allowed():
         _cache.put(key, (solver, A_pat))
     return res
 

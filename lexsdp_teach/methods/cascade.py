@@ -510,18 +510,24 @@ def _solve_level(
     )
 
 
-def _far(slack: np.ndarray, norms: np.ndarray, scale: float) -> np.ndarray:
-    """Rows whose distance from the current point exceeds :data:`FAR_RATIO` times ``scale``."""
+def far_rows(slack: np.ndarray, norms: np.ndarray, scale: float) -> np.ndarray:
+    r"""Rows whose distance from the current point exceeds :data:`FAR_RATIO` times ``scale``.
+
+    ``slack``: :math:`d - Cx` per row; ``norms``: :math:`\|c\|` per row. "No bound" written
+    as a huge number (1e12, 1e20) is such a row.
+    """
     return (norms > 0) & (slack > FAR_RATIO * scale * norms)
 
 
-def _stack_scale(levels: list[Level], norms_of: list[tuple[np.ndarray, np.ndarray]]) -> float:
+def stack_scale(levels: list[Level], e_norms: list[np.ndarray] | None = None) -> float:
     r"""1 plus the largest distance :math:`|g|/\|e\|` of an equality row from the origin.
 
-    ``norms_of`` holds each level's row norms ``(of E, of C)``.
+    ``e_norms``: each level's row norms of :math:`E`, if already computed.
     """
+    if e_norms is None:
+        e_norms = [row_norms(lv.E) for lv in levels]
     scale = 1.0
-    for lv, (norms, _) in zip(levels, norms_of, strict=True):
+    for lv, norms in zip(levels, e_norms, strict=True):
         if lv.E.shape[0]:
             live = norms > 0
             if live.any():
@@ -592,7 +598,7 @@ def run_cascade(
     C_hard_x, d_hard, hard_labels = bound_rows(bounds, n)
     hard_norms = np.ones(d_hard.size)  # the box rows are +-e_j
     norms_of = [(row_norms(lv.E), row_norms(lv.C)) for lv in levels]
-    base_scale = _stack_scale(levels, norms_of)
+    base_scale = stack_scale(levels, [e for e, _ in norms_of])
     x0 = np.zeros(n)
     x_current = x0
     eye = np.eye(n)
@@ -634,8 +640,8 @@ def run_cascade(
                     lv,
                 )
             own_slack = lv.d - lv.C @ x_current  # +inf where rhs is +inf
-            far_own = _far(own_slack, c_norms, scale) | ~finite_d
-            far_hard = _far(hard_slack, hard_norms, scale)
+            far_own = far_rows(own_slack, c_norms, scale) | ~finite_d
+            far_hard = far_rows(hard_slack, hard_norms, scale)
             E_lock, g_lock_p = (
                 (E_lock_x @ P, g_lock - E_lock_x @ x0)
                 if g_lock.size

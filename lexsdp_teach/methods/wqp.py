@@ -27,9 +27,9 @@ import numpy as np
 from ..linalg import row_norms
 from ..problems import QPData
 from ..tasks import Level
-from .cascade import FAR_RATIO, bound_rows
+from .cascade import bound_rows, far_rows, stack_scale
 
-__all__ = ["build_wqp", "far_of", "far_rows", "stack_scale", "task_weights"]
+__all__ = ["build_wqp", "far_hard_rows", "task_weights"]
 
 
 def task_weights(levels: list[Level], weight_ratio: float) -> dict[str, float]:
@@ -105,31 +105,13 @@ def build_wqp(
     return qp, weights
 
 
-def stack_scale(levels: list[Level]) -> float:
-    r""":math:`1 + \max_i |g_i|/\|e_i\|` over the equality rows: the stack's distances."""
-    scale = 1.0
-    for lv in levels:
-        if lv.E.shape[0]:
-            norms = row_norms(lv.E)
-            live = norms > 0
-            if live.any():
-                scale = max(scale, 1.0 + float(np.max(np.abs(lv.g[live]) / norms[live])))
-    return scale
-
-
-def far_rows(levels: list[Level], qp: QPData) -> np.ndarray:
+def far_hard_rows(levels: list[Level], qp: QPData) -> np.ndarray:
     r"""The hard rows of ``qp`` that stand for "no bound", boolean ``(rows of C,)``.
 
-    A row farther from the origin than :data:`FAR_RATIO` times :func:`stack_scale` (as in the
-    cascade): a bound written as a huge number (1e12, 1e20). It cannot be active near the
-    answer, but its right-hand side would dominate the solver's scaling (Clarabel then stops
-    with "InsufficientProgress", or even "infeasible"): :func:`lexsdp_teach.solve` leaves it
-    out and checks it at the answer.
+    A row farther from the origin than :data:`~lexsdp_teach.methods.cascade.FAR_RATIO` times
+    :func:`~lexsdp_teach.methods.cascade.stack_scale` (the cascade's rule): a bound written as
+    a huge number (1e12, 1e20). It cannot be active near the answer, but its right-hand side
+    would dominate the solver's scaling (Clarabel then stops with "InsufficientProgress", or
+    even "infeasible"): :func:`lexsdp_teach.solve` leaves it out and checks it at the answer.
     """
-    return far_of(qp.C, qp.d, stack_scale(levels))
-
-
-def far_of(C: np.ndarray, d: np.ndarray, scale: float) -> np.ndarray:
-    r"""Rows of :math:`C x \le d` farther than :data:`FAR_RATIO` ``scale`` from the origin."""
-    norms = row_norms(C)
-    return (norms > 0) & (d > FAR_RATIO * scale * norms)
+    return far_rows(qp.d, row_norms(qp.C), stack_scale(levels))
