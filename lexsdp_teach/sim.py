@@ -34,7 +34,7 @@ from .clik import _integrate
 from .errors import LexError, StackError, TaskError
 from .priorities import FixedPriorities, PriorityManager, check_table
 from .recording import Event, History, Obstacle, Recorder, SimResult
-from .robot_tasks.base import JDOT_MODES, RobotTask
+from .robot_tasks.base import JDOT_MODES, RobotTask, build_all
 from .state import State
 
 __all__ = ["simulate"]
@@ -269,10 +269,8 @@ def simulate(
                         )
                     )
             table_prev = history.priorities = table
-            built = {
-                task.name: task.build(state, t, priority=table[task.name] or 1, dt=dt)
-                for task in tasks
-            }
+            priorities = [table[name] or 1 for name in names]
+            built = dict(zip(names, build_all(tasks, state, t, priorities, dt=dt), strict=True))
             infos = {task.name: task.info() for task in tasks}
             history.info = infos
             stack = [built[name] for name in names if table[name] is not None]

@@ -24,6 +24,7 @@ from lexsdp_teach.robot_tasks import (
     PoseTracking,
     RobotTask,
     acceleration_bounds,
+    build_all,
     gains,
     platform_target_from_ee,
     segment_distance,
@@ -285,6 +286,50 @@ def test_built_tasks_are_those_of_the_public_constructor():
     task.reference = lambda t: (np.full(3, np.nan), np.zeros(3), np.zeros(3))
     with pytest.raises(TaskError, match="NaN"):
         task.build(state)
+
+
+def test_build_all_gives_the_tasks_of_build_and_the_same_errors():
+    scenario = uam_mission()
+    tasks = scenario.tasks
+    state = State(KINTON, scenario.q0, RNG.uniform(-0.5, 0.5, 10))
+    priorities = list(range(1, len(tasks) + 1))
+    for task in tasks:
+        task.reset()
+    one_by_one = [
+        task.build(state, 0.3, priority=p, dt=0.02)
+        for task, p in zip(tasks, priorities, strict=True)
+    ]
+    for task in tasks:
+        task.reset()
+    together = build_all(tasks, state, 0.3, priorities, dt=0.02)
+    assert len(together) == len(tasks)
+    for built, single in zip(together, one_by_one, strict=True):
+        assert vars(built).keys() == vars(single).keys()
+        for name in ("name", "kind", "priority", "weight"):
+            assert getattr(built, name) == getattr(single, name)
+        np.testing.assert_array_equal(built.J, single.J)
+        np.testing.assert_array_equal(built.rhs, single.rhs)
+        assert not built.J.flags.writeable and not built.rhs.flags.writeable
+        # the rows are copies: no array the State keeps (and a task may return) is shared
+        for cached in state._cache.values():
+            if isinstance(cached, np.ndarray):
+                assert not np.shares_memory(cached, built.J)
+                assert not np.shares_memory(cached, built.rhs)
+    # a bad block is refused as build() refuses it, naming its task
+    pose = scenario.task("ee_pose")
+    pose.reference = lambda t: (np.full(6, np.nan), np.zeros(6), np.zeros(6))
+    with pytest.raises(TaskError, match="NaN") as info:
+        build_all(tasks, state, 0.3, priorities)
+    assert "ee_pose" in str(info.value)
+    with pytest.raises(TaskError, match="priority"):
+        build_all(tasks[:1], state, 0.3, [0])
+    # a build() of the task's own is called (notebook 10 sets weights in one)
+    cog = scenario.task("arm_cog")
+    cog.build = lambda state, t, priority=1, dt=None: Task.equality(
+        "arm_cog", np.ones((1, 10)), [1.0], priority=priority, weight=0.5
+    )
+    built = build_all([cog, scenario.task("acceleration")], state, 0.3, [4, 7])
+    assert built[0].weight == 0.5 and built[0].rows == 1 and built[1].priority == 7
 
 
 def test_prepared_path_samples_are_the_step_by_step_ones():

@@ -3,7 +3,8 @@ r"""Robot tasks: objects that turn a :class:`~lexsdp_teach.state.State` into a :
 Every task of the course lives in the acceleration domain (thesis 2.5.2): the unknown is
 :math:`\ddot q` and a task is :math:`J\ddot q = b` or :math:`J\ddot q \le b`.
 :class:`RobotTask` (:mod:`.base`) writes the right-hand side once (law (61), the Gronwall rule,
-finite-difference :math:`\dot J`, column masks, the record); each family is one module:
+finite-difference :math:`\dot J`, column masks, the record) and :func:`build_all` builds a
+step's tasks on one State at once; each family is one module:
 
 * :mod:`.obstacle`: one guarded point (87)-(89), or every link segment;
 * :mod:`.limits`: joint positions (90)-(93), velocities (94), the acceleration box;
@@ -12,7 +13,7 @@ finite-difference :math:`\dot J`, column masks, the record); each family is one 
 * :mod:`.posture`: acceleration minimisation (105)-(106) and its damped form.
 """
 
-from .base import RobotTask, gains, wrap_angle
+from .base import RobotTask, build_all, gains, wrap_angle
 from .cog import CogAlignment
 from .limits import JointPositionLimits, JointVelocityLimits, acceleration_bounds
 from .obstacle import (
@@ -42,6 +43,7 @@ __all__ = [
     "PoseTracking",
     "RobotTask",
     "acceleration_bounds",
+    "build_all",
     "gains",
     "link_segments",
     "planar_angle",

@@ -66,7 +66,7 @@ from ..errors import TaskError
 from ..state import State
 from ..tasks import Kind, Task
 
-__all__ = ["RobotTask", "gains", "check_vector_of", "wrap_angle", "JDOT_MODES"]
+__all__ = ["RobotTask", "build_all", "gains", "check_vector_of", "wrap_angle", "JDOT_MODES"]
 
 JDOT_MODES = ("analytic", "fd")
 
@@ -82,6 +82,45 @@ _TRUSTED = {f.name for f in dataclasses.fields(Task)} <= (
 )
 
 
+_KINDS = {"equality": Kind.EQUALITY, "inequality": Kind.INEQUALITY}
+
+
+def _plain(name: str, J: np.ndarray, rhs: np.ndarray, priority: int, weight: float | None) -> bool:
+    """True when :class:`Task` would accept these as they are, finiteness aside.
+
+    Float arrays of shapes (r, n) and (r,) with r, n >= 1, a non-empty name, an integer
+    priority >= 1 and a float weight in (0, inf) or None: what :meth:`Task.__post_init__`
+    would otherwise check and convert.
+    """
+    return (
+        _TRUSTED
+        and type(J) is np.ndarray
+        and type(rhs) is np.ndarray
+        and J.dtype is _FLOAT
+        and rhs.dtype is _FLOAT
+        and J.ndim == 2
+        and J.size > 0
+        and rhs.shape == J.shape[:1]
+        and type(name) is str
+        and name != ""
+        and type(priority) is int
+        and priority >= 1
+        and (weight is None or (type(weight) is float and 0.0 < weight < math.inf))
+    )
+
+
+def _trusted_task(
+    name: str, J: np.ndarray, rhs: np.ndarray, kind: Kind, priority: int, weight: float | None
+) -> Task:
+    """A :class:`Task` of arrays that :func:`_plain` passed, finite and read-only."""
+    task = object.__new__(Task)
+    # a frozen dataclass refuses setattr, not its __dict__
+    task.__dict__.update(
+        _TASK_DEFAULTS, name=name, J=J, rhs=rhs, kind=kind, priority=priority, weight=weight
+    )
+    return task
+
+
 def _built_task(
     name: str,
     J: np.ndarray,
@@ -89,45 +128,97 @@ def _built_task(
     kind: str,
     priority: int,
     weight: float | None,
-    owned: bool = False,
 ) -> Task:
     r"""The :class:`Task` of arrays a robot task computed, without re-validating them.
 
     :meth:`Task.__post_init__` checks arbitrary user input (types, shapes, NaN, signs) and
     costs more than building the rows of most robot tasks. What it would accept here is known
-    from a few cheap tests: float arrays of shapes (r, n) and (r,), a finite sum (no NaN or
-    inf anywhere), an integer priority, a float weight. When one fails the public constructor
-    runs, so the errors (and the ``+inf`` rows it accepts) are exactly its own. The task owns
-    read-only copies of the arrays, as one made by the constructor does (``owned``: ``J`` was
-    made for this task alone, and is kept without a copy).
+    from a few cheap tests (:func:`_plain`, and a finite sum: no NaN or inf anywhere). When one
+    fails the public constructor runs, so the errors (and the ``+inf`` rows it accepts) are
+    exactly its own. The task owns read-only copies of the arrays, as one made by the
+    constructor does.
     """
-    kind = Kind.EQUALITY if kind == "equality" else Kind.INEQUALITY
-    arrays = type(J) is np.ndarray and type(rhs) is np.ndarray and J.ndim == 2
-    rows = J.shape[0] if arrays else 0
     if not (
-        _TRUSTED
-        and rows
-        and J.shape[1]
-        and type(name) is str
-        and name
-        and rhs.shape == (rows,)
-        and J.dtype is _FLOAT
-        and rhs.dtype is _FLOAT
-        and type(priority) is int
-        and priority >= 1
-        and (weight is None or (type(weight) is float and 0.0 < weight < math.inf))
-        and math.isfinite(_sum(J, None) + _sum(rhs, None))
+        _plain(name, J, rhs, priority, weight) and math.isfinite(_sum(J, None) + _sum(rhs, None))
     ):
-        return Task(name, J, rhs, kind, priority, weight)
-    J, rhs = (J if owned else J.copy()), rhs.copy()
-    J.flags.writeable = False
-    rhs.flags.writeable = False
-    task = object.__new__(Task)
-    # a frozen dataclass refuses setattr, not its __dict__
-    task.__dict__.update(
-        _TASK_DEFAULTS, name=name, J=J, rhs=rhs, kind=kind, priority=priority, weight=weight
+        return Task(name, J, rhs, _KINDS.get(kind, kind), priority, weight)
+    J, rhs = J.copy(), rhs.copy()
+    J.setflags(write=False)
+    rhs.setflags(write=False)
+    return _trusted_task(name, J, rhs, _KINDS[kind], priority, weight)
+
+
+def build_all(
+    tasks: Sequence[RobotTask],
+    state: State,
+    t: float = 0.0,
+    priorities: Sequence[int] | None = None,
+    *,
+    dt: float | None = None,
+) -> list[Task]:
+    r"""Build several robot tasks on one State: ``[task.build(state, t, ...) for task in tasks]``.
+
+    The same :class:`Task` objects, with their rows stacked once: every task's :math:`J` is
+    copied into one read-only array of all the rows and :math:`b` into another, and each Task
+    holds its block of them, so that a step checks and copies two arrays instead of two per
+    task. Where a block would not pass :meth:`Task.__post_init__` as it is (a shape, a NaN),
+    every task is built on its own, so the error names the task.
+
+    Parameters
+    ----------
+    tasks : sequence of RobotTask
+    state : State
+    t : float
+        Time (s).
+    priorities : sequence of int, optional
+        Each task's priority (default 1).
+    dt : float, optional
+        Sampling time, for ``jdot="fd"``.
+
+    Returns
+    -------
+    list of Task
+        In the order of ``tasks``.
+    """
+    if priorities is None:
+        priorities = [1] * len(tasks)
+    if any(type(task).build is not RobotTask.build or "build" in vars(task) for task in tasks):
+        # a task whose build() is its own (a subclass's, or one set on the object) gets it
+        return [
+            task.build(state, t, priority=priority, dt=dt)
+            for task, priority in zip(tasks, priorities, strict=True)
+        ]
+    rows = [task._block(state, t, dt) for task in tasks]
+    n = state.robot.n
+    plain = all(
+        _plain(task.name, J, rhs, priority, task.weight) and J.shape[1] == n and task.kind in _KINDS
+        for task, priority, (J, rhs) in zip(tasks, priorities, rows, strict=True)
     )
-    return task
+    if plain and rows:
+        J_all = np.concatenate([J for J, _ in rows])
+        rhs_all = np.concatenate([rhs for _, rhs in rows])
+        if math.isfinite(_sum(J_all, None) + _sum(rhs_all, None)):
+            J_all.setflags(write=False)
+            rhs_all.setflags(write=False)
+            built, start = [], 0
+            for task, priority, (J, _) in zip(tasks, priorities, rows, strict=True):
+                end = start + J.shape[0]
+                built.append(
+                    _trusted_task(
+                        task.name,
+                        J_all[start:end],
+                        rhs_all[start:end],
+                        _KINDS[task.kind],
+                        priority,
+                        task.weight,
+                    )
+                )
+                start = end
+            return built
+    return [
+        _built_task(task.name, J, rhs, task.kind, priority, task.weight)
+        for task, priority, (J, rhs) in zip(tasks, priorities, rows, strict=True)
+    ]
 
 
 def wrap_angle(angle: ArrayLike) -> np.ndarray | float:
@@ -452,16 +543,19 @@ class RobotTask:
         Task
             ``Task(name, J, rhs, kind, priority, weight)`` with J of shape (r, n).
         """
+        J, rhs = self._block(state, t, dt)
+        return _built_task(self.name, J, rhs, self.kind, priority, self.weight)
+
+    def _block(self, state: State, t: float, dt: float | None) -> tuple[np.ndarray, np.ndarray]:
+        r"""The rows :math:`(J, b)` of :meth:`build`, before they become a :class:`Task`."""
         J = self.jacobian(state)
         self._finite_difference = (self._previous_jacobian, dt)
         self._previous_jacobian = J
         self._info = {}
         rhs = self.right_hand_side(state, t, J)
-        owned = False
         if self._columns is not None:
             J = np.where(self._column_mask(state.robot.n), J, 0.0)
-            owned = True  # a fresh array: the built task may keep it without a copy
-        return _built_task(self.name, J, rhs, self.kind, priority, self.weight, owned)
+        return J, rhs
 
     def info(self) -> dict:
         """What the last :meth:`build` recorded: ``"value"``, ``"error"`` and the task's own."""
