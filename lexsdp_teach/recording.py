@@ -118,7 +118,7 @@ class SimResult:
         Wall time per step of each layer (s): ``"tasks"`` (the manager and building every
         task from the State, with the State's lazy Jacobians), ``"solve"`` (the call to
         :func:`lexsdp_teach.solve`), ``"kinematics"`` (integration and the next State's
-        forward kinematics), ``"record"``.
+        forward kinematics), ``"record"`` (the tasks' records, residuals, distances).
     link_distances : dict of str -> ndarray, shape (N+1, links)
         Per watched obstacle, the distance of every link segment to the obstacle's surface
         (m; negative inside it).

@@ -271,8 +271,6 @@ def simulate(
             table_prev = history.priorities = table
             priorities = [table[name] or 1 for name in names]
             built = dict(zip(names, build_all(tasks, state, t, priorities, dt=dt), strict=True))
-            infos = {task.name: task.info() for task in tasks}
-            history.info = infos
             stack = [built[name] for name in names if table[name] is not None]
             t_built = time.perf_counter()
             # the one call to the solver: the kept stack regroups only when the table changes
@@ -283,6 +281,8 @@ def simulate(
             # the next State from arrays this loop made: checked only for NaN and inf
             state = State._next(robot, *_integrate(state.q, state.qd, qdd, dt))
             t_moved = time.perf_counter()
+            infos = {task.name: task.info() for task in tasks}  # the record of the builds
+            history.info = infos
             slacks = {}  # the levels evaluate them lazily: part of recording
             for level in solution.levels:
                 slacks.update(level.slacks)

@@ -332,6 +332,24 @@ def test_build_all_gives_the_tasks_of_build_and_the_same_errors():
     assert built[0].weight == 0.5 and built[0].rows == 1 and built[1].priority == 7
 
 
+def test_the_record_of_a_build_is_described_when_asked_for():
+    state = kinton_state(RNG)
+    task = PointObstacleAvoidance([0.5, 0.2, 0.7], 0.3, poles=(2, 2), frame="link4")
+    calls = []
+    describe = task.describe
+    task.describe = lambda state, sigma: calls.append(sigma) or describe(state, sigma)
+    task.build(state)
+    task.build(state)
+    assert calls == []  # a loop that never reads the record does not pay for it
+    info = task.info()
+    assert len(calls) == 1 and task.info() == info and len(calls) == 1
+    e = state.position("link4") - task.center
+    assert info["distance"] == pytest.approx(np.linalg.norm(e))
+    np.testing.assert_array_equal(info["value"], calls[0])
+    task.reset()
+    assert task.info() == {}
+
+
 def test_prepared_path_samples_are_the_step_by_step_ones():
     points = [[1.2, 0.8, 1.0], [1.2, -0.5, 1.0], [0.6, -0.5, 1.0]]
     times = [0.02 * k for k in range(600)]

@@ -404,6 +404,7 @@ class RobotTask:
         self._previous_jacobian: np.ndarray | None = None
         self._finite_difference: tuple = (None, None)
         self._info: dict = {}
+        self._described: tuple | None = None
 
     def prepare(self, times: Sequence[float]) -> None:
         """Receive the times of a run's steps before it starts (called after :meth:`reset`).
@@ -483,7 +484,8 @@ class RobotTask:
     def right_hand_side(self, state: State, t: float, J: np.ndarray) -> np.ndarray:
         r"""Right-hand side :math:`b`: law (61) for an equality, Gronwall twice otherwise.
 
-        Also records ``"value"`` (:math:`\sigma`) and, for an equality, ``"error"``.
+        Also records ``"value"`` (:math:`\sigma`) and, for an equality, ``"error"`` (and
+        keeps what :meth:`describe` needs, for :meth:`info`).
         Subclasses whose rows are not a task value's second derivative (velocity limits,
         acceleration tasks) override it.
         """
@@ -505,7 +507,7 @@ class RobotTask:
         else:
             rhs = -drift - k_d * velocity - k_p * sigma
             self._info = {"value": sigma}
-        self._info.update(self.describe(state, sigma))
+        self._described = (state, sigma)  # describe() runs when info() is asked for
         return rhs
 
     def initial_condition(self, state: State) -> np.ndarray:
@@ -551,12 +553,20 @@ class RobotTask:
         J = self.jacobian(state)
         self._finite_difference = (self._previous_jacobian, dt)
         self._previous_jacobian = J
-        self._info = {}
+        self._info, self._described = {}, None
         rhs = self.right_hand_side(state, t, J)
         if self._columns is not None:
             J = np.where(self._column_mask(state.robot.n), J, 0.0)
         return J, rhs
 
     def info(self) -> dict:
-        """What the last :meth:`build` recorded: ``"value"``, ``"error"`` and the task's own."""
+        """What the last :meth:`build` recorded: ``"value"``, ``"error"`` and the task's own.
+
+        The task's own entries (:meth:`describe`: distances, angles) are worked out on the first
+        call after a build: they are for the record, and a loop that does not ask pays nothing.
+        """
+        if self._described is not None:
+            state, sigma = self._described
+            self._described = None
+            self._info.update(self.describe(state, sigma))
         return dict(self._info)

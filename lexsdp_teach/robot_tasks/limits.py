@@ -228,7 +228,7 @@ class JointVelocityLimits(_JointLimits):
         r"""Gronwall once: :math:`J\ddot q \le -\Lambda_1\sigma` (94)."""
         sigma = self.value(state)
         k_d, _ = self.gains(sigma.size)
-        self._info = {"value": sigma, **self.describe(state, sigma)}
+        self._info, self._described = {"value": sigma}, (state, sigma)
         return -(k_d / 2.0) * sigma
 
     def initial_condition(self, state: State) -> np.ndarray:
