@@ -182,18 +182,24 @@ def build_all(
     """
     if priorities is None:
         priorities = [1] * len(tasks)
-    if any(type(task).build is not RobotTask.build or "build" in vars(task) for task in tasks):
-        # a task whose build() is its own (a subclass's, or one set on the object) gets it
-        return [
-            task.build(state, t, priority=priority, dt=dt)
-            for task, priority in zip(tasks, priorities, strict=True)
-        ]
-    rows = [task._block(state, t, dt) for task in tasks]
+    for task in tasks:
+        if type(task).build is not _BUILD or "build" in task.__dict__:
+            # a task whose build() is its own (a subclass's, or one set on the object) gets it
+            return [
+                task.build(state, t, priority=priority, dt=dt)
+                for task, priority in zip(tasks, priorities, strict=True)
+            ]
     n = state.robot.n
-    plain = all(
-        _plain(task.name, J, rhs, priority, task.weight) and J.shape[1] == n and task.kind in _KINDS
-        for task, priority, (J, rhs) in zip(tasks, priorities, rows, strict=True)
-    )
+    rows, plain = [], True
+    for task, priority in zip(tasks, priorities, strict=True):
+        J, rhs = task._block(state, t, dt)
+        rows.append((J, rhs))
+        plain = (
+            plain
+            and _plain(task.name, J, rhs, priority, task.weight)
+            and J.shape[1] == n
+            and task.kind in _KINDS
+        )
     if plain and rows:
         J_all = np.concatenate([J for J, _ in rows])
         rhs_all = np.concatenate([rhs for _, rhs in rows])
@@ -570,3 +576,6 @@ class RobotTask:
             self._described = None
             self._info.update(self.describe(state, sigma))
         return dict(self._info)
+
+
+_BUILD = RobotTask.build
