@@ -349,6 +349,17 @@ def test_the_record_of_a_build_is_described_when_asked_for():
     task.reset()
     assert task.info() == {}
 
+    class Recorded(PointObstacleAvoidance):  # a subclass writing its own entry of the record
+        def right_hand_side(self, state, t, J):
+            rhs = super().right_hand_side(state, t, J)
+            self._info["distance"] = -1.0
+            return rhs
+
+    task = Recorded([0.5, 0.2, 0.7], 0.3, poles=(2, 2), frame="link4")
+    task.build(state)
+    info = task.info()
+    assert info["distance"] == -1.0 and info["clearance"] == pytest.approx(np.linalg.norm(e) - 0.3)
+
 
 def test_prepared_path_samples_are_the_step_by_step_ones():
     points = [[1.2, 0.8, 1.0], [1.2, -0.5, 1.0], [0.6, -0.5, 1.0]]

@@ -574,7 +574,9 @@ class RobotTask:
         if self._described is not None:
             state, sigma = self._described
             self._described = None
-            self._info.update(self.describe(state, sigma))
+            for key, value in self.describe(state, sigma).items():
+                # what the build itself recorded (a subclass's own entries) stays
+                self._info.setdefault(key, value)
         return dict(self._info)
 
 
