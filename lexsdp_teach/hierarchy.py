@@ -61,7 +61,7 @@ from .certify import (
     Certificate,
 )
 from .linalg import RANK_RTOL, complement, lstsq, norm, reduce_rows, row_norms, svd
-from .methods.cascade import ACCEPT_RAW, FAR_RATIO, LOCK_TOL
+from .methods.cascade import ACCEPT_RAW, LOCK_TOL, far_rows
 from .solution import LevelResult, Solution
 from .tasks import Level
 
@@ -557,10 +557,11 @@ def _read_all(
     held = finite & ~violated & (s >= -ACTIVE_RTOL * (c_norms * (1.0 + xn) + d_abs))
     held &= c_norms > 0
     live = e_norms > 0
+    # the cascade's rule: cascade.stack_scale (1 + the largest |g|/|e|, here stack-wide) + |x|
     scale = 1.0 + xn
     if live.any():
         scale += float(np.max(np.abs(g[live]) / e_norms[live]))
-    far = ~finite | ((c_norms > 0) & (-s > FAR_RATIO * scale * c_norms))
+    far = ~finite | far_rows(-s, c_norms, scale)
     model = s > 0
     w = np.where(model, s, 0.0)
     ce = np.cumsum([0] + [lv.E.shape[0] for lv in levels])

@@ -109,43 +109,53 @@ def _plain(name: str, J: np.ndarray, rhs: np.ndarray, priority: int, weight: flo
     )
 
 
-def _trusted_task(
-    name: str, J: np.ndarray, rhs: np.ndarray, kind: Kind, priority: int, weight: float | None
-) -> Task:
-    """A :class:`Task` of arrays that :func:`_plain` passed, finite and read-only."""
-    task = object.__new__(Task)
-    # a frozen dataclass refuses setattr, not its __dict__
-    task.__dict__.update(
-        _TASK_DEFAULTS, name=name, J=J, rhs=rhs, kind=kind, priority=priority, weight=weight
-    )
-    return task
-
-
-def _built_task(
-    name: str,
-    J: np.ndarray,
-    rhs: np.ndarray,
-    kind: str,
-    priority: int,
-    weight: float | None,
-) -> Task:
-    r"""The :class:`Task` of arrays a robot task computed, without re-validating them.
+def _tasks_of(
+    tasks: Sequence[RobotTask],
+    rows: list[tuple[np.ndarray, np.ndarray]],
+    priorities: Sequence[int],
+    n: int,
+) -> list[Task]:
+    r"""The :class:`Task` of each robot task's rows :math:`(J, b)`, without re-validating them.
 
     :meth:`Task.__post_init__` checks arbitrary user input (types, shapes, NaN, signs) and
     costs more than building the rows of most robot tasks. What it would accept here is known
-    from a few cheap tests (:func:`_plain`, and a finite sum: no NaN or inf anywhere). When one
-    fails the public constructor runs, so the errors (and the ``+inf`` rows it accepts) are
-    exactly its own. The task owns read-only copies of the arrays, as one made by the
-    constructor does.
+    from a few cheap tests (:func:`_plain` on every block, then one finite sum of all of them:
+    no NaN or inf anywhere). Then every :math:`J` is copied into one read-only array of all
+    the rows and :math:`b` into another, and each Task holds its block of them, as a task made
+    by the constructor holds read-only copies. When a test fails every task goes through the
+    public constructor, so the errors (naming the task) and the ``+inf`` rows it accepts are
+    exactly its own.
     """
-    if not (
-        _plain(name, J, rhs, priority, weight) and math.isfinite(_sum(J, None) + _sum(rhs, None))
-    ):
-        return Task(name, J, rhs, _KINDS.get(kind, kind), priority, weight)
-    J, rhs = J.copy(), rhs.copy()
-    J.setflags(write=False)
-    rhs.setflags(write=False)
-    return _trusted_task(name, J, rhs, _KINDS[kind], priority, weight)
+    plain = all(
+        _plain(task.name, J, rhs, priority, task.weight) and J.shape[1] == n and task.kind in _KINDS
+        for task, priority, (J, rhs) in zip(tasks, priorities, rows, strict=True)
+    )
+    if plain and rows:
+        J_all = np.concatenate([J for J, _ in rows])
+        rhs_all = np.concatenate([rhs for _, rhs in rows])
+        if math.isfinite(_sum(J_all, None) + _sum(rhs_all, None)):
+            J_all.setflags(write=False)
+            rhs_all.setflags(write=False)
+            built, start = [], 0
+            for task, priority, (J, _) in zip(tasks, priorities, rows, strict=True):
+                end = start + J.shape[0]
+                built.append(object.__new__(Task))
+                # a frozen dataclass refuses setattr, not its __dict__
+                built[-1].__dict__.update(
+                    _TASK_DEFAULTS,
+                    name=task.name,
+                    J=J_all[start:end],
+                    rhs=rhs_all[start:end],
+                    kind=_KINDS[task.kind],
+                    priority=priority,
+                    weight=task.weight,
+                )
+                start = end
+            return built
+    return [
+        Task(task.name, J, rhs, _KINDS.get(task.kind, task.kind), priority, task.weight)
+        for task, priority, (J, rhs) in zip(tasks, priorities, rows, strict=True)
+    ]
 
 
 def build_all(
@@ -158,11 +168,10 @@ def build_all(
 ) -> list[Task]:
     r"""Build several robot tasks on one State: ``[task.build(state, t, ...) for task in tasks]``.
 
-    The same :class:`Task` objects, with their rows stacked once: every task's :math:`J` is
-    copied into one read-only array of all the rows and :math:`b` into another, and each Task
-    holds its block of them, so that a step checks and copies two arrays instead of two per
-    task. Where a block would not pass :meth:`Task.__post_init__` as it is (a shape, a NaN),
-    every task is built on its own, so the error names the task.
+    The same :class:`Task` objects, with their rows checked and copied once for all the tasks
+    (:func:`_tasks_of`) instead of task by task. A task with a :meth:`~RobotTask.build` of its
+    own (a subclass's, or one set on the object, say to change its weight with its priority)
+    makes every task be built by its ``build``.
 
     Parameters
     ----------
@@ -182,49 +191,13 @@ def build_all(
     """
     if priorities is None:
         priorities = [1] * len(tasks)
-    for task in tasks:
-        if type(task).build is not _BUILD or "build" in task.__dict__:
-            # a task whose build() is its own (a subclass's, or one set on the object) gets it
-            return [
-                task.build(state, t, priority=priority, dt=dt)
-                for task, priority in zip(tasks, priorities, strict=True)
-            ]
-    n = state.robot.n
-    rows, plain = [], True
-    for task, priority in zip(tasks, priorities, strict=True):
-        J, rhs = task._block(state, t, dt)
-        rows.append((J, rhs))
-        plain = (
-            plain
-            and _plain(task.name, J, rhs, priority, task.weight)
-            and J.shape[1] == n
-            and task.kind in _KINDS
-        )
-    if plain and rows:
-        J_all = np.concatenate([J for J, _ in rows])
-        rhs_all = np.concatenate([rhs for _, rhs in rows])
-        if math.isfinite(_sum(J_all, None) + _sum(rhs_all, None)):
-            J_all.setflags(write=False)
-            rhs_all.setflags(write=False)
-            built, start = [], 0
-            for task, priority, (J, _) in zip(tasks, priorities, rows, strict=True):
-                end = start + J.shape[0]
-                built.append(
-                    _trusted_task(
-                        task.name,
-                        J_all[start:end],
-                        rhs_all[start:end],
-                        _KINDS[task.kind],
-                        priority,
-                        task.weight,
-                    )
-                )
-                start = end
-            return built
-    return [
-        _built_task(task.name, J, rhs, task.kind, priority, task.weight)
-        for task, priority, (J, rhs) in zip(tasks, priorities, rows, strict=True)
-    ]
+    if any(type(task).build is not _BUILD or "build" in task.__dict__ for task in tasks):
+        return [
+            task.build(state, t, priority=priority, dt=dt)
+            for task, priority in zip(tasks, priorities, strict=True)
+        ]
+    rows = [task._block(state, t, dt) for task in tasks]
+    return _tasks_of(tasks, rows, priorities, state.robot.n)
 
 
 def wrap_angle(angle: ArrayLike) -> np.ndarray | float:
@@ -551,8 +524,7 @@ class RobotTask:
         Task
             ``Task(name, J, rhs, kind, priority, weight)`` with J of shape (r, n).
         """
-        J, rhs = self._block(state, t, dt)
-        return _built_task(self.name, J, rhs, self.kind, priority, self.weight)
+        return _tasks_of([self], [self._block(state, t, dt)], [priority], state.robot.n)[0]
 
     def _block(self, state: State, t: float, dt: float | None) -> tuple[np.ndarray, np.ndarray]:
         r"""The rows :math:`(J, b)` of :meth:`build`, before they become a :class:`Task`."""
