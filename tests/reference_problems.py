@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import warnings
 from fractions import Fraction
 
 import numpy as np
@@ -404,12 +405,15 @@ def cvxpy_cascade_costs(
         problem = cp.Problem(cp.Minimize(cost), cons)
         for tolerance in (1e-12, 1e-9):
             try:
-                problem.solve(
-                    solver=cp.CLARABEL,
-                    tol_gap_abs=tolerance,
-                    tol_gap_rel=tolerance,
-                    tol_feas=tolerance,
-                )
+                with warnings.catch_warnings():
+                    # an inaccurate status is read below: the looser tolerance is tried next
+                    warnings.filterwarnings("ignore", "Solution may be inaccurate")
+                    problem.solve(
+                        solver=cp.CLARABEL,
+                        tol_gap_abs=tolerance,
+                        tol_gap_rel=tolerance,
+                        tol_feas=tolerance,
+                    )
             except cp.error.SolverError:
                 continue
             if problem.status == cp.OPTIMAL:

@@ -42,6 +42,7 @@ def test_pinv_right(capsys):
         (lambda A, c: svd_pinv(A, 1e-9), "cutoff argument used"),
         (lambda A, c: svd_pinv(A, 1e-5), "above the cutoff"),
         (lambda A, c: None, "None"),
+        (lambda A, c: A.T, "you returned A^T"),
     ],
 )
 def test_pinv_wrong(answer, expected, capsys):

@@ -31,7 +31,9 @@ def test_several_tasks_per_level_do_not_converge_to_lexqp():
     rng = np.random.default_rng(4)
     tasks = random_stack(rng, 4, 3, inequalities=False)
     ref = solve(tasks, method="lexqp").x
-    gap = np.max(np.abs(solve(tasks, method="wqp", weight_ratio=1e5).x - ref))
+    # four levels at a ratio of 1e5: the lowest weight is 1e-15, and solve() says so
+    with pytest.warns(UserWarning, match="below 1e-10 of the largest"):
+        gap = np.max(np.abs(solve(tasks, method="wqp", weight_ratio=1e5).x - ref))
     assert gap > 1e-2
 
 

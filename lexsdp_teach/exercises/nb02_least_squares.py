@@ -119,7 +119,13 @@ def check_pinv(func: Callable) -> Verdict:
             return fb.done()
         if np.allclose(Ap, ref, atol=1e-8 * max(1.0, np.abs(ref).max())):
             continue
-        if "1e-12" in label:
+        if np.allclose(Ap, A.T):
+            fb.fail(
+                f"on {label} you returned A^T",
+                "the transpose is the pseudo-inverse only when the singular values are all 1 "
+                "(orthonormal rows or columns); A^+ inverts them: V S^+ U^T",
+            )
+        elif "1e-12" in label:
             fb.fail(
                 f"on {label} your A^+ has entries up to {np.abs(Ap).max():.3g}: you "
                 "inverted singular values below the cutoff",
