@@ -32,7 +32,7 @@ from .methods.ls import solve_ls
 from .methods.wqp import build_wqp, far_hard_rows
 from .problems import LevelProblem, QPData, SDPData
 from .solution import Solution, level_results
-from .tasks import Level, Task, check_bounds, group_levels
+from .tasks import MAX_MAGNITUDE, Level, Task, check_bounds, group_levels
 
 __all__ = ["METHODS", "Stack", "choose_eliminate", "solve", "solve_qp", "solve_sdp"]
 
@@ -474,7 +474,10 @@ class Stack:
     ``"analytic"`` and ``info["warm_start"]`` True. Otherwise the step runs as in
     :func:`solve` (DAQP's point checked in one pass, or the cascade). Like the shortcut of
     :func:`solve`, it is exact, not an approximation; ``warm_start=False`` calls the backend
-    at every step.
+    at every step. Exact means to round-off, and round-off in :math:`x` grows with a level's
+    condition number: on well-posed stacks the warm and the one-shot points agree to about
+    1e-9 relative (property search, 400 stacks), on levels conditioned worse than about 1e5
+    to about 1e-6, both certified.
 
     Parameters
     ----------
@@ -624,6 +627,7 @@ class Stack:
                 active=self._warm[1],
             )
             if sol is not None and sol.levels[-1].dof_after == 0:
+                _check_magnitude(sol.x, levels)
                 self._warm = (self._key, sol.info["active_set"])
                 sol.info["warm_start"] = True
                 return sol
@@ -631,6 +635,7 @@ class Stack:
             levels, self._n, self._bounds, self.method, self.backend, **self.options
         )
         self._warm = None
+        _check_magnitude(sol.x, levels)
         if self.warm_start and sol.levels and sol.levels[-1].dof_after == 0:
             # a stack that leaves directions free has no unique optimum to start from
             active = sol.info.get("active_set")
@@ -639,6 +644,28 @@ class Stack:
                 active = active_set_of(levels, self._bounds, sol.x, tol)
             self._warm = (self._key, active)
         return sol
+
+
+def _check_magnitude(x: np.ndarray, levels: list[Level]) -> None:
+    """Refuse a solution beyond :data:`~lexsdp_teach.tasks.MAX_MAGNITUDE`: its checks overflow."""
+    if np.max(np.abs(x), initial=0.0) <= MAX_MAGNITUDE:  # False for NaN as well
+        return
+    i = int(np.argmax(~(np.abs(x) <= MAX_MAGNITUDE)))
+
+    def demand(task: Task) -> float:  # the size of x its rows ask for: |b_k| / |J_k|
+        rows = (task.J[:, i] != 0) & np.isfinite(task.rhs)
+        return float(np.max(np.abs(task.rhs[rows]) / row_norms(task.J[rows]), initial=0.0))
+
+    task, priority = max(
+        ((t, lv.priority) for lv in levels for t in lv.tasks), key=lambda tp: demand(tp[0])
+    )
+    raise StackError(
+        f"the solution has x[{i}] = {x[i]:.1e}, beyond {MAX_MAGNITUDE:.0e}: no level's cost or "
+        "certificate can be checked in double precision there (see tasks.MAX_MAGNITUDE)",
+        task=task.name,
+        level=priority,
+        hint="scale the task (a small J against a large rhs asks for a large x), or bound x",
+    )
 
 
 class _Plan:

@@ -27,7 +27,20 @@ from numpy.typing import ArrayLike
 
 from .errors import StackError, TaskError
 
-__all__ = ["Kind", "Level", "Task", "group_levels", "check_bounds", "n_columns"]
+__all__ = ["Kind", "Level", "Task", "group_levels", "check_bounds", "n_columns", "MAX_MAGNITUDE"]
+
+MAX_MAGNITUDE = 1e75
+r"""The largest magnitude of a finite entry of :math:`J`, of :math:`b`, of a box bound that
+counts, and of a solution.
+
+A level's cost squares residuals :math:`Jx - b`, and its certificate squares gradients
+:math:`J^\top(Jx - b)` and compares them with tolerances built from norms of the data and of
+:math:`x`: fourth powers of the magnitudes. :math:`(10^{75})^4 = 10^{300}` stays below the
+overflow of double precision (:math:`1.8\cdot 10^{308}`) with room for the sums. Past it a
+tolerance can come out infinite and a certificate would accept any point (a task's rhs of
+:math:`10^{200}` was "solved" breaking the level above by as much), so larger entries are
+refused where a task is made, and a solution beyond it is an error. A box bound beyond it is
+"no bound": no admissible point reaches it."""
 
 
 class Kind(str, Enum):
@@ -76,7 +89,21 @@ def _as_matrix(name: str, J) -> np.ndarray:
             task=name,
             hint="check the robot state (q, q_dot) the Jacobian was computed from",
         )
+    if np.any(np.abs(J) > MAX_MAGNITUDE):
+        bad = np.argwhere(np.abs(J) > MAX_MAGNITUDE)[0]
+        raise TaskError(
+            f"J has an entry of {J[bad[0], bad[1]]:.1e} (row {bad[0]}, column {bad[1]}), "
+            f"beyond {MAX_MAGNITUDE:.0e} (see tasks.MAX_MAGNITUDE: the costs would overflow)",
+            task=name,
+            hint=_SCALE_HINT,
+        )
     return J
+
+
+_SCALE_HINT = (
+    "scale the task: divide its J and rhs by the same factor (the same rows); from a robot "
+    "task, numbers this large mean the motion has diverged (check q and q_dot)"
+)
 
 
 def _as_rhs(name: str, rhs, rows: int, inequality: bool) -> np.ndarray:
@@ -107,6 +134,15 @@ def _as_rhs(name: str, rhs, rows: int, inequality: bool) -> np.ndarray:
             hint="check the task reference and gains that built the right-hand side"
             + ("" if inequality else "; only an inequality row may have rhs +inf (no bound)"),
         )
+    huge = np.isfinite(rhs) & (np.abs(rhs) > MAX_MAGNITUDE)
+    if np.any(huge):
+        i = int(np.argmax(huge))
+        raise TaskError(
+            f"rhs entry {i} is {rhs[i]:.1e}, beyond {MAX_MAGNITUDE:.0e} (see "
+            "tasks.MAX_MAGNITUDE: the costs would overflow)",
+            task=name,
+            hint=_SCALE_HINT + ("; write +inf for 'no bound'" if inequality else ""),
+        )
     return rhs
 
 
@@ -121,11 +157,12 @@ class Task:
     name
         A unique, human-readable name; errors and results refer to it.
     J
-        Task Jacobian, shape ``(r, n)``; a 1-D array is one row.
+        Task Jacobian, shape ``(r, n)``; a 1-D array is one row. Finite, entries at most
+        :data:`MAX_MAGNITUDE` in magnitude.
     rhs
-        Right-hand side :math:`b`, shape ``(r,)``, finite; an inequality row may have
-        ``+inf`` ("no bound": the row always holds and is dropped). ``-inf`` is refused: no
-        point satisfies :math:`J x \le -\infty`.
+        Right-hand side :math:`b`, shape ``(r,)``, finite and at most :data:`MAX_MAGNITUDE`
+        in magnitude; an inequality row may have ``+inf`` ("no bound": the row always holds
+        and is dropped). ``-inf`` is refused: no point satisfies :math:`J x \le -\infty`.
     kind
         :attr:`Kind.EQUALITY` or :attr:`Kind.INEQUALITY`.
     priority
@@ -391,6 +428,15 @@ def check_bounds(
             raise StackError(f"the {label} bound contains NaN", hint="use -inf/inf for no bound")
         out.append(v)
     lower, upper = out
+    if np.any(lower > MAX_MAGNITUDE) or np.any(upper < -MAX_MAGNITUDE):
+        raise StackError(
+            f"a bound asks |x_i| >= {MAX_MAGNITUDE:.0e}, beyond what double precision can "
+            "check (see tasks.MAX_MAGNITUDE)",
+            hint="scale the unknowns, or use -inf/inf for no bound",
+        )
+    # a bound no admissible point reaches (|x_i| <= MAX_MAGNITUDE) is no bound
+    lower = np.where(lower < -MAX_MAGNITUDE, -np.inf, lower)
+    upper = np.where(upper > MAX_MAGNITUDE, np.inf, upper)
     if np.any(lower > upper):
         i = int(np.argmax(lower > upper))
         from .errors import InfeasibleError

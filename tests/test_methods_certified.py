@@ -17,7 +17,7 @@ from reference_problems import (
 )
 from strategies import degenerate_stacks, equality_stacks
 
-from lexsdp_teach import LexError, SolverError, Task, available_backends, solve
+from lexsdp_teach import LexError, SolverError, StackError, Task, available_backends, solve
 from lexsdp_teach.backends import clarabel_, cvxpy_, daqp_
 
 CONFIGS = [("lexqp", "clarabel"), ("lexqp", "cvxpy"), ("lexsdp", "clarabel"), ("lexqp", "daqp")]
@@ -190,6 +190,28 @@ def test_huge_and_infinite_rhs_do_not_distort_lower_levels():
             assert sol.level(1).kept_rows["never active"].tolist() == [0]
     sol = solve([Task.inequality("inf", [[1.0, 0.0, 0.0]], [np.inf], priority=1)] + base)
     assert sol.level(1).inactive_rows["inf"].tolist() == [0]
+
+
+@pytest.mark.parametrize(("method", "backend"), CONFIGS + [("wqp", "clarabel"), ("ls", None)])
+def test_a_solution_beyond_the_magnitude_limit_is_an_error(method, backend):
+    """Where x^2 overflows every tolerance built from x is infinite, and a certificate would pass
+    any point: a rhs of 1e200 was "solved" breaking level 1 by 1e200. Now: an error, by name."""
+    if backend is not None and backend not in available_backends():
+        pytest.skip(f"{backend} is not installed")
+    limit = [Task.inequality("limit", [[1.0, 1.0]], [1.0], priority=1)] if method != "ls" else []
+    far = Task.equality("far", [[1e-5, 0.0]], [1e75], priority=2)  # asks for x_0 = 1e80
+    try:
+        sol = solve(limit + [far], method=method, backend=backend)
+    except (StackError, SolverError) as error:  # the point beyond the limit, or none certified
+        assert error.level == 2 and "far" in str(error)
+    else:  # the weighted QP reports its optimality but does not enforce it
+        assert method == "wqp" and not sol.levels[0].certificate.ok
+    # large but within the limit: the answer, with level 1 kept
+    near = Task.equality("near", [[1.0, 0.0]], [1e70], priority=2)
+    sol = solve(limit + [near], method=method, backend=backend)
+    assert sol.x[0] == pytest.approx(1e70, rel=1e-9)
+    if limit:
+        assert sol.x[0] + sol.x[1] <= 1.0 + 1e-9 * 1e70
 
 
 def test_no_false_infeasibility_with_soft_levels_only():

@@ -321,6 +321,9 @@ def test_build_all_gives_the_tasks_of_build_and_the_same_errors():
     with pytest.raises(TaskError, match="NaN") as info:
         build_all(tasks, state, 0.3, priorities)
     assert "ee_pose" in str(info.value)
+    pose.reference = lambda t: (np.zeros(6), np.zeros(6), np.full(6, 1e80))  # finite, too large
+    with pytest.raises(TaskError, match=r"task 'ee_pose': rhs entry 0 .* beyond"):
+        build_all(tasks, state, 0.3, priorities)
     with pytest.raises(TaskError, match="priority"):
         build_all(tasks[:1], state, 0.3, [0])
     # a build() of the task's own is called (notebook 10 sets weights in one)

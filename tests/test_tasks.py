@@ -2,7 +2,7 @@ import numpy as np
 import pytest
 
 from lexsdp_teach import InfeasibleError, Kind, StackError, Task, TaskError, group_levels
-from lexsdp_teach.tasks import check_bounds
+from lexsdp_teach.tasks import MAX_MAGNITUDE, check_bounds
 
 
 def test_constructors_and_shapes():
@@ -131,6 +131,29 @@ def test_infinite_rhs():
         Task.inequality("never", [[1.0, 0.0]], [-np.inf])
     with pytest.raises(TaskError, match="only an inequality"):
         Task.equality("eq", [[1.0, 0.0]], [np.inf])
+
+
+def test_entries_beyond_the_magnitude_limit_are_refused_by_name():
+    huge = 10.0 * MAX_MAGNITUDE
+    with pytest.raises(TaskError, match=r"task 'j'.*row 0, column 1.*beyond") as info:
+        Task.equality("j", [[1.0, -huge]], [1.0])
+    assert "divide its J and rhs" in str(info.value)
+    with pytest.raises(TaskError, match=r"task 'b'.*rhs entry 1.*beyond"):
+        Task.equality("b", np.eye(2), [1.0, huge])
+    with pytest.raises(TaskError, match=r"task 'ub'.*write \+inf"):
+        Task.inequality("ub", [[1.0, 0.0]], [huge])  # a huge number for "no bound"
+    with pytest.raises(TaskError, match="beyond"):
+        Task.inequality("lb", [[1.0, 0.0]], [-huge])
+    edge = Task.equality("edge", [[MAX_MAGNITUDE, 0.0]], [-MAX_MAGNITUDE])
+    assert edge.J[0, 0] == MAX_MAGNITUDE
+
+
+def test_box_bounds_beyond_the_magnitude_limit_are_no_bounds():
+    huge = 10.0 * MAX_MAGNITUDE
+    lower, upper = check_bounds((-huge, [1.0, huge]), 2)
+    assert lower.tolist() == [-np.inf, -np.inf] and upper.tolist() == [1.0, np.inf]
+    with pytest.raises(StackError, match="beyond what double precision"):
+        check_bounds(([0.0, huge], np.inf), 2)  # x_1 >= huge: no admissible point
 
 
 @pytest.mark.parametrize(

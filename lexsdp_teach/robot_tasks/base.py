@@ -64,7 +64,7 @@ from numpy.typing import ArrayLike
 from ..clik import gains_from_poles, jacobian_dot_fd
 from ..errors import TaskError
 from ..state import State
-from ..tasks import Kind, Task
+from ..tasks import MAX_MAGNITUDE, Kind, Task
 
 __all__ = ["RobotTask", "build_all", "gains", "check_vector_of", "wrap_angle", "JDOT_MODES"]
 
@@ -76,7 +76,7 @@ _TASK_DEFAULTS = {
     f.name: f.default for f in dataclasses.fields(Task) if f.default is not dataclasses.MISSING
 }
 _FLOAT = np.dtype(float)
-_sum = np.add.reduce  # ndarray.sum without its Python wrapper
+_SQUARED_LIMIT = MAX_MAGNITUDE**2
 _TRUSTED = {f.name for f in dataclasses.fields(Task)} <= (
     set(_TASK_DEFAULTS) | {"name", "J", "rhs", "kind", "priority", "weight"}
 )
@@ -119,12 +119,13 @@ def _tasks_of(
 
     :meth:`Task.__post_init__` checks arbitrary user input (types, shapes, NaN, signs) and
     costs more than building the rows of most robot tasks. What it would accept here is known
-    from a few cheap tests (:func:`_plain` on every block, then one finite sum of all of them:
-    no NaN or inf anywhere). Then every :math:`J` is copied into one read-only array of all
-    the rows and :math:`b` into another, and each Task holds its block of them, as a task made
-    by the constructor holds read-only copies. When a test fails every task goes through the
-    public constructor, so the errors (naming the task) and the ``+inf`` rows it accepts are
-    exactly its own.
+    from a few cheap tests (:func:`_plain` on every block, then the sums of the squares of all
+    the rows and of all the right-hand sides: no NaN or inf anywhere, no entry beyond
+    :data:`~lexsdp_teach.tasks.MAX_MAGNITUDE`). Then every :math:`J` is copied into one
+    read-only array of all the rows and :math:`b` into another, and each Task holds its block
+    of them, as a task made by the constructor holds read-only copies. When a test fails every
+    task goes through the public constructor, so the errors (naming the task) and the ``+inf``
+    rows it accepts are exactly its own.
     """
     plain = all(
         _plain(task.name, J, rhs, priority, task.weight) and J.shape[1] == n and task.kind in _KINDS
@@ -133,7 +134,9 @@ def _tasks_of(
     if plain and rows:
         J_all = np.concatenate([J for J, _ in rows])
         rhs_all = np.concatenate([rhs for _, rhs in rows])
-        if math.isfinite(_sum(J_all, None) + _sum(rhs_all, None)):
+        # sums of squares within MAX_MAGNITUDE**2: no NaN, no inf, no entry beyond the limit
+        J_flat = J_all.reshape(-1)
+        if J_flat @ J_flat <= _SQUARED_LIMIT and rhs_all @ rhs_all <= _SQUARED_LIMIT:
             J_all.setflags(write=False)
             rhs_all.setflags(write=False)
             built, start = [], 0
