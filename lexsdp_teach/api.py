@@ -159,9 +159,10 @@ def _cascade(
             (f"{backend} ({method})", _level_solver(backend, method, solver_options, single_cone))
         ]
     solvers += [(f"{b} ({m})", _lazy_solver(b, m)) for m, b in _fallbacks(method, backend)]
-    if shortcut is None:  # DAQP's point is already there: trying another first only costs;
+    if shortcut is None:  # DAQP's point, where there is one, is tried before the exact try;
         # polish=False asks for the solver's own point
-        shortcut = polish and backend != "daqp"
+        daqp_point = backend == "daqp" and hierarchy.ok
+        shortcut = False if not polish else "fallback" if daqp_point else True
     sol = run_cascade(
         levels,
         n,
@@ -425,11 +426,12 @@ def solve(
           passed to the solver; unknown keys raise :class:`~lexsdp_teach.MethodError`),
           ``shortcut`` (try each level's unconstrained least-squares optimum first and skip the
           solver when it is certified; default True, except with ``backend="daqp"``, whose
-          point for every level is already there, and with ``polish=False``, which asks for the
-          solver's own points), ``one_pass`` (``backend="daqp"``: check DAQP's point against
-          every level at once, :mod:`lexsdp_teach.hierarchy`, before the level-by-level
-          cascade; default True), and for ``lexsdp`` with Clarabel ``single_cone`` (the whole
-          :math:`F` in one PSD cone).
+          point for every level is already there (it comes second, where DAQP's point fails),
+          and with ``polish=False``, which asks for the solver's own points), ``one_pass``
+          (``backend="daqp"``: check DAQP's point against every level at once,
+          :mod:`lexsdp_teach.hierarchy`, before the level-by-level cascade; default True),
+          and for ``lexsdp`` with Clarabel ``single_cone`` (the whole :math:`F` in one PSD
+          cone).
 
     Returns
     -------

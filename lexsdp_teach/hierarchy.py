@@ -578,9 +578,12 @@ def _read_all(
                 break
 
     def per_level(columns, cuts):  # each column summed over each level's rows: (levels, k)
-        total = np.zeros((columns.shape[0] + 1, columns.shape[1]))
-        np.cumsum(columns, axis=0, out=total[1:])
-        return total[cuts[1:]] - total[cuts[:-1]]
+        # each level's own sum: a difference of running sums would lose a level's cost below
+        # the round-off of the costs above it (0.25 after 1e40 read as 0, and passed)
+        padded = np.concatenate((columns, np.zeros((1, columns.shape[1]))))
+        sums = np.add.reduceat(padded, cuts[:-1], axis=0)
+        sums[cuts[1:] == cuts[:-1]] = 0.0  # reduceat gives an empty level its next row
+        return sums
 
     in_cost = model | held  # violated or on the boundary: a row that holds adds nothing
     e_sums = per_level(np.stack([r_e**2, e_norms**2, g**2], axis=1), ce)

@@ -5,8 +5,9 @@ import numpy as np
 import pytest
 from reference_problems import random_stack, uam_like_stack
 
-from lexsdp_teach import MethodError, Task, solve
+from lexsdp_teach import MethodError, SolverError, Task, solve
 from lexsdp_teach.backends import BACKENDS, available_backends, daqp_
+from lexsdp_teach.methods.cascade import run_cascade
 from lexsdp_teach.tasks import check_bounds, group_levels
 
 pytestmark = pytest.mark.skipif(not available_backends()["daqp"], reason="daqp not installed")
@@ -192,6 +193,41 @@ def test_a_wrong_hierarchy_point_is_not_accepted(monkeypatch):
     np.testing.assert_allclose(sol.x, ref.x, atol=1e-8)
     assert sol.info["fallback_levels"]
     assert any("not certified" in a for lv in sol.levels for a in lv.attempts)
+
+
+def test_where_daqp_gives_no_answer_the_exact_try_comes_before_the_interior_point_solvers():
+    """A residual of 1e30 no point in the box can reduce: DAQP's hierarchy fails, Clarabel and
+    cvxpy call the level infeasible; the active set of its unconstrained optimum (the shortcut)
+    solves it exactly. With DAQP that try comes after DAQP's point, before the others."""
+    tasks = [
+        Task.equality("far", [1.0, 0.0, 0.0], [1e30], priority=1),
+        Task.equality("b", [0.0, 1.0, 0.0], [0.5], priority=2),
+        Task.equality("c", [0.0, 0.0, 1.0], [-0.25], priority=3),
+    ]
+    sol = solve(tasks, method="lexqp", backend="daqp", bounds=(-1.0, 1.0))
+    assert sol.info["daqp_status"] == "LEVEL_FAILED"
+    np.testing.assert_allclose(sol.x, [1.0, 0.5, -0.25], atol=1e-12)
+    assert [lv.status for lv in sol.levels] == ["analytic"] * 3
+    with pytest.raises(SolverError, match="PrimalInfeasible"):  # what the exact try spares
+        solve(tasks, method="lexqp", bounds=(-1.0, 1.0), shortcut=False)
+    # a first point that fails (DAQP's, say), then the exact try, before any other solver
+    levels = group_levels(tasks)
+
+    def unusable(problem):
+        return np.full(problem.k, np.nan), "solved"
+
+    def never(problem):
+        raise AssertionError("the shortcut comes first")
+
+    solvers = [("first", unusable), ("next", never)]
+    box = check_bounds((-1.0, 1.0), 3)
+    fallback = run_cascade(
+        levels, 3, box, solvers, method="lexqp", backend="first", shortcut="fallback"
+    )
+    np.testing.assert_allclose(fallback.x, sol.x, atol=1e-12)
+    first = fallback.level(1)
+    assert first.status == "analytic" and first.attempts[0] == "first: solved, no usable point"
+    assert "unconstrained optimum" in first.attempts[1]
 
 
 def test_a_failed_solve_is_retried_with_a_larger_weight(monkeypatch):

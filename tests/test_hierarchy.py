@@ -265,3 +265,18 @@ def test_a_level_of_rows_of_very_different_norms_is_left_to_the_cascade():
     np.testing.assert_allclose(again.x, one_shot.x, rtol=1e-12, atol=1e-12)
     levels = group_levels(tasks)
     assert not certify_hierarchy(levels, 2, None, again.x).ok
+
+
+def test_a_large_cost_above_does_not_hide_the_cost_of_a_level_below():
+    """Each level's cost is summed on its own rows: as a difference of running sums over the
+    stack, level 2's 0.25 after level 1's 1e40 came out 0, and any point passed below."""
+    tasks = [
+        Task.equality("far", [1.0, 0.0, 0.0], [1e20], priority=1),  # out of the box: 1e40
+        Task.equality("b", [0.0, 1.0, 0.0], [0.5], priority=2),
+        Task.equality("c", [0.0, 0.0, 1.0], [-0.25], priority=3),
+    ]
+    levels, n, box = _prepared(tasks, (-1.0, 1.0))
+    assert certify_hierarchy(levels, n, box, np.array([1.0, 0.5, -0.25])).ok
+    for wrong in ([1.0, 0.0, 0.0], [1.0, 0.5, 0.0]):
+        cert = certify_hierarchy(levels, n, box, np.array(wrong))
+        assert not cert.ok and "KKT residual" in cert.reason

@@ -51,6 +51,8 @@ gets: :math:`z = 0`), then the KKT point of the active set read off it (a level 
 inequalities that can all be met is solved so, onto the boundaries of the rows the
 unconstrained point violates); when the certificate accepts one, no solver is called (status
 ``"analytic"``). It is exact, not an approximation: a certified point is optimal.
+``shortcut="fallback"`` tries it only once the first solver's point has failed (DAQP's point
+for every level is there before the cascade starts), before the other solvers.
 
 Tolerances: the Clarabel backend asks for 1e-10 gaps and residuals; with polishing, the
 lexicographic QP and SDP agree to about 1e-12 on the test stacks.
@@ -449,14 +451,21 @@ def _normalise(out) -> tuple:
 
 
 def _solve_level(
-    problem: LevelProblem, solvers: Sequence[tuple[str, LevelSolver]], polish: bool, shortcut: bool
+    problem: LevelProblem,
+    solvers: Sequence[tuple[str, LevelSolver]],
+    polish: bool,
+    shortcut: bool | str,
 ) -> tuple[np.ndarray, str, Certificate, list[str]]:
     attempts: list[str] = []
-    if shortcut:
+    if shortcut is True:
         found, how = _shortcut(problem)
         if found is not None:
             return found.z, "analytic", found.certificate, [how]
-    for name, solver in solvers:
+    for i, (name, solver) in enumerate(solvers):
+        if i == 1 and shortcut == "fallback":  # the first point failed: the exact try, then
+            found, how = _shortcut(problem)  # the interior-point solvers
+            if found is not None:
+                return found.z, "analytic", found.certificate, [*attempts, how]
         try:
             z, status, raw = _normalise(solver(problem))
         except SolverError as exc:
@@ -554,7 +563,7 @@ def run_cascade(
     tol: float = LOCK_TOL,
     polish: bool = True,
     keep_problems: bool = False,
-    shortcut: bool = True,
+    shortcut: bool | str = True,
 ) -> Solution:
     r"""Run Algorithm 1 over ``levels``, certifying every level's point.
 
@@ -587,7 +596,7 @@ def run_cascade(
         Store each level's :class:`LevelProblem` in its result.
     shortcut
         Try each level's unconstrained optimum, and the active set read off it, first (see
-        :func:`_shortcut`).
+        :func:`_shortcut`); ``"fallback"``: once the first solver's point has failed.
 
     Returns
     -------
