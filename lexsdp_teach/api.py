@@ -11,6 +11,7 @@ from collections.abc import Iterable
 from typing import Any
 
 import numpy as np
+import scipy.optimize
 from numpy.typing import ArrayLike
 
 from .backends import BackendResult, available_backends, default_backend, get_backend
@@ -159,6 +160,8 @@ def _cascade(
             (f"{backend} ({method})", _level_solver(backend, method, solver_options, single_cone))
         ]
     solvers += [(f"{b} ({m})", _lazy_solver(b, m)) for m, b in _fallbacks(method, backend)]
+    if polish:  # its point is only where the polish starts
+        solvers.append(("linearised (highs)", linearised_level))
     if shortcut is None:  # DAQP's point, where there is one, is tried before the exact try;
         # polish=False asks for the solver's own point
         daqp_point = backend == "daqp" and hierarchy.ok
@@ -190,6 +193,45 @@ def _cascade(
     ]
     sol.info["fallback_levels"] = retried
     return sol
+
+
+def linearised_level(problem: LevelProblem) -> tuple[np.ndarray | None, str, str]:
+    r"""The level's cost to first order, minimised over its hard rows: where the polish starts.
+
+        A target far beyond what the hard rows allow (a residual of 1e20 against a box of 1) makes
+        the level cost its linear part :math:`
+    abla f(0)^	op z` to every digit: the
+        interior-point solvers, whose residual variables are then of 1e20, call such a level
+        infeasible. The linear program :math:`\min
+    abla f(0)^	op z` over the hard rows and the
+        locks, solved by HiGHS's simplex (``scipy.optimize.linprog``), ends on a vertex whose
+        active set the cascade's polish (:func:`~lexsdp_teach.methods.cascade.polish_level`)
+        solves the level's KKT system on; the certificate decides, as for any solver. Returns
+        ``(z, status, raw status)``; status ``"skipped"`` where the cost has no linear part or
+    the program is unbounded (nothing to add to the attempts), ``"failed"`` where HiGHS fails.
+    """
+    rho = problem.slack_weight
+    grad = -2.0 * problem.A.T @ problem.b
+    if problem.C.shape[0]:
+        grad = grad + 2.0 * rho * problem.C.T @ np.maximum(-problem.d, 0.0)
+    size = float(np.max(np.abs(grad), initial=0.0))
+    if not size > 0.0:  # a cost with no linear part: nothing for this solver to add
+        return None, "skipped", "no linear term"
+    finite = np.isfinite(problem.d_hard)
+    res = scipy.optimize.linprog(
+        grad / size,
+        A_ub=problem.C_hard[finite] if finite.any() else None,
+        b_ub=problem.d_hard[finite] if finite.any() else None,
+        A_eq=problem.E_lock if problem.E_lock.shape[0] else None,
+        b_eq=problem.g_lock if problem.E_lock.shape[0] else None,
+        bounds=(None, None),
+        method="highs-ds",
+    )
+    if res.status == 3:  # unbounded: the hard rows leave the target within reach somewhere
+        return None, "skipped", "unbounded"
+    if res.status != 0 or res.x is None:
+        return None, "failed", f"linearised: {res.message}"
+    return np.asarray(res.x, dtype=float), "inaccurate", "linearised: a vertex of the hard rows"
 
 
 def _at_point(x: np.ndarray) -> LevelSolver:

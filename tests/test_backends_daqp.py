@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 from reference_problems import random_stack, uam_like_stack
 
-from lexsdp_teach import MethodError, SolverError, Task, solve
+from lexsdp_teach import MethodError, Task, solve
 from lexsdp_teach.backends import BACKENDS, available_backends, daqp_
 from lexsdp_teach.methods.cascade import run_cascade
 from lexsdp_teach.tasks import check_bounds, group_levels
@@ -208,8 +208,9 @@ def test_where_daqp_gives_no_answer_the_exact_try_comes_before_the_interior_poin
     assert sol.info["daqp_status"] == "LEVEL_FAILED"
     np.testing.assert_allclose(sol.x, [1.0, 0.5, -0.25], atol=1e-12)
     assert [lv.status for lv in sol.levels] == ["analytic"] * 3
-    with pytest.raises(SolverError, match="PrimalInfeasible"):  # what the exact try spares
-        solve(tasks, method="lexqp", bounds=(-1.0, 1.0), shortcut=False)
+    # without the exact try: Clarabel and cvxpy fail, the linearised level and its polish not
+    slow = solve(tasks, method="lexqp", bounds=(-1.0, 1.0), shortcut=False).level(1)
+    assert "PrimalInfeasible" in slow.attempts[0] and "linearised" in slow.attempts[-1]
     # a first point that fails (DAQP's, say), then the exact try, before any other solver
     levels = group_levels(tasks)
 

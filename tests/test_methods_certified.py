@@ -214,6 +214,37 @@ def test_a_solution_beyond_the_magnitude_limit_is_an_error(method, backend):
         assert sol.x[0] + sol.x[1] <= 1.0 + 1e-9 * 1e70
 
 
+def _far_target_stack(rng):
+    """Random levels, some with a target 1e3-1e40 times beyond a box of 1, inequality rows."""
+    n, levels = int(rng.integers(3, 8)), int(rng.integers(2, 5))
+    tasks = []
+    for p in range(1, levels + 1):
+        r = int(rng.integers(1, 3))
+        rhs = rng.normal(size=r) * (10.0 ** rng.uniform(3, 40) if rng.random() < 0.4 else 1.0)
+        tasks.append(Task.equality(f"e{p}", rng.normal(size=(r, n)), rhs, priority=p))
+        if rng.random() < 0.6:
+            rows, bound = rng.normal(size=(2, n)), rng.normal(size=2)
+            tasks.append(Task.inequality(f"i{p}", rows, bound, priority=p))
+    return tasks + [Task.equality("rest", np.eye(n), np.zeros(n), priority=levels + 1)]
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_targets_far_beyond_the_box_are_solved_alike(seed):
+    """A level whose residual no point in the box reduces is its linear part to every digit:
+    Clarabel and cvxpy call it infeasible (39 of 120 such stacks failed every configuration).
+    The linearised level (a vertex, then the polish) solves them; the methods agree."""
+    rng = np.random.default_rng(seed)
+    linearised = 0
+    for _ in range(10):
+        tasks = _far_target_stack(rng)
+        sols = [solve(tasks, method=m, backend=b, bounds=(-1.0, 1.0)) for m, b in CONFIGS]
+        for sol in sols[1:]:
+            assert_lexicographic(sol.costs, sols[0].costs)
+            assert_lexicographic(sols[0].costs, sol.costs)
+        linearised += any("linearised" in a for lv in sols[0].levels for a in lv.attempts)
+    assert linearised  # the fallback was needed, not only present
+
+
 def test_no_false_infeasibility_with_soft_levels_only():
     """Contradicting inequality tasks are soft: never InfeasibleError, at any priority."""
     tasks = [

@@ -117,8 +117,9 @@ accepted point is exact to round-off."""
 
 LevelSolver = Callable[[LevelProblem], tuple]
 """``solver(problem) -> (z, status, raw_status)``: one level's point in the reduced unknowns;
-``status`` is a :class:`~lexsdp_teach.backends.BackendResult` status, or ``"exact"`` for an
-active-set solver's point (tried as it is before polishing)."""
+``status`` is a :class:`~lexsdp_teach.backends.BackendResult` status, ``"exact"`` for an
+active-set solver's point (tried as it is before polishing), or ``"skipped"`` when the solver
+does not apply to the level (no attempt is recorded)."""
 
 
 def bound_rows(
@@ -470,6 +471,8 @@ def _solve_level(
             z, status, raw = _normalise(solver(problem))
         except SolverError as exc:
             attempts.append(f"{name}: {exc.message}")
+            continue
+        if status == "skipped":  # the solver does not apply to this level
             continue
         if z is None or status in ("infeasible", "failed") or not np.all(np.isfinite(z)):
             attempts.append(f"{name}: {raw}, no usable point")
