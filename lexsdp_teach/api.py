@@ -18,7 +18,7 @@ from .backends import BackendResult, available_backends, default_backend, get_ba
 from .certify import FEAS_RTOL, certify_level
 from .errors import InfeasibleError, MethodError, SolverError, StackError, TaskError
 from .hierarchy import active_set_of, solve_in_one_pass
-from .linalg import row_norms
+from .linalg import constrained_lstsq, row_norms
 from .lmi import build_level_sdp
 from .methods.cascade import (
     LOCK_TOL,
@@ -231,7 +231,27 @@ def linearised_level(problem: LevelProblem) -> tuple[np.ndarray | None, str, str
         return None, "skipped", "unbounded"
     if res.status != 0 or res.x is None:
         return None, "failed", f"linearised: {res.message}"
-    return np.asarray(res.x, dtype=float), "inaccurate", "linearised: a vertex of the hard rows"
+    # The vertex also sits on rows the linear part hardly presses on (their multipliers a
+    # millionth of the largest): hold only the others, and solve the level's rows on them
+    pressed = np.zeros(finite.size, dtype=bool)
+    if finite.any():
+        marginals = np.abs(res.ineqlin.marginals)
+        pressed[finite] = marginals > LINEARISED_PRESSED * float(np.max(marginals, initial=0.0))
+    z, _ = constrained_lstsq(
+        problem.A,
+        problem.b,
+        np.vstack([problem.C_hard[pressed], problem.E_lock]),
+        np.concatenate([problem.d_hard[pressed], problem.g_lock]),
+        np.asarray(res.x, dtype=float),
+    )
+    return z, "inaccurate", "linearised: the hard rows its linear part presses on"
+
+
+LINEARISED_PRESSED = 1e-6
+"""A hard row :func:`linearised_level` holds has a multiplier above this share of the largest.
+
+The linear part of a far target's cost presses the point onto a vertex; rows it presses on by
+less than a millionth are where the level's other rows, not the target, decide."""
 
 
 def _at_point(x: np.ndarray) -> LevelSolver:
@@ -282,19 +302,30 @@ def _wqp(levels, n, bounds, method, backend, *, weight_ratio=100.0, solver_optio
     t0 = time.perf_counter()
     qp, weights = build_wqp(levels, n, bounds, weight_ratio=weight_ratio)
     far = far_hard_rows(levels, qp)  # "no bound" as a huge number: out, checked at the answer
+    problem = _wqp_problem(levels, n, qp)
+    found = None
     for _ in range(3):
         solved = qp if not far.any() else dataclasses.replace(qp, C=qp.C[~far], d=qp.d[~far])
         res = module.solve_qp(solved, solver_options=solver_options)
         if not (res.ok and np.all(np.isfinite(res.y))):
-            _explain_wqp_failure(levels, n, bounds, res, backend, qp)
+            # a target far beyond the hard rows: the QP is its linear part (see linearised_level)
+            z, _, _ = linearised_level(problem)
+            found = None if z is None else polish_level(problem, z, guessed=True)
+            if found is None or not found.certificate.ok:
+                _explain_wqp_failure(levels, n, bounds, res, backend, qp)
+            break
         reached = far & (qp.C @ res.y[:n] - qp.d >= 0)
         if not reached.any():
             break
         far &= ~reached
-    x, cert = _certified_wqp_point(levels, n, qp, res)
+    if found is not None:
+        x, cert, status = found.z, found.certificate, "analytic"
+    else:
+        x, cert = _certified_wqp_point(problem, qp, res)
+        status = res.status
     results = level_results(levels, x, 1.0)
     for r in results:
-        r.status, r.certificate = res.status, cert
+        r.status, r.certificate = status, cert
     return Solution(
         x=x,
         levels=results,
@@ -305,16 +336,9 @@ def _wqp(levels, n, bounds, method, backend, *, weight_ratio=100.0, solver_optio
     )
 
 
-def _certified_wqp_point(levels, n, qp: QPData, res: BackendResult):
-    """The solver's point of the weighted QP, with its hard rows checked.
-
-    :func:`~lexsdp_teach.certify.certify_level` checks the point against every inequality task
-    and the box, which the weighted QP makes hard; a point that breaks one is polished on its
-    active set, and if that fails too the solve fails. Its optimality is reported in the
-    certificate but not enforced: how far the solver's tolerance lets a weighted QP fall short
-    of its own optimum (weights beyond what it resolves) is what the course shows of it.
-    """
-    problem = LevelProblem(
+def _wqp_problem(levels, n, qp: QPData) -> LevelProblem:
+    """The weighted QP as one level problem: its rows, every inequality task and the box hard."""
+    return LevelProblem(
         priority=levels[0].priority,
         task_names=tuple(t.name for lv in levels for t in lv.tasks),
         A=qp.L,
@@ -328,7 +352,18 @@ def _certified_wqp_point(levels, n, qp: QPData, res: BackendResult):
         x0=np.zeros(n),
         N=np.eye(n),
     )
-    x = res.y[:n]
+
+
+def _certified_wqp_point(problem: LevelProblem, qp: QPData, res: BackendResult):
+    """The solver's point of the weighted QP, with its hard rows checked.
+
+    :func:`~lexsdp_teach.certify.certify_level` checks the point against every inequality task
+    and the box, which the weighted QP makes hard; a point that breaks one is polished on its
+    active set, and if that fails too the solve fails. Its optimality is reported in the
+    certificate but not enforced: how far the solver's tolerance lets a weighted QP fall short
+    of its own optimum (weights beyond what it resolves) is what the course shows of it.
+    """
+    x = res.y[: problem.k]
     cert = certify_level(problem, x)
     if cert.feasibility > FEAS_RTOL:
         found = polish_level(problem, x)

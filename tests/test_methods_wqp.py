@@ -160,3 +160,17 @@ def test_contradictory_hard_rows_are_infeasible_whatever_huge_rows_stand_beside(
     ]
     with pytest.raises(InfeasibleError, match="pair rows"):
         solve(tasks, method="wqp", bounds=(-2.0, 2.0))
+
+
+@pytest.mark.parametrize("target", [1e9, 1e30, 1e70])
+def test_a_target_far_beyond_the_box(target):
+    """Clarabel calls the weighted QP infeasible (its residual variables are of the size of the
+    target); the linearised QP and its polish give the optimum, held only where the target
+    presses: x_1, which only the second task uses, is its own target, not the bound."""
+    tasks = [
+        Task.equality("far", [[1.0, 0.0]], [target], priority=1),
+        Task.equality("near", [[0.0, 1.0]], [0.5], priority=2),
+    ]
+    sol = solve(tasks, method="wqp", bounds=(-1.0, 1.0))
+    np.testing.assert_allclose(sol.x, [1.0, 0.5], atol=1e-12)
+    assert sol.levels[0].status == "analytic" and sol.levels[0].certificate.ok
