@@ -236,3 +236,41 @@ def test_a_kept_solver_does_not_change_the_outcome_on_badly_scaled_data():
     first = outcomes()
     for again in (outcomes(), outcomes()):
         assert [str(v) for v in again] == [str(v) for v in first]
+
+
+class PanicException(BaseException):
+    """What a panic in Clarabel's Rust code raises through pyo3: not an ``Exception``."""
+
+
+def test_a_panic_in_clarabel_is_a_failed_solve_and_the_cascade_goes_on(monkeypatch):
+    """Clarabel's chordal decomposition panicked ("index out of bounds") on some SDP levels of
+    a property search; the panic went through every ``except Exception`` to the user. Now: once
+    more without the decomposition, then a failed result, and the next solver is tried."""
+    tasks = uam_like_stack(np.random.default_rng(3), n=4)
+    sdp = build_level_sdp(_level_problems(3, n=4)[0])
+    real = clarabel_.clarabel.DefaultSolver
+    calls, always = [], []
+
+    def panicking(P, q, A, b, cones, settings):
+        calls.append(settings.chordal_decomposition_enable)
+        sdp_level = any(isinstance(c, clarabel_.clarabel.PSDTriangleConeT) for c in cones)
+        if sdp_level and (settings.chordal_decomposition_enable or always):
+            raise PanicException("index out of bounds")
+        return real(P, q, A, b, cones, settings)
+
+    monkeypatch.setattr(clarabel_.clarabel, "DefaultSolver", panicking)
+    assert clarabel_.solve_sdp(sdp).ok and calls == [True, False]  # the retry answers
+    always.append(True)  # from now on every SDP panics
+    failed = clarabel_.solve_sdp(sdp)
+    assert failed.status == "failed" and "panicked" in failed.raw_status
+    sol = solve(tasks, method="lexsdp", shortcut=False)  # the level's QP answers
+    ref = solve(tasks, method="lexqp", backend="daqp")
+    np.testing.assert_allclose(sol.x, ref.x, atol=1e-7)
+    assert any("panicked" in a for lv in sol.levels for a in lv.attempts)
+
+    def interrupted(*args):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(clarabel_.clarabel, "DefaultSolver", interrupted)
+    with pytest.raises(KeyboardInterrupt):  # any other BaseException goes through
+        clarabel_.solve_sdp(sdp)

@@ -77,6 +77,15 @@ class HierarchyResult:
     info: dict[str, Any] = field(default_factory=dict)
 
 
+def solver_panicked(exc: BaseException) -> bool:
+    """True for a panic inside a solver's Rust code: pyo3's PanicException, a BaseException.
+
+    Clarabel's chordal decomposition panicked ("index out of bounds") on a few SDP levels of a
+    property search; such a panic passes every ``except Exception`` up to the user.
+    """
+    return type(exc).__name__ == "PanicException"
+
+
 class StructureCache:
     """Solver objects kept per problem structure; the least recently used is dropped first.
 

@@ -44,7 +44,7 @@ import scipy.sparse as sp
 
 from ..errors import MethodError
 from ..problems import QPData, SDPData
-from . import BackendResult, StructureCache
+from . import BackendResult, StructureCache, solver_panicked
 
 __all__ = ["solve_qp", "solve_sdp", "settings", "check_options", "clear_cache", "cache_info"]
 
@@ -134,7 +134,20 @@ def _result(sol, n_keep: int | None = None) -> BackendResult:
 
 
 def _run(P, q, A, b, cones, opts) -> BackendResult:
-    return _result(clarabel.DefaultSolver(P, q, A, b, cones, opts).solve())
+    try:
+        return _result(clarabel.DefaultSolver(P, q, A, b, cones, opts).solve())
+    except BaseException as exc:
+        if not solver_panicked(exc):
+            raise
+        if opts.chordal_decomposition_enable:  # where the panics seen came from: once without
+            opts.chordal_decomposition_enable = False
+            return _run(P, q, A, b, cones, opts)
+        return _panic_result(exc)
+
+
+def _panic_result(exc: BaseException) -> BackendResult:
+    """A failed result for a Clarabel panic, so that the cascade tries its other solvers."""
+    return BackendResult(y=None, status="failed", raw_status=f"Clarabel panicked ({exc})")
 
 
 class _Pattern:
@@ -223,8 +236,14 @@ def solve_qp(qp: QPData, *, solver_options: dict | None = None) -> BackendResult
     entry = _cache.get(key) if keep else None
     if entry is not None:
         solver, A_pat = entry
-        solver.update(q=q, A=A_pat.data(A), b=b)
-        return _result(solver.solve(), ny)
+        try:
+            solver.update(q=q, A=A_pat.data(A), b=b)
+            return _result(solver.solve(), ny)
+        except BaseException as exc:
+            if not solver_panicked(exc):
+                raise
+            _cache.drop(key)
+            return _panic_result(exc)
     A_pat = _Pattern(A_mask)
     diag = np.arange(ny, ny + p)
     P = sp.csc_matrix((np.full(p, 2.0), (diag, diag)), shape=(ny + p, ny + p))
@@ -233,10 +252,15 @@ def solve_qp(qp: QPData, *, solver_options: dict | None = None) -> BackendResult
         cones.append(clarabel.ZeroConeT(p + t))
     if m:
         cones.append(clarabel.NonnegativeConeT(m))
-    solver = clarabel.DefaultSolver(
-        P, q, A_pat.matrix(A), b, cones, settings(QP_SETTINGS, solver_options)
-    )
-    res = _result(solver.solve(), ny)
+    try:
+        solver = clarabel.DefaultSolver(
+            P, q, A_pat.matrix(A), b, cones, settings(QP_SETTINGS, solver_options)
+        )
+        res = _result(solver.solve(), ny)
+    except BaseException as exc:
+        if not solver_panicked(exc):
+            raise
+        return _panic_result(exc)
     if keep and res.ok and solver.is_data_update_allowed():
         _cache.put(key, (solver, A_pat))
     return res

@@ -24,7 +24,7 @@ import scipy.sparse as sp
 
 from ..errors import MethodError
 from ..problems import QPData, SDPData
-from . import BackendResult, StructureCache
+from . import BackendResult, StructureCache, solver_panicked
 
 __all__ = [
     "solve_qp",
@@ -217,6 +217,10 @@ def _solve(
             )
     except cp.error.SolverError as exc:
         return BackendResult(y=None, status="failed", raw_status=f"SolverError: {exc}")
+    except BaseException as exc:
+        if not solver_panicked(exc):
+            raise
+        return BackendResult(y=None, status="failed", raw_status=f"Clarabel panicked ({exc})")
     status = _STATUS.get(problem.status, "failed")
     y = None if var.value is None else np.asarray(var.value, dtype=float)
     return BackendResult(y=y, status=status, raw_status=str(problem.status))
