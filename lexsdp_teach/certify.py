@@ -452,10 +452,17 @@ def certify_level(problem: LevelProblem, z: np.ndarray, guessed: bool = False) -
     nd = norm(problem.d[in_cost]) if in_cost.any() else 0.0
     gscale = 2.0 * nA * (nA * zn + sc.nb) + 2.0 * rho * nC * (nC * zn + nd)
     n_act = int(active.sum())
-    decrement, _ = _face_decrement(problem, z, Az, Cz, in_cost, Ch[active], El)
+    decrement, step = _face_decrement(problem, z, Az, Cz, in_cost, Ch[active], El)
     floor_rtol = GUESS_FLOOR_RTOL if guessed else COST_FLOOR_RTOL
     cost = float((Az - problem.b) @ (Az - problem.b)) + rho * float(w @ w)
     floor = (floor_rtol * (sc.nb + nA * zn + math.sqrt(rho) * (nd + nC * zn))) ** 2
+    if decrement > COST_RTOL * cost + floor and step is not None:
+        # only the part of the step before the first inactive hard row or satisfied own row
+        # counts: there the model is still above the cost, and it falls by Δ t (2 - t) at t.
+        # A row of round-off (6e-17 from cos(pi/2)) with a residual would else "lower" the cost
+        # by a step of 1e15 through the box, and refuse every point of the level.
+        t = _step_limit(step, ((Ch, dh - Ch @ z, ~active), (problem.C, problem.d - Cz, ~in_cost)))
+        decrement *= t * (2.0 - t)
     if decrement > COST_RTOL * cost + floor:
         return Certificate(
             False,

@@ -44,3 +44,31 @@ def test_a_point_held_on_a_soft_boundary_is_refused():
     for guessed in (False, True):
         cert = certify_level(problem, z, guessed=guessed)
         assert not cert.ok and cert.reason
+
+
+def test_a_row_of_round_off_does_not_refuse_the_level():
+    """At a singular configuration a Jacobian row is cos(pi/2) = 6e-17 times its entries: the
+    rows of the arm's CoG offset at the UAM's arm joint 2 on 90 degrees, with a residual of
+    0.104 no joint moves. The best step of the cost's model along it is 1e15 long, through the
+    box; only its part inside the box counts (the decrement at t is D t (2 - t)), so the level
+    is certified, and every configuration agrees. Before: SolverError at level 4, whatever
+    the backend."""
+    from lexsdp_teach.robot_tasks import build_all
+    from lexsdp_teach.scenarios import uam_mission
+    from lexsdp_teach.state import State
+
+    scenario = uam_mission()
+    q = np.zeros(scenario.robot.n)
+    q[5] = np.pi / 2
+    state = State(scenario.robot, q, np.zeros(scenario.robot.n))
+    tasks = build_all(scenario.tasks, state, 0.0, list(range(1, 8)), dt=scenario.dt)
+    cog = next(t for t in tasks if t.name == "arm_cog")
+    assert 0 < np.abs(cog.J[1]).max() < 1e-15  # the row of round-off
+    sols = [
+        solve(tasks, bounds=scenario.bounds, **options)
+        for options in ({}, {"backend": "daqp"}, {"method": "lexsdp"})
+    ]
+    for sol in sols:
+        assert all(lv.certificate is None or lv.certificate.ok for lv in sol.levels)
+        np.testing.assert_allclose(sol.costs, sols[0].costs, rtol=1e-7, atol=1e-9)
+    assert sols[0].level(4).cost == pytest.approx(cog.rhs[1] ** 2, rel=1e-9)
