@@ -15,9 +15,9 @@ continuously differentiable, with gradient
 on the hard rows :math:`\mathcal A` active at :math:`z`, together with feasibility, are
 sufficient: they *prove* :math:`z` optimal, whatever produced it. :func:`certify_level` checks
 exactly that, with tolerances relative to the data: the *face decrement* — how much the best
-step keeping the active rows active would lower the cost, at most :data:`COST_RTOL` of it (a
-test in units of the cost, which nearly parallel rows cannot fool: there a small gradient may
-hide a large suboptimality) — feasibility of every hard row and lock
+step keeping the active rows active would lower the cost, as far as that step stays feasible,
+at most :data:`COST_RTOL` of it (a test in units of the cost, which nearly parallel rows cannot
+fool: there a small gradient may hide a large suboptimality) — feasibility of every hard row and lock
 (:data:`FEAS_RTOL` of :math:`\|c\|(1 + \|z\| + \|x_0\|) + |d|`), and the stationarity residual
 (:data:`STAT_RTOL` of the size of the gradient's terms). The multipliers come from a
 non-negative least-squares fit on the rows scaled to unit norm (a QR/SVD-based solve, never
