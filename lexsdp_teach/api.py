@@ -198,17 +198,19 @@ def _cascade(
 def linearised_level(problem: LevelProblem) -> tuple[np.ndarray | None, str, str]:
     r"""The level's cost to first order, minimised over its hard rows: where the polish starts.
 
-        A target far beyond what the hard rows allow (a residual of 1e20 against a box of 1) makes
-        the level cost its linear part :math:`
-    abla f(0)^	op z` to every digit: the
-        interior-point solvers, whose residual variables are then of 1e20, call such a level
-        infeasible. The linear program :math:`\min
-    abla f(0)^	op z` over the hard rows and the
-        locks, solved by HiGHS's simplex (``scipy.optimize.linprog``), ends on a vertex whose
-        active set the cascade's polish (:func:`~lexsdp_teach.methods.cascade.polish_level`)
-        solves the level's KKT system on; the certificate decides, as for any solver. Returns
-        ``(z, status, raw status)``; status ``"skipped"`` where the cost has no linear part or
-    the program is unbounded (nothing to add to the attempts), ``"failed"`` where HiGHS fails.
+    A target far beyond what the hard rows allow (a residual of 1e20 against a box of 1) makes
+    the level cost its linear part :math:`\nabla f(0)^\top z` to every digit: the
+    interior-point solvers, whose residual variables are then of 1e20, call such a level
+    infeasible. The linear program :math:`\min \nabla f(0)^\top z` over the hard rows and the
+    locks, solved by HiGHS's simplex (``scipy.optimize.linprog``), ends on a vertex; the level's
+    rows are then solved on the hard rows that its linear part presses on
+    (:data:`LINEARISED_PRESSED`), the cascade's polish
+    (:func:`~lexsdp_teach.methods.cascade.polish_level`) solves the KKT system on the active
+    set read off that point, and the certificate decides, as for any solver.
+
+    Returns ``(z, status, raw status)``: status ``"skipped"`` where the cost has no linear part
+    or the program is unbounded (nothing to add to the attempts), ``"failed"`` where HiGHS
+    fails.
     """
     rho = problem.slack_weight
     grad = -2.0 * problem.A.T @ problem.b

@@ -17,11 +17,11 @@ sufficient: they *prove* :math:`z` optimal, whatever produced it. :func:`certify
 exactly that, with tolerances relative to the data: the *face decrement* — how much the best
 step keeping the active rows active would lower the cost, as far as that step stays feasible,
 at most :data:`COST_RTOL` of it (a test in units of the cost, which nearly parallel rows cannot
-fool: there a small gradient may hide a large suboptimality) — feasibility of every hard row and lock
-(:data:`FEAS_RTOL` of :math:`\|c\|(1 + \|z\| + \|x_0\|) + |d|`), and the stationarity residual
-(:data:`STAT_RTOL` of the size of the gradient's terms). The multipliers come from a
-non-negative least-squares fit on the rows scaled to unit norm (a QR/SVD-based solve, never
-normal equations).
+fool: there a small gradient may hide a large suboptimality) — feasibility of every hard row
+and lock (:data:`FEAS_RTOL` of :math:`\|c\|(1 + \|z\| + \|x_0\|) + |d|`), and the
+stationarity residual (:data:`STAT_RTOL` of the size of the gradient's terms). The multipliers
+come from a non-negative least-squares fit on the rows scaled to unit norm (a QR/SVD-based
+solve, never normal equations).
 
 A hard row whose multiplier is clearly positive is active at *every* optimum of the level
 (the multiplier set of a convex QP is shared by all its optimal points), so the cascade may lock
