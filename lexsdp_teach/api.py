@@ -33,7 +33,7 @@ from .methods.ls import solve_ls
 from .methods.wqp import build_wqp, far_hard_rows
 from .problems import LevelProblem, QPData, SDPData
 from .solution import Solution, level_results
-from .tasks import MAX_MAGNITUDE, Level, Task, check_bounds, group_levels
+from .tasks import MAX_MAGNITUDE, Level, Task, check_bounds, group_levels, solver_rows
 
 __all__ = ["METHODS", "Stack", "choose_eliminate", "solve", "solve_qp", "solve_sdp"]
 
@@ -765,10 +765,11 @@ class _Plan:
     def levels(self, tasks: list[Task]) -> list[Level]:
         out = []
         n = self.n
+        J = solver_rows(tasks)
         for priority, members, eq, ineq, eq_owner, in_owner in self.levels_of:
-            E = np.concatenate([tasks[i].J for i in eq]) if eq else np.zeros((0, n))
+            E = np.concatenate([J[i] for i in eq]) if eq else np.zeros((0, n))
             g = np.concatenate([tasks[i].rhs for i in eq]) if eq else np.zeros(0)
-            C = np.concatenate([tasks[i].J for i in ineq]) if ineq else np.zeros((0, n))
+            C = np.concatenate([J[i] for i in ineq]) if ineq else np.zeros((0, n))
             d = np.concatenate([tasks[i].rhs for i in ineq]) if ineq else np.zeros(0)
             out.append(
                 Level(priority, tuple(tasks[i] for i in members), E, g, C, d, eq_owner, in_owner)

@@ -27,7 +27,17 @@ from numpy.typing import ArrayLike
 
 from .errors import StackError, TaskError
 
-__all__ = ["Kind", "Level", "Task", "group_levels", "check_bounds", "n_columns", "MAX_MAGNITUDE"]
+__all__ = [
+    "Kind",
+    "Level",
+    "Task",
+    "group_levels",
+    "check_bounds",
+    "n_columns",
+    "solver_rows",
+    "MAX_MAGNITUDE",
+    "ROW_ROUNDOFF",
+]
 
 MAX_MAGNITUDE = 1e75
 r"""The largest magnitude of a finite entry of :math:`J`, of :math:`b`, of a box bound that
@@ -41,6 +51,44 @@ tolerance can come out infinite and a certificate would accept any point (a task
 :math:`10^{200}` was "solved" breaking the level above by as much), so larger entries are
 refused where a task is made, and a solution beyond it is an error. A box bound beyond it is
 "no bound": no admissible point reaches it."""
+
+
+ROW_ROUNDOFF = 1e-14
+r"""A row of a task whose norm is at most this share of the task's largest row is read as zero.
+
+A Jacobian row at a singular configuration is :math:`\cos(\pi/2) = 6\cdot 10^{-17}` times the
+task's other entries: round-off of a zero row, which no acceleration moves. Taken as a row it
+asks for accelerations of :math:`10^{15}` (the methods then disagree on whether to chase them),
+so the levels hold it as zero and its residual as a constant (:func:`solver_rows`). Rows of a
+task that differ by units (1e6 and 1e-6 in one task, 1e-12 apart) stay rows."""
+
+
+def solver_rows(tasks: Sequence[Task]) -> list[np.ndarray]:
+    """Each task's J as the levels take it: rows of round-off (:data:`ROW_ROUNDOFF`) zeroed.
+
+    One vectorised pass over the whole stack; the tasks' own arrays where nothing is zeroed.
+    """
+    Js = [t.J for t in tasks]
+    if not Js:
+        return Js
+    counts = [J.shape[0] for J in Js]
+    stacked = np.concatenate(Js)
+    norms = np.sqrt(np.einsum("ij,ij->i", stacked, stacked))
+    starts = np.cumsum([0] + counts[:-1])
+    largest = np.repeat(np.maximum.reduceat(norms, starts), counts)
+    roundoff = (norms > 0) & (norms <= ROW_ROUNDOFF * largest)
+    if not roundoff.any():
+        return Js
+    out, start = [], 0
+    for J, count in zip(Js, counts, strict=True):
+        rows = roundoff[start : start + count]
+        if rows.any():
+            J = J.copy()
+            J[rows] = 0.0
+            J.setflags(write=False)
+        out.append(J)
+        start += count
+    return out
 
 
 class Kind(str, Enum):
@@ -362,6 +410,7 @@ def group_levels(tasks: Iterable[Task]) -> list[Level]:
     """Validate the stack and group it into levels, highest priority (smallest number) first."""
     tasks = list(tasks)
     n = n_columns(tasks)
+    rows_of = {id(t): J for t, J in zip(tasks, solver_rows(tasks), strict=True)}
     levels = []
     for p in sorted({t.priority for t in tasks}):
         members = tuple(t for t in tasks if t.priority == p)
@@ -372,7 +421,7 @@ def group_levels(tasks: Iterable[Task]) -> list[Level]:
             if not items:
                 return np.zeros((0, n)), np.zeros(0), np.zeros(0, dtype=int)
             return (
-                np.vstack([t.J for _, t in items]),
+                np.vstack([rows_of[id(t)] for _, t in items]),
                 np.concatenate([t.rhs for _, t in items]),
                 np.concatenate([np.full(t.rows, i) for i, t in items]),
             )

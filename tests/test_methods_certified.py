@@ -245,6 +245,26 @@ def test_targets_far_beyond_the_box_are_solved_alike(seed):
     assert linearised  # the fallback was needed, not only present
 
 
+def test_rows_of_round_off_in_a_task_do_not_split_the_methods():
+    """One row of a task scaled to round-off (1e-18 to 1e-15 of the others, as at a singular
+    configuration): taken as a row it asks for accelerations of 1e15, and lexqp, lexsdp and
+    DAQP disagreed on whether to chase them (73 of 300 solves of such stacks). The levels read
+    it as zero (tasks.ROW_ROUNDOFF), and the methods agree."""
+    rng = np.random.default_rng(7)
+    for _ in range(12):
+        n, tasks = int(rng.integers(3, 7)), []
+        for p in range(1, 4):
+            J, rhs = rng.normal(size=(2, n)), rng.normal(size=2)
+            J[int(rng.integers(2))] *= 10.0 ** rng.uniform(-18, -15)
+            make = Task.inequality if rng.random() < 0.4 else Task.equality
+            tasks.append(make(f"t{p}", J, rhs, priority=p))
+        tasks.append(Task.equality("rest", np.eye(n), np.zeros(n), priority=4))
+        sols = [solve(tasks, method=m, backend=b, bounds=(-1.0, 1.0)) for m, b in CONFIGS]
+        for sol in sols[1:]:
+            assert_lexicographic(sol.costs, sols[0].costs)
+            assert_lexicographic(sols[0].costs, sol.costs)
+
+
 def test_no_false_infeasibility_with_soft_levels_only():
     """Contradicting inequality tasks are soft: never InfeasibleError, at any priority."""
     tasks = [

@@ -162,3 +162,22 @@ def test_box_bounds_beyond_the_magnitude_limit_are_no_bounds():
 def test_bounds_of_the_wrong_type(bounds):
     with pytest.raises(StackError):
         check_bounds(bounds, 2)
+
+
+def test_rows_of_round_off_are_zero_for_the_levels():
+    """A Jacobian row at a singular configuration is cos(pi/2) = 6e-17 times the task's other
+    entries: the levels read it as zero (the task keeps its own J); a row in other units (1e-6
+    next to 1e6: 1e-12 apart) stays a row, and so does a task whose only row is small."""
+    from lexsdp_teach.tasks import ROW_ROUNDOFF, solver_rows
+
+    row = np.array([0.3, -0.2, 0.5])
+    singular = Task.equality("cog", [row, 6e-17 * row], [0.0, 0.1])
+    units = Task.equality("mixed", [1e6 * row, 1e-6 * row[::-1]], [1.0, 1.0], priority=2)
+    alone = Task.inequality("small", [1e-17 * row], [1.0], priority=3)
+    J = solver_rows([singular, units, alone])
+    assert J[0][1].tolist() == [0.0, 0.0, 0.0] and J[0][0].tolist() == row.tolist()
+    assert J[1] is units.J and J[2] is alone.J
+    assert singular.J[1].any()  # the task itself is unchanged
+    (level, *_) = group_levels([singular, units, alone])
+    assert not level.E[1].any()
+    assert 1e-12 > ROW_ROUNDOFF
