@@ -33,7 +33,15 @@ from .methods.ls import solve_ls
 from .methods.wqp import build_wqp, far_hard_rows
 from .problems import LevelProblem, QPData, SDPData
 from .solution import Solution, level_results
-from .tasks import MAX_MAGNITUDE, Level, Task, check_bounds, group_levels, solver_rows
+from .tasks import (
+    MAX_MAGNITUDE,
+    Level,
+    Task,
+    check_bounds,
+    group_levels,
+    row_layout,
+    solver_rows,
+)
 
 __all__ = ["METHODS", "Stack", "choose_eliminate", "solve", "solve_qp", "solve_sdp"]
 
@@ -761,11 +769,12 @@ class _Plan:
             ineq = [i for i in members if not tasks[i].is_equality]
             self.levels_of.append((lv.priority, members, eq, ineq, lv.eq_owner, lv.in_owner))
         self.n = tasks[0].n
+        self.layout = row_layout(tasks)
 
     def levels(self, tasks: list[Task]) -> list[Level]:
         out = []
         n = self.n
-        J = solver_rows(tasks)
+        J = solver_rows(tasks, self.layout)
         for priority, members, eq, ineq, eq_owner, in_owner in self.levels_of:
             E = np.concatenate([J[i] for i in eq]) if eq else np.zeros((0, n))
             g = np.concatenate([tasks[i].rhs for i in eq]) if eq else np.zeros(0)

@@ -35,6 +35,7 @@ __all__ = [
     "check_bounds",
     "n_columns",
     "solver_rows",
+    "row_layout",
     "MAX_MAGNITUDE",
     "ROW_ROUNDOFF",
 ]
@@ -63,31 +64,43 @@ so the levels hold it as zero and its residual as a constant (:func:`solver_rows
 task that differ by units (1e6 and 1e-6 in one task, 1e-12 apart) stay rows."""
 
 
-def solver_rows(tasks: Sequence[Task]) -> list[np.ndarray]:
+def row_layout(tasks: Sequence[Task]) -> tuple[np.ndarray, np.ndarray]:
+    """Where each task's rows start among the stacked rows, and the task of every row."""
+    counts = np.array([t.J.shape[0] for t in tasks])
+    starts = np.zeros(counts.size, dtype=int)
+    np.cumsum(counts[:-1], out=starts[1:])
+    return starts, np.repeat(np.arange(counts.size), counts)
+
+
+def solver_rows(
+    tasks: Sequence[Task], layout: tuple[np.ndarray, np.ndarray] | None = None
+) -> list[np.ndarray]:
     """Each task's J as the levels take it: rows of round-off (:data:`ROW_ROUNDOFF`) zeroed.
 
-    One vectorised pass over the whole stack; the tasks' own arrays where nothing is zeroed.
+    One vectorised pass over the whole stack (``layout``: :func:`row_layout` of a structure
+    already seen); the tasks' own arrays where nothing is zeroed.
     """
     Js = [t.J for t in tasks]
     if not Js:
         return Js
-    counts = [J.shape[0] for J in Js]
+    starts, owner = row_layout(tasks) if layout is None else layout
     stacked = np.concatenate(Js)
-    norms = np.sqrt(np.einsum("ij,ij->i", stacked, stacked))
-    starts = np.cumsum([0] + counts[:-1])
-    largest = np.repeat(np.maximum.reduceat(norms, starts), counts)
-    roundoff = (norms > 0) & (norms <= ROW_ROUNDOFF * largest)
+    squares = np.einsum("ij,ij->i", stacked, stacked)
+    largest = np.maximum.reduceat(squares, starts)[owner]
+    suspect = squares <= ROW_ROUNDOFF**2 * largest  # zero rows too: told apart below
+    if not suspect.any():
+        return Js
+    roundoff = suspect & (squares > 0)
     if not roundoff.any():
         return Js
-    out, start = [], 0
-    for J, count in zip(Js, counts, strict=True):
-        rows = roundoff[start : start + count]
+    out = []
+    for i, J in enumerate(Js):
+        rows = roundoff[starts[i] : starts[i] + J.shape[0]]
         if rows.any():
             J = J.copy()
             J[rows] = 0.0
             J.setflags(write=False)
         out.append(J)
-        start += count
     return out
 
 
