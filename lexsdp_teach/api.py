@@ -480,7 +480,9 @@ def solve(
     point is checked against its hard rows (mended on its active set, or refused); its
     certificate reports its optimality without enforcing it.
     :class:`~lexsdp_teach.InfeasibleError` means the hard constraints themselves are empty
-    (the box, or the weighted QP's hard inequalities).
+    (the box, or the weighted QP's hard inequalities). A solution with an entry beyond
+    :data:`~lexsdp_teach.tasks.MAX_MAGNITUDE` raises :class:`~lexsdp_teach.StackError` naming
+    the task that asks for it: no level's cost can be checked there in double precision.
 
     Parameters
     ----------
