@@ -1,6 +1,7 @@
 r"""Robot tasks and the kinematic State: derivatives, caches, geometry, the physics they change.
 
-The finite-difference checks run over every task class (on the model of mink's
+The finite-difference checks run over every task class through the package's
+:func:`~lexsdp_teach.robot_tasks.check_derivatives` (on the model of mink's
 ``check_jacobian_finite_diff``): the value against the Jacobian, and the Jacobian against
 :math:`\dot J` along random motions.
 """
@@ -25,6 +26,7 @@ from lexsdp_teach.robot_tasks import (
     RobotTask,
     acceleration_bounds,
     build_all,
+    check_derivatives,
     gains,
     platform_target_from_ee,
     segment_distance,
@@ -99,29 +101,6 @@ CASES = {
 }
 
 
-def check_jacobian_finite_diff(task, state, h=1e-6, atol=1e-5):
-    """J against central differences of sigma(q), and J-dot against those of J along qd."""
-    robot, q, qd = state.robot, state.q, state.qd
-    J = task.jacobian(state)
-    if not (
-        isinstance(task, PoseTracking) and task.orientation == "so3" and task.rotation is not None
-    ):
-        # (the SO(3) value log R has the Jacobian J_omega only at R = I: skipped)
-        numeric = np.array(
-            [
-                (task.value(State(robot, q + h * e, qd)) - task.value(State(robot, q - h * e, qd)))
-                / (2 * h)
-                for e in np.eye(robot.n)
-            ]
-        ).T
-        np.testing.assert_allclose(J, numeric, atol=atol, rtol=1e-5, err_msg=task.name)
-    plus = task.jacobian(State(robot, q + h * qd, qd))
-    minus = task.jacobian(State(robot, q - h * qd, qd))
-    np.testing.assert_allclose(
-        task.jacobian_dot(state), (plus - minus) / (2 * h), atol=atol, rtol=1e-5, err_msg=task.name
-    )
-
-
 @pytest.mark.parametrize("case", sorted(CASES))
 def test_every_task_jacobian_and_jacobian_dot_match_finite_differences(case):
     make_state, make_task = CASES[case]
@@ -140,7 +119,9 @@ def test_every_task_jacobian_and_jacobian_dot_match_finite_differences(case):
             if any(min(abs(r), abs(r - 1.0)) < 1e-3 for r in raw):
                 continue
             interior += sum(0.0 < r < 1.0 for r in raw)
-        check_jacobian_finite_diff(task, state)
+        errors = check_derivatives(task, state)
+        # every check ran: the value rows (all of them, or the position rows with SO(3))
+        assert not np.isnan(errors["jacobian"]) and not np.isnan(errors["jacobian_dot"])
         checked += 1
     if case.startswith("link"):
         assert interior > 0  # the s_dot terms of J-dot were exercised
@@ -155,6 +136,90 @@ def test_every_task_drift_is_its_jacobian_dot_times_qd(case):
         np.testing.assert_allclose(
             task.drift(state), task.jacobian_dot(state) @ state.qd, rtol=1e-12, atol=1e-12
         )
+
+
+class _Pushed(RobotTask):
+    """A task that sets its rows itself (no value, no J-dot), as a student's might."""
+
+    def jacobian(self, state):
+        return np.eye(state.robot.n)[[4]]
+
+    def right_hand_side(self, state, t, J):
+        return np.array([4.0])
+
+
+class _WrongColumn(PointObstacleAvoidance):
+    def jacobian(self, state):
+        J = super().jacobian(state).copy()
+        J[0, 6] += 0.01
+        return J
+
+
+class _WrongJacobianDot(PointObstacleAvoidance):
+    def jacobian_dot(self, state):
+        return 2.0 * super().jacobian_dot(state)
+
+    def drift(self, state):
+        return self.jacobian_dot(state) @ state.qd
+
+
+class _WrongDrift(PointObstacleAvoidance):
+    def drift(self, state):
+        return 1.1 * super().drift(state)
+
+
+def _sphere(cls):
+    return cls([0.5, 0.2, 0.7], 0.3, poles=(2, 2), frame="link4", name="mine")
+
+
+@pytest.mark.parametrize(
+    "cls, check, where",
+    [
+        (_WrongColumn, "J against the value", " at row 0, joint 6, but"),
+        (_WrongJacobianDot, "J-dot against J along qd", " at row 0, joint "),
+        (_WrongDrift, "the drift", " at row 0, but J-dot qd gives "),
+    ],
+)
+def test_check_derivatives_names_the_task_the_check_and_the_entry(cls, check, where):
+    state = kinton_state(np.random.default_rng(3))
+    assert check_derivatives(_sphere(PointObstacleAvoidance), state)["drift"] < 1e-12
+    with pytest.raises(TaskError) as caught:
+        check_derivatives(_sphere(cls), state)
+    message = str(caught.value)
+    assert caught.value.task == "mine" and check in message and where in message
+
+
+def test_check_derivatives_skips_what_a_task_does_not_claim():
+    state = kinton_state(np.random.default_rng(4))
+    # rows set by the task itself: no value to differentiate, no analytic J-dot
+    assert all(np.isnan(e) for e in check_derivatives(_Pushed("push"), state).values())
+    # velocity limits and accelerations are first-order rows: J-dot (zero) only
+    for task in (JointVelocityLimits.of(KINTON, pole=5.0), AccelerationMinimization(damping=2)):
+        errors = check_derivatives(task, state)
+        assert np.isnan(errors["jacobian"]) and errors["jacobian_dot"] == errors["drift"] == 0
+    # SO(3): the orientation rows are J_omega, not the derivative of the recorded log R
+    so3 = PoseTracking(position=[1, 0, 1], rotation=TARGET_R, orientation="so3", poles=(2, 2))
+    assert so3.value_rows(6).tolist() == [0, 1, 2]
+    assert PoseTracking(rotation=TARGET_R, orientation="so3", poles=(2, 2)).value_rows(3).size == 0
+    assert PoseTracking(rotation=TARGET_R, poles=(2, 2)).value_rows(3).tolist() == [0, 1, 2]
+
+
+def test_check_derivatives_refuses_a_value_of_the_wrong_size():
+    class _Short(PointObstacleAvoidance):
+        def value(self, state):
+            return np.zeros(2)
+
+    with pytest.raises(TaskError, match="value\\(\\) has 2 entries but J has 1 rows"):
+        check_derivatives(_sphere(_Short), kinton_state(np.random.default_rng(5)))
+
+
+def test_check_derivatives_does_not_count_an_angle_crossing_pi():
+    # the planar orientation at pi: its value jumps by 2 pi between q - h and q + h
+    arm = ARM
+    q = np.array([np.pi - 1e-7, 0.0, 0.0, 0.0])
+    task = PlanarOrientationTracking(1.5, poles=(5, 5))
+    errors = check_derivatives(task, State(arm, q, np.array([0.3, -0.2, 0.1, 0.4])))
+    assert errors["jacobian"] < 1e-6
 
 
 def test_the_covered_classes_are_every_task_class():

@@ -3,8 +3,9 @@ r"""Robot tasks: objects that turn a :class:`~lexsdp_teach.state.State` into a :
 Every task of the course lives in the acceleration domain (thesis 2.5.2): the unknown is
 :math:`\ddot q` and a task is :math:`J\ddot q = b` or :math:`J\ddot q \le b`.
 :class:`RobotTask` (:mod:`.base`) writes the right-hand side once (law (61), the Gronwall rule,
-finite-difference :math:`\dot J`, column masks, the record) and :func:`build_all` builds a
-step's tasks on one State at once; each family is one module:
+finite-difference :math:`\dot J`, column masks, the record), :func:`build_all` builds a
+step's tasks on one State at once and :func:`check_derivatives` checks a task's Jacobian,
+:math:`\dot J` and drift against finite differences; each family is one module:
 
 * :mod:`.obstacle`: one guarded point (87)-(89), or every link segment;
 * :mod:`.limits`: joint positions (90)-(93), velocities (94), the acceleration box;
@@ -13,7 +14,7 @@ step's tasks on one State at once; each family is one module:
 * :mod:`.posture`: acceleration minimisation (105)-(106) and its damped form.
 """
 
-from .base import RobotTask, build_all, gains, wrap_angle
+from .base import RobotTask, build_all, check_derivatives, gains, wrap_angle
 from .cog import CogAlignment
 from .limits import JointPositionLimits, JointVelocityLimits, acceleration_bounds
 from .obstacle import (
@@ -44,6 +45,7 @@ __all__ = [
     "RobotTask",
     "acceleration_bounds",
     "build_all",
+    "check_derivatives",
     "gains",
     "link_segments",
     "planar_angle",

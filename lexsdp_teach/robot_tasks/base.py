@@ -66,7 +66,15 @@ from ..errors import TaskError
 from ..state import State
 from ..tasks import MAX_MAGNITUDE, Kind, Task
 
-__all__ = ["RobotTask", "build_all", "gains", "check_vector_of", "wrap_angle", "JDOT_MODES"]
+__all__ = [
+    "RobotTask",
+    "build_all",
+    "check_derivatives",
+    "gains",
+    "check_vector_of",
+    "wrap_angle",
+    "JDOT_MODES",
+]
 
 JDOT_MODES = ("analytic", "fd")
 
@@ -203,6 +211,110 @@ def build_all(
     return _tasks_of(tasks, rows, priorities, state.robot.n)
 
 
+def check_derivatives(
+    task: RobotTask,
+    state: State,
+    *,
+    step: float = 1e-6,
+    rtol: float = 1e-5,
+    atol: float = 1e-5,
+) -> dict[str, float]:
+    r"""Check a robot task's Jacobian, :math:`\dot J` and drift against finite differences.
+
+    The three identities the rows of every task rest on, at ``state`` :math:`(q, \dot q)`, each
+    against central differences with step :math:`h`:
+
+    * :math:`J = \partial\sigma/\partial q`: column :math:`j` of :meth:`RobotTask.jacobian`
+      against :math:`(\sigma(q + h e_j) - \sigma(q - h e_j)) / 2h` of :meth:`RobotTask.value`,
+      on the rows :meth:`RobotTask.value_rows` names (differences wrapped to
+      :math:`(-\pi, \pi]`, so that an angle crossing :math:`\pm\pi` does not count);
+    * :math:`\dot J = \frac{d}{dt}J`: :meth:`RobotTask.jacobian_dot` against
+      :math:`(J(q + h\dot q) - J(q - h\dot q)) / 2h`;
+    * :math:`\dot J\dot q`: :meth:`RobotTask.drift` against ``jacobian_dot(state) @ qd``.
+
+    A mistake in any of them makes the CLIK law (61) or the Gronwall rule drive the wrong
+    quantity, without any error. Use it on a task of your own, at a few random states.
+
+    Parameters
+    ----------
+    task : RobotTask
+    state : State
+        Where to check; the differences use new States at :math:`q \pm h e_j`,
+        :math:`q \pm h\dot q` with the same :math:`\dot q`.
+    step : float
+        :math:`h`.
+    rtol, atol : float
+        An entry fails when it is off by more than ``atol + rtol * |finite difference|``.
+
+    Returns
+    -------
+    dict
+        ``"jacobian"``, ``"jacobian_dot"``, ``"drift"``: the largest error of each check, NaN
+        where it does not apply (no rows named by ``value_rows``, no analytic
+        :math:`\dot J`).
+
+    Raises
+    ------
+    TaskError
+        Naming the task, the check, the row and the joint of the worst entry. At a state where
+        :math:`\sigma` has a kink (a closest point moving from a segment's end to its
+        inside, an angle at a singularity) a difference is expected: try another state.
+    """
+    robot, q, qd = state.robot, state.q, state.qd
+    J = np.asarray(task.jacobian(state), dtype=float)
+    errors = {"jacobian": math.nan, "jacobian_dot": math.nan, "drift": math.nan}
+
+    def compare(check: str, computed: np.ndarray, reference: np.ndarray, source: str) -> float:
+        if computed.shape != reference.shape:
+            raise TaskError(
+                f"{check}: shape {computed.shape}, but {source} has {reference.shape}",
+                task=task.name,
+            )
+        gap = np.abs(computed - reference)
+        excess = np.where(np.isfinite(gap), gap - (atol + rtol * np.abs(reference)), np.inf)
+        worst = np.unravel_index(int(np.argmax(excess)), excess.shape)
+        if excess[worst] > 0:
+            where = f"row {worst[0]}" + (f", joint {worst[1]}" if len(worst) == 2 else "")
+            raise TaskError(
+                f"{check}: {computed[worst]:.6g} at {where}, but {source} gives "
+                f"{reference[worst]:.6g} (off by {gap[worst]:.3g})",
+                task=task.name,
+                hint="drift() must be jacobian_dot() @ qd"
+                if source == "J-dot qd"
+                else "a kink of the task at this state (try another) or a mistake in the formula",
+            )
+        return float(gap.max(initial=0.0))
+
+    rows = task.value_rows(J.shape[0])
+    if rows.size:
+        size = np.asarray(task.value(state)).size
+        if size != J.shape[0]:
+            raise TaskError(
+                f"value() has {size} entries but J has {J.shape[0]} rows", task=task.name
+            )
+        columns = []
+        for e in np.eye(robot.n):
+            plus = np.asarray(task.value(State(robot, q + step * e, qd)), dtype=float)
+            minus = np.asarray(task.value(State(robot, q - step * e, qd)), dtype=float)
+            difference = np.remainder(plus - minus + np.pi, 2.0 * np.pi) - np.pi
+            columns.append(difference.reshape(-1)[rows] / (2.0 * step))
+        errors["jacobian"] = compare(
+            "J against the value", J[rows], np.array(columns).T, "the finite difference"
+        )
+    try:
+        J_dot = np.asarray(task.jacobian_dot(state), dtype=float)
+    except NotImplementedError:
+        return errors
+    plus = np.asarray(task.jacobian(State(robot, q + step * qd, qd)), dtype=float)
+    minus = np.asarray(task.jacobian(State(robot, q - step * qd, qd)), dtype=float)
+    errors["jacobian_dot"] = compare(
+        "J-dot against J along qd", J_dot, (plus - minus) / (2.0 * step), "the finite difference"
+    )
+    drift = np.asarray(task.drift(state), dtype=float)
+    errors["drift"] = compare("the drift", drift, J_dot @ qd, "J-dot qd")
+    return errors
+
+
 def wrap_angle(angle: ArrayLike) -> np.ndarray | float:
     r"""Wrap angles to :math:`(-\pi, \pi]`; works on scalars and arrays."""
     if isinstance(angle, float):  # the same floor modulo as numpy's, on one number
@@ -305,6 +417,7 @@ class RobotTask:
     are not a value's second derivative overrides :meth:`right_hand_side` instead, and then
     needs only :meth:`jacobian`. A task whose Jacobian does not depend on the state sets
     ``constant_jacobian = True``: its :math:`\dot J\dot q` is zero and is not computed.
+    :func:`check_derivatives` checks a subclass's :math:`J`, :math:`\dot J` and drift.
     """
 
     kind: ClassVar[str] = "equality"
@@ -432,6 +545,18 @@ class RobotTask:
     def describe(self, state: State, sigma: np.ndarray) -> dict:
         """Extra entries for the record (distances, angles); none by default."""
         return {}
+
+    def value_rows(self, rows: int) -> np.ndarray:
+        r"""Rows whose Jacobian is :math:`\partial\sigma/\partial q`, for :func:`check_derivatives`.
+
+        Every row when the rows are the second derivative of :meth:`value` (the base
+        :meth:`right_hand_side`: law (61) or the Gronwall rule); none for a task that sets its
+        right-hand side otherwise (velocity limits, accelerations). A subclass whose value is
+        only recorded on some rows (the SO(3) orientation rows) says which are left.
+        """
+        if type(self).right_hand_side is RobotTask.right_hand_side:
+            return np.arange(rows)
+        return np.arange(0)
 
     # ------------------------------------------------------------------ written once
     def gains(self, rows: int) -> tuple[np.ndarray, np.ndarray]:

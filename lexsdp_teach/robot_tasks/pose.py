@@ -368,6 +368,16 @@ class PoseTracking(RobotTask):
         ]
         return np.array(rows)
 
+    def value_rows(self, rows: int) -> np.ndarray:
+        r"""Every row with RPY; the position rows alone with SO(3).
+
+        The SO(3) rows are :math:`J_\omega`: the angular velocity is not the derivative of the
+        recorded :math:`\log R` (it is only at :math:`R = I`).
+        """
+        if self.orientation == "so3" and self.rotation is not None:
+            return np.arange(self.axes.size if self.has_position else 0)
+        return np.arange(rows)
+
     def reference(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         r"""Reference :math:`(\sigma_d, \dot\sigma_d, \ddot\sigma_d)` at time ``t``.
 
