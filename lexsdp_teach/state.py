@@ -623,7 +623,13 @@ class State:
     def _offset_parts(self) -> dict:
         parts = self._cache.get("offset")
         if parts is None:
-            frame = self.robot.platform_frame
+            frame = getattr(self.robot, "platform_frame", None)
+            if frame is None:
+                raise TaskError(
+                    f"{self.robot.name} has no platform frame, so no CoG offset (103): it is "
+                    "measured from the platform",
+                    hint="use a robot with a platform_frame and link masses (e.g. Kinton)",
+                )
             pose = self.pose(frame)
             yaw = math.atan2(pose[1, 0], pose[0, 0])
             c, s = math.cos(yaw), math.sin(yaw)

@@ -35,6 +35,7 @@ from lexsdp_teach.robot_tasks import (
 from lexsdp_teach.robots import Kinton, PlanarArm
 from lexsdp_teach.rotations import rpy_to_matrix
 from lexsdp_teach.scenarios import planar4_scenario, uam_mission
+from lexsdp_teach.sim import simulate
 from lexsdp_teach.state import State, cross
 from lexsdp_teach.tasks import Task
 
@@ -749,3 +750,59 @@ def test_a_new_task_never_reads_what_a_discarded_one_left_in_the_state():
     alone = PoseTracking(position=[1, 0, 1], poles=(1, 1))
     task = alone.build(state, priority=1)
     assert task.J.shape[0] == task.rhs.shape[0] == 3
+
+
+@pytest.mark.parametrize("axes", [(0, 0), (3,), (-1,), (0.5,), ()])
+def test_pose_tracking_refuses_axes_that_are_not_distinct_coordinates(axes):
+    # (-1,) used to pick z for the value and the omega_z row of J: a silent wrong task
+    with pytest.raises(TaskError, match="axes must be distinct position coordinates"):
+        PoseTracking(position=np.ones(len(axes)), axes=axes, poles=(2, 2), name="reach")
+
+
+@pytest.mark.parametrize("cls", [JointPositionLimits, JointVelocityLimits])
+def test_limits_refuse_a_robot_with_another_number_of_joints(cls):
+    # two bounds on the 4-link arm used to give (rows, 2) Jacobians without a word
+    options = {"pole": 2.0} if cls is JointVelocityLimits else {"poles": (2, 2)}
+    task = cls([-1.0, -1.0], [1.0, 1.0], name="mine", **options)
+    with pytest.raises(TaskError, match="given for 2 joints, but planar4 has 4") as caught:
+        task.build(planar_state(np.random.default_rng(0)))
+    assert caught.value.task == "mine" and ".of(robot" in caught.value.hint
+
+
+def test_acceleration_minimisation_refuses_joints_and_damping_that_do_not_fit():
+    state = planar_state(np.random.default_rng(1))
+    with pytest.raises(TaskError, match=r"joints \[0, 7\] are not all in \[0, 3\]"):
+        AccelerationMinimization(joints=[0, 7]).build(state)
+    task = AccelerationMinimization(damping=[1.0, 2.0])
+    with pytest.raises(TaskError, match="damping has 2 entries for 4 covered joints"):
+        task.build(state)
+    task.joints = np.array([0, 3])
+    task.damping = [1.0, 2.0]  # a new damping is checked again at the next build
+    assert task.build(state).J.shape == (2, 4)
+
+
+def test_an_error_inside_a_task_names_the_task():
+    state = planar_state(np.random.default_rng(2))
+    with pytest.raises(TaskError, match="unknown frame 'platform'") as caught:
+        PlatformPoseTracking([1, 2, 1, 0.3], poles=(1, 1), name="hover").build(state)
+    assert caught.value.task == "hover" and isinstance(caught.value.__cause__, ValueError)
+    with pytest.raises(TaskError, match="no platform frame") as caught:
+        build_all([CogAlignment(poles=(2, 2), name="cog")], state)
+    assert caught.value.task == "cog"
+
+    class _NoValue(RobotTask):
+        def jacobian(self, state):
+            return np.eye(state.robot.n)[:1]
+
+    with pytest.raises(TaskError, match="_NoValue gives no value") as caught:
+        _NoValue("mine", poles=(1, 1)).build(state)
+    assert caught.value.task == "mine"
+    # the same in a simulation, whose first use of an inequality is its Gronwall start g(0)
+    guard = PointObstacleAvoidance([1, 1], 0.2, poles=(2, 2), frame="nope", name="guard")
+    with pytest.raises(
+        TaskError, match="raised ValueError: planar4: unknown frame 'nope'"
+    ) as caught:
+        simulate(
+            ARM, state.q, state.qd, [guard], {"guard": 1}, dt=0.1, duration=0.1, progress=False
+        )
+    assert caught.value.task == "guard"

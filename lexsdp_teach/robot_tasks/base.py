@@ -62,7 +62,8 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from ..clik import gains_from_poles, jacobian_dot_fd
-from ..errors import TaskError
+from ..errors import LexError, TaskError
+from ..robots.base import Robot
 from ..state import State
 from ..tasks import MAX_MAGNITUDE, Kind, Task
 
@@ -114,6 +115,28 @@ def _plain(name: str, J: np.ndarray, rhs: np.ndarray, priority: int, weight: flo
         and type(priority) is int
         and priority >= 1
         and (weight is None or (type(weight) is float and 0.0 < weight < math.inf))
+    )
+
+
+# what a task's own methods raise on a frame, a joint index or a size that does not fit the robot
+_OWN_ERRORS = (LexError, ValueError, IndexError, TypeError, ArithmeticError, NotImplementedError)
+
+
+def _named_error(exc: Exception, name: str, robot: Robot) -> Exception:
+    """The error ``exc`` of robot task ``name``'s own methods, as a TaskError naming the task.
+
+    An error of the package that names a task, or is not about a task, is returned as it is.
+    """
+    if isinstance(exc, LexError):
+        if exc.task is not None or not isinstance(exc, TaskError):
+            return exc
+        return TaskError(exc.message, task=name, hint=exc.hint)
+    if isinstance(exc, NotImplementedError):
+        return TaskError(str(exc), task=name)
+    return TaskError(
+        f"its methods raised {type(exc).__name__}: {exc}",
+        task=name,
+        hint=f"check the task's frames, joints and sizes against {robot.name} (n = {robot.n})",
     )
 
 
@@ -514,11 +537,14 @@ class RobotTask:
     # ------------------------------------------------------------------ what subclasses give
     def value(self, state: State) -> np.ndarray:
         r"""Task value :math:`\sigma(q)`, shape (r,)."""
-        raise NotImplementedError
+        raise NotImplementedError(
+            f"{type(self).__name__} gives no value(): write one, or override right_hand_side "
+            "for rows that are not the second derivative of a value"
+        )
 
     def jacobian(self, state: State) -> np.ndarray:
         r"""Task Jacobian :math:`J = \partial\sigma/\partial q`, shape (r, n)."""
-        raise NotImplementedError
+        raise NotImplementedError(f"{type(self).__name__} gives no jacobian()")
 
     def jacobian_dot(self, state: State) -> np.ndarray:
         r"""Analytic :math:`\dot J(q, \dot q)`, shape (r, n) (needed unless ``jdot="fd"``)."""
@@ -536,7 +562,9 @@ class RobotTask:
 
     def reference(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         r"""Reference :math:`(\sigma_d, \dot\sigma_d, \ddot\sigma_d)` at time ``t`` (equalities)."""
-        raise NotImplementedError
+        raise NotImplementedError(
+            f"{type(self).__name__} is an equality task and gives no reference(t)"
+        )
 
     def error(self, state: State, t: float, sigma: np.ndarray, sigma_d: np.ndarray) -> np.ndarray:
         r"""Task error :math:`e = \sigma_d - \sigma` (48); override to wrap angles."""
@@ -655,12 +683,22 @@ class RobotTask:
         return _tasks_of([self], [self._block(state, t, dt)], [priority], state.robot.n)[0]
 
     def _block(self, state: State, t: float, dt: float | None) -> tuple[np.ndarray, np.ndarray]:
-        r"""The rows :math:`(J, b)` of :meth:`build`, before they become a :class:`Task`."""
-        J = self.jacobian(state)
-        self._finite_difference = (self._previous_jacobian, dt)
-        self._previous_jacobian = J
-        self._info, self._described = {}, None
-        rhs = self.right_hand_side(state, t, J)
+        r"""The rows :math:`(J, b)` of :meth:`build`, before they become a :class:`Task`.
+
+        An error from the task's own methods (numpy's, on a frame, a joint index or a size that
+        does not fit the robot) comes out as a :class:`TaskError` naming the task.
+        """
+        try:
+            J = self.jacobian(state)
+            self._finite_difference = (self._previous_jacobian, dt)
+            self._previous_jacobian = J
+            self._info, self._described = {}, None
+            rhs = self.right_hand_side(state, t, J)
+        except _OWN_ERRORS as exc:
+            named = _named_error(exc, self.name, state.robot)
+            if named is exc:
+                raise
+            raise named from exc
         if self._columns is not None:
             J = np.where(self._column_mask(state.robot.n), J, 0.0)
         return J, rhs

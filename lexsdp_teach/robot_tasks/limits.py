@@ -116,6 +116,13 @@ class _JointLimits(RobotTask):
 
     def jacobian(self, state: State) -> np.ndarray:
         r""":math:`J = [-I_{low};\ I_{up}]`, shape (r_l + r_u, n)."""
+        if self._J.shape[1] != state.robot.n:
+            raise TaskError(
+                f"the limits are given for {self._J.shape[1]} joints, but "
+                f"{state.robot.name} has {state.robot.n}",
+                task=self.name,
+                hint=f"one bound per joint of the robot, or {type(self).__name__}.of(robot, ...)",
+            )
         return self._J
 
     def jacobian_dot(self, state: State) -> np.ndarray:

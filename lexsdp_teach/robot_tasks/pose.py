@@ -166,7 +166,17 @@ class PoseTracking(RobotTask):
         if orientation not in ("rpy", "so3"):
             raise TaskError(f"orientation must be 'rpy' or 'so3', got {orientation!r}", task=name)
         self.orientation = orientation
-        self.axes = np.arange(3) if axes is None else np.asarray(axes, dtype=int).reshape(-1)
+        self.axes = np.arange(3) if axes is None else np.asarray(axes).reshape(-1)
+        if (
+            self.axes.dtype.kind not in "iu"
+            or not 1 <= self.axes.size == np.unique(self.axes).size
+            or np.any((self.axes < 0) | (self.axes > 2))
+        ):
+            raise TaskError(
+                f"axes must be distinct position coordinates 0, 1, 2 (x, y, z), got {axes!r}",
+                task=name,
+                hint="e.g. axes=(0, 1) for a planar arm",
+            )
         self.frame = frame
         self.point = None if point is None else tuple(np.asarray(point, dtype=float).ravel())
         super().__init__(name, poles=poles, columns=columns, weight=weight, jdot=jdot)

@@ -81,6 +81,7 @@ class AccelerationMinimization(RobotTask):
             )
         self._damping = damping
         self._damped = bool(np.any(damping))
+        self._J = None  # the next build checks the damping against the covered joints
 
     def _rows(self, n: int) -> np.ndarray | slice:
         return slice(None) if self.joints is None else self.joints
@@ -93,6 +94,18 @@ class AccelerationMinimization(RobotTask):
         r""":math:`J = I` on the covered joints."""
         n = state.robot.n
         if self._J is None or self._J.shape[1] != n:
+            joints = np.arange(n) if self.joints is None else self.joints
+            if np.any(joints < 0) or np.any(joints >= n):
+                raise TaskError(
+                    f"joints {joints.tolist()} are not all in [0, {n - 1}] ({state.robot.name})",
+                    task=self.name,
+                )
+            if self._damping.size not in (1, joints.size):
+                raise TaskError(
+                    f"damping has {self._damping.size} entries for {joints.size} covered joints",
+                    task=self.name,
+                    hint="give one K_v, or one per covered joint",
+                )
             self._J = np.eye(n)[self._rows(n)]
             self._J.flags.writeable = False
         return self._J
