@@ -25,6 +25,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from numpy.typing import ArrayLike
 from scipy.linalg import lapack
 
 __all__ = [
@@ -58,6 +59,20 @@ directions as singular values above ``RANK_RTOL``. Round-off in :math:`e N` is a
 are parallel to the ones above up to an angle of about 1e-9 rad (condition numbers to 1e9)."""
 
 
+def _finite_matrix(A: ArrayLike, what: str) -> np.ndarray:
+    """``A`` as a 2-D float array, or a ValueError naming the first NaN or inf entry."""
+    A = np.atleast_2d(np.asarray(A, dtype=float))
+    if A.ndim != 2:
+        raise ValueError(f"{what}: A must be a matrix, got shape {A.shape}")
+    if not np.all(np.isfinite(A)):
+        row, column = np.argwhere(~np.isfinite(A))[0]
+        raise ValueError(
+            f"{what}: A contains NaN or inf (first at row {row}, column {column}); "
+            "check what computed it"
+        )
+    return A
+
+
 def pinv(A: np.ndarray, cutoff: float = SV_CUTOFF, damping: float = 0.0) -> np.ndarray:
     r"""Return the (optionally damped) Moore-Penrose pseudo-inverse :math:`A^+`, shape ``(n, r)``.
 
@@ -83,7 +98,7 @@ def pinv(A: np.ndarray, cutoff: float = SV_CUTOFF, damping: float = 0.0) -> np.n
     numpy.ndarray
         :math:`A^+`, shape ``(n, r)``.
     """
-    A = np.atleast_2d(np.asarray(A, dtype=float))
+    A = _finite_matrix(A, "pinv")
     if A.size == 0:
         return np.zeros((A.shape[1], A.shape[0]))
     U, s, Vt = np.linalg.svd(A, full_matrices=False)
@@ -95,7 +110,7 @@ def pinv(A: np.ndarray, cutoff: float = SV_CUTOFF, damping: float = 0.0) -> np.n
 
 def rank(A: np.ndarray, cutoff: float = SV_CUTOFF) -> int:
     """Return the number of singular values of ``A`` above the absolute ``cutoff``."""
-    A = np.atleast_2d(np.asarray(A, dtype=float))
+    A = _finite_matrix(A, "rank")
     if A.size == 0:
         return 0
     return int(np.count_nonzero(singular_values(A) > cutoff))
@@ -107,7 +122,7 @@ def null_space(A: np.ndarray, cutoff: float = SV_CUTOFF) -> np.ndarray:
     :math:`A N = 0` up to ``cutoff``, :math:`N^\top N = I`, and
     :math:`N N^\top = I - A^+ A` is the null-space projector of thesis (21).
     """
-    A = np.atleast_2d(np.asarray(A, dtype=float))
+    A = _finite_matrix(A, "null_space")
     n = A.shape[1]
     if A.shape[0] == 0:
         return np.eye(n)

@@ -36,7 +36,39 @@ __all__ = [
     "rpy_rate_matrix",
     "so3_exp",
     "so3_log",
+    "check_rotation",
+    "ORTHONORMAL_TOL",
 ]
+
+#: largest entry of :math:`|R^\top R - I|` a rotation matrix may have (rounding of its entries)
+ORTHONORMAL_TOL = 1e-6
+
+
+def check_rotation(rotation: ArrayLike, what: str = "the rotation") -> np.ndarray:
+    r"""``rotation`` as a (3, 3) float array, or a ValueError saying why it is not a rotation.
+
+    A (4, 4) transform gives its rotation block. A rotation matrix is finite, has
+    :math:`R^\top R = I` (every entry within :data:`ORTHONORMAL_TOL`) and :math:`\det R = +1`.
+    """
+    matrix = np.asarray(rotation, dtype=float)
+    if matrix.shape == (4, 4):
+        matrix = matrix[:3, :3]
+    if matrix.shape != (3, 3):
+        raise ValueError(
+            f"{what} must be a (3, 3) rotation matrix or a (4, 4) transform, got shape "
+            f"{matrix.shape}"
+        )
+    if not np.all(np.isfinite(matrix)):
+        raise ValueError(f"{what} contains NaN or inf: {matrix.tolist()}")
+    gap = float(np.abs(matrix.T @ matrix - np.eye(3)).max())
+    determinant = float(np.linalg.det(matrix))
+    if gap > ORTHONORMAL_TOL or determinant < 0:
+        raise ValueError(
+            f"{what} is not a rotation matrix: R^T R differs from I by up to {gap:.3g} and "
+            f"det R = {determinant:.3g} (a rotation has R^T R = I and det R = +1); build it "
+            "with rpy_to_matrix, so3_exp or products of rot_x, rot_y, rot_z"
+        )
+    return matrix
 
 
 def rot_x(angle: float) -> np.ndarray:
@@ -90,11 +122,11 @@ def rpy(rotation: ArrayLike) -> np.ndarray:
     :math:`\phi = \operatorname{atan2}(R_{32}, R_{33})`. At the singularity
     :math:`\theta = \pm\pi/2` only :math:`\phi \mp \psi` is defined; :math:`\psi = 0` is chosen.
     """
-    rotation = np.asarray(rotation, dtype=float)
-    if rotation.shape == (4, 4):
-        rotation = rotation[:3, :3]
-    if rotation.shape != (3, 3):
-        raise ValueError(f"rpy needs a (3, 3) rotation or (4, 4) transform, got {rotation.shape}")
+    return _rpy(check_rotation(rotation, "rpy's argument"))
+
+
+def _rpy(rotation: np.ndarray) -> np.ndarray:
+    """:func:`rpy` of a (3, 3) rotation already known to be one (the forward kinematics')."""
     # on Python floats: a control step calls this on one matrix, where numpy's per-call cost
     # is most of the time
     (r00, r01, _), (r10, r11, _), (r20, r21, r22) = rotation.tolist()
@@ -126,7 +158,11 @@ def so3_exp(rotation_vector: ArrayLike) -> np.ndarray:
 
     :math:`\exp([\theta u]_\times) = I + s_\theta [u]_\times + (1 - c_\theta) [u]_\times^2`.
     """
-    vector = np.asarray(rotation_vector, dtype=float).reshape(3)
+    vector = np.asarray(rotation_vector, dtype=float).reshape(-1)
+    if vector.size != 3:
+        raise ValueError(f"so3_exp needs a rotation vector of 3 numbers, got {vector.size}")
+    if not np.all(np.isfinite(vector)):
+        raise ValueError(f"so3_exp's rotation vector contains NaN or inf: {vector}")
     angle = np.linalg.norm(vector)
     if angle < 1e-12:
         return np.eye(3) + skew(vector)
@@ -144,9 +180,11 @@ def so3_log(rotation: ArrayLike) -> np.ndarray:
     :math:`\sin\theta \to 0`, the axis is taken from the symmetric part instead,
     :math:`u u^\top = \big((R + R^\top)/2 - \cos\theta\, I\big) / (1 - \cos\theta)`.
     """
-    rotation = np.asarray(rotation, dtype=float)
-    if rotation.shape != (3, 3):
-        raise ValueError(f"so3_log needs a (3, 3) rotation, got {rotation.shape}")
+    return _so3_log(check_rotation(rotation, "so3_log's argument"))
+
+
+def _so3_log(rotation: np.ndarray) -> np.ndarray:
+    """:func:`so3_log` of a (3, 3) rotation already known to be one."""
     # on Python floats, as rpy
     (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = rotation.tolist()
     cos_angle = min(max((r00 + r11 + r22 - 1.0) / 2.0, -1.0), 1.0)

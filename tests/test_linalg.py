@@ -66,3 +66,14 @@ def test_independent_rows_are_solved_from_one_factorisation():
     A[2] = A[1]
     z, rank = linalg.independent_rows_solve(A, b, linalg.row_norms(A))
     assert z is None and rank == 2 == linalg.rank_svd(A)[0]
+
+
+@pytest.mark.parametrize("function", [pinv, rank, null_space])
+def test_student_helpers_refuse_nan_naming_the_entry(function):
+    # pinv of a NaN matrix used to end in numpy's "SVD did not converge"
+    A = np.array([[1.0, 2.0], [3.0, np.inf]])
+    with pytest.raises(
+        ValueError,
+        match=rf"{function.__name__}: A contains NaN or inf \(first at row 1, column 1\)",
+    ):
+        function(A)

@@ -36,7 +36,7 @@ from numpy.typing import ArrayLike
 from ..errors import TaskError
 from ..paths import TrapezoidalPath
 from ..robots.base import Robot
-from ..rotations import rpy, rpy_to_matrix, so3_log
+from ..rotations import _rpy, _so3_log, check_rotation, rpy_to_matrix
 from ..state import State
 from .base import RobotTask, check_vector_of, wrap_angle
 
@@ -82,13 +82,10 @@ def _as_rotation(target: ArrayLike, name: str) -> np.ndarray:
     if target.shape == (4, 4):
         target = target[:3, :3]
     if target.shape == (3, 3):
-        if not np.allclose(target @ target.T, np.eye(3), atol=1e-6) or np.linalg.det(target) < 0:
-            raise TaskError(
-                "the target rotation is not a rotation matrix",
-                task=name,
-                hint="pass an orthonormal 3x3 matrix with det +1, or RPY angles",
-            )
-        return target
+        try:
+            return check_rotation(target, "the target rotation")
+        except ValueError as exc:
+            raise TaskError(str(exc), task=name, hint="or give the target as RPY angles") from exc
     if target.size == 3:
         return rpy_to_matrix(target.reshape(3))
     raise TaskError(
@@ -236,7 +233,7 @@ class PoseTracking(RobotTask):
         ).astype(int)
         self._orientation_rows = slice(k, None)
         self._position_rows = self._rows[:k].tolist()
-        self._target_angles = None if self.rotation is None else rpy(self.rotation).tolist()
+        self._target_angles = None if self.rotation is None else _rpy(self.rotation).tolist()
         # [J_v rows; T^-1 J_omega] = select @ J_6, with T^-1 put in the omega block each step
         self._select = np.zeros((self._rows.size, 6))
         self._select[np.arange(k), self._rows[:k]] = 1.0
@@ -297,7 +294,7 @@ class PoseTracking(RobotTask):
             R = state.pose(self.frame)[:3, :3]
             parts["R"] = R
             if self.orientation == "rpy":
-                theta = rpy(R)
+                theta = _rpy(R)
                 _, pitch, yaw = theta.tolist()
                 cp, sp, cy, sy = math.cos(pitch), math.sin(pitch), math.cos(yaw), math.sin(yaw)
                 if abs(cp) < 1e-6:  # det T(theta) = cos(pitch)
@@ -321,7 +318,7 @@ class PoseTracking(RobotTask):
             values.append(state.position(self.frame, self.point)[self.axes])
         if self.rotation is not None:
             parts = self._parts(state)
-            values.append(parts["theta"] if self.orientation == "rpy" else so3_log(parts["R"]))
+            values.append(parts["theta"] if self.orientation == "rpy" else _so3_log(parts["R"]))
         return values[0] if len(values) == 1 else np.concatenate(values)
 
     def jacobian(self, state: State) -> np.ndarray:
@@ -427,7 +424,7 @@ class PoseTracking(RobotTask):
     def _so3_error(self, state: State) -> np.ndarray:
         r""":math:`\log(R_d R^\top)^\vee`, once per State (the error and the record use it)."""
         R = self._parts(state)["R"]
-        return state.memo(("pose_log", self), lambda: so3_log(self.rotation @ R.T))
+        return state.memo(("pose_log", self), lambda: _so3_log(self.rotation @ R.T))
 
     def describe(self, state: State, sigma: np.ndarray) -> dict:
         """``"position_error"``, ``"orientation_error"``, ``"orientation_angle"``."""
