@@ -375,6 +375,25 @@ def test_bad_robot_definitions_raise():
         two_link_jacobian([0.1, np.nan], 1, 1)
 
 
+@pytest.mark.parametrize(
+    "make, match",
+    [
+        (lambda: ChainLink("revolute", before=2.0 * np.eye(4)), r"last row \(0, 0, 0, 1\)"),
+        (
+            lambda: ChainLink("revolute", after=np.diag([1.0, 1.0, 1.0, 1.0]) + np.eye(4, k=1) / 2),
+            "rotation block of after is not a rotation matrix",
+        ),
+        (lambda: ChainLink("revolute", after=np.diag([1.0, 1.0, -1.0, 1.0])), r"det R = -1"),
+        (lambda: Robot("r", [ChainLink("revolute")], base=np.ones((4, 4))), "r: base pose"),
+        (lambda: Robot("r", [ChainLink("revolute", joint_name="j")] * 2), r"joint names \['j'\]"),
+    ],
+)
+def test_chains_refuse_elements_that_are_not_rigid_and_repeated_joint_names(make, match):
+    # a scaled, sheared or mirrored element used to give poses the Jacobians do not describe
+    with pytest.raises(ValueError, match=match):
+        make()
+
+
 def test_prismatic_chain_jacobian():
     robot = Robot(
         "slider",

@@ -56,6 +56,7 @@ from numpy.typing import ArrayLike
 
 from ..datafiles import data_path as data_file
 from ..errors import TaskError
+from ..rotations import check_rotation
 from ..state import State
 
 __all__ = ["ChainLink", "Robot", "JOINT_KINDS", "data_file"]
@@ -71,6 +72,10 @@ def _as_transform(matrix: ArrayLike | None, what: str) -> np.ndarray:
         raise ValueError(
             f"{what} must be a finite 4x4 homogeneous transform, got shape {matrix.shape}"
         )
+    # the Jacobians of the State take every element to be rigid: a rotation and a translation
+    if np.abs(matrix[3] - (0.0, 0.0, 0.0, 1.0)).max() > 1e-12:
+        raise ValueError(f"{what} must have the last row (0, 0, 0, 1), got {matrix[3].tolist()}")
+    check_rotation(matrix, f"the rotation block of {what}")
     return matrix
 
 
@@ -176,6 +181,9 @@ class Robot:
         self.joint_names = tuple(
             link.joint_name or f"q{j + 1}" for j, link in enumerate(joint_links)
         )
+        repeated = {name for name in self.joint_names if self.joint_names.count(name) > 1}
+        if repeated:
+            raise ValueError(f"{self.name}: joint names {sorted(repeated)} are repeated")
         names = [base_name]
         # For each recorded frame: the chain element that outputs it, and how many joints
         # move it.
