@@ -11,6 +11,7 @@ end-effector task of the UAM does.
 from __future__ import annotations
 
 import csv
+import math
 from collections.abc import Callable, Mapping, Sequence
 from numbers import Integral, Real
 from os import PathLike
@@ -207,11 +208,18 @@ class NavigationManipulationManager(PriorityManager):
         if (
             isinstance(switch_distance, bool)
             or not isinstance(switch_distance, Real)
-            or switch_distance <= 0
+            or not 0 < switch_distance < math.inf
         ):
-            raise StackError(f"switch_distance must be positive, got {switch_distance!r}")
-        if not isinstance(hysteresis, Real) or hysteresis < 0:
-            raise StackError(f"hysteresis must be >= 0, got {hysteresis!r}")
+            raise StackError(
+                f"switch_distance must be a positive finite number, got {switch_distance!r}"
+            )
+        if not isinstance(hysteresis, Real) or not 0 <= hysteresis < math.inf:
+            raise StackError(f"hysteresis must be a finite number >= 0, got {hysteresis!r}")
+        if not callable(distance):
+            raise StackError(
+                f"distance must be a function of the State, got {distance!r}",
+                hint="e.g. lambda state: float(np.linalg.norm(state.position() - target))",
+            )
         extra = dict(extra or {})
         self.tables = {mode: {**dict(table[mode]), **extra} for mode in self.MODES}
         self.mode_columns = {
@@ -232,6 +240,11 @@ class NavigationManipulationManager(PriorityManager):
     def __call__(self, t: float, state: State, history: Any = None) -> Mapping[str, int | None]:
         """The table for the state (switching mode if needed)."""
         d = float(self.distance(state))
+        if math.isnan(d):
+            raise StackError(
+                f"the manager's distance is NaN at t = {t:g} s, so no mode can be chosen",
+                hint="check the distance function and the state it reads",
+            )
         new = self.mode
         if self.mode == "navigation" and d < self.switch_distance:
             new = "manipulation"

@@ -446,3 +446,24 @@ def _row_space(M: np.ndarray) -> np.ndarray:
         return np.zeros((M.shape[1], 0))
     _, s, Vt = np.linalg.svd(S, full_matrices=False)
     return Vt[s > 1e-9].T
+
+
+# Table 2 of the thesis: the UAM priorities in navigation and in manipulation
+TABLE2 = {
+    "navigation": {
+        "obstacle": 1,
+        "joint_position_limits": 2,
+        "joint_velocity_limits": 3,
+        "arm_cog": 4,
+        "platform_pose": 5,
+        "ee_pose": 6,
+    },
+    "manipulation": {
+        "obstacle": 1,
+        "joint_position_limits": 2,
+        "joint_velocity_limits": 3,
+        "arm_cog": 6,
+        "platform_pose": 5,
+        "ee_pose": 4,
+    },
+}

@@ -2,15 +2,11 @@
 
 import numpy as np
 import pytest
+from reference_problems import TABLE2
 
 from lexsdp_teach import sim
-from lexsdp_teach.datafiles import data_path
 from lexsdp_teach.errors import LexError, StackError, TaskError
-from lexsdp_teach.priorities import (
-    NavigationManipulationManager,
-    PriorityManager,
-    load_priority_table,
-)
+from lexsdp_teach.priorities import PriorityManager
 from lexsdp_teach.robot_tasks import (
     AccelerationMinimization,
     PlanarOrientationTracking,
@@ -195,72 +191,6 @@ def test_bad_poles_reach_the_user():
 
 
 # Table 2 of the thesis, as printed
-TABLE2 = {
-    "navigation": {
-        "obstacle": 1,
-        "joint_position_limits": 2,
-        "joint_velocity_limits": 3,
-        "arm_cog": 4,
-        "platform_pose": 5,
-        "ee_pose": 6,
-    },
-    "manipulation": {
-        "obstacle": 1,
-        "joint_position_limits": 2,
-        "joint_velocity_limits": 3,
-        "arm_cog": 6,
-        "platform_pose": 5,
-        "ee_pose": 4,
-    },
-}
-
-
-def test_priority_tables_on_disk():
-    table2 = load_priority_table(data_path("table2_priorities.csv"))
-    assert table2["navigation"] == TABLE2["navigation"]
-    assert table2["manipulation"] == TABLE2["manipulation"]
-    table3 = load_priority_table(data_path("table3_priorities.csv"))
-    assert table3["simulation_1"] == {
-        "obstacle": 1,
-        "joint_limits": 1,
-        "position": 2,
-        "orientation": 3,
-    }
-    assert table3["simulation_2"] == {
-        "obstacle": 1,
-        "joint_limits": 1,
-        "position": 3,
-        "orientation": 2,
-    }
-
-
-def test_manager_latch_hysteresis_and_columns():
-    table = {"navigation": {"a": 1, "b": 2}, "manipulation": {"a": 2, "b": 1}}
-    distance = iter([2.0, 0.5, 2.0, 0.5])
-    latched = NavigationManipulationManager(
-        table,
-        lambda state: next(distance),
-        1.0,
-        extra={"c": 3},
-        columns={"a": {"navigation": [0], "manipulation": [1, 2]}},
-    )
-    assert latched.columns()["a"].tolist() == [0]
-    modes = [latched(t, None, None) and latched.mode for t in range(4)]
-    assert modes == ["navigation", "manipulation", "manipulation", "manipulation"]
-    assert latched.columns()["a"].tolist() == [1, 2]
-    assert latched.tables["navigation"]["c"] == 3 and len(latched.switches) == 1
-    distance = iter([0.5, 1.1, 1.3, 0.9])
-    loose = NavigationManipulationManager(
-        table, lambda state: next(distance), 1.0, latch=False, hysteresis=0.2
-    )
-    modes = [loose(t, None, None) and loose.mode for t in range(4)]
-    assert modes == ["manipulation", "manipulation", "navigation", "manipulation"]
-    loose.reset()
-    assert loose.mode == "navigation" and loose.switches == []
-    with pytest.raises(StackError, match="manipulation"):
-        NavigationManipulationManager({"navigation": {}}, len, 1.0)
-    with pytest.raises(StackError, match="switch_distance"):
-        NavigationManipulationManager(table, len, 0.0)
 
 
 def test_scenario_builders_check_their_input():
