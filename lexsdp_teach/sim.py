@@ -34,7 +34,7 @@ from .clik import _integrate
 from .errors import LexError, StackError, TaskError
 from .priorities import FixedPriorities, PriorityManager, check_table
 from .recording import Event, History, Obstacle, Recorder, SimResult
-from .robot_tasks.base import _OWN_ERRORS, JDOT_MODES, RobotTask, _named_error, build_all
+from .robot_tasks.base import _OWN_ERRORS, JDOT_MODES, RobotTask, _raise_naming, build_all
 from .state import State
 
 __all__ = ["simulate"]
@@ -95,10 +95,7 @@ def _initial_conditions(
             g = task.initial_condition(state)
             sigma = task.value(state)
         except _OWN_ERRORS as exc:
-            named = _named_error(exc, task.name, state.robot)
-            if named is exc:
-                raise
-            raise named from exc
+            _raise_naming(exc, task.name, state.robot)
         recorder.initial_conditions[task.name] = g
         scale = INITIAL_CONDITION_TOL * max(1.0, float(np.max(np.abs(sigma))))
         rows = np.flatnonzero(g > scale)

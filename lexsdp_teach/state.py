@@ -623,7 +623,7 @@ class State:
     def _offset_parts(self) -> dict:
         parts = self._cache.get("offset")
         if parts is None:
-            frame = getattr(self.robot, "platform_frame", None)
+            frame = self.robot.platform_frame
             if frame is None:
                 raise TaskError(
                     f"{self.robot.name} has no platform frame, so no CoG offset (103): it is "

@@ -56,7 +56,7 @@ from __future__ import annotations
 import dataclasses
 import math
 from collections.abc import Sequence
-from typing import ClassVar
+from typing import ClassVar, NoReturn
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -122,22 +122,23 @@ def _plain(name: str, J: np.ndarray, rhs: np.ndarray, priority: int, weight: flo
 _OWN_ERRORS = (LexError, ValueError, IndexError, TypeError, ArithmeticError, NotImplementedError)
 
 
-def _named_error(exc: Exception, name: str, robot: Robot) -> Exception:
-    """The error ``exc`` of robot task ``name``'s own methods, as a TaskError naming the task.
+def _raise_naming(exc: Exception, name: str, robot: Robot) -> NoReturn:
+    """Raise the error ``exc`` of robot task ``name``'s own methods as a TaskError naming it.
 
-    An error of the package that names a task, or is not about a task, is returned as it is.
+    Call it in the ``except`` clause. An error of the package that names a task, or is not
+    about a task, is raised as it is.
     """
     if isinstance(exc, LexError):
         if exc.task is not None or not isinstance(exc, TaskError):
-            return exc
-        return TaskError(exc.message, task=name, hint=exc.hint)
+            raise exc
+        raise TaskError(exc.message, task=name, hint=exc.hint) from exc
     if isinstance(exc, NotImplementedError):
-        return TaskError(str(exc), task=name)
-    return TaskError(
+        raise TaskError(str(exc), task=name) from exc
+    raise TaskError(
         f"its methods raised {type(exc).__name__}: {exc}",
         task=name,
         hint=f"check the task's frames, joints and sizes against {robot.name} (n = {robot.n})",
-    )
+    ) from exc
 
 
 def _tasks_of(
@@ -695,10 +696,7 @@ class RobotTask:
             self._info, self._described = {}, None
             rhs = self.right_hand_side(state, t, J)
         except _OWN_ERRORS as exc:
-            named = _named_error(exc, self.name, state.robot)
-            if named is exc:
-                raise
-            raise named from exc
+            _raise_naming(exc, self.name, state.robot)
         if self._columns is not None:
             J = np.where(self._column_mask(state.robot.n), J, 0.0)
         return J, rhs
